@@ -10,7 +10,23 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ROADPROF_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+# A user build needs neither GoogleTest, Google Benchmark nor gnuplot at
+# configure time; the repository's scripts/test turns tests on.
+option(ROADPROF_BUILD_TESTS "Build the GoogleTest suites (needs GoogleTest, gnuplot)" ON)
+option(ROADPROF_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
+option(ROADPROF_WERROR "Treat compiler warnings as errors (CI)" OFF)
+set(ROADPROF_SANITIZE "" CACHE STRING
+    "Comma-separated -fsanitize= list for a checking build, e.g. address,undefined")
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(ROADPROF_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(ROADPROF_SANITIZE)
+  # No recovery: the first report fails the test that triggered it.
+  add_compile_options(-fsanitize=${ROADPROF_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${ROADPROF_SANITIZE})
+endif()
 # GCC 12 reports false -Wrestrict overlaps inside std::string's operator+
 # (GCC bug 105329); the code is fine and the noise would hide real warnings.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -25,11 +41,16 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Boost 1.74 REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
-find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
+if(ROADPROF_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  # Figures are drawn by gnuplot at run time; the tests draw some.
+  find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
+  enable_testing()
+endif()
+if(ROADPROF_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
 
-enable_testing()
 include(cmake/roadprof.cmake)
 
 # Library modules, in dependency order (DESIGN.md, "Modules").
@@ -40,4 +61,6 @@ foreach(module common io signal road plot vehicle nn train study testing)
 endforeach()
 
 add_subdirectory(apps/roadprof)
-add_subdirectory(bench)
+if(ROADPROF_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -15,7 +15,11 @@ endfunction()
 # A GoogleTest executable registered with ctest (one ctest entry per TEST).
 # Tests get ROADPROF_CLI (path of the roadprof binary), ROADPROF_DATA_DIR
 # (the repository's data/) and ROADPROF_GNUPLOT as compile definitions.
+# A no-op when ROADPROF_BUILD_TESTS is OFF, so module files need no guards.
 function(roadprof_test name)
+  if(NOT ROADPROF_BUILD_TESTS)
+    return()
+  endif()
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} roadprof::testing GTest::gtest GTest::gtest_main)

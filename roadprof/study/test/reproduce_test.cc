@@ -75,7 +75,9 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
   for (size_t i = 0; i < t.rows.size(); ++i) {
     EXPECT_GT(r[i], 0.5) << "row " << i;
     EXPECT_GT(p[i], 0.8) << "row " << i;
-    if (i < 4) EXPECT_EQ(t.rows[i][true_class], t.rows[i][est_class]) << "row " << i;
+    if (i < 4) {
+      EXPECT_EQ(t.rows[i][true_class], t.rows[i][est_class]) << "row " << i;
+    }
   }
   EXPECT_EQ(t.rows[4][5], "mean");
   EXPECT_DOUBLE_EQ(t.Numbers("paper_time_correlation")[0], 0.95);
