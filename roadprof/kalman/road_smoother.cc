@@ -1,0 +1,251 @@
+#include "roadprof/kalman/road_smoother.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+#include <map>
+#include <unsupported/Eigen/MatrixFunctions>
+#include <vector>
+
+#include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
+#include "roadprof/vehicle/model.h"
+
+namespace roadprof::kalman {
+namespace {
+
+constexpr int kN = 22;  // states
+constexpr int kY = 7;   // measurements
+constexpr int kZ = 14;  // first road-height state
+constexpr int kP = 18;  // first road-slope state
+using MatN = Eigen::Matrix<double, kN, kN>;
+using VecN = Eigen::Matrix<double, kN, 1>;
+using MatYN = Eigen::Matrix<double, kY, kN>;
+using MatY = Eigen::Matrix<double, kY, kY>;
+using VecY = Eigen::Matrix<double, kY, 1>;
+using MatNY = Eigen::Matrix<double, kN, kY>;
+
+// The discrete model at one speed.
+struct SpeedModel {
+  MatN F, Q;
+  MatYN H;
+};
+
+class ModelCache {
+ public:
+  ModelCache(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& o, double dt)
+      : lin_(vehicle), o_(o), dt_(dt) {
+    minv_ = lin_.M().inverse();
+    const double n0 = 0.1;  // ISO 8608 reference, cycle/m
+    b_ = 2 * M_PI * o.high_cutoff_cycle_per_m;
+    a_ = 2 * M_PI * o.low_cutoff_cycle_per_m;
+    q_x_ = 2 * M_PI * M_PI * n0 * n0 * b_ * b_ * o.gd_n0_m3;
+  }
+
+  const SpeedModel& At(double v) {
+    const long key = std::lround(v / o_.speed_step_m_per_s);
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+    return cache_.emplace(key, Build(key * o_.speed_step_m_per_s)).first->second;
+  }
+  int size() const { return static_cast<int>(cache_.size()); }
+
+ private:
+  SpeedModel Build(double v) const {
+    MatN A = MatN::Zero();
+    A.block<7, 7>(0, 7).setIdentity();
+    A.block<7, 7>(7, 0) = -minv_ * lin_.K();
+    A.block<7, 7>(7, 7) = -minv_ * lin_.C();
+    A.block<7, 4>(7, kZ) = minv_ * (lin_.Kr() - a_ * v * lin_.Cr());
+    A.block<7, 4>(7, kP) = minv_ * (v * lin_.Cr());
+    A.block<4, 4>(kZ, kZ) = -a_ * v * Eigen::Matrix4d::Identity();
+    A.block<4, 4>(kZ, kP) = v * Eigen::Matrix4d::Identity();
+    A.block<4, 4>(kP, kP) = -b_ * v * Eigen::Matrix4d::Identity();
+    // Van Loan: exp([[-A, G Qc G^T], [0, A^T]] dt) = [[., F^-1 Q], [0, F^T]].
+    Eigen::Matrix<double, 2 * kN, 2 * kN> vl = Eigen::Matrix<double, 2 * kN, 2 * kN>::Zero();
+    vl.topLeftCorner<kN, kN>() = -A * dt_;
+    vl.block<4, 4>(kP, kN + kP) = v * q_x_ * dt_ * Eigen::Matrix4d::Identity();
+    vl.bottomRightCorner<kN, kN>() = A.transpose() * dt_;
+    const Eigen::Matrix<double, 2 * kN, 2 * kN> e = vl.exp();
+    SpeedModel m;
+    m.F = e.bottomRightCorner<kN, kN>().transpose();
+    m.Q = m.F * e.topRightCorner<kN, kN>();
+    m.Q = 0.5 * (m.Q + m.Q.transpose()).eval();
+    m.H = lin_.Out() * A.middleRows<7>(7);
+    return m;
+  }
+
+  vehicle::LinearModel lin_;
+  Eigen::Matrix<double, 7, 7> minv_;
+  RoadSmootherOptions o_;
+  double dt_, a_ = 0, b_ = 0, q_x_ = 0;
+  std::map<long, SpeedModel> cache_;
+};
+
+MatN Symmetric(const MatN& p) { return 0.5 * (p + p.transpose()); }
+
+// Stationary covariance of the model at its first speed: the start needs a
+// prior that knows how rough the road is and how the vehicle moves on it.
+MatN StationaryCovariance(const SpeedModel& m) {
+  MatN p = MatN::Zero();
+  // Doubling: P_{2k} = P_k + F^k P_k F^kT converges in log2(steps) rounds.
+  MatN f = m.F;
+  p = m.Q;
+  for (int i = 0; i < 40; ++i) {
+    p = Symmetric(p + f * p * f.transpose());
+    f = (f * f).eval();
+    if (f.cwiseAbs().maxCoeff() < 1e-14) break;
+  }
+  return p;
+}
+
+// Front/rear tie: each track's front estimate and rear estimate of the same
+// road point, matched in x, averaged with inverse-variance weights.
+void TieFrontRear(const Vec& x_m, double wheelbase_m, RoadEstimate& r) {
+  const long n = r.road_m.rows();
+  auto interp = [&](const Vec& col, double x, double* out) {
+    // Linear interpolation of col(x_m); false outside the run.
+    if (x < x_m(0) || x > x_m(n - 1)) return false;
+    const long i = std::upper_bound(x_m.data(), x_m.data() + n, x) - x_m.data();
+    if (i >= n) {
+      *out = col(n - 1);
+      return true;
+    }
+    const long j = std::max(0L, i - 1);
+    const double span = x_m(i) - x_m(j);
+    const double t = span > 0 ? (x - x_m(j)) / span : 0.0;
+    *out = col(j) + t * (col(i) - col(j));
+    return true;
+  };
+  Mat tied = r.road_m, tied_std = r.road_std_m;
+  for (int side = 0; side < 2; ++side) {
+    const int f = side, rr = 2 + side;
+    const Vec zf = r.road_m.col(f), zr = r.road_m.col(rr);
+    const Vec vf = r.road_std_m.col(f).array().square(), vr = r.road_std_m.col(rr).array().square();
+    // Road point under the front wheel at sample k, seen by the rear wheel
+    // when the front axle is at x + wheelbase; and the other way round.
+    for (long k = 0; k < n; ++k) {
+      double z2, v2;
+      if (interp(zr, x_m(k) + wheelbase_m, &z2) && interp(vr, x_m(k) + wheelbase_m, &v2)) {
+        const double w1 = 1 / vf(k), w2 = 1 / v2;
+        tied(k, f) = (w1 * zf(k) + w2 * z2) / (w1 + w2);
+        tied_std(k, f) = std::sqrt(1 / (w1 + w2));
+      }
+      if (interp(zf, x_m(k) - wheelbase_m, &z2) && interp(vf, x_m(k) - wheelbase_m, &v2)) {
+        const double w1 = 1 / vr(k), w2 = 1 / v2;
+        tied(k, rr) = (w1 * zr(k) + w2 * z2) / (w1 + w2);
+        tied_std(k, rr) = std::sqrt(1 / (w1 + w2));
+      }
+    }
+  }
+  r.road_m = tied;
+  r.road_std_m = tied_std;
+}
+
+}  // namespace
+
+void RoadSmootherOptions::Validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  Require(positive(gd_n0_m3) && gd_n0_m3 < 1, "gd_n0_m3", "must be in (0, 1) m^3");
+  Require(positive(low_cutoff_cycle_per_m), "low_cutoff_cycle_per_m", "must be positive");
+  Require(positive(high_cutoff_cycle_per_m) && high_cutoff_cycle_per_m > 2 * low_cutoff_cycle_per_m,
+          "high_cutoff_cycle_per_m", "must be above twice the low cut-off");
+  Require(positive(noise_rms_m_per_s2) && noise_rms_m_per_s2 < 1e3, "noise_rms_m_per_s2",
+          "must be in (0, 1000) m/s^2 (a floor > 0 stands for model error)");
+  Require(std::isfinite(noise_rms_rad_per_s2) && noise_rms_rad_per_s2 != 0 &&
+              noise_rms_rad_per_s2 < 1e3,
+          "noise_rms_rad_per_s2", "must be positive (or negative: same as the linear value)");
+  Require(positive(speed_step_m_per_s) && speed_step_m_per_s <= 1, "speed_step_m_per_s",
+          "must be in (0, 1] m/s");
+}
+
+std::string RoadSmootherSummary::BriefReport() const {
+  return "kalman: " + std::to_string(samples) + " samples, mean NIS " + FormatNumber(mean_nis) +
+         " (7 if consistent), " + std::to_string(speed_models) + " speed model(s)";
+}
+
+DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& options,
+                         double speed_m_per_s, double dt_s) {
+  options.Validate();
+  ModelCache cache(vehicle, options, dt_s);
+  const SpeedModel& m = cache.At(speed_m_per_s);
+  return {m.F, m.Q, m.H};
+}
+
+RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
+                          const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                          const RoadSmootherOptions& o) {
+  o.Validate();
+  const long n = acc.rows();
+  Require(acc.cols() == kY, "acc", "needs the seven acceleration channels");
+  Require(n >= 2, "acc", "needs at least two samples");
+  Require(speed_m_per_s.size() == n, "speed_m_per_s", "needs one speed per sample");
+  Require(std::isfinite(rate_hz) && rate_hz > 0, "rate_hz", "must be positive");
+  for (long k = 0; k < n; ++k)
+    Require(std::isfinite(speed_m_per_s(k)) && speed_m_per_s(k) >= 0.5 &&
+                speed_m_per_s(k) <= 100,
+            "speed_m_per_s", "must be within 0.5..100 m/s at every sample");
+  Require(!o.tie_front_rear || x_m.size() == n, "x_m", "needed for the front/rear tie");
+
+  ModelCache models(vehicle, o, 1.0 / rate_hz);
+  const double ra = o.noise_rms_m_per_s2;
+  const double rr = o.noise_rms_rad_per_s2 < 0 ? ra : o.noise_rms_rad_per_s2;
+  MatY R = MatY::Zero();
+  for (int c = 0; c < kY; ++c) R(c, c) = (c < 5 ? ra * ra : rr * rr);
+
+  // Forward pass; the filtered mean and covariance of every sample are kept
+  // for the smoother.
+  std::vector<VecN> xf(n);
+  std::vector<MatN> pf(n);
+  RoadEstimate out;
+  out.nis.resize(n);
+  VecN x = VecN::Zero();
+  MatN P = StationaryCovariance(models.At(speed_m_per_s(0)));
+  const MatN I = MatN::Identity();
+  for (long k = 0; k < n; ++k) {
+    const SpeedModel& m = models.At(speed_m_per_s(k));
+    if (k > 0) {
+      x = m.F * x;
+      P = Symmetric(m.F * P * m.F.transpose() + m.Q);
+    }
+    const VecY y = acc.row(k).transpose();
+    const VecY e = y - m.H * x;
+    const MatY S = m.H * P * m.H.transpose() + R;
+    const Eigen::LLT<MatY> llt(S);
+    const MatNY K = llt.solve(m.H * P).transpose();  // P H^T S^-1 (S, P symmetric)
+    x += K * e;
+    const MatN ikh = I - K * m.H;
+    P = Symmetric(ikh * P * ikh.transpose() + K * R * K.transpose());
+    out.nis(k) = e.dot(llt.solve(e));
+    xf[k] = x;
+    pf[k] = P;
+  }
+
+  // Backward pass (RTS).
+  out.road_m.resize(n, 4);
+  out.road_std_m.resize(n, 4);
+  VecN xs = xf[n - 1];
+  MatN ps = pf[n - 1];
+  auto record = [&](long k) {
+    out.road_m.row(k) = xs.segment<4>(kZ).transpose();
+    out.road_std_m.row(k) = ps.diagonal().segment<4>(kZ).cwiseMax(0.0).cwiseSqrt().transpose();
+  };
+  record(n - 1);
+  for (long k = n - 2; k >= 0; --k) {
+    const SpeedModel& m = models.At(speed_m_per_s(k + 1));
+    const MatN pp = Symmetric(m.F * pf[k] * m.F.transpose() + m.Q);
+    const Eigen::LDLT<MatN> ldlt(pp);
+    const MatN J = ldlt.solve(m.F * pf[k]).transpose();  // P_k F^T P_{k+1|k}^-1
+    xs = xf[k] + J * (xs - m.F * xf[k]);
+    ps = Symmetric(pf[k] + J * (ps - pp) * J.transpose());
+    record(k);
+  }
+
+  out.summary.samples = n;
+  out.summary.mean_nis = out.nis.mean();
+  out.summary.speed_models = models.size();
+  if (o.tie_front_rear) TieFrontRear(x_m, vehicle.wheelbase_m, out);
+  return out;
+}
+
+}  // namespace roadprof::kalman

@@ -1,0 +1,128 @@
+#pragma once
+// Model-based road estimation: a Kalman filter and a Rauch-Tung-Striebel
+// smoother on the linearised 7-DOF ride model, with the road under each
+// wheel as augmented states. Needs no training and works at any speed.
+//
+// States (22): x = [q (7), q' (7), z (4), p (4)] with q the ride model's
+// coordinates (vehicle/model.h, Dof order), z the road height under each
+// wheel (fl fr rl rr, m) and p its slope dz/dx (m/m).
+//
+// Road prior. ISO 8608 gives the displacement PSD Gd(n) = Gd(n0)(n0/n)^2 in
+// spatial frequency n. In distance, each wheel's road is the shaping filter
+//   dz/dx = p - a z,   dp/dx = -b p + w(x),   E[w(x) w(x')] = q_x delta(x - x'),
+// whose one-sided PSD G_z(n) = 2 q_x / ((4 pi^2 n^2 + a^2)(4 pi^2 n^2 + b^2))
+// equals Gd(n0)(n0/n)^2 between the corners a = 2 pi n_low and
+// b = 2 pi n_high when q_x = 2 pi^2 n0^2 b^2 Gd(n0). The low corner keeps the
+// unobservable long waves (hills) bounded; the high corner makes z
+// differentiable, so the tyre damper's input r' = v (p - a z) is a state
+// (no white noise feeds the accelerations directly). Driven at speed v,
+// d/dt = v d/dx: the road's time constants scale with 1/v and the process
+// noise intensity in time is v q_x (w(v t) has intensity q_x / v, times v^2).
+//
+// Vehicle. M q'' + C q' + K q = K_r z + C_r z' (vehicle::LinearModel: tangent
+// rates at the static point, equivalent linear dampers), so with
+// z' = v (p - a z)
+//   q'' = M^-1 (-K q - C q' + (K_r - a v C_r) z + v C_r p).
+// Continuous system x' = A(v) x + G w, G = [0; 0; 0; I4]. Measurements: the
+// seven accelerations y = Out q'' = H(v) x + e, e ~ N(0, R), R diagonal from
+// the sensor noise RMS (a floor stands for model error: the real vehicle's
+// curves are not its tangents).
+//
+// Discretisation over a sample dt at speed v: F = exp(A dt) and
+// Q = int_0^dt exp(A s) G Qc G^T exp(A s)^T ds by Van Loan's method (one
+// matrix exponential of the 44 x 44 block [[-A, G Qc G^T], [0, A^T]] dt).
+// Both depend on v only, so they are computed once per speed and cached, the
+// speed rounded to speed_step_m_per_s (a changing speed is then time-varying
+// at no extra cost per sample).
+//
+// Filter: predict x = F x, P = F P F^T + Q; update with the innovation
+// e = y - H x, S = H P H^T + R, K = P H^T S^-1, x += K e and the Joseph form
+// P = (I - K H) P (I - K H)^T + K R K^T (stays symmetric positive definite
+// in floating point), symmetrised. The normalised innovation squared
+// e^T S^-1 e is chi-square with 7 degrees of freedom when the model is
+// right: its mean is a consistency check. Smoother (RTS, offline, whole run):
+// J_k = P_k F^T P_{k+1|k}^-1, x_k^s = x_k + J_k (x_{k+1}^s - F x_k),
+// P_k^s = P_k + J_k (P_{k+1}^s - P_{k+1|k}) J_k^T. Memory is linear in the
+// run: the filtered mean and covariance of every sample (22 + 22 x 22
+// doubles).
+//
+// Front and rear. The rear wheels roll over the front tracks a wheelbase
+// later in distance. The smoother estimates the four heights separately;
+// with tie_front_rear, each track's front and rear estimates of the same
+// road point (matched in x, interpolated) are averaged with inverse-variance
+// weights from the smoothed covariances, and that one track is written under
+// both wheels.
+//
+// Airborne tyres (tyre force zero, as on the paper's F roads at 30 m/s) are
+// outside a linear model: the estimate there is the model's best fit, not
+// the road. The filter's consistency figure (mean NIS) reports how far off
+// the model is.
+//
+// References: the approach of M. Doumiati, A. Victorino, A. Charara,
+// D. Lechner, "Estimation of road profile for vehicle dynamics motion:
+// experimental validation", American Control Conference 2011 (Kalman filter
+// on a suspension model with the road as a state), and of A. Gonzalez et al.
+// on road-profile estimation from vehicle accelerations; the shaping filter
+// for ISO 8608 roads follows e.g. J. Y. Wong, Theory of Ground Vehicles, 4th
+// ed., ch. 7. RTS smoother: H. E. Rauch, F. Tung, C. T. Striebel, AIAA J.
+// 3(8), 1965; S. Sarkka, Bayesian Filtering and Smoothing (Cambridge 2013),
+// ch. 8. Van Loan: C. F. Van Loan, IEEE Trans. Autom. Control 23(3), 1978.
+#include <cstdint>
+#include <string>
+
+#include "roadprof/common/types.h"
+#include "roadprof/vehicle/params.h"
+
+namespace roadprof::kalman {
+
+struct RoadSmootherOptions {
+  // Road roughness of the prior, Gd(n0) at n0 = 0.1 cycle/m (m^3); the
+  // default is class E's geometric mean (the paper's E and F roads; a
+  // rougher prior only trusts the measurements more).
+  double gd_n0_m3 = 4096e-6;
+  double low_cutoff_cycle_per_m = 0.02;  // a / 2 pi, below the scored band
+  double high_cutoff_cycle_per_m = 4.0;  // b / 2 pi, above it
+  // Sensor noise RMS on each linear channel (m/s^2) and on pitch and roll
+  // (rad/s^2; negative: the same number). Also a floor for model error.
+  double noise_rms_m_per_s2 = 0.2;
+  double noise_rms_rad_per_s2 = -1;
+  double speed_step_m_per_s = 0.05;  // speed rounding for the F, Q cache
+  bool tie_front_rear = true;
+  // Throws InputError naming the option.
+  void Validate() const;
+};
+
+struct RoadSmootherSummary {
+  long samples = 0;
+  double mean_nis = 0;  // mean normalised innovation squared (7 if consistent)
+  int speed_models = 0; // distinct (F, Q) pairs computed
+  std::string BriefReport() const;
+};
+
+struct RoadEstimate {
+  Mat road_m;      // [n x 4] smoothed road heights, fl fr rl rr
+  Mat road_std_m;  // [n x 4] their standard deviations (smoothed)
+  Vec nis;         // [n] normalised innovation squared per sample
+  RoadSmootherSummary summary;
+};
+
+// The discrete model at one speed (for tests and diagnostics):
+// x_{k+1} = F x_k + w_k, w_k ~ N(0, Q); y_k = H x_k + e_k.
+struct DiscreteModel {
+  Mat F;  // [22 x 22]
+  Mat Q;  // [22 x 22]
+  Mat H;  // [7 x 22]
+};
+DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& options,
+                         double speed_m_per_s, double dt_s);
+
+// Estimates the road under each wheel from accelerations acc ([n x 7],
+// kAccChannels order) sampled at rate_hz, at speed speed_m_per_s ([n], > 0;
+// one value per sample), front-axle positions x_m ([n], for the front/rear
+// tie; may be empty when tie_front_rear is off). Throws InputError for bad
+// options or data.
+RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
+                          const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                          const RoadSmootherOptions& options);
+
+}  // namespace roadprof::kalman
