@@ -2,7 +2,7 @@
 # bench_<topic>. Run e.g. `build/bench/bench_road`.
 file(GLOB ROADPROF_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cc)
 set(ROADPROF_BENCH_DEPS roadprof::common roadprof::io)
-foreach(module signal road plot vehicle nn train study)
+foreach(module signal road plot vehicle kalman nn train study)
   if(TARGET roadprof_${module})
     list(APPEND ROADPROF_BENCH_DEPS roadprof::${module})
   endif()

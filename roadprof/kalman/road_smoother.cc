@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
@@ -193,51 +194,83 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
   MatY R = MatY::Zero();
   for (int c = 0; c < kY; ++c) R(c, c) = (c < 5 ? ra * ra : rr * rr);
 
-  // Forward pass; the filtered mean and covariance of every sample are kept
-  // for the smoother.
+  // Forward pass. At a steady speed the covariance converges within a few
+  // hundred samples; from then on it is kept (not recomputed), which makes
+  // the pass matrix-vector work and stores one covariance for the stretch.
+  // Converged: every element changed by at most 1e-7 of its scale
+  // sqrt(b_ii b_jj) (scale-free: the states span metres to rad/s).
+  auto converged = [](const MatN& a, const MatN& b) {
+    const VecN d = b.diagonal().cwiseAbs().cwiseSqrt();
+    return ((a - b).cwiseAbs().array() <= 1e-7 * (d * d.transpose()).array()).all();
+  };
   std::vector<VecN> xf(n);
-  std::vector<MatN> pf(n);
+  std::vector<int> p_index(n);          // filtered covariance of sample k: pf[p_index[k]]
+  std::deque<MatN> pf;                  // distinct filtered covariances (no copies on growth)
+  std::vector<const SpeedModel*> model(n);
   RoadEstimate out;
   out.nis.resize(n);
   VecN x = VecN::Zero();
   MatN P = StationaryCovariance(models.At(speed_m_per_s(0)));
   const MatN I = MatN::Identity();
+  MatNY K;
+  Eigen::LLT<MatY> llt;
+  bool steady = false;
   for (long k = 0; k < n; ++k) {
     const SpeedModel& m = models.At(speed_m_per_s(k));
-    if (k > 0) {
-      x = m.F * x;
-      P = Symmetric(m.F * P * m.F.transpose() + m.Q);
+    model[k] = &m;
+    steady = steady && k > 0 && model[k - 1] == &m;
+    if (k > 0) x = m.F * x;
+    if (!steady) {
+      MatN pp = P;
+      if (k > 0) pp = Symmetric(m.F * P * m.F.transpose() + m.Q);
+      llt.compute(m.H * pp * m.H.transpose() + R);
+      K = llt.solve(m.H * pp).transpose();  // P H^T S^-1 (S, P symmetric)
+      const MatN ikh = I - K * m.H;
+      const MatN pn = Symmetric(ikh * pp * ikh.transpose() + K * R * K.transpose());
+      steady = k > 0 && model[k - 1] == &m && converged(pn, P);
+      P = pn;
+      if (!steady) pf.push_back(P);
     }
-    const VecY y = acc.row(k).transpose();
-    const VecY e = y - m.H * x;
-    const MatY S = m.H * P * m.H.transpose() + R;
-    const Eigen::LLT<MatY> llt(S);
-    const MatNY K = llt.solve(m.H * P).transpose();  // P H^T S^-1 (S, P symmetric)
+    const VecY e = acc.row(k).transpose() - m.H * x;
     x += K * e;
-    const MatN ikh = I - K * m.H;
-    P = Symmetric(ikh * P * ikh.transpose() + K * R * K.transpose());
     out.nis(k) = e.dot(llt.solve(e));
     xf[k] = x;
-    pf[k] = P;
+    p_index[k] = static_cast<int>(pf.size()) - 1;
   }
 
-  // Backward pass (RTS).
+  // Backward pass (RTS). The gain J depends only on the filtered covariance
+  // and the model, so it is reused while both stay the same; the smoothed
+  // covariance is recomputed until it converges likewise.
   out.road_m.resize(n, 4);
   out.road_std_m.resize(n, 4);
   VecN xs = xf[n - 1];
-  MatN ps = pf[n - 1];
+  MatN ps = pf[p_index[n - 1]];
   auto record = [&](long k) {
     out.road_m.row(k) = xs.segment<4>(kZ).transpose();
     out.road_std_m.row(k) = ps.diagonal().segment<4>(kZ).cwiseMax(0.0).cwiseSqrt().transpose();
   };
   record(n - 1);
+  MatN J, pp;
+  int j_index = -1;
+  const SpeedModel* j_model = nullptr;
+  bool ps_steady = false;
   for (long k = n - 2; k >= 0; --k) {
-    const SpeedModel& m = models.At(speed_m_per_s(k + 1));
-    const MatN pp = Symmetric(m.F * pf[k] * m.F.transpose() + m.Q);
-    const Eigen::LDLT<MatN> ldlt(pp);
-    const MatN J = ldlt.solve(m.F * pf[k]).transpose();  // P_k F^T P_{k+1|k}^-1
+    const SpeedModel& m = *model[k + 1];
+    const bool same = p_index[k] == j_index && &m == j_model;
+    if (!same) {
+      const MatN& p = pf[p_index[k]];
+      pp = Symmetric(m.F * p * m.F.transpose() + m.Q);
+      J = Eigen::LDLT<MatN>(pp).solve(m.F * p).transpose();  // P_k F^T P_{k+1|k}^-1
+      j_index = p_index[k];
+      j_model = &m;
+      ps_steady = false;
+    }
     xs = xf[k] + J * (xs - m.F * xf[k]);
-    ps = Symmetric(pf[k] + J * (ps - pp) * J.transpose());
+    if (!ps_steady) {
+      const MatN pn = Symmetric(pf[p_index[k]] + J * (ps - pp) * J.transpose());
+      ps_steady = same && converged(pn, ps);
+      ps = pn;
+    }
     record(k);
   }
 

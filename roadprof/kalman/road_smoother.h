@@ -83,8 +83,10 @@ struct RoadSmootherOptions {
   double low_cutoff_cycle_per_m = 0.02;  // a / 2 pi, below the scored band
   double high_cutoff_cycle_per_m = 4.0;  // b / 2 pi, above it
   // Sensor noise RMS on each linear channel (m/s^2) and on pitch and roll
-  // (rad/s^2; negative: the same number). Also a floor for model error.
-  double noise_rms_m_per_s2 = 0.2;
+  // (rad/s^2; negative: the same number). Also stands for model error: on
+  // the nonlinear jeep (class C-F roads, 10-30 m/s, no sensor noise) 1 m/s^2
+  // scored better in band than 0.05 or 0.2 in all but one of 12 cases.
+  double noise_rms_m_per_s2 = 1.0;
   double noise_rms_rad_per_s2 = -1;
   double speed_step_m_per_s = 0.05;  // speed rounding for the F, Q cache
   bool tie_front_rear = true;

@@ -1,0 +1,30 @@
+// Kalman filter + RTS smoother throughput (samples per second, one core).
+// Run: build/bench/bench_kalman
+#include <benchmark/benchmark.h>
+
+#include "roadprof/kalman/road_smoother.h"
+#include "roadprof/road/iso8608.h"
+#include "roadprof/vehicle/simulate.h"
+
+namespace {
+
+void BM_KalmanSmoother(benchmark::State& state) {
+  using namespace roadprof;
+  const vehicle::VehicleParams p = vehicle::DefaultJeep();
+  road::SynthesisOptions ro;
+  ro.road_class = "E";
+  ro.length_m = static_cast<double>(state.range(0));
+  ro.n_min_cpm = 0.1;
+  ro.n_max_cpm = 1.0;
+  const vehicle::Run run = vehicle::Simulate(p, road::SynthesizeRoad(ro), {});
+  const Vec v = Vec::Constant(run.t_s.size(), 30.0);
+  kalman::RoadSmootherOptions o;
+  for (auto _ : state) {
+    const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, 200.0, o);
+    benchmark::DoNotOptimize(e.road_m.data());
+  }
+  state.SetItemsProcessed(state.iterations() * run.t_s.size());
+}
+BENCHMARK(BM_KalmanSmoother)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
