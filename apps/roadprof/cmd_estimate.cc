@@ -1,5 +1,6 @@
-// roadprof estimate: road profiles from accelerations alone with a trained
-// NARX network, closed loop (its own past estimates fed back).
+// roadprof estimate: road profiles from accelerations alone, with a trained
+// NARX network in closed loop (its own past estimates fed back), or with the
+// model-based Kalman filter + RTS smoother on the vehicle's ride model.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -9,21 +10,85 @@
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/kalman/road_smoother.h"
 #include "roadprof/nn/delays.h"
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/run_data.h"
+#include "roadprof/road/iso8608.h"
+#include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/simulate.h"
 
 namespace {
 
 using namespace roadprof;
 
 struct EstimateArgs {
+  std::string method = "narx";
   std::string model, data, out;
   bool open_loop = false;
+  // kalman
+  std::string vehicle;  // empty: the built-in jeep
+  std::string road_class;
+  double gd_n0_m3 = 0;
+  double speed_m_per_s = 0;  // 0: from x_m
+  kalman::RoadSmootherOptions kalman;
 };
 
+// Speed at each sample from the front-axle positions (central differences).
+Vec SpeedFromDistance(const vehicle::Run& run, const std::string& path) {
+  const long n = run.t_s.size();
+  if (run.x_m.size() != n)
+    throw InputError({path, 0, std::string(kDistanceColumn)},
+                     "the Kalman method needs the speed: give x_m in the data or --speed");
+  Vec v(n);
+  for (long k = 0; k < n; ++k) {
+    const long a = std::max(0L, k - 1), b = std::min(n - 1, k + 1);
+    v(k) = (run.x_m(b) - run.x_m(a)) / (run.t_s(b) - run.t_s(a));
+  }
+  return v;
+}
+
+void RunKalman(const EstimateArgs& a) {
+  const vehicle::VehicleParams p =
+      a.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(a.vehicle);
+  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  kalman::RoadSmootherOptions o = a.kalman;
+  if (a.gd_n0_m3 > 0)
+    o.gd_n0_m3 = a.gd_n0_m3;
+  else if (!a.road_class.empty())
+    o.gd_n0_m3 = road::IsoClassOf(a.road_class, "--class").geometric_mean;
+  const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
+                                    : SpeedFromDistance(run, a.data);
+  o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
+  const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
+  std::vector<std::string> names = {std::string(kTimeColumn)};
+  const bool has_x = run.x_m.size() > 0;
+  if (has_x) names.emplace_back(kDistanceColumn);
+  for (const auto& c : kRoadChannels) names.emplace_back(c);
+  Mat cols(run.t_s.size(), static_cast<long>(names.size()));
+  cols.col(0) = run.t_s;
+  if (has_x) cols.col(1) = run.x_m;
+  cols.rightCols(4) = e.road_m;
+  io::WriteCsv(
+      a.out, names, cols,
+      {"roadprof estimate --method kalman: vehicle " +
+           (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " + a.data,
+       "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
+       "ride model, road prior Gd(n0) = " +
+           std::to_string(o.gd_n0_m3) + " m^3",
+       e.summary.BriefReport()});
+  std::printf("%s\nestimated %ld samples (%s) -> %s\n", e.summary.BriefReport().c_str(),
+              static_cast<long>(run.t_s.size()), a.data.c_str(), a.out.c_str());
+}
+
 void Run(const EstimateArgs& a) {
+  if (a.method == "kalman") {
+    if (!a.model.empty() || a.open_loop)
+      throw InputError({"", 0, "--model"}, "--model and --open-loop are for --method narx");
+    return RunKalman(a);
+  }
+  if (a.model.empty()) throw InputError({"", 0, "--model"}, "--method narx needs --model");
   const nn::NarxModel model = nn::LoadNarx(a.model);
   const nn::RunData d = nn::ReadRunFile(a.data, model.input_channels, model.output_channels,
                                         /*require_outputs=*/a.open_loop);
@@ -68,8 +133,12 @@ void Run(const EstimateArgs& a) {
 
 void Setup(CLI::App& app) {
   auto a = std::make_shared<EstimateArgs>();
-  app.add_option("--model", a->model, "NARX model file from roadprof train (JSON)")
-      ->required()
+  app.add_option("--method", a->method,
+                 "narx: a trained network (--model); kalman: Kalman filter + RTS smoother on "
+                 "the vehicle model (--vehicle), no training")
+      ->check(CLI::IsMember({"narx", "kalman"}))
+      ->capture_default_str();
+  app.add_option("--model", a->model, "NARX model file from roadprof train (JSON); narx only")
       ->check(CLI::ExistingFile);
   app.add_option(
          "--data", a->data,
@@ -79,6 +148,22 @@ void Setup(CLI::App& app) {
   app.add_option("--out", a->out, "Estimate CSV to write: t_s,x_m,road_fl,..,road_rr")->required();
   app.add_flag("--open-loop", a->open_loop,
                "Diagnostic: feed back the TRUE road_* columns of --data instead of the estimates");
+  auto* k = app.add_option_group("kalman", "Options of --method kalman");
+  k->add_option("--vehicle", a->vehicle, "Vehicle TOML (default: the built-in jeep)")
+      ->check(CLI::ExistingFile);
+  k->add_option("--class", a->road_class,
+                "ISO 8608 class of the road prior (A..H; default E's Gd(n0) = 4096e-6 m^3)");
+  k->add_option("--gd-n0", a->gd_n0_m3, "Road prior Gd(n0), m^3 (overrides --class)");
+  k->add_option("--speed", a->speed_m_per_s, "Constant speed, m/s (default: from x_m)");
+  k->add_option("--noise-rms", a->kalman.noise_rms_m_per_s2,
+                "Sensor noise RMS, m/s^2 (and rad/s^2); also stands for model error")
+      ->capture_default_str();
+  k->add_option("--low-cutoff", a->kalman.low_cutoff_cycle_per_m,
+                "Road prior's low corner, cycle/m (long waves the accelerations cannot see)")
+      ->capture_default_str();
+  k->add_option("--high-cutoff", a->kalman.high_cutoff_cycle_per_m,
+                "Road prior's high corner, cycle/m")
+      ->capture_default_str();
   app.callback([a] { Run(*a); });
 }
 

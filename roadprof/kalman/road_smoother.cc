@@ -183,8 +183,7 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
   Require(speed_m_per_s.size() == n, "speed_m_per_s", "needs one speed per sample");
   Require(std::isfinite(rate_hz) && rate_hz > 0, "rate_hz", "must be positive");
   for (long k = 0; k < n; ++k)
-    Require(std::isfinite(speed_m_per_s(k)) && speed_m_per_s(k) >= 0.5 &&
-                speed_m_per_s(k) <= 100,
+    Require(std::isfinite(speed_m_per_s(k)) && speed_m_per_s(k) >= 0.5 && speed_m_per_s(k) <= 100,
             "speed_m_per_s", "must be within 0.5..100 m/s at every sample");
   Require(!o.tie_front_rear || x_m.size() == n, "x_m", "needed for the front/rear tie");
 
@@ -204,8 +203,8 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
     return ((a - b).cwiseAbs().array() <= 1e-7 * (d * d.transpose()).array()).all();
   };
   std::vector<VecN> xf(n);
-  std::vector<int> p_index(n);          // filtered covariance of sample k: pf[p_index[k]]
-  std::deque<MatN> pf;                  // distinct filtered covariances (no copies on growth)
+  std::vector<int> p_index(n);  // filtered covariance of sample k: pf[p_index[k]]
+  std::deque<MatN> pf;          // distinct filtered covariances (no copies on growth)
   std::vector<const SpeedModel*> model(n);
   RoadEstimate out;
   out.nis.resize(n);

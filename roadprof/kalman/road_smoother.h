@@ -96,8 +96,8 @@ struct RoadSmootherOptions {
 
 struct RoadSmootherSummary {
   long samples = 0;
-  double mean_nis = 0;  // mean normalised innovation squared (7 if consistent)
-  int speed_models = 0; // distinct (F, Q) pairs computed
+  double mean_nis = 0;   // mean normalised innovation squared (7 if consistent)
+  int speed_models = 0;  // distinct (F, Q) pairs computed
   std::string BriefReport() const;
 };
 

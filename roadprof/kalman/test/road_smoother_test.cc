@@ -171,9 +171,9 @@ TEST(RoadSmootherTest, RefusesBadOptionsAndData) {
                InputError);
   EXPECT_THROW(EstimateRoad(p, acc, Vec::Constant(10, 0.0), Vec::LinSpaced(10, 0, 1), 200, o),
                InputError);
-  EXPECT_THROW(EstimateRoad(p, Mat::Zero(10, 6), Vec::Constant(10, 20.0),
-                            Vec::LinSpaced(10, 0, 1), 200, o),
-               InputError);
+  EXPECT_THROW(
+      EstimateRoad(p, Mat::Zero(10, 6), Vec::Constant(10, 20.0), Vec::LinSpaced(10, 0, 1), 200, o),
+      InputError);
 }
 
 }  // namespace
