@@ -13,6 +13,7 @@
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/run_data.h"
+#include "roadprof/study/run_identity.h"
 
 namespace {
 
@@ -57,6 +58,12 @@ void Run(const EstimateArgs& a) {
           : "closed loop: estimated from the accelerations alone (own estimates fed back)",
       "start-up: the first " + std::to_string(model.history()) +
           " rows use held first inputs and zero-scaled past outputs (transient)"};
+  // The run's identity, which `evaluate` checks against the truth it is given.
+  study::RunIdentity id;
+  id.channels = model.input_channels;
+  id.rows = d.rows();
+  id.hash = study::HashColumns(d.inputs);
+  comments.push_back(study::RunIdentityComment(id));
   if (model.lookahead() > 0)
     comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
                        " samples: the last rows hold the final input");

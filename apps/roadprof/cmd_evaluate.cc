@@ -11,6 +11,7 @@
 #include "roadprof/road/profile.h"
 #include "roadprof/road/track_file.h"
 #include "roadprof/study/metrics.h"
+#include "roadprof/study/run_identity.h"
 #include "roadprof/vehicle/params.h"
 
 namespace roadprof::cli {
@@ -36,6 +37,45 @@ void RequireSameColumn(const io::CsvTable& truth, const io::CsvTable& est, const
       throw InputError({est.source, est.LineOf(i), name},
                        "differs from the truth's (" + truth.source +
                            ") at the same row: is this the estimate of that run?");
+}
+
+// Checks the run identity the estimate records (run_identity.h) against the
+// run file given as truth: refuses another run's truth, warns when it
+// cannot check.
+void CheckRunIdentity(const io::CsvTable& truth, const io::CsvTable& est) {
+  bool malformed = false;
+  const auto id = study::FindRunIdentity(est.comments, &malformed);
+  if (!id) {
+    std::fprintf(stderr,
+                 "roadprof evaluate: warning: %s %s; cannot check that it is the estimate of "
+                 "%s (t_s and x_m only are compared)\n",
+                 est.source.c_str(),
+                 malformed ? "has a malformed 'run identity' comment"
+                           : "records no run identity (an older roadprof, or not from "
+                             "`roadprof estimate`)",
+                 truth.source.c_str());
+    return;
+  }
+  for (const auto& c : id->channels)
+    if (!truth.Has(c)) {
+      std::fprintf(stderr,
+                   "roadprof evaluate: warning: %s has no column %s, so the run identity of %s "
+                   "cannot be checked\n",
+                   truth.source.c_str(), c.c_str(), est.source.c_str());
+      return;
+    }
+  Mat cols(truth.rows(), static_cast<long>(id->channels.size()));
+  for (size_t k = 0; k < id->channels.size(); ++k)
+    cols.col(static_cast<long>(k)) = truth.Column(id->channels[k]);
+  study::RunIdentity got = *id;
+  got.rows = truth.rows();
+  got.hash = study::HashColumns(cols);
+  if (got.rows != id->rows || got.hash != id->hash)
+    throw InputError({est.source, 0, "run identity"},
+                     "the estimate was made from another run than " + truth.source + " (its " +
+                         study::RunIdentityComment(*id) + "; the truth's accelerations give " +
+                         study::RunIdentityComment(got) +
+                         "): score it against the run file it was estimated from");
 }
 
 // The true heights under the four wheels at the estimate's positions: from a
@@ -69,6 +109,7 @@ Mat TruthAt(const EvaluateArgs& a, const io::CsvTable& est, const Vec& x_est) {
     throw InputError({a.truth, 0, ""}, "has " + std::to_string(truth.rows()) +
                                            " rows, the estimate " + std::to_string(est.rows()) +
                                            ": a run file must be the one the estimate came from");
+  CheckRunIdentity(truth, est);
   RequireSameColumn(truth, est, "t_s", 1e-9);
   RequireSameColumn(truth, est, "x_m", 1e-9);
   for (int w = 0; w < 4; ++w) out.col(w) = truth.Column(kRoadChannels[w]);
@@ -76,11 +117,19 @@ Mat TruthAt(const EvaluateArgs& a, const io::CsvTable& est, const Vec& x_est) {
 }
 
 void Run(const EvaluateArgs& a) {
+  // Options first, before any file is read (a bad option is not the file's fault).
   study::ScoreOptions so;
   std::tie(so.band_min_cycle_per_m, so.band_max_cycle_per_m) = road::ParseBand(a.band, "--band");
   so.segment_length = a.segment;
-  so.Validate();
-  Require(a.skip_m >= 0, "--skip-m", "must be >= 0");
+  try {
+    so.Validate();
+  } catch (const InputError& err) {
+    const std::string f = err.where().field;
+    throw InputError({"", 0, f == "segment_length" ? "--segment" : "--" + f}, err.bare_message());
+  }
+  Require(std::isfinite(a.skip_m) && a.skip_m >= 0, "--skip-m", "must be a number >= 0 (m)");
+  Require(std::isfinite(a.wheelbase_m) && a.wheelbase_m > 0 && a.wheelbase_m < 100, "--wheelbase",
+          "must be a number in (0, 100) m");
   const io::CsvTable est = io::ReadCsv(a.estimate);
   const Vec x = est.Column("x_m");
   io::RequireUniformSpacing(est, "x_m", 1e-4);
@@ -95,9 +144,10 @@ void Run(const EvaluateArgs& a) {
   } catch (const InputError& err) {
     const std::string f = err.where().field;
     throw InputError({"", 0,
-                      f == "skip_m" ? "--skip-m"
-                      : f == "band" ? "--band"
-                                    : f},
+                      f == "skip_m"           ? "--skip-m"
+                      : f == "band"           ? "--band"
+                      : f == "segment_length" ? "--segment"
+                                              : f},
                      err.bare_message());
   }
   for (const auto& c : est.comments)
@@ -126,9 +176,21 @@ void Run(const EvaluateArgs& a) {
   }
   std::printf("%-5s %8.4f %8.4f %8.4f\n", "mean", ws.mean_time_correlation,
               ws.mean_psd_log_correlation, ws.mean_psd_linear_correlation);
+  std::printf("%-5s %14s %14s %10s %10s %10s\n", "wheel", "psd_err_db_mean", "psd_err_db_max",
+              "iri_true", "iri_est", "iri_err_%");
+  for (const auto& s : ws.wheels)
+    std::printf("%-5s %14.2f %14.2f %10.3f %10.3f %10.1f\n", s.wheel.c_str(),
+                s.psd_level_error_mean_db, s.psd_level_error_max_db, s.iri_true_m_per_km,
+                s.iri_estimate_m_per_km, s.iri_mean_abs_error_pct);
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   j["mean"] = {{"time_correlation", ws.mean_time_correlation},
                {"psd_log_correlation", ws.mean_psd_log_correlation},
-               {"psd_linear_correlation", ws.mean_psd_linear_correlation}};
+               {"psd_linear_correlation", ws.mean_psd_linear_correlation},
+               {"psd_level_error_mean_db", ws.mean_psd_level_error_mean_db},
+               {"psd_level_error_max_db", ws.mean_psd_level_error_max_db},
+               {"iri_true_m_per_km", num(ws.mean_iri_true_m_per_km)},
+               {"iri_estimate_m_per_km", num(ws.mean_iri_estimate_m_per_km)},
+               {"iri_mean_abs_error_pct", num(ws.mean_iri_mean_abs_error_pct)}};
   if (!a.json.empty()) io::WriteJsonFile(a.json, j);
 }
 

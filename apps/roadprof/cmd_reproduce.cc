@@ -49,8 +49,20 @@ void Run(const ReproduceArgs& a) {
     std::printf("variant %s on combination %d: closed-loop r_mean %.3f, %d epochs, %.2f s\n",
                 row.label.c_str(), row.combination, row.mean_time_correlation, row.training.epochs,
                 row.training.time_s);
-  std::printf("wrote %s/report.md, table3.csv, table3.json%s (%.1f s)\n", a.out.c_str(),
-              a.no_figures ? "" : ", figures/", r.total_time_s);
+  for (const auto& c : r.paper_network)
+    std::printf(
+        "paper's NARX (closed-loop trained) on combination %d: r_mean %.3f, r_fl %.3f, "
+        "psd_log %.3f\n",
+        c.combination.id, c.mean_time_correlation, c.wheels[0].time_correlation,
+        c.mean_psd_log_correlation);
+  for (const auto& c : r.sensitivity)
+    std::printf("sensitivity (vehicle %s) on combination %d: r_mean %.3f\n", c.vehicle.c_str(),
+                c.combination.id, c.mean_time_correlation);
+  if (!r.sensitivity_note.empty()) std::printf("sensitivity row %s\n", r.sensitivity_note.c_str());
+  std::printf(
+      "wrote %s/report.md, table3.csv, table3.json%s, timings.json (%.1f s before "
+      "figures)\n",
+      a.out.c_str(), a.no_figures ? "" : ", figures/", r.total_time_s);
 }
 
 void Setup(CLI::App& app) {
@@ -59,14 +71,20 @@ void Setup(CLI::App& app) {
                  "Study definition (TOML); default: the paper's study (Tables 1-2: four 1000 m "
                  "ISO 8608 roads E, F, E, F in 0.1-1 cycle/m, the jeep at 30 m/s, 200 Hz, "
                  "five combinations)");
-  app.add_option("--out", a->out, "Output folder (created if missing)")->capture_default_str();
+  app.add_option("--out", a->out,
+                 "Output folder; written whole at the end (an existing results folder is "
+                 "replaced, any other existing folder refused)")
+      ->capture_default_str();
   app.add_flag("--quick", a->quick,
                "A shortened study (250 m roads, 25 epochs, two combinations) for smoke tests");
   app.add_flag("--print-study", a->print_study,
                "Print the study definition (TOML) and exit: a starting point for --study");
   app.add_flag("--no-figures", a->no_figures, "Skip the figures (no gnuplot needed)");
   app.add_option("--threads", a->threads,
-                 "Networks trained at once (0: one per core); results do not depend on it")
+                 "Networks trained at once, 0.." +
+                     std::to_string(study::ReproduceOptions::kMaxThreads) +
+                     " (0: one per core; never more than there are networks); results do not "
+                     "depend on it")
       ->capture_default_str();
   app.add_flag("--quiet", a->quiet, "No progress lines on stderr");
   app.callback([a] { Run(*a); });

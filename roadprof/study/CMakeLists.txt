@@ -1,5 +1,6 @@
 roadprof_module(study
-  SOURCES definition.cc metrics.cc report.cc figures.cc reproduce.cc
+  SOURCES definition.cc metrics.cc report.cc figures.cc reproduce.cc results_folder.cc
+          run_identity.cc
   DEPS roadprof::common roadprof::io roadprof::signal roadprof::road roadprof::plot
        roadprof::train roadprof::nn roadprof::vehicle nlohmann_json::nlohmann_json)
 roadprof_test(study_test

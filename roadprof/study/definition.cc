@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <set>
@@ -60,22 +61,30 @@ void StudyDefinition::Validate() const {
   Require(rate_hz > 0 && rate_hz <= 10000, "rate_hz", "must be in (0, 10000] Hz");
   Require(noise_rms_m_per_s2 >= 0, "noise_rms_m_per_s2", "must be >= 0");
   Require(skip_m >= 0, "skip_m", "must be >= 0");
-  Require(!network.hidden.empty(), "network.hidden", "needs at least one hidden layer");
-  for (int h : network.hidden) Require(h >= 1, "network.hidden", "layer sizes must be >= 1");
-  Require(network.algorithm == "lm" || network.algorithm == "bfgs" || network.algorithm == "scg",
-          "network.algorithm", "must be lm, bfgs or scg");
-  Require(network.epochs >= 1, "network.epochs", "must be >= 1");
-  Require(network.max_fail >= 1, "network.max_fail", "must be >= 1");
-  Require(network.restarts >= 1, "network.restarts", "must be >= 1");
-  // Parse the delay lists now, so that a typo is refused before any work.
-  const std::vector<int> din = nn::ParseDelays(network.input_delays, "network.input_delays");
-  const std::vector<int> dfb = nn::ParseDelays(network.feedback_delays, "network.feedback_delays");
-  for (int d : dfb) Require(d >= 1, "network.feedback_delays", "feedback delays must be >= 1");
+  // The networks' settings; the delay lists are parsed now, so that a typo
+  // is refused before any work. Returns the metres of history they need.
+  auto check_network = [&](const NetworkSpec& net, const std::string& f) {
+    Require(!net.hidden.empty(), f + ".hidden", "needs at least one hidden layer");
+    for (int h : net.hidden) Require(h >= 1, f + ".hidden", "layer sizes must be >= 1");
+    Require(net.algorithm == "lm" || net.algorithm == "bfgs" || net.algorithm == "scg",
+            f + ".algorithm", "must be lm, bfgs or scg");
+    Require(net.epochs >= 1, f + ".epochs", "must be >= 1");
+    Require(net.max_fail >= 1, f + ".max_fail", "must be >= 1");
+    Require(net.restarts >= 1, f + ".restarts", "must be >= 1");
+    Require(net.closed_loop_epochs >= 0, f + ".closed_loop_epochs", "must be >= 0");
+    Require(std::isfinite(net.closed_loop_window_s), f + ".closed_loop_window_s",
+            "must be a number (<= 0: whole blocks)");
+    const std::vector<int> din = nn::ParseDelays(net.input_delays, f + ".input_delays");
+    const std::vector<int> dfb = nn::ParseDelays(net.feedback_delays, f + ".feedback_delays");
+    for (int d : dfb) Require(d >= 1, f + ".feedback_delays", "feedback delays must be >= 1");
+    return (std::max(din.back(), dfb.empty() ? 0 : dfb.back()) - std::min(0, din.front())) *
+           speed_m_per_s / rate_hz;
+  };
+  double history_m = check_network(network, "network");
+  if (paper_network_rows)
+    history_m = std::max(history_m, check_network(paper_network, "paper_network"));
   // Each road must leave samples to train and score after the transient
   // (the run starts with the rear axle on the road: length - 2.3 m or so).
-  const double history_m =
-      (std::max(din.back(), dfb.empty() ? 0 : dfb.back()) - std::min(0, din.front())) *
-      speed_m_per_s / rate_hz;
   for (size_t i = 0; i < roads.size(); ++i)
     Require(skip_m + history_m + 64 * speed_m_per_s / rate_hz + 5.0 < roads[i].length_m, "skip_m",
             "leaves too little of road '" + roads[i].name +
@@ -103,6 +112,19 @@ void StudyDefinition::Validate() const {
             "must be lm, bfgs or scg");
   Require(compare_combination == 0 || ids.count(compare_combination) == 1, "compare.combination",
           "must be 0 or the id of a combination");
+  Require(sensitivity_vehicle_file.empty() || ids.count(sensitivity_combination) == 1,
+          "sensitivity.combination", "must be the id of a combination");
+}
+
+NetworkSpec PaperNetwork() {
+  NetworkSpec n;
+  n.input_delays = "0:2";
+  n.feedback_delays = "1:2";
+  // Measured (README): 50 closed-loop epochs lift combination 1 from r = 0.34
+  // (open loop only) to about 0.8; three restarts guard against a poor start.
+  n.restarts = 3;
+  n.closed_loop_epochs = 50;
+  return n;
 }
 
 StudyDefinition PaperStudy() {
@@ -119,6 +141,9 @@ StudyDefinition PaperStudy() {
                     {3, {"road2"}, "road3", 0.80, 0.98},
                     {4, {"road1", "road2"}, "road4", 0.82, 0.99},
                     {5, {"road1", "road2"}, "road3", 0.81, 0.98}};
+  // The other reading of the jeep's rear spring and dampers (issue 8.7),
+  // relative to the working folder: found when run from the repository.
+  s.sensitivity_vehicle_file = "data/vehicles/jeep_other_reading.toml";
   return s;
 }
 
@@ -131,6 +156,10 @@ StudyDefinition QuickStudy() {
   s.network.input_delays = "-8:2:8";
   s.combinations.resize(2);
   s.compare_algorithms = {"lm", "scg"};
+  s.paper_network.epochs = 25;
+  s.paper_network.restarts = 1;
+  s.paper_network.closed_loop_epochs = 5;
+  s.sensitivity_vehicle_file.clear();
   return s;
 }
 
@@ -166,6 +195,30 @@ int LineOf(const toml::table& table, const std::string& field) {
 }
 }  // namespace
 
+namespace {
+// A [network] or [paper_network] table; keys left out keep *net's values.
+void ReadNetwork(io::TomlSection& net, NetworkSpec* n) {
+  const std::vector<double> fallback(n->hidden.begin(), n->hidden.end());
+  const auto hidden = net.NumberArray("hidden", fallback);
+  n->hidden.clear();
+  for (double h : hidden) {
+    if (h != static_cast<int>(h) || h < 1) net.Fail("hidden", "layer sizes must be integers >= 1");
+    n->hidden.push_back(static_cast<int>(h));
+  }
+  n->input_delays = net.String("input_delays", n->input_delays);
+  n->feedback_delays = net.String("feedback_delays", n->feedback_delays);
+  n->algorithm = net.String("algorithm", n->algorithm);
+  n->epochs = static_cast<int>(net.Integer("epochs", n->epochs));
+  n->max_fail = static_cast<int>(net.Integer("max_fail", n->max_fail));
+  n->restarts = static_cast<int>(net.Integer("restarts", n->restarts));
+  n->seed = static_cast<std::uint64_t>(net.Integer("seed", static_cast<long long>(n->seed)));
+  n->closed_loop_epochs =
+      static_cast<int>(net.Integer("closed_loop_epochs", n->closed_loop_epochs));
+  n->closed_loop_window_s = net.Number("closed_loop_window_s", n->closed_loop_window_s);
+  net.RejectUnknown();
+}
+}  // namespace
+
 StudyDefinition ReadStudyToml(const std::string& path) {
   const toml::table table = io::ParseTomlFile(path);
   io::TomlSection top(table, path);
@@ -196,23 +249,16 @@ StudyDefinition ReadStudyToml(const std::string& path) {
     rs.RejectUnknown();
     s.roads.push_back(r);
   }
-  if (auto net = top.Table("network")) {
-    const auto hidden = net->NumberArray("hidden", {6, 6});
-    s.network.hidden.clear();
-    for (double h : hidden) {
-      if (h != static_cast<int>(h) || h < 1)
-        net->Fail("hidden", "layer sizes must be integers >= 1");
-      s.network.hidden.push_back(static_cast<int>(h));
-    }
-    s.network.input_delays = net->String("input_delays", s.network.input_delays);
-    s.network.feedback_delays = net->String("feedback_delays", s.network.feedback_delays);
-    s.network.algorithm = net->String("algorithm", s.network.algorithm);
-    s.network.epochs = static_cast<int>(net->Integer("epochs", s.network.epochs));
-    s.network.max_fail = static_cast<int>(net->Integer("max_fail", s.network.max_fail));
-    s.network.restarts = static_cast<int>(net->Integer("restarts", s.network.restarts));
-    s.network.seed =
-        static_cast<std::uint64_t>(net->Integer("seed", static_cast<long long>(s.network.seed)));
-    net->RejectUnknown();
+  if (auto net = top.Table("network")) ReadNetwork(*net, &s.network);
+  if (auto net = top.Table("paper_network")) {
+    s.paper_network_rows = net->Bool("enabled", s.paper_network_rows);
+    ReadNetwork(*net, &s.paper_network);
+  }
+  if (auto sens = top.Table("sensitivity")) {
+    s.sensitivity_vehicle_file = sens->String("vehicle_file", "");
+    s.sensitivity_combination =
+        static_cast<int>(sens->Integer("combination", s.sensitivity_combination));
+    sens->RejectUnknown();
   }
   for (auto& cs : top.TableArray("combinations")) {
     Combination c;
@@ -274,13 +320,18 @@ std::string StudyToToml(const StudyDefinition& s) {
     if (!r.role.empty()) o << "role = " << str(r.role) << "\n";
     o << "\n";
   }
-  o << "[network]\nhidden = [";
-  for (size_t i = 0; i < s.network.hidden.size(); ++i) o << (i ? ", " : "") << s.network.hidden[i];
-  o << "]\ninput_delays = " << str(s.network.input_delays)
-    << "\nfeedback_delays = " << str(s.network.feedback_delays)
-    << "\nalgorithm = " << str(s.network.algorithm) << "\nepochs = " << s.network.epochs
-    << "\nmax_fail = " << s.network.max_fail << "\nrestarts = " << s.network.restarts
-    << "\nseed = " << s.network.seed << "\n\n";
+  auto network = [&](const std::string& table, const NetworkSpec& n, const std::string& extra) {
+    o << "[" << table << "]\n" << extra << "hidden = [";
+    for (size_t i = 0; i < n.hidden.size(); ++i) o << (i ? ", " : "") << n.hidden[i];
+    o << "]\ninput_delays = " << str(n.input_delays)
+      << "\nfeedback_delays = " << str(n.feedback_delays) << "\nalgorithm = " << str(n.algorithm)
+      << "\nepochs = " << n.epochs << "\nmax_fail = " << n.max_fail << "\nrestarts = " << n.restarts
+      << "\nseed = " << n.seed << "\nclosed_loop_epochs = " << n.closed_loop_epochs
+      << "\nclosed_loop_window_s = " << Shortest{n.closed_loop_window_s} << "\n\n";
+  };
+  network("network", s.network, "");
+  network("paper_network", s.paper_network,
+          std::string("enabled = ") + (s.paper_network_rows ? "true" : "false") + "\n");
   for (const auto& c : s.combinations) {
     o << "[[combinations]]\nid = " << c.id << "\ntrain = [";
     for (size_t i = 0; i < c.train_roads.size(); ++i) o << (i ? ", " : "") << str(c.train_roads[i]);
@@ -296,6 +347,9 @@ std::string StudyToToml(const StudyDefinition& s) {
     o << (i ? ", " : "") << str(s.compare_algorithms[i]);
   o << "]\ncombination = " << s.compare_combination
     << "\npaper_network = " << (s.compare_paper_network ? "true" : "false") << "\n";
+  if (!s.sensitivity_vehicle_file.empty())
+    o << "\n[sensitivity]\nvehicle_file = " << str(s.sensitivity_vehicle_file)
+      << "\ncombination = " << s.sensitivity_combination << "\n";
   return o.str();
 }
 

@@ -48,7 +48,15 @@ struct NetworkSpec {
   int max_fail = 6;
   int restarts = 1;
   std::uint64_t seed = 1;
+  // After open-loop training, epochs of closed-loop retraining with dynamic
+  // derivatives (MATLAB's closeloop + train; nn/narx_trainer.h); 0: none.
+  int closed_loop_epochs = 0;
+  double closed_loop_window_s = 5.0;  // closed-loop runs cut into windows this long
 };
+
+// The paper's NARX (inputs 0:2, feedback 1:2, 6-6 tanh, LM) trained as
+// MATLAB users train it: open loop, then the loop closed and retrained.
+NetworkSpec PaperNetwork();
 
 struct StudyDefinition {
   std::string name = "paper";
@@ -68,6 +76,17 @@ struct StudyDefinition {
   // combination and score it in closed loop (and, as a labelled diagnostic,
   // in open loop with the true profiles fed back).
   bool compare_paper_network = true;
+  // Table 3 also for the paper's network trained the MATLAB way (open loop,
+  // then closed loop): its own rows, network "paper_narx", beside roadprof's
+  // default ("default").
+  bool paper_network_rows = true;
+  NetworkSpec paper_network = PaperNetwork();
+  // Sensitivity to the vehicle model: combination `sensitivity_combination`
+  // simulated (training and test runs) with this vehicle file instead and
+  // scored the same way; skipped with a note when the file does not exist.
+  // Empty: no sensitivity row.
+  std::string sensitivity_vehicle_file;
+  int sensitivity_combination = 1;
   // Throws InputError naming the field (and the source, when from a file).
   void Validate() const;
   const RoadSpec& Road(const std::string& name) const;

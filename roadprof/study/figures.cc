@@ -47,7 +47,10 @@ const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
 
 std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& out_dir) {
   std::vector<std::string> stems;
-  for (const auto& c : r.combinations) {
+  for (size_t ci = 0; ci < r.combinations.size(); ++ci) {
+    const CombinationResult& c = r.combinations[ci];
+    // The paper's network on the same combination, when the study trains it.
+    const CombinationResult* paper = ci < r.paper_network.size() ? &r.paper_network[ci] : nullptr;
     const std::string id = std::to_string(c.combination.id);
     // Time trace: a 40 m window from the middle of the scored record, mm.
     {
@@ -72,10 +75,19 @@ std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& o
         t.color = "#222222";
         t.line_width = 2.0;
         auto& e = ax.Add(x, 1e3 * c.estimate_m.col(w).segment(start, len),
-                         "estimated (NARX, closed loop)");
+                         "estimated (default NARX, closed loop)");
         e.color = "#d62728";
         e.dash = 2;
         e.line_width = 1.8;
+        if (paper != nullptr && paper->estimate_m.rows() == c.estimate_m.rows()) {
+          char r_p[32];
+          std::snprintf(r_p, sizeof r_p, "%.3f", paper->wheels[w].time_correlation);
+          auto& p = ax.Add(x, 1e3 * paper->estimate_m.col(w).segment(start, len),
+                           std::string("paper's NARX, closed loop (r = ") + r_p + ")");
+          p.color = "#1f77b4";
+          p.dash = 3;
+          p.line_width = 1.4;
+        }
       }
       Save(fig, out_dir, "combination_" + id + "_time", &stems);
     }
@@ -109,6 +121,14 @@ std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& o
       auto& b = ax.Add(f, ge, "estimated (closed loop)");
       b.color = "#d62728";
       b.dash = 2;
+      if (paper != nullptr && paper->estimate_m.rows() == c.estimate_m.rows()) {
+        const auto pp = signal::WelchPsd(paper->estimate_m.col(0), 1.0 / c.spacing_m, wo);
+        Vec gp(keep.size());
+        for (size_t k = 0; k < keep.size(); ++k) gp[k] = std::max(pp.density[keep[k]], 1e-16);
+        auto& p = ax.Add(f, gp, "paper's NARX (closed loop)");
+        p.color = "#1f77b4";
+        p.dash = 3;
+      }
       ax.x_range = std::make_pair(road.band_min_cycle_per_m / 2, road.band_max_cycle_per_m * 2);
       ax.y_range = std::make_pair(1e-8, 1e-1);
       plot::AddIsoClassBands(ax);

@@ -6,6 +6,7 @@
 
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
+#include "roadprof/road/iri.h"
 #include "roadprof/signal/stats.h"
 
 namespace roadprof::study {
@@ -13,7 +14,84 @@ namespace roadprof::study {
 void ScoreOptions::Validate() const {
   Require(band_min_cycle_per_m > 0 && band_max_cycle_per_m > band_min_cycle_per_m, "band",
           "needs 0 < NMIN < NMAX (cycle/m)");
+  Require(std::isfinite(band_min_cycle_per_m) && std::isfinite(band_max_cycle_per_m), "band",
+          "must be finite numbers (cycle/m)");
   Require(segment_length == 0 || segment_length >= 16, "segment_length", "must be 0 or >= 16");
+  Require(std::isfinite(iri_segment_m) && iri_segment_m > 0, "iri_segment_m", "must be > 0 m");
+}
+
+namespace {
+
+// PSD level error over third-octave bands (metrics.h).
+void ScorePsdLevel(const signal::Spectrum& truth, const signal::Spectrum& est, double n_min,
+                   double n_max, WheelScore* s) {
+  double sum = 0, worst = 0;
+  int bands = 0;
+  for (int k = static_cast<int>(std::floor(10 * std::log10(n_min))) - 1;
+       k <= static_cast<int>(std::ceil(10 * std::log10(n_max))) + 1; ++k) {
+    const double centre = std::pow(10.0, k / 10.0);
+    if (centre < n_min * (1 - 1e-9) || centre > n_max * (1 + 1e-9)) continue;
+    const double lo = std::max(n_min, centre * std::pow(10.0, -0.05));
+    const double hi = std::min(n_max, centre * std::pow(10.0, 0.05));
+    const double pt = truth.BandPower(lo, hi);
+    if (!(pt > 0)) continue;  // no bin in the band (short record)
+    // An estimate with no power there: cap the error at 300 dB, not infinity.
+    const double pe = std::max(est.BandPower(lo, hi), pt * 1e-30);
+    const double db = std::abs(10 * std::log10(pe / pt));
+    sum += db;
+    worst = std::max(worst, db);
+    ++bands;
+  }
+  s->psd_level_bands = bands;
+  s->psd_level_error_mean_db = bands > 0 ? sum / bands : 0.0;
+  s->psd_level_error_max_db = worst;
+}
+
+// IRI per segment of truth and estimate (metrics.h).
+void ScoreIri(const Vec& truth, const Vec& est, double spacing_m, double segment_m, WheelScore* s) {
+  road::IriOptions io;
+  io.segment_m = segment_m;
+  if (static_cast<double>(truth.size() - 1) * spacing_m < segment_m) return;  // no whole segment
+  const auto it = road::ComputeIri(truth, 0.0, spacing_m, io);
+  const auto ie = road::ComputeIri(est, 0.0, spacing_m, io);
+  const size_t n = std::min(it.size(), ie.size());
+  if (n == 0) return;
+  double t = 0, e = 0, err = 0;
+  for (size_t i = 0; i < n; ++i) {
+    t += it[i].iri_m_per_km / n;
+    e += ie[i].iri_m_per_km / n;
+    err += 100 * std::abs(ie[i].iri_m_per_km - it[i].iri_m_per_km) /
+           std::max(it[i].iri_m_per_km, 1e-12) / n;
+  }
+  s->iri_segments = static_cast<int>(n);
+  s->iri_true_m_per_km = t;
+  s->iri_estimate_m_per_km = e;
+  s->iri_mean_abs_error_pct = err;
+}
+
+}  // namespace
+
+void FillMeans(WheelScores* out) {
+  const double k = 1.0 / std::max<size_t>(1, out->wheels.size());
+  out->mean_time_correlation = out->mean_psd_log_correlation = 0;
+  out->mean_psd_linear_correlation = out->mean_psd_level_error_mean_db = 0;
+  out->mean_psd_level_error_max_db = 0;
+  double iri_err = 0, iri_t = 0, iri_e = 0;
+  bool iri = !out->wheels.empty();
+  for (const WheelScore& w : out->wheels) {
+    out->mean_time_correlation += k * w.time_correlation;
+    out->mean_psd_log_correlation += k * w.psd_log_correlation;
+    out->mean_psd_linear_correlation += k * w.psd_linear_correlation;
+    out->mean_psd_level_error_mean_db += k * w.psd_level_error_mean_db;
+    out->mean_psd_level_error_max_db += k * w.psd_level_error_max_db;
+    iri = iri && w.iri_segments > 0;
+    iri_err += k * w.iri_mean_abs_error_pct;
+    iri_t += k * w.iri_true_m_per_km;
+    iri_e += k * w.iri_estimate_m_per_km;
+  }
+  out->mean_iri_mean_abs_error_pct = iri ? iri_err : NAN;
+  out->mean_iri_true_m_per_km = iri ? iri_t : NAN;
+  out->mean_iri_estimate_m_per_km = iri ? iri_e : NAN;
 }
 
 WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_m, double skip_m,
@@ -32,14 +110,13 @@ WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_
     out.wheels.push_back(ScoreProfile(truth_m.col(w).segment(out.first, m),
                                       estimate_m.col(w).segment(out.first, m), out.spacing_m,
                                       options, std::string(kWheelNames[w])));
-    out.mean_time_correlation += out.wheels.back().time_correlation / 4;
-    out.mean_psd_log_correlation += out.wheels.back().psd_log_correlation / 4;
-    out.mean_psd_linear_correlation += out.wheels.back().psd_linear_correlation / 4;
   }
+  FillMeans(&out);
   return out;
 }
 
 nlohmann::json ToJson(const WheelScore& s) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   return {{"samples", s.samples},
           {"time_correlation", s.time_correlation},
           {"psd_log_correlation", s.psd_log_correlation},
@@ -49,13 +126,23 @@ nlohmann::json ToJson(const WheelScore& s) {
           {"true_class", std::string(1, s.truth_fit.road_class)},
           {"true_gd_n0_m3", s.truth_fit.gd_n0_m3},
           {"estimated_class", std::string(1, s.estimate_fit.road_class)},
-          {"estimated_gd_n0_m3", s.estimate_fit.gd_n0_m3}};
+          {"estimated_gd_n0_m3", s.estimate_fit.gd_n0_m3},
+          {"psd_level_bands", s.psd_level_bands},
+          {"psd_level_error_mean_db", s.psd_level_error_mean_db},
+          {"psd_level_error_max_db", s.psd_level_error_max_db},
+          {"iri_segments", s.iri_segments},
+          {"iri_true_m_per_km", num(s.iri_true_m_per_km)},
+          {"iri_estimate_m_per_km", num(s.iri_estimate_m_per_km)},
+          {"iri_mean_abs_error_pct", num(s.iri_mean_abs_error_pct)}};
 }
 
 signal::WelchOptions ScoreWelchOptions(int n, const ScoreOptions& options) {
   signal::WelchOptions w;
   if (options.segment_length > 0) {
-    w.segment_length = std::min(options.segment_length, n);
+    // As `psd` refuses it: a segment longer than the record has no meaning.
+    Require(options.segment_length <= n, "segment_length",
+            "must not exceed the scored record (" + std::to_string(n) + " samples)");
+    w.segment_length = options.segment_length;
   } else {
     int l = 16;
     while (l * 2 <= std::min(1024, n / 4)) l *= 2;
@@ -70,6 +157,9 @@ WheelScore ScoreProfile(const Vec& truth, const Vec& estimate, double spacing_m,
   Require(truth.size() == estimate.size(), "estimate", "has another length than the truth");
   Require(truth.size() >= 64, "samples", "need at least 64 samples to score");
   Require(spacing_m > 0, "spacing_m", "must be > 0");
+  Require(options.band_max_cycle_per_m <= 0.5 / spacing_m * (1 + 1e-9), "band",
+          "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
+              std::to_string(0.5 / spacing_m) + " cycle/m");
   WheelScore s;
   s.wheel = wheel;
   s.samples = static_cast<int>(truth.size());
@@ -90,6 +180,8 @@ WheelScore ScoreProfile(const Vec& truth, const Vec& estimate, double spacing_m,
   fo.n_max_cpm = options.band_max_cycle_per_m;
   s.truth_fit = road::FitIsoClass(pt, fo);
   s.estimate_fit = road::FitIsoClass(pe, fo);
+  ScorePsdLevel(pt, pe, options.band_min_cycle_per_m, options.band_max_cycle_per_m, &s);
+  ScoreIri(truth, estimate, spacing_m, options.iri_segment_m, &s);
   return s;
 }
 

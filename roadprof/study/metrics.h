@@ -10,10 +10,22 @@
 //   dominated by the longest waves, the larger number);
 // - RMS error and relative RMS error (RMS error / standard deviation of the
 //   truth);
-// - the ISO 8608 class and Gd(n0) fitted (w = 2) to truth and estimate.
+// - the ISO 8608 class and Gd(n0) fitted (w = 2) to truth and estimate;
+// - the PSD level error: |10 log10(G_est / G_true)| in dB per third-octave
+//   band (centres 10^(k/10) cycle/m inside the band, edges at 10^(+-1/20)
+//   times the centre, clipped to the band; G the mean Welch density over
+//   the band's bins), its mean and maximum over the bands. The PSD
+//   correlations are blind to a level error (the truth at half amplitude
+//   correlates 1.000); this is not;
+// - IRI (ASTM E1926, road/iri.h) per 100 m segment of truth and estimate:
+//   the mean absolute error in % of the true IRI, and both means. IRI
+//   weights wavelengths of about 1.2-30 m; a profile limited to 0.1-1
+//   cycle/m (1-10 m) holds only part of them, so this IRI is that of the
+//   band-limited profile, not the road's.
 //
 // Profiles are sampled evenly in distance (spacing = speed / rate for a run),
 // so PSDs are spatial: cycle/m and m^3.
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -30,6 +42,7 @@ struct ScoreOptions {
   // Welch segment length in samples; 0 picks the largest power of two that
   // is at most a quarter of the record and at most 1024.
   int segment_length = 0;
+  double iri_segment_m = 100.0;  // IRI segment length, > 0
   void Validate() const;
 };
 
@@ -43,6 +56,16 @@ struct WheelScore {
   double relative_rms_error = 0.0;  // rms_error / standard deviation of the truth
   road::ClassFit truth_fit;         // Gd(n0), class of the truth
   road::ClassFit estimate_fit;      // Gd(n0), class of the estimate
+  // PSD level error over third-octave bands in the band, dB (see above).
+  int psd_level_bands = 0;
+  double psd_level_error_mean_db = 0.0;
+  double psd_level_error_max_db = 0.0;
+  // IRI per segment (m/km); iri_segments = 0 and NaN values when the
+  // record holds no whole segment.
+  int iri_segments = 0;
+  double iri_true_m_per_km = NAN;       // mean over the segments
+  double iri_estimate_m_per_km = NAN;   // mean over the segments
+  double iri_mean_abs_error_pct = NAN;  // mean of |est - true| / true * 100
 };
 
 // Scores one profile. truth and estimate have the same size and spacing.
@@ -57,13 +80,22 @@ struct WheelScores {
   double mean_time_correlation = 0;
   double mean_psd_log_correlation = 0;
   double mean_psd_linear_correlation = 0;
+  double mean_psd_level_error_mean_db = 0;
+  double mean_psd_level_error_max_db = 0;  // mean over wheels of each wheel's max
+  double mean_iri_mean_abs_error_pct = NAN;
+  double mean_iri_true_m_per_km = NAN, mean_iri_estimate_m_per_km = NAN;
   Eigen::Index first = 0;  // first scored row
   double spacing_m = 0;
 };
-WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_m,
-                        double skip_m, const ScoreOptions& options);
+WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_m, double skip_m,
+                        const ScoreOptions& options);
 
-// The scores of one wheel as a JSON object (table3.json, evaluate --json).
+// The means over the wheels of the per-wheel scores (fills the mean_* of
+// `scores` from scores.wheels).
+void FillMeans(WheelScores* scores);
+
+// The scores of one wheel as a JSON object (table3.json, evaluate --json);
+// scores not computed (NaN) are null.
 nlohmann::json ToJson(const WheelScore& score);
 
 // The Welch options ScoreProfile uses for a record of n samples.

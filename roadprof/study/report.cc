@@ -1,5 +1,6 @@
 #include "roadprof/study/report.h"
 
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -19,60 +20,143 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep) {
 
 }  // namespace
 
+namespace {
+
+// Every Table 3 row set of a result, in file order: the default network,
+// the paper's network, the vehicle sensitivity row.
+std::vector<const CombinationResult*> AllRows(const StudyResult& r) {
+  std::vector<const CombinationResult*> rows;
+  for (const auto& c : r.combinations) rows.push_back(&c);
+  for (const auto& c : r.paper_network) rows.push_back(&c);
+  for (const auto& c : r.sensitivity) rows.push_back(&c);
+  return rows;
+}
+
+// A trainer's one-line report without its wall-clock time (result files
+// must not differ between runs; timings.json has the times).
+std::string BriefWithoutTime(const train::TrainSummary& t) {
+  std::string b = t.BriefReport();
+  const size_t comma = b.rfind(", ");
+  if (comma != std::string::npos && b.size() > comma + 3 && b.compare(b.size() - 2, 2, " s") == 0 &&
+      b.find_first_not_of("0123456789.e+-", comma + 2) == b.size() - 2)
+    b.erase(comma);
+  return b;
+}
+
+// A number for table3.csv; a score not computed (NaN) is an empty cell.
+std::string Cell(double v) { return std::isfinite(v) ? FormatNumber(v) : std::string(); }
+
+nlohmann::json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+}  // namespace
+
 std::string Table3Csv(const StudyResult& r) {
   std::ostringstream o;
   o << "# roadprof reproduce: the paper's Table 3, closed-loop estimation of test roads the "
        "network never saw\n";
+  o << "# network: default = roadprof's NARX (study [network]); paper_narx = the paper's NARX "
+       "(inputs 0:2, feedback 1:2) trained open loop then closed loop ([paper_network]); "
+       "vehicle: the vehicle simulated (a row with another vehicle is the sensitivity row)\n";
   o << "# psd_log_correlation: Pearson of log10 PSDs over the band; psd_linear_correlation: of "
-       "linear PSDs\n";
-  o << "combination,train_roads,train_classes,test_road,test_class,wheel,time_correlation,"
-       "psd_log_correlation,psd_linear_correlation,rms_error_m,relative_rms_error,true_class,"
-       "true_gd_n0_m3,estimated_class,estimated_gd_n0_m3,paper_time_correlation,"
-       "paper_psd_correlation\n";
-  for (const auto& c : r.combinations) {
-    auto row = [&](const std::string& wheel, double tc, double pl, double pn, double rms,
-                   double rel, const std::string& tcl, double tg, const std::string& ecl,
-                   double eg) {
-      o << c.combination.id << "," << Join(c.combination.train_roads, "+") << "," << c.train_classes
-        << "," << c.combination.test_road << "," << c.test_class << "," << wheel << ","
-        << FormatNumber(tc) << "," << FormatNumber(pl) << "," << FormatNumber(pn) << ","
-        << FormatNumber(rms) << "," << FormatNumber(rel) << "," << tcl << "," << FormatNumber(tg)
-        << "," << ecl << "," << FormatNumber(eg) << ","
-        << FormatNumber(c.combination.paper_time_correlation) << ","
-        << FormatNumber(c.combination.paper_psd_correlation) << "\n";
+       "linear PSDs; psd_level_error_*_db: |10 log10(G_est/G_true)| over third-octave bands in "
+       "the band; iri_*: ASTM E1926 IRI per 100 m segment of the band-limited profiles\n";
+  o << "# null_*: the null baseline, an independent road of the test road's class and length "
+       "(seed null_seed) scored as if it were the estimate\n";
+  o << "network,vehicle,combination,train_roads,train_classes,test_road,test_class,wheel,"
+       "time_correlation,psd_log_correlation,psd_linear_correlation,rms_error_m,"
+       "relative_rms_error,true_class,true_gd_n0_m3,estimated_class,estimated_gd_n0_m3,"
+       "psd_level_error_mean_db,psd_level_error_max_db,iri_true_m_per_km,"
+       "iri_estimated_m_per_km,iri_mean_abs_error_pct,null_time_correlation,"
+       "null_psd_log_correlation,null_psd_linear_correlation,null_psd_level_error_mean_db,"
+       "null_seed,paper_time_correlation,paper_psd_correlation\n";
+  for (const CombinationResult* cp : AllRows(r)) {
+    const CombinationResult& c = *cp;
+    auto row = [&](const std::string& wheel, const WheelScore& w, const WheelScore& n,
+                   const std::string& tcl, const std::string& ecl) {
+      o << c.network << "," << c.vehicle << "," << c.combination.id << ","
+        << Join(c.combination.train_roads, "+") << "," << c.train_classes << ","
+        << c.combination.test_road << "," << c.test_class << "," << wheel << ","
+        << Cell(w.time_correlation) << "," << Cell(w.psd_log_correlation) << ","
+        << Cell(w.psd_linear_correlation) << "," << Cell(w.rms_error_m) << ","
+        << Cell(w.relative_rms_error) << "," << tcl << "," << Cell(w.truth_fit.gd_n0_m3) << ","
+        << ecl << "," << Cell(w.estimate_fit.gd_n0_m3) << "," << Cell(w.psd_level_error_mean_db)
+        << "," << Cell(w.psd_level_error_max_db) << "," << Cell(w.iri_true_m_per_km) << ","
+        << Cell(w.iri_estimate_m_per_km) << "," << Cell(w.iri_mean_abs_error_pct) << ","
+        << Cell(n.time_correlation) << "," << Cell(n.psd_log_correlation) << ","
+        << Cell(n.psd_linear_correlation) << "," << Cell(n.psd_level_error_mean_db) << ","
+        << c.null_seed << "," << Cell(c.combination.paper_time_correlation) << ","
+        << Cell(c.combination.paper_psd_correlation) << "\n";
     };
-    double rms = 0, rel = 0, tg = 0, eg = 0;
-    for (const auto& w : c.wheels) {
-      row(w.wheel, w.time_correlation, w.psd_log_correlation, w.psd_linear_correlation,
-          w.rms_error_m, w.relative_rms_error, std::string(1, w.truth_fit.road_class),
-          w.truth_fit.gd_n0_m3, std::string(1, w.estimate_fit.road_class), w.estimate_fit.gd_n0_m3);
-      rms += w.rms_error_m / c.wheels.size();
-      rel += w.relative_rms_error / c.wheels.size();
-      tg += w.truth_fit.gd_n0_m3 / c.wheels.size();
-      eg += w.estimate_fit.gd_n0_m3 / c.wheels.size();
+    for (size_t k = 0; k < c.wheels.size(); ++k) {
+      const WheelScore& w = c.wheels[k];
+      row(w.wheel, w, c.null_baseline.wheels.at(k), std::string(1, w.truth_fit.road_class),
+          std::string(1, w.estimate_fit.road_class));
     }
-    row("mean", c.mean_time_correlation, c.mean_psd_log_correlation, c.mean_psd_linear_correlation,
-        rms, rel, "", tg, "", eg);
+    // The wheel-mean row: means of every score; no class letters of its own.
+    auto mean_of = [](const WheelScores& s) {
+      WheelScore m;
+      const double k = 1.0 / std::max<size_t>(1, s.wheels.size());
+      for (const auto& w : s.wheels) {
+        m.rms_error_m += k * w.rms_error_m;
+        m.relative_rms_error += k * w.relative_rms_error;
+        m.truth_fit.gd_n0_m3 += k * w.truth_fit.gd_n0_m3;
+        m.estimate_fit.gd_n0_m3 += k * w.estimate_fit.gd_n0_m3;
+      }
+      m.time_correlation = s.mean_time_correlation;
+      m.psd_log_correlation = s.mean_psd_log_correlation;
+      m.psd_linear_correlation = s.mean_psd_linear_correlation;
+      m.psd_level_error_mean_db = s.mean_psd_level_error_mean_db;
+      m.psd_level_error_max_db = s.mean_psd_level_error_max_db;
+      m.iri_true_m_per_km = s.mean_iri_true_m_per_km;
+      m.iri_estimate_m_per_km = s.mean_iri_estimate_m_per_km;
+      m.iri_mean_abs_error_pct = s.mean_iri_mean_abs_error_pct;
+      return m;
+    };
+    row("mean", mean_of(c.scores), mean_of(c.null_baseline), "", "");
   }
-  std::string s = o.str();
-  // Wheel-mean rows have no class letters of their own.
-  return s;
+  return o.str();
 }
 
 void WriteTable3(const StudyResult& r, const std::string& out_dir) {
   io::WriteFileAtomic(out_dir + "/table3.csv", Table3Csv(r));
   nlohmann::json j;
   j["format"] = "roadprof.table3";
-  j["format_version"] = 1;
+  j["format_version"] = 2;
   j["study"] = r.study.name;
   j["note"] =
       "Closed-loop estimates from accelerations alone on test roads the networks never saw. "
-      "psd_log_correlation: Pearson of log10 PSDs over the band; psd_linear_correlation: of "
-      "linear PSDs.";
+      "network: default = roadprof's NARX, paper_narx = the paper's NARX (inputs 0:2, feedback "
+      "1:2) trained open loop then closed loop. psd_log_correlation: Pearson of log10 PSDs over "
+      "the band; psd_linear_correlation: of linear PSDs; psd_level_error_*_db: |10 "
+      "log10(G_est/G_true)| over third-octave bands; iri_*: IRI per 100 m segment of the "
+      "band-limited profiles. null_baseline: an independent road of the test road's class and "
+      "length scored as if it were the estimate. Wall-clock times are in timings.json.";
   j["band_cycle_per_m"] = {r.study.roads.front().band_min_cycle_per_m,
                            r.study.roads.front().band_max_cycle_per_m};
-  for (const auto& c : r.combinations) {
+  auto means = [](const WheelScores& s) {
+    return nlohmann::json{{"time_correlation", s.mean_time_correlation},
+                          {"psd_log_correlation", s.mean_psd_log_correlation},
+                          {"psd_linear_correlation", s.mean_psd_linear_correlation},
+                          {"psd_level_error_mean_db", s.mean_psd_level_error_mean_db},
+                          {"psd_level_error_max_db", s.mean_psd_level_error_max_db},
+                          {"iri_true_m_per_km", JsonNumber(s.mean_iri_true_m_per_km)},
+                          {"iri_estimate_m_per_km", JsonNumber(s.mean_iri_estimate_m_per_km)},
+                          {"iri_mean_abs_error_pct", JsonNumber(s.mean_iri_mean_abs_error_pct)}};
+  };
+  auto summary = [](const train::TrainSummary& t) {
+    return nlohmann::json{{"summary", BriefWithoutTime(t)},
+                          {"termination", train::TerminationName(t.termination)},
+                          {"epochs", t.epochs},
+                          {"best_epoch", t.best_epoch},
+                          {"final_train_error", t.final_train_error},
+                          {"best_validation_error", t.best_validation_error}};
+  };
+  auto combination = [&](const CombinationResult& c) {
     nlohmann::json jc;
+    jc["network"] = c.network;
+    jc["vehicle"] = c.vehicle;
     jc["combination"] = c.combination.id;
     jc["train_roads"] = c.combination.train_roads;
     jc["train_classes"] = c.train_classes;
@@ -81,21 +165,20 @@ void WriteTable3(const StudyResult& r, const std::string& out_dir) {
     jc["algorithm"] = c.algorithm;
     jc["paper"] = {{"time_correlation", c.combination.paper_time_correlation},
                    {"psd_correlation", c.combination.paper_psd_correlation}};
-    jc["mean"] = {{"time_correlation", c.mean_time_correlation},
-                  {"psd_log_correlation", c.mean_psd_log_correlation},
-                  {"psd_linear_correlation", c.mean_psd_linear_correlation}};
-    for (const auto& w : c.wheels) {
-      jc["wheels"][w.wheel] = ToJson(w);
-    }
-    jc["training"] = {{"summary", c.training.BriefReport()},
-                      {"termination", train::TerminationName(c.training.termination)},
-                      {"epochs", c.training.epochs},
-                      {"best_epoch", c.training.best_epoch},
-                      {"final_train_error", c.training.final_train_error},
-                      {"best_validation_error", c.training.best_validation_error}};
-    jc["time_s"] = {{"train", c.train_time_s}, {"estimate", c.estimate_time_s}};
-    j["combinations"].push_back(jc);
-  }
+    jc["mean"] = means(c.scores);
+    for (const auto& w : c.wheels) jc["wheels"][w.wheel] = ToJson(w);
+    jc["null_baseline"]["seed"] = c.null_seed;
+    jc["null_baseline"]["mean"] = means(c.null_baseline);
+    for (const auto& w : c.null_baseline.wheels) jc["null_baseline"]["wheels"][w.wheel] = ToJson(w);
+    jc["training"] = summary(c.training);
+    if (c.closed_loop_training.epochs > 0)
+      jc["training"]["closed_loop"] = summary(c.closed_loop_training);
+    return jc;
+  };
+  for (const auto& c : r.combinations) j["combinations"].push_back(combination(c));
+  for (const auto& c : r.paper_network) j["paper_network"].push_back(combination(c));
+  for (const auto& c : r.sensitivity) j["sensitivity"].push_back(combination(c));
+  if (!r.sensitivity_note.empty()) j["sensitivity_note"] = r.sensitivity_note;
   for (const auto& row : r.comparison) {
     j["trainer_comparison"].push_back(
         {{"label", row.label},
@@ -108,12 +191,28 @@ void WriteTable3(const StudyResult& r, const std::string& out_dir) {
          {"left_front_time_correlation", row.left_front_time_correlation},
          {"mean_psd_log_correlation", row.mean_psd_log_correlation},
          {"epochs", row.training.epochs},
-         {"termination", train::TerminationName(row.training.termination)},
-         {"time_s", row.training.time_s}});
+         {"termination", train::TerminationName(row.training.termination)}});
   }
-  j["time_s"] = {
-      {"roads", r.roads_time_s}, {"simulate", r.simulate_time_s}, {"total", r.total_time_s}};
   io::WriteJsonFile(out_dir + "/table3.json", j);
+}
+
+void WriteTimings(const StudyResult& r, const std::string& out_dir) {
+  nlohmann::json j;
+  j["format"] = "roadprof.timings";
+  j["format_version"] = 1;
+  j["note"] = "Wall-clock seconds of this run (the only file that differs between two runs)";
+  j["roads_s"] = r.roads_time_s;
+  j["simulate_s"] = r.simulate_time_s;
+  j["total_before_figures_s"] = r.total_time_s;
+  for (const CombinationResult* c : AllRows(r))
+    j["networks"].push_back({{"network", c->network},
+                             {"vehicle", c->vehicle},
+                             {"combination", c->combination.id},
+                             {"train_s", c->train_time_s},
+                             {"estimate_s", c->estimate_time_s}});
+  for (const auto& row : r.comparison)
+    j["trainer_comparison"].push_back({{"label", row.label}, {"train_s", row.training.time_s}});
+  io::WriteJsonFile(out_dir + "/timings.json", j);
 }
 
 }  // namespace roadprof::study
@@ -122,6 +221,7 @@ namespace roadprof::study {
 namespace {
 
 std::string F(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "–";
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
@@ -184,10 +284,22 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     << s.network.epochs << " epochs, early stop after " << s.network.max_fail
     << " validation rises (contiguous 70/15/15 blocks per run), " << s.network.restarts
     << " restart(s), seed " << s.network.seed << ".\n";
+  if (s.paper_network_rows) {
+    const NetworkSpec& p = s.paper_network;
+    o << "- The paper's network (rows *paper NARX*): hidden layers ";
+    for (size_t i = 0; i < p.hidden.size(); ++i) o << (i ? "-" : "") << p.hidden[i];
+    o << " tanh, input delays " << p.input_delays << ", feedback delays " << p.feedback_delays
+      << ", " << p.algorithm << "; trained as MATLAB users train it: open loop (at most "
+      << p.epochs << " epochs, " << p.restarts << " restart(s), seed " << p.seed
+      << "), then the loop closed and retrained with dynamic derivatives for "
+      << p.closed_loop_epochs << " epochs (closed-loop runs of "
+      << FormatNumber(p.closed_loop_window_s) << " s windows).\n";
+  }
   o << "- Scores per wheel after the transient: Pearson correlation of estimated and true "
        "profile (the paper's Eq. 6 without its typo); Pearson correlation of their Welch PSDs "
        "over the band, of log10 PSD (*log*) and of linear PSD (*lin*); ISO 8608 class from "
-       "Gd(n0) fitted with w = 2 over the band.\n\n";
+       "Gd(n0) fitted with w = 2 over the band; the PSD level error and IRI error and the null "
+       "baseline (section *How honest is the PSD score?*).\n\n";
 
   o << "## Table 3, paper and roadprof\n\n";
   o << "| comb. | train | test | paper r | roadprof r (mean of 4) | r left front | paper PSD r | "
@@ -230,6 +342,164 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     << beats << " of " << r.combinations.size()
     << " combinations meet or beat the paper in both the time and the PSD correlation.\n\n"
     << verdicts << "\n";
+
+  if (!r.paper_network.empty()) {
+    o << "## Table 3, the paper's network (open loop, then closed loop)\n\n";
+    o << "The paper's NARX (inputs 0:2, feedback 1:2) trained as MATLAB users do: open loop, "
+         "then closed loop with dynamic derivatives; scored in closed loop like the rows "
+         "above.\n\n";
+    o << "| comb. | train | test | paper r | r (mean of 4) | r left front | paper PSD r | PSD r "
+         "log | "
+         "PSD r lin | true class | est. class | rel. RMS error | roadprof default r |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (size_t i = 0; i < r.paper_network.size(); ++i) {
+      const auto& c = r.paper_network[i];
+      double rel = 0;
+      for (const auto& w : c.wheels) rel += w.relative_rms_error / c.wheels.size();
+      o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | "
+        << F(c.combination.paper_time_correlation, 2) << " | **" << F(c.mean_time_correlation)
+        << "** | " << F(c.wheels[0].time_correlation) << " | "
+        << F(c.combination.paper_psd_correlation, 2) << " | " << F(c.mean_psd_log_correlation)
+        << " | " << F(c.mean_psd_linear_correlation) << " | " << Classes(c, false) << " | "
+        << Classes(c, true) << " | " << F(rel) << " | "
+        << (i < r.combinations.size() ? F(r.combinations[i].mean_time_correlation) : "–") << " |\n";
+    }
+    int beats = 0;
+    for (const auto& c : r.paper_network)
+      beats += c.mean_time_correlation >= c.combination.paper_time_correlation;
+    o << "\nIn closed loop the paper's network meets the paper's time-domain r in " << beats
+      << " of " << r.paper_network.size() << " combinations.\n\n";
+  }
+
+  // The null baseline and the scores it does not fool.
+  {
+    o << "## How honest is the PSD score? The null baseline\n\n";
+    o << "The *null baseline* of a test road is an independent road of the same ISO class and "
+         "length (synthesised with another seed, used nowhere else; `roads/null_baseline/`), "
+         "scored against the test road exactly as an estimate is: a guess that knows the class "
+         "and nothing else. The *PSD level error* is |10 log10(G_est/G_true)| over the "
+         "third-octave bands inside the band (mean / max, dB). Means of the four wheels:\n\n";
+    o << "| network | comb. | test | r | null r | PSD r log | null | PSD r lin | null | PSD level "
+         "error dB (mean / max) | null | IRI true → est. (m/km) | IRI error | null IRI error |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    double null_log_min = 1, null_log_max = -1, null_lin_min = 1, null_lin_max = -1;
+    double null_r_max = 0, est_log_min = 1, est_log_max = -1;
+    std::vector<const CombinationResult*> rows;
+    for (const auto& c : r.combinations) rows.push_back(&c);
+    for (const auto& c : r.paper_network) rows.push_back(&c);
+    for (const auto* cp : rows) {
+      const CombinationResult& c = *cp;
+      const WheelScores& e = c.scores;
+      const WheelScores& n = c.null_baseline;
+      o << "| " << (c.network == "default" ? "default" : "paper NARX") << " | " << c.combination.id
+        << " | " << c.test_class << " | " << F(e.mean_time_correlation) << " | "
+        << F(n.mean_time_correlation) << " | " << F(e.mean_psd_log_correlation) << " | "
+        << F(n.mean_psd_log_correlation) << " | " << F(e.mean_psd_linear_correlation) << " | "
+        << F(n.mean_psd_linear_correlation) << " | " << F(e.mean_psd_level_error_mean_db, 1)
+        << " / " << F(e.mean_psd_level_error_max_db, 1) << " | "
+        << F(n.mean_psd_level_error_mean_db, 1) << " / " << F(n.mean_psd_level_error_max_db, 1)
+        << " | " << F(e.mean_iri_true_m_per_km, 2) << " → " << F(e.mean_iri_estimate_m_per_km, 2)
+        << " | " << F(e.mean_iri_mean_abs_error_pct, 0) << " % | "
+        << F(n.mean_iri_mean_abs_error_pct, 0) << " % |\n";
+      null_log_min = std::min(null_log_min, n.mean_psd_log_correlation);
+      null_log_max = std::max(null_log_max, n.mean_psd_log_correlation);
+      null_lin_min = std::min(null_lin_min, n.mean_psd_linear_correlation);
+      null_lin_max = std::max(null_lin_max, n.mean_psd_linear_correlation);
+      null_r_max = std::max(null_r_max, std::abs(n.mean_time_correlation));
+      if (c.network == "default") {
+        est_log_min = std::min(est_log_min, e.mean_psd_log_correlation);
+        est_log_max = std::max(est_log_max, e.mean_psd_log_correlation);
+      }
+    }
+    // How often the guess does as well as the estimate, score by score.
+    int n_rows = 0, null_psd = 0, null_level = 0, null_iri = 0, null_beats_paper = 0;
+    double est_r_min = 1;
+    for (const auto* cp : rows) {
+      const WheelScores& e = cp->scores;
+      const WheelScores& n = cp->null_baseline;
+      ++n_rows;
+      null_psd += std::max(n.mean_psd_log_correlation, n.mean_psd_linear_correlation) >=
+                  std::max(e.mean_psd_log_correlation, e.mean_psd_linear_correlation);
+      null_level += n.mean_psd_level_error_mean_db <= e.mean_psd_level_error_mean_db;
+      null_iri += n.mean_iri_mean_abs_error_pct <= e.mean_iri_mean_abs_error_pct;
+      est_r_min = std::min(est_r_min, e.mean_time_correlation);
+    }
+    for (const auto& c : r.combinations)
+      null_beats_paper += std::max(c.null_baseline.mean_psd_log_correlation,
+                                   c.null_baseline.mean_psd_linear_correlation) >=
+                          c.combination.paper_psd_correlation;
+    o << "\n- **What the null baseline shows.** A road that is not the test road, only of its "
+         "class, scores PSD r "
+      << F(null_log_min) << "–" << F(null_log_max) << " (log) and " << F(null_lin_min) << "–"
+      << F(null_lin_max) << " (linear), against the estimates' " << F(est_log_min) << "–"
+      << F(est_log_max) << " (log, default network), and meets the "
+      << "paper's PSD r in " << null_beats_paper << " of " << r.combinations.size()
+      << " combinations. Of the " << n_rows << " rows above, the guess scores a PSD r as high as "
+      << "the estimate's in " << null_psd << ", a PSD level error as low in " << null_level
+      << " and an IRI error as low in " << null_iri
+      << ". The PSD correlation measures the spectrum's shape, which every road of a class "
+         "shares (and is blind to its level: the truth at half amplitude scores 1.000); the "
+         "level error and the segment IRI measure the level, which the class fixes too. All "
+         "three reward knowing the road's class, not the road. Only the time-domain r tells an "
+         "estimate from a guess: null |r| ≤ "
+      << F(null_r_max, 2) << ", estimates r ≥ " << F(est_r_min, 2)
+      << ". The paper's PSD r is kept because it is the paper's metric; read it beside the null "
+         "column.\n";
+    const double lo = s.roads.front().band_min_cycle_per_m,
+                 hi = s.roads.front().band_max_cycle_per_m;
+    o << "- **IRI** (ASTM E1926, per 100 m segment, mean absolute error in % of the true "
+         "segment IRI) is computed on the profiles in the study band, "
+      << FormatNumber(lo) << "–" << FormatNumber(hi) << " cycle/m (wavelengths "
+      << FormatNumber(1 / hi) << "–" << FormatNumber(1 / lo)
+      << " m). The golden car responds to wavelengths of about 1.2–30 m, most near 2.4 and 15 m, "
+         "so this IRI is that of the band-limited profile, not the road's: it omits the long "
+         "waves above "
+      << FormatNumber(1 / lo) << " m and the short ones below " << FormatNumber(1 / hi)
+      << " m, and is comparable only between profiles limited to the same band.\n\n";
+  }
+
+  // The vehicle model's sensitivity: the other reading of the rear spring and dampers.
+  if (!s.sensitivity_vehicle_file.empty()) {
+    o << "## Sensitivity to the vehicle model\n\n";
+    if (r.sensitivity.empty()) {
+      o << "The sensitivity row was " << r.sensitivity_note << ".\n\n";
+    } else {
+      const CombinationResult& c = r.sensitivity.front();
+      const CombinationResult* base = nullptr;
+      for (const auto& b : r.combinations)
+        if (b.combination.id == c.combination.id) base = &b;
+      o << "Combination " << c.combination.id << " again, its training and test runs simulated "
+        << "with `" << s.sensitivity_vehicle_file
+        << "` (the other reading of the jeep's rear spring and dampers) instead of "
+        << r.vehicle_description << ", trained and scored the same way (default network):\n\n";
+      o << "| vehicle | r (mean of 4) | r left front | PSD r log | PSD r lin | PSD level error dB "
+           "(mean) | est. class | IRI error | tyres airborne (test road) |\n";
+      o << "|---|---|---|---|---|---|---|---|---|\n";
+      auto line = [&](const CombinationResult& x, const std::string& name, double air) {
+        o << "| " << name << " | " << F(x.mean_time_correlation) << " | "
+          << F(x.wheels[0].time_correlation) << " | " << F(x.mean_psd_log_correlation) << " | "
+          << F(x.mean_psd_linear_correlation) << " | "
+          << F(x.scores.mean_psd_level_error_mean_db, 1) << " | " << Classes(x, true) << " | "
+          << F(x.scores.mean_iri_mean_abs_error_pct, 0) << " % | " << F(100 * air, 1) << " % |\n";
+      };
+      auto airborne = [&](const std::vector<RoadRunSummary>& v) {
+        for (const auto& rs : v)
+          if (rs.name == c.combination.test_road) return rs.airborne_fraction;
+        return std::nan("");
+      };
+      if (base != nullptr) line(*base, base->vehicle + " (the study's)", airborne(r.roads));
+      line(c, c.vehicle, airborne(r.sensitivity_roads));
+      if (base != nullptr)
+        o << "\nThe other reading changes the closed-loop r of combination " << c.combination.id
+          << " by " << (c.mean_time_correlation >= base->mean_time_correlation ? "+" : "")
+          << F(c.mean_time_correlation - base->mean_time_correlation)
+          << ": the study's conclusions "
+          << (std::abs(c.mean_time_correlation - base->mean_time_correlation) < 0.05
+                  ? "do not hinge on the reading"
+                  : "depend on the reading; compare both")
+          << ".\n\n";
+    }
+  }
 
   // Why, from this run's own numbers.
   o << "### Where roadprof misses, and why\n\n";
@@ -311,7 +581,7 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
       << ")\n\n";
     o << "![time trace](figures/combination_" << id << "_time.png)\n\n";
     o << "![PSD](figures/combination_" << id << "_psd.png)\n\n";
-    o << "Training: " << c.training.BriefReport() << "\n\n";
+    o << "Training: " << BriefWithoutTime(c.training) << "\n\n";
   }
   o << "### Training curves\n\n![training curves](figures/training_curves.png)\n\n";
   if (!r.comparison.empty()) {
@@ -325,8 +595,8 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
          "score, with the *true* past profiles fed back, is shown only as a diagnostic: a "
          "vehicle in use cannot run it.\n\n";
     o << "| network | inputs | feedback | r closed loop (mean of 4) | r left front | PSD r log | "
-         "r open loop (diagnostic) | epochs | stop | time (s) |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|\n";
+         "r open loop (diagnostic) | epochs | stop |\n";
+    o << "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& row : r.comparison)
       o << "| " << row.label << " | " << row.input_delays << " | " << row.feedback_delays << " | "
         << F(row.mean_time_correlation) << " | " << F(row.left_front_time_correlation) << " | "
@@ -334,15 +604,15 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
         << (row.open_loop_mean_time_correlation >= -0.5 ? F(row.open_loop_mean_time_correlation)
                                                         : std::string("–"))
         << " | " << row.training.epochs << " | " << train::TerminationName(row.training.termination)
-        << " | " << F(row.training.time_s, 2) << " |\n";
+        << " |\n";
     o << "\n![trainer comparison](figures/trainer_comparison.png)\n\n";
   }
-  o << "## Timings\n\nRoad synthesis " << F(r.roads_time_s, 2) << " s, vehicle simulation "
-    << F(r.simulate_time_s, 2) << " s, whole study " << F(r.total_time_s, 1)
-    << " s (before figures).\n\n";
+  o << "## Timings\n\nWall-clock times are in `timings.json`, kept out of this report and "
+       "of table3.csv / table3.json so that two runs of one study give identical files.\n\n";
   o << "## Files\n\n`table3.csv`, `table3.json` (scores), `roads/` (road CSVs), `runs/` "
        "(simulated runs: accelerations and true profiles), `models/` (trained networks, JSON), "
-       "`estimates/` (closed-loop estimates), `figures/` (PNG and SVG), `study.toml` (the study "
+       "`estimates/` (closed-loop estimates; `paper_narx_*` by the paper's network, "
+       "`sensitivity_*` with the other vehicle), `figures/` (PNG and SVG), `study.toml` (the study "
        "definition, to rerun with `roadprof reproduce --study study.toml`).\n";
   io::WriteFileAtomic(out_dir + "/report.md", o.str());
 }

@@ -17,5 +17,8 @@ void WriteTable3(const StudyResult& result, const std::string& out_dir);
 // trainer-comparison curves. Returns the file stems written (for the report).
 std::vector<std::string> WriteFigures(const StudyResult& result, const std::string& out_dir);
 void WriteReport(const StudyResult& result, const std::string& out_dir);
+// timings.json: wall-clock times of the run (kept out of the other files so
+// that two runs of one study give identical results).
+void WriteTimings(const StudyResult& result, const std::string& out_dir);
 
 }  // namespace roadprof::study

@@ -5,9 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <system_error>
 #include <thread>
 
 #include "roadprof/common/channels.h"
@@ -25,6 +29,8 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/signal/stats.h"
 #include "roadprof/study/report.h"
+#include "roadprof/study/results_folder.h"
+#include "roadprof/study/run_identity.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
 
@@ -46,6 +52,8 @@ nn::NarxOptions ToNarxOptions(const StudyDefinition& s, const NetworkSpec& net) 
   o.restarts = net.restarts;
   o.seed = net.seed;
   o.skip_s = s.skip_m / s.speed_m_per_s;
+  o.closed_loop_epochs = net.closed_loop_epochs;
+  o.closed_loop_window_s = net.closed_loop_window_s;
   o.Validate();
   return o;
 }
@@ -72,6 +80,17 @@ Trained TrainOn(const StudyDefinition& s, const std::map<std::string, vehicle::R
   return t;
 }
 
+// Wall-clock times are kept out of result files, so that two runs of one
+// study give identical files (timings go to timings.json).
+void DropTimes(nlohmann::json& j) {
+  if (j.is_object()) {
+    j.erase("time_s");
+    for (auto& [k, v] : j.items()) DropTimes(v);
+  } else if (j.is_array()) {
+    for (auto& v : j) DropTimes(v);
+  }
+}
+
 // One row of the comparison table from a scored combination.
 ComparisonRow MakeRow(const std::string& label, const NetworkSpec& net, const CombinationResult& r,
                       const train::TrainSummary& training) {
@@ -90,6 +109,7 @@ ComparisonRow MakeRow(const std::string& label, const NetworkSpec& net, const Co
 
 // Runs `tasks` on up to `threads` threads; each task is independent and
 // writes only its own result, so the outcome does not depend on scheduling.
+// A thread the system refuses to create is not fatal: fewer threads run.
 void RunParallel(std::vector<std::function<void()>>& tasks, int threads) {
   std::atomic<size_t> next{0};
   std::exception_ptr error;
@@ -105,13 +125,20 @@ void RunParallel(std::vector<std::function<void()>>& tasks, int threads) {
     }
   };
   std::vector<std::thread> pool;
-  for (int k = 1; k < threads; ++k) pool.emplace_back(worker);
+  const int n = std::min(threads, static_cast<int>(tasks.size()));
+  for (int k = 1; k < n; ++k) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
   worker();
   for (auto& th : pool) th.join();
   if (error) std::rethrow_exception(error);
 }
 
-// Scores a closed-loop estimate of a test run after the start-up transient.
+// Scores an estimate of a test run after the start-up transient.
 CombinationResult Score(const StudyDefinition& s, const vehicle::Run& test, const Mat& estimate,
                         const Combination& c) {
   const RoadSpec& road = s.Road(c.test_road);
@@ -121,6 +148,7 @@ CombinationResult Score(const StudyDefinition& s, const vehicle::Run& test, cons
   const WheelScores ws = ScoreWheels(test.road, estimate, test.x_m, s.skip_m, so);
   CombinationResult r;
   r.combination = c;
+  r.scores = ws;
   r.wheels = ws.wheels;
   r.mean_time_correlation = ws.mean_time_correlation;
   r.mean_psd_log_correlation = ws.mean_psd_log_correlation;
@@ -139,33 +167,134 @@ std::string ClassesOf(const StudyDefinition& s, const std::vector<std::string>& 
   return out;
 }
 
+road::RoadProfile SynthesizeSpec(const RoadSpec& spec) {
+  road::SynthesisOptions so;
+  so.gd_n0_m3 = spec.gd_n0_m3;
+  so.road_class = spec.iso_class.empty() ? "C" : spec.iso_class;
+  so.length_m = spec.length_m;
+  so.spacing_m = spec.spacing_m;
+  so.n_min_cpm = spec.band_min_cycle_per_m;
+  so.n_max_cpm = spec.band_max_cycle_per_m;
+  so.tracks = 2;
+  so.seed = spec.seed;
+  return road::SynthesizeRoad(so);
+}
+
+vehicle::Run Drive(const StudyDefinition& study, const vehicle::VehicleParams& v,
+                   const road::RoadProfile& road, size_t road_index) {
+  vehicle::SimulationOptions sim;
+  sim.speed_m_per_s = study.speed_m_per_s;
+  sim.rate_hz = study.rate_hz;
+  sim.noise_rms_m_per_s2 = study.noise_rms_m_per_s2;
+  sim.seed = Rng::Derive(study.noise_seed, road_index);
+  return vehicle::Simulate(v, road, sim);
+}
+
+RoadRunSummary Summarise(const std::string& name, const road::RoadProfile& road,
+                         const vehicle::Run& run) {
+  RoadRunSummary rs;
+  rs.name = name;
+  rs.rms_left_m = signal::Rms(road.left_m);
+  rs.rms_right_m = signal::Rms(road.right_m);
+  const Eigen::Index airborne = (run.tyre_force_N.array() <= 0.0).count();
+  rs.airborne_fraction =
+      static_cast<double>(airborne) / std::max<Eigen::Index>(1, run.tyre_force_N.size());
+  rs.max_wheel_acc_m_per_s2 = run.acc.leftCols(4).cwiseAbs().maxCoeff();
+  return rs;
+}
+
+// The seed of the null-baseline road of a test road: derived from its seed,
+// and never one of the study's own road seeds.
+std::uint64_t NullSeed(const StudyDefinition& s, const RoadSpec& test) {
+  std::uint64_t seed = Rng::Derive(test.seed, 0x6e756c6cu);  // "null"
+  auto used = [&](std::uint64_t v) {
+    for (const auto& r : s.roads)
+      if (r.seed == v) return true;
+    return false;
+  };
+  while (used(seed)) ++seed;
+  return seed;
+}
+
+std::string FileStem(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  std::string f = slash == std::string::npos ? path : path.substr(slash + 1);
+  const size_t dot = f.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? f : f.substr(0, dot);
+}
+
+// The estimate file of a combination, with the test run's identity.
+void WriteEstimate(const std::string& path, const vehicle::Run& test, const Mat& estimate,
+                   const std::string& what) {
+  Mat est_file(estimate.rows(), 6);
+  est_file.col(0) = test.t_s;
+  est_file.col(1) = test.x_m;
+  est_file.rightCols(4) = estimate;
+  RunIdentity id;
+  id.channels = nn::AccChannelNames();
+  id.rows = test.acc.rows();
+  id.hash = HashColumns(test.acc);
+  io::WriteCsv(path, {"t_s", "x_m", "road_fl", "road_fr", "road_rl", "road_rr"}, est_file,
+               {what, RunIdentityComment(id)});
+}
+
+void SaveModel(const std::string& path, nn::NarxModel model) {
+  DropTimes(model.training);
+  nn::SaveNarx(path, model);
+}
+
 }  // namespace
 
 void ReproduceOptions::Validate() const {
   Require(!out_dir.empty(), "--out", "must name a folder");
-  Require(threads >= 0, "--threads", "must be >= 0 (0: one per core)");
+  Require(threads >= 0 && threads <= kMaxThreads, "--threads",
+          "must be in 0.." + std::to_string(kMaxThreads) + " (0: one per core)");
 }
 
 StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& options) {
   study.Validate();
   options.Validate();
   const auto t_start = std::chrono::steady_clock::now();
-  const std::string& out = options.out_dir;
   // Fail before the work, not after it, when the figures cannot be drawn.
   if (options.write_figures) plot::FindGnuplot();
   const vehicle::VehicleParams vehicle = study.vehicle_file.empty()
                                              ? vehicle::DefaultJeep()
                                              : vehicle::ReadVehicleToml(study.vehicle_file);
-  for (const char* sub : {"", "/roads", "/runs", "/models", "/estimates", "/figures"})
-    io::MakeDirectories(out + sub);
-
+  const std::string vehicle_name =
+      study.vehicle_file.empty() ? std::string("jeep") : FileStem(study.vehicle_file);
   StudyResult result;
   result.study = study;
   result.vehicle_description = study.vehicle_file.empty()
                                    ? "the built-in jeep (data/vehicles/jeep.toml)"
                                    : study.vehicle_file;
+  // The sensitivity vehicle, read now so that a bad file is refused before
+  // any work; a missing one skips the row with a note.
+  std::optional<vehicle::VehicleParams> other_vehicle;
+  const Combination* sens_combination = nullptr;
+  if (!study.sensitivity_vehicle_file.empty()) {
+    if (!std::filesystem::exists(study.sensitivity_vehicle_file)) {
+      result.sensitivity_note = "skipped: the vehicle file " + study.sensitivity_vehicle_file +
+                                " does not exist (paths are relative to the working folder; "
+                                "run from the repository folder)";
+      if (options.progress)
+        std::fprintf(stderr, "sensitivity row %s\n", result.sensitivity_note.c_str());
+    } else {
+      other_vehicle = vehicle::ReadVehicleToml(study.sensitivity_vehicle_file);
+      for (const auto& k : study.combinations)
+        if (k.id == study.sensitivity_combination) sens_combination = &k;
+    }
+  }
+
+  // Everything is written into a fresh folder beside --out, swapped in at the end.
+  ResultsFolder folder(options.out_dir, "--out");
+  const std::string& out = folder.path();
+  for (const char* sub :
+       {"/roads", "/roads/null_baseline", "/runs", "/models", "/estimates", "/figures"})
+    io::MakeDirectories(out + sub);
+  if (other_vehicle) io::MakeDirectories(out + "/runs/sensitivity");
 
   // Roads and runs.
+  std::map<std::string, road::RoadProfile> roads;
   std::map<std::string, vehicle::Run> runs;
   {
     Progress bar("roads and runs", options.progress);
@@ -173,50 +302,83 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
     for (size_t i = 0; i < study.roads.size(); ++i) {
       const RoadSpec& spec = study.roads[i];
       auto t0 = std::chrono::steady_clock::now();
-      road::SynthesisOptions so;
-      so.gd_n0_m3 = spec.gd_n0_m3;
-      so.road_class = spec.iso_class.empty() ? "C" : spec.iso_class;
-      so.length_m = spec.length_m;
-      so.spacing_m = spec.spacing_m;
-      so.n_min_cpm = spec.band_min_cycle_per_m;
-      so.n_max_cpm = spec.band_max_cycle_per_m;
-      so.tracks = 2;
-      so.seed = spec.seed;
-      const road::RoadProfile road = road::SynthesizeRoad(so);
-      road::WriteRoadCsv(
-          out + "/roads/" + spec.name + ".csv", road,
-          {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
-           "', ISO 8608 class " + so.road_class + ", seed " + std::to_string(spec.seed)});
+      road::RoadProfile road = SynthesizeSpec(spec);
+      road::WriteRoadCsv(out + "/roads/" + spec.name + ".csv", road,
+                         {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
+                          "', ISO 8608 class " + (spec.iso_class.empty() ? "C" : spec.iso_class) +
+                          ", seed " + std::to_string(spec.seed)});
       t_roads += Seconds(t0);
       t0 = std::chrono::steady_clock::now();
-      vehicle::SimulationOptions sim;
-      sim.speed_m_per_s = study.speed_m_per_s;
-      sim.rate_hz = study.rate_hz;
-      sim.noise_rms_m_per_s2 = study.noise_rms_m_per_s2;
-      sim.seed = Rng::Derive(study.noise_seed, i);
-      vehicle::Run run = vehicle::Simulate(vehicle, road, sim);
+      vehicle::Run run = Drive(study, vehicle, road, i);
       vehicle::WriteRunCsv(out + "/runs/" + spec.name + ".csv", run,
                            {"roadprof reproduce: the vehicle over road '" + spec.name + "' at " +
                             std::to_string(study.speed_m_per_s) + " m/s"});
       t_sim += Seconds(t0);
-      RoadRunSummary rs;
-      rs.name = spec.name;
-      rs.rms_left_m = signal::Rms(road.left_m);
-      rs.rms_right_m = signal::Rms(road.right_m);
-      const Eigen::Index airborne = (run.tyre_force_N.array() <= 0.0).count();
-      rs.airborne_fraction =
-          static_cast<double>(airborne) / std::max<Eigen::Index>(1, run.tyre_force_N.size());
-      rs.max_wheel_acc_m_per_s2 = run.acc.leftCols(4).cwiseAbs().maxCoeff();
-      result.roads.push_back(rs);
+      result.roads.push_back(Summarise(spec.name, road, run));
       runs.emplace(spec.name, std::move(run));
+      roads.emplace(spec.name, std::move(road));
       bar.Update(static_cast<double>(i + 1) / study.roads.size(), spec.name);
     }
     result.roads_time_s = t_roads;
     result.simulate_time_s = t_sim;
   }
 
-  // Networks: one task per combination, then the comparison variants on one
-  // combination (other trainers; the paper's own NARX).
+  // Null baselines, one per test road: an independent road of its class and
+  // length driven by the same vehicle; its road_* columns are scored against
+  // the test run's truth exactly as an estimate is.
+  struct Null {
+    std::uint64_t seed = 0;
+    vehicle::Run run, other_run;  // with the study's vehicle, and the sensitivity one
+  };
+  std::map<std::string, Null> nulls;
+  for (const auto& c : study.combinations) {
+    if (nulls.count(c.test_road)) continue;
+    RoadSpec spec = study.Road(c.test_road);
+    Null n;
+    n.seed = spec.seed = NullSeed(study, spec);
+    const road::RoadProfile road = SynthesizeSpec(spec);
+    road::WriteRoadCsv(out + "/roads/null_baseline/" + c.test_road + ".csv", road,
+                       {"roadprof reproduce: null baseline of road '" + c.test_road +
+                        "': an independent road of its class and length, seed " +
+                        std::to_string(n.seed) + ", used nowhere else"});
+    StudyDefinition quiet = study;
+    quiet.noise_rms_m_per_s2 = 0;  // only the road_* columns are used
+    n.run = Drive(quiet, vehicle, road, 0);
+    if (other_vehicle && sens_combination != nullptr && sens_combination->test_road == c.test_road)
+      n.other_run = Drive(quiet, *other_vehicle, road, 0);
+    nulls.emplace(c.test_road, std::move(n));
+  }
+  auto null_scores = [&](const vehicle::Run& test, const Combination& c, bool other) {
+    const Null& n = nulls.at(c.test_road);
+    const Mat& null_road = other ? n.other_run.road : n.run.road;
+    const RoadSpec& road = study.Road(c.test_road);
+    ScoreOptions so;
+    so.band_min_cycle_per_m = road.band_min_cycle_per_m;
+    so.band_max_cycle_per_m = road.band_max_cycle_per_m;
+    const Eigen::Index rows = std::min(test.road.rows(), null_road.rows());
+    return ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
+                       study.skip_m, so);
+  };
+
+  // The sensitivity runs: the combination's roads driven by the other vehicle.
+  std::map<std::string, vehicle::Run> other_runs;
+  if (other_vehicle && sens_combination != nullptr) {
+    std::vector<std::string> names = sens_combination->train_roads;
+    names.push_back(sens_combination->test_road);
+    for (const auto& name : names) {
+      size_t index = 0;
+      while (study.roads[index].name != name) ++index;
+      vehicle::Run run = Drive(study, *other_vehicle, roads.at(name), index);
+      vehicle::WriteRunCsv(out + "/runs/sensitivity/" + name + ".csv", run,
+                           {"roadprof reproduce: vehicle " + study.sensitivity_vehicle_file +
+                            " over road '" + name + "' (sensitivity row)"});
+      result.sensitivity_roads.push_back(Summarise(name, roads.at(name), run));
+      other_runs.emplace(name, std::move(run));
+    }
+  }
+
+  // Networks. Comparison variants on one combination (other trainers; the
+  // paper's own NARX trained open loop only).
   struct Variant {
     std::string label;
     NetworkSpec net;
@@ -237,27 +399,15 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
       NetworkSpec net = study.network;
       net.input_delays = "0:2";
       net.feedback_delays = "1:2";
+      net.closed_loop_epochs = 0;
       variants.push_back(
-          {"paper's NARX (" + net.algorithm + ", inputs 0:2, feedback 1:2)", net, true});
+          {"paper's NARX (" + net.algorithm + ", inputs 0:2, feedback 1:2, open loop only)", net,
+           true});
     }
   }
   result.combinations.resize(study.combinations.size());
+  if (study.paper_network_rows) result.paper_network.resize(study.combinations.size());
   std::vector<ComparisonRow> variant_rows(variants.size());
-  // Progress: one line per finished network (several train at once).
-  std::mutex report_mutex;
-  int done = 0;
-  const int total = static_cast<int>(study.combinations.size() + variants.size());
-  const auto t_train = std::chrono::steady_clock::now();
-  if (options.progress)
-    std::fprintf(stderr, "training %d networks on %d thread(s)...\n", total,
-                 options.threads > 0 ? options.threads
-                                     : static_cast<int>(std::thread::hardware_concurrency()));
-  auto report = [&](const std::string& line) {
-    std::lock_guard<std::mutex> lock(report_mutex);
-    ++done;
-    if (options.progress)
-      std::fprintf(stderr, "  [%d/%d %5.1fs] %s\n", done, total, Seconds(t_train), line.c_str());
-  };
   // Combinations that train on the same roads share one network (Table 2's
   // 2 and 3 train on road 2; 4 and 5 on roads 1 and 2): one task per
   // distinct training set, which then estimates each of its test roads.
@@ -271,42 +421,89 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
       }
     if (!placed) groups.push_back({i});
   }
+  // Progress: one line per finished network (several train at once).
+  std::mutex report_mutex;
+  int done = 0;
+  // One progress line per scored combination and variant.
+  const int total =
+      static_cast<int>(study.combinations.size() * (study.paper_network_rows ? 2 : 1) +
+                       variants.size() + (other_runs.empty() ? 0 : 1));
+  const int networks = static_cast<int>(groups.size() * (study.paper_network_rows ? 2 : 1) +
+                                        variants.size() + (other_runs.empty() ? 0 : 1));
+  const int hardware = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = std::min(options.threads > 0 ? options.threads : hardware, networks);
+  const auto t_train = std::chrono::steady_clock::now();
+  if (options.progress)
+    std::fprintf(stderr, "training %d networks on %d thread(s)...\n", networks, threads);
+  auto report = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(report_mutex);
+    ++done;
+    if (options.progress)
+      std::fprintf(stderr, "  [%d/%d %5.1fs] %s\n", done, total, Seconds(t_train), line.c_str());
+  };
+  // One combination's estimate from a trained network: scored, its model and
+  // estimate written under `prefix`.
+  auto finish = [&](const Trained& t, const Combination& c, const vehicle::Run& test,
+                    const NetworkSpec& net, const std::string& network,
+                    const std::string& vehicle_label, bool other, const std::string& prefix) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // Closed loop, from the seven accelerations alone.
+    const Mat estimate = nn::EstimateClosedLoop(t.result.model, test.acc);
+    const double t_est = Seconds(t0);
+    CombinationResult r = Score(study, test, estimate, c);
+    r.network = network;
+    r.vehicle = vehicle_label;
+    r.null_baseline = null_scores(test, c, other);
+    r.null_seed = nulls.at(c.test_road).seed;
+    r.train_classes = ClassesOf(study, c.train_roads);
+    r.test_class = study.Road(c.test_road).iso_class;
+    r.algorithm = net.algorithm;
+    r.training = t.result.summary;
+    r.closed_loop_training = t.result.closed_loop_summary;
+    r.train_time_s = t.time_s;
+    r.estimate_time_s = t_est;
+    const std::string id = std::to_string(c.id);
+    SaveModel(out + "/models/" + prefix + id + ".json", t.result.model);
+    WriteEstimate(out + "/estimates/" + prefix + id + ".csv", test, estimate,
+                  "closed-loop estimate of road '" + c.test_road + "' by the " + network +
+                      " network of combination " + id +
+                      (other ? " (vehicle " + study.sensitivity_vehicle_file + ")" : ""));
+    char line[300];
+    std::snprintf(line, sizeof line,
+                  "%s%s network, combination %d: closed-loop r = %.3f (mean of 4 wheels), fl "
+                  "%.3f; %s",
+                  other ? "sensitivity: " : "", network.c_str(), c.id, r.mean_time_correlation,
+                  r.wheels[0].time_correlation, r.training.BriefReport().c_str());
+    report(line);
+    return r;
+  };
   std::vector<std::function<void()>> tasks;
-  for (const auto& group : groups) {
+  // The paper's network (open then closed loop) takes longest: first.
+  if (study.paper_network_rows)
+    for (const auto& group : groups)
+      tasks.push_back([&, group] {
+        const Trained t =
+            TrainOn(study, runs, study.combinations[group.front()], study.paper_network);
+        for (size_t i : group)
+          result.paper_network[i] = finish(
+              t, study.combinations[i], runs.at(study.combinations[i].test_road),
+              study.paper_network, "paper_narx", vehicle_name, false, "paper_narx_combination_");
+      });
+  for (const auto& group : groups)
     tasks.push_back([&, group] {
       const Trained t = TrainOn(study, runs, study.combinations[group.front()], study.network);
-      for (size_t i : group) {
-        const Combination& c = study.combinations[i];
-        const vehicle::Run& test = runs.at(c.test_road);
-        const auto t0 = std::chrono::steady_clock::now();
-        // Closed loop, from the seven accelerations alone.
-        const Mat estimate = nn::EstimateClosedLoop(t.result.model, test.acc);
-        const double t_est = Seconds(t0);
-        CombinationResult r = Score(study, test, estimate, c);
-        r.train_classes = ClassesOf(study, c.train_roads);
-        r.test_class = study.Road(c.test_road).iso_class;
-        r.algorithm = study.network.algorithm;
-        r.training = t.result.summary;
-        r.train_time_s = t.time_s;
-        r.estimate_time_s = t_est;
-        char line[240];
-        std::snprintf(line, sizeof line,
-                      "combination %d: closed-loop r = %.3f (mean of 4 wheels), fl %.3f; %s", c.id,
-                      r.mean_time_correlation, r.wheels[0].time_correlation,
-                      r.training.BriefReport().c_str());
-        result.combinations[i] = std::move(r);
-        const std::string id = std::to_string(c.id);
-        nn::SaveNarx(out + "/models/combination_" + id + ".json", t.result.model);
-        Mat est_file(estimate.rows(), 6);
-        est_file.col(0) = test.t_s;
-        est_file.col(1) = test.x_m;
-        est_file.rightCols(4) = estimate;
-        io::WriteCsv(out + "/estimates/combination_" + id + ".csv",
-                     {"t_s", "x_m", "road_fl", "road_fr", "road_rl", "road_rr"}, est_file,
-                     {"closed-loop estimate of road '" + c.test_road +
-                      "' by the network of combination " + id});
-        report(line);
-      }
+      for (size_t i : group)
+        result.combinations[i] =
+            finish(t, study.combinations[i], runs.at(study.combinations[i].test_road),
+                   study.network, "default", vehicle_name, false, "combination_");
+    });
+  if (!other_runs.empty()) {
+    result.sensitivity.resize(1);
+    tasks.push_back([&] {
+      const Trained t = TrainOn(study, other_runs, *sens_combination, study.network);
+      result.sensitivity[0] = finish(
+          t, *sens_combination, other_runs.at(sens_combination->test_road), study.network,
+          "default", FileStem(study.sensitivity_vehicle_file), true, "sensitivity_combination_");
     });
   }
   for (size_t v = 0; v < variants.size(); ++v) {
@@ -324,15 +521,12 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
             Score(study, test, nn::RunOpenLoop(t.result.model, test.acc, test.road), *compare);
         row.open_loop_mean_time_correlation = o.mean_time_correlation;
       }
-      char line[200];
+      char line[240];
       std::snprintf(line, sizeof line, "variant %s on combination %d: closed-loop r = %.3f",
                     var.label.c_str(), compare->id, r.mean_time_correlation);
       report(line);
     });
   }
-  const int threads = options.threads > 0
-                          ? options.threads
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   RunParallel(tasks, threads);
 
   // The comparison table: the main trainer's own result first, then variants.
@@ -348,6 +542,8 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
   result.total_time_s = Seconds(t_start);
   if (options.write_figures) WriteFigures(result, out);
   WriteReport(result, out);
+  WriteTimings(result, out);
+  folder.Commit();
   return result;
 }
 

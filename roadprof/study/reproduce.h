@@ -23,13 +23,18 @@ struct ReproduceOptions {
   std::string out_dir = "results";  // created if missing
   bool progress = true;             // progress lines on stderr
   bool write_figures = true;
-  int threads = 0;  // networks trained at once; 0: one per core
+  int threads = 0;  // networks trained at once; 0: one per core; <= kMaxThreads
+  static constexpr int kMaxThreads = 256;
   void Validate() const;
 };
 
 // Runs the study and writes every output into options.out_dir: roads/,
 // runs/, models/, estimates/ (CSV and JSON), table3.csv, table3.json,
-// figures/ (PNG and SVG), report.md, study.toml. Returns the results.
+// figures/ (PNG and SVG), report.md, study.toml, timings.json (the only
+// file that differs between two runs). The folder appears whole at the end
+// (results_folder.h): a failed or killed run leaves an existing one as it
+// was; a second run into the same folder at the same time is refused.
+// Returns the results.
 StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& options);
 
 }  // namespace roadprof::study

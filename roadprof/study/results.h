@@ -2,6 +2,7 @@
 // What a study run produces, in memory: per combination the four wheels'
 // scores, the training summary and the traces the figures need; the
 // trainer comparison; timings. reproduce.h fills it, report.h writes it.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ namespace roadprof::study {
 
 struct CombinationResult {
   Combination combination;
+  // Which Table 3 row this is: "default" (roadprof's network) or
+  // "paper_narx" (the paper's, open loop then closed loop).
+  std::string network = "default";
+  std::string vehicle;             // the vehicle simulated (e.g. "jeep", "jeep_other_reading")
   std::string train_classes;       // e.g. "E, F"
   std::string test_class;          // e.g. "E"
   std::string algorithm;           // trainer used
@@ -21,7 +26,14 @@ struct CombinationResult {
   double mean_time_correlation = 0;
   double mean_psd_log_correlation = 0;
   double mean_psd_linear_correlation = 0;
+  WheelScores scores;  // the same wheels with every mean (PSD level, IRI)
+  // The null baseline: an independent road of the test road's class and
+  // length (seed null_seed, used nowhere else) scored as if it were the
+  // estimate. What a guess of the right class scores.
+  WheelScores null_baseline;
+  std::uint64_t null_seed = 0;
   train::TrainSummary training;
+  train::TrainSummary closed_loop_training;  // epochs 0 if none
   double train_time_s = 0;
   double estimate_time_s = 0;
   // Scored part of the test run (after the start-up transient), for figures.
@@ -57,7 +69,15 @@ struct RoadRunSummary {
 struct StudyResult {
   StudyDefinition study;
   std::vector<RoadRunSummary> roads;
-  std::vector<CombinationResult> combinations;
+  std::vector<CombinationResult> combinations;  // roadprof's default network
+  // The paper's network trained the MATLAB way, per combination (empty if
+  // study.paper_network_rows is off).
+  std::vector<CombinationResult> paper_network;
+  // Vehicle sensitivity: one combination with the other vehicle reading
+  // (empty if none; sensitivity_note says why).
+  std::vector<CombinationResult> sensitivity;
+  std::string sensitivity_note;
+  std::vector<RoadRunSummary> sensitivity_roads;
   std::vector<ComparisonRow> comparison;
   std::string vehicle_description;  // one line: what vehicle was simulated
   double roads_time_s = 0, simulate_time_s = 0, total_time_s = 0;

@@ -94,5 +94,71 @@ TEST(EvaluateCliTest, RefusesBadInputNamingFileAndField) {
   EXPECT_NE(r.err.find("--skip-m"), std::string::npos) << r.err;
 }
 
+// Options are checked before the files (issue 9.9), and refused as psd and
+// classify refuse them (issue 9.7).
+TEST(EvaluateCliTest, RefusesBadOptionsNamingTheOption) {
+  TempDir dir;
+  const Files f = Make(dir, 0.005);
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{"--wheelbase", "nan"},
+                                                {"--wheelbase", "-1"},
+                                                {"--skip-m", "nan"}}) {
+    std::vector<std::string> args = {"evaluate", "--truth", f.road, "--estimate", f.estimate};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = RunCli(args);
+    EXPECT_EQ(r.exit_code, 2) << extra[0];
+    EXPECT_NE(r.err.find(extra[0]), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("est.csv"), std::string::npos) << r.err;
+  }
+  auto r = RunCli({"evaluate", "--truth", f.run, "--estimate", f.estimate, "--segment", "1000000"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--segment"), std::string::npos) << r.err;
+  r = RunCli({"evaluate", "--truth", f.run, "--estimate", f.estimate, "--band", "0.1,1000"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--band"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Nyquist"), std::string::npos) << r.err;
+}
+
+// An estimate records the identity of the run it came from; evaluate
+// refuses the truth of another run of the same length, speed and rate
+// (t_s and x_m alike), and warns when an estimate records none.
+TEST(EvaluateCliTest, RefusesAnotherRunsTruthByItsIdentity) {
+  TempDir dir;
+  for (const char* seed : {"1", "2"}) {
+    const std::string road = dir.File(std::string("road") + seed + ".csv");
+    ASSERT_EQ(RunCli({"road", "--class", "E", "--length", "150", "--band", "0.1,1", "--seed", seed,
+                      "--out", road})
+                  .exit_code,
+              0);
+    ASSERT_EQ(
+        RunCli({"simulate", "--road", road, "--out", dir.File(std::string("run") + seed + ".csv")})
+            .exit_code,
+        0);
+  }
+  const auto t = RunCli({"train", "--data", dir.File("run1.csv"), "--epochs", "2", "--input-delays",
+                         "0:2", "--feedback-delays", "none", "--out", dir.File("m.json")});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  ASSERT_EQ(RunCli({"estimate", "--model", dir.File("m.json"), "--data", dir.File("run1.csv"),
+                    "--out", dir.File("est.csv")})
+                .exit_code,
+            0);
+  EXPECT_NE(Slurp(dir.File("est.csv")).find("# run identity: fnv1a64 "), std::string::npos);
+  auto r = RunCli({"evaluate", "--truth", dir.File("run1.csv"), "--estimate", dir.File("est.csv")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  r = RunCli({"evaluate", "--truth", dir.File("run2.csv"), "--estimate", dir.File("est.csv"),
+              "--json", dir.File("o.json")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("another run than " + dir.File("run2.csv")), std::string::npos) << r.err;
+  EXPECT_FALSE(roadprof::testing::Exists(dir.File("o.json")));
+  // Without the identity line: scored, with a warning.
+  std::string text = Slurp(dir.File("est.csv"));
+  const size_t at = text.find("# run identity");
+  text.erase(at, text.find('\n', at) + 1 - at);
+  r = RunCli(
+      {"evaluate", "--truth", dir.File("run2.csv"), "--estimate", dir.Write("old.csv", text)});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("records no run identity"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace roadprof::study

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "roadprof/common/error.h"
 #include "roadprof/road/iso8608.h"
 
@@ -54,6 +56,48 @@ TEST(ScoreProfileTest, UnrelatedRoadCorrelatesInPsdNotInTime) {
 TEST(ScoreProfileTest, RefusesMismatchedSizes) {
   const auto a = ClassE(5);
   EXPECT_THROW(ScoreProfile(a.left_m, a.left_m.head(100), a.spacing_m, ScoreOptions{}), InputError);
+}
+
+// The PSD level error sees what the PSD correlations cannot: the truth at
+// half amplitude correlates 1.000 but is 6.02 dB low in every band.
+TEST(ScoreProfileTest, LevelErrorAndIriSeeAnEstimateAtHalfAmplitude) {
+  const auto r = ClassE(6);
+  const WheelScore s = ScoreProfile(r.left_m, 0.5 * r.left_m, r.spacing_m, ScoreOptions{});
+  EXPECT_NEAR(s.psd_log_correlation, 1.0, 1e-12);
+  EXPECT_EQ(s.psd_level_bands, 11);  // 0.1, 0.125, ..., 0.8, 1 cycle/m
+  EXPECT_NEAR(s.psd_level_error_mean_db, 20 * std::log10(2.0), 1e-9);
+  EXPECT_NEAR(s.psd_level_error_max_db, 20 * std::log10(2.0), 1e-9);
+  // IRI is linear in the profile: half the profile, half the IRI.
+  // Whole 100 m segments of the record.
+  EXPECT_EQ(s.iri_segments, static_cast<int>((r.left_m.size() - 1) * r.spacing_m / 100 + 1e-9));
+  EXPECT_NEAR(s.iri_estimate_m_per_km, 0.5 * s.iri_true_m_per_km, 1e-9);
+  EXPECT_NEAR(s.iri_mean_abs_error_pct, 50.0, 1e-6);
+  const WheelScore same = ScoreProfile(r.left_m, r.left_m, r.spacing_m, ScoreOptions{});
+  EXPECT_NEAR(same.psd_level_error_max_db, 0.0, 1e-12);
+  EXPECT_NEAR(same.iri_mean_abs_error_pct, 0.0, 1e-12);
+  // An independent road of the class: the right level (within the scatter
+  // of a Welch estimate) though the wrong profile.
+  const WheelScore other = ScoreProfile(r.left_m, ClassE(7).left_m, r.spacing_m, ScoreOptions{});
+  EXPECT_LT(other.psd_level_error_mean_db, 3.0);
+}
+
+TEST(ScoreProfileTest, IriNeedsAWholeSegment) {
+  const auto r = ClassE(8);
+  const WheelScore s =
+      ScoreProfile(r.left_m.head(500), r.left_m.head(500), r.spacing_m, ScoreOptions{});
+  EXPECT_EQ(s.iri_segments, 0);
+  EXPECT_TRUE(std::isnan(s.iri_true_m_per_km));
+  EXPECT_TRUE(ToJson(s)["iri_true_m_per_km"].is_null());
+}
+
+TEST(ScoreProfileTest, RefusesASegmentLongerThanTheRecordAndABandAboveNyquist) {
+  const auto r = ClassE(9);
+  ScoreOptions o;
+  o.segment_length = 1000000;
+  EXPECT_THROW(ScoreProfile(r.left_m, r.left_m, r.spacing_m, o), InputError);
+  ScoreOptions b;
+  b.band_max_cycle_per_m = 1000;
+  EXPECT_THROW(ScoreProfile(r.left_m, r.left_m, r.spacing_m, b), InputError);
 }
 
 }  // namespace

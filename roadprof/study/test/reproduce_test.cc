@@ -1,8 +1,13 @@
 // The quick study end to end through the real CLI binary, as a user runs it:
 // outputs exist and are sane, and two runs give identical table3.csv.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -46,53 +51,199 @@ TextTable ReadTextCsv(const std::string& path) {
   return t;
 }
 
+size_t Col(const TextTable& t, const std::string& name) {
+  const size_t c = std::find(t.names.begin(), t.names.end(), name) - t.names.begin();
+  EXPECT_LT(c, t.names.size()) << name;
+  return c;
+}
+
 TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
   TempDir dir;
   const std::string a = dir.File("a"), b = dir.File("b");
   const auto ra = RunCli({"reproduce", "--quick", "--quiet", "--out", a});
   ASSERT_EQ(ra.exit_code, 0) << ra.err;
-  for (const char* f :
-       {"table3.csv", "table3.json", "report.md", "study.toml", "roads/road1.csv", "runs/road3.csv",
-        "models/combination_1.json", "estimates/combination_1.csv",
-        "figures/combination_1_time.png", "figures/combination_1_psd.svg",
-        "figures/training_curves.png", "figures/trainer_comparison.png"})
+  for (const char* f : {"table3.csv", "table3.json", "report.md", "study.toml", "timings.json",
+                        "roads/road1.csv", "roads/null_baseline/road3.csv", "runs/road3.csv",
+                        "models/combination_1.json", "models/paper_narx_combination_1.json",
+                        "estimates/combination_1.csv", "estimates/paper_narx_combination_2.csv",
+                        "figures/combination_1_time.png", "figures/combination_1_psd.svg",
+                        "figures/training_curves.png", "figures/trainer_comparison.png"})
     EXPECT_TRUE(Exists(a + "/" + f)) << f;
+  // Nothing left beside the folder: no temporary folder, no lock file.
+  EXPECT_EQ(dir.List().size(), 1u);
 
-  // Table 3: 2 combinations x (4 wheels + mean), correlations in [-1, 1],
-  // the trained network does better than chance on a road it never saw.
+  // Table 3: 2 networks x 2 combinations x (4 wheels + mean), correlations
+  // in [-1, 1], the trained networks do better than chance on a road they
+  // never saw, the null baseline does not.
   const TextTable t = ReadTextCsv(a + "/table3.csv");
-  ASSERT_EQ(t.rows.size(), 10u);
+  ASSERT_EQ(t.rows.size(), 20u);
   for (const auto& row : t.rows) EXPECT_EQ(row.size(), t.names.size());
   const auto r = t.Numbers("time_correlation");
   const auto p = t.Numbers("psd_log_correlation");
-  const size_t true_class =
-      std::find(t.names.begin(), t.names.end(), "true_class") - t.names.begin();
-  const size_t est_class =
-      std::find(t.names.begin(), t.names.end(), "estimated_class") - t.names.begin();
-  // Even the quick study (250 m roads, 25 epochs) estimates a road it never
-  // saw, in closed loop, far better than chance; on the E road (combination
-  // 1) it gets the class right too (the full study is checked below).
+  const auto nr = t.Numbers("null_time_correlation");
+  const auto np = t.Numbers("null_psd_log_correlation");
+  const auto db = t.Numbers("psd_level_error_mean_db");
+  const auto iri = t.Numbers("iri_mean_abs_error_pct");
+  const size_t network = Col(t, "network"), wheel = Col(t, "wheel");
+  const size_t true_class = Col(t, "true_class"), est_class = Col(t, "estimated_class");
   for (size_t i = 0; i < t.rows.size(); ++i) {
-    EXPECT_GT(r[i], 0.5) << "row " << i;
+    const bool paper = t.rows[i][network] == "paper_narx";
+    EXPECT_EQ(t.rows[i][network], i < 10 ? "default" : "paper_narx") << "row " << i;
+    EXPECT_EQ(t.rows[i][wheel] == "mean", i % 5 == 4) << "row " << i;
+    // Quick study (250 m roads, 25 epochs), closed loop on a road the
+    // network never saw. Measured over network seeds 1-5 (threads 1 and 2
+    // alike): default network r 0.000-0.000 per wheel, PSD log r
+    // 0.000-0.000; paper's network (25 + 5 closed-loop epochs) r
+    // 0.000-0.000.
+    EXPECT_GT(r[i], paper ? 0.3 : 0.5) << "row " << i;
     EXPECT_GT(p[i], 0.8) << "row " << i;
-    if (i < 4) EXPECT_EQ(t.rows[i][true_class], t.rows[i][est_class]) << "row " << i;
+    // The null baseline: an independent road of the class, |r| 0.00-0.00
+    // per wheel over the seeds (it does not depend on the network).
+    EXPECT_LT(std::abs(nr[i]), 0.3) << "row " << i;
+    EXPECT_GT(np[i], 0.5) << "row " << i;
+    EXPECT_GE(db[i], 0.0);
+    EXPECT_GE(iri[i], 0.0);
+    // The default network gets the E road's class (combination 1) right.
+    if (!paper && i < 4) {
+      EXPECT_EQ(t.rows[i][true_class], t.rows[i][est_class]) << "row " << i;
+    }
   }
-  EXPECT_EQ(t.rows[4][5], "mean");
+  EXPECT_EQ(t.rows[4][wheel], "mean");
   EXPECT_DOUBLE_EQ(t.Numbers("paper_time_correlation")[0], 0.95);
 
   const auto j = nlohmann::json::parse(Slurp(a + "/table3.json"));
   EXPECT_EQ(j["format"], "roadprof.table3");
   EXPECT_EQ(j["combinations"].size(), 2u);
+  EXPECT_EQ(j["paper_network"].size(), 2u);
+  EXPECT_EQ(j["paper_network"][0]["network"], "paper_narx");
+  EXPECT_GT(j["paper_network"][0]["training"]["closed_loop"]["epochs"].get<int>(), 0);
+  EXPECT_TRUE(j["combinations"][0]["null_baseline"]["wheels"].contains("rr"));
   EXPECT_FALSE(j["trainer_comparison"].empty());
+  EXPECT_EQ(Slurp(a + "/table3.json").find("time_s"), std::string::npos);
   const std::string report = Slurp(a + "/report.md");
   EXPECT_NE(report.find("closed loop"), std::string::npos);
   EXPECT_NE(report.find("figures/combination_1_psd.png"), std::string::npos);
+  EXPECT_NE(report.find("null baseline"), std::string::npos);
+  EXPECT_NE(report.find("the paper's network (open loop, then closed loop)"), std::string::npos);
 
-  // Same study, same seeds: the same table, to the last digit.
+  // The estimates carry their run's identity: evaluate scores them against
+  // their own run without a warning, and refuses another run's truth.
+  const auto ev = RunCli({"evaluate", "--truth", a + "/runs/road3.csv", "--estimate",
+                          a + "/estimates/combination_1.csv", "--skip-m", "10"});
+  EXPECT_EQ(ev.exit_code, 0) << ev.err;
+  EXPECT_EQ(ev.err.find("warning"), std::string::npos) << ev.err;
+  const auto wrong = RunCli({"evaluate", "--truth", a + "/runs/road1.csv", "--estimate",
+                             a + "/estimates/combination_1.csv"});
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.err.find("another run"), std::string::npos) << wrong.err;
+
+  // Same study, same seeds, another thread count: the same result files,
+  // byte for byte (timings are in timings.json only).
   const auto rb =
       RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--threads", "1", "--out", b});
   ASSERT_EQ(rb.exit_code, 0) << rb.err;
-  EXPECT_EQ(Slurp(a + "/table3.csv"), Slurp(b + "/table3.csv"));
+  for (const char* f :
+       {"table3.csv", "table3.json", "report.md", "study.toml", "estimates/combination_1.csv",
+        "models/combination_2.json", "models/paper_narx_combination_1.json"})
+    EXPECT_EQ(Slurp(a + "/" + f), Slurp(b + "/" + f)) << f;
+}
+
+// A results folder is always one whole run (issue 9.8).
+TEST(ReproduceTest, OutFolderIsReplacedWholeLockedAndNeverAStrangerFolder) {
+  TempDir dir;
+  const std::string out = dir.File("out");
+  // A folder that is not a results folder is refused and left alone.
+  std::filesystem::create_directories(out);
+  dir.Write("out/thesis.tex", "precious");
+  auto r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a roadprof results folder"), std::string::npos) << r.err;
+  EXPECT_EQ(Slurp(out + "/thesis.tex"), "precious");
+
+  // An earlier results folder with a stale file of another study: replaced
+  // whole, the stale file gone.
+  std::filesystem::remove(out + "/thesis.tex");
+  dir.Write("out/table3.csv", "old");
+  dir.Write("out/study.toml", "old");
+  dir.Write("out/combination_3.csv", "stale");
+  r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(Exists(out + "/combination_3.csv"));
+  EXPECT_NE(Slurp(out + "/table3.csv"), "old");
+  const std::string table = Slurp(out + "/table3.csv");
+
+  // A run while another holds the lock is refused, and writes nothing.
+  {
+    const std::string lock = dir.File(".out.lock");
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+    r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("being written by another roadprof reproduce"), std::string::npos)
+        << r.err;
+    ::close(fd);
+    std::filesystem::remove(lock);
+  }
+  EXPECT_EQ(Slurp(out + "/table3.csv"), table);
+
+  // A run killed half-way leaves the folder as it was; the next run clears
+  // its temporary folder.
+  const std::string cmd = std::string("timeout -s KILL 1 ") + ROADPROF_CLI +
+                          " reproduce --quick --quiet --no-figures --out " + out +
+                          " >/dev/null 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(Slurp(out + "/table3.csv"), table);
+  r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<std::string> left = dir.List();
+  EXPECT_EQ(left, std::vector<std::string>{"out"});
+}
+
+TEST(ReproduceTest, NonsenseThreadCountIsRefusedBeforeAnyOutput) {
+  TempDir dir;
+  for (const char* n : {"1000000", "-1", "257"}) {
+    const auto r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--threads", n,
+                           "--out", dir.File("out")});
+    EXPECT_EQ(r.exit_code, 2) << n << ": " << r.err;
+    EXPECT_NE(r.err.find("--threads"), std::string::npos) << r.err;
+    EXPECT_TRUE(dir.List().empty()) << n;
+  }
+}
+
+// The vehicle sensitivity row: with the study's own vehicle as the "other
+// reading" it must reproduce combination 1's row exactly; a missing file
+// skips the row with a note.
+TEST(ReproduceTest, SensitivityRowUsesTheOtherVehicleOrSaysWhyNot) {
+  TempDir dir;
+  const std::string vehicle = dir.Write(
+      "jeep_other_reading.toml", Slurp(std::string(ROADPROF_DATA_DIR) + "/vehicles/jeep.toml"));
+  std::string text = StudyToToml(QuickStudy());
+  text += "\n[sensitivity]\nvehicle_file = \"" + vehicle + "\"\ncombination = 1\n";
+  text.replace(text.find("[paper_network]\nenabled = true"), 30,
+               "[paper_network]\nenabled = false");
+  const auto r = RunCli({"reproduce", "--study", dir.Write("s.toml", text), "--quiet",
+                         "--no-figures", "--out", dir.File("out")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const TextTable t = ReadTextCsv(dir.File("out/table3.csv"));
+  ASSERT_EQ(t.rows.size(), 15u);
+  const size_t veh = Col(t, "vehicle");
+  EXPECT_EQ(t.rows[0][veh], "jeep");
+  EXPECT_EQ(t.rows[10][veh], "jeep_other_reading");
+  for (size_t i = 0; i < 5; ++i)
+    for (size_t c = 0; c < t.names.size(); ++c)
+      if (c != veh) {
+        EXPECT_EQ(t.rows[i][c], t.rows[10 + i][c]) << t.names[c];
+      }
+  EXPECT_NE(Slurp(dir.File("out/report.md")).find("Sensitivity to the vehicle model"),
+            std::string::npos);
+
+  text.replace(text.find(vehicle), vehicle.size(), dir.File("absent.toml"));
+  const auto m = RunCli({"reproduce", "--study", dir.Write("s2.toml", text), "--quiet",
+                         "--no-figures", "--out", dir.File("out2")});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(ReadTextCsv(dir.File("out2/table3.csv")).rows.size(), 10u);
+  EXPECT_NE(Slurp(dir.File("out2/report.md")).find("does not exist"), std::string::npos);
 }
 
 TEST(ReproduceTest, BadStudyFileIsRefusedNamingFileLineAndKey) {
