@@ -118,7 +118,7 @@ std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& o
       auto& a = ax.Add(f, gt, "true profile");
       a.color = "#222222";
       a.line_width = 2.0;
-      auto& b = ax.Add(f, ge, "estimated (closed loop)");
+      auto& b = ax.Add(f, ge, "estimated (default NARX, closed loop)");
       b.color = "#d62728";
       b.dash = 2;
       if (paper != nullptr && paper->estimate_m.rows() == c.estimate_m.rows()) {

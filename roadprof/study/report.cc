@@ -535,13 +535,19 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     double paper = -1;
     for (const auto& c : r.combinations)
       if (c.combination.id == row.combination) paper = c.combination.paper_time_correlation;
-    o << "- **Closed loop is the honest test, and the hard one.** The paper's own network "
-         "scores r = "
+    const CombinationResult* retrained = nullptr;
+    for (const auto& c : r.paper_network)
+      if (c.combination.id == row.combination) retrained = &c;
+    o << "- **Closed loop is the honest test, and the hard one.** The paper's own network, "
+         "trained open loop only, scores r = "
       << F(row.open_loop_mean_time_correlation)
       << " in open loop (true past profiles fed back) but r = " << F(row.mean_time_correlation)
       << " in closed loop on the same test road (combination " << row.combination
-      << ", paper: " << F(paper, 2)
-      << "). roadprof's headline numbers are all closed loop, with a network whose input "
+      << ", paper: " << F(paper, 2) << ")";
+    if (retrained != nullptr)
+      o << "; retrained in closed loop, as MATLAB users do, it scores r = "
+        << F(retrained->mean_time_correlation) << " (its Table 3 rows above)";
+    o << ". roadprof's headline numbers are all closed loop, with a network whose input "
          "window replaces the feedback.\n";
   }
   // PSD misses, with the run's numbers.
