@@ -16,6 +16,7 @@
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/run_data.h"
 #include "roadprof/road/iso8608.h"
+#include "roadprof/study/run_identity.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
 
@@ -70,6 +71,10 @@ void RunKalman(const EstimateArgs& a) {
   cols.col(0) = run.t_s;
   if (has_x) cols.col(1) = run.x_m;
   cols.rightCols(4) = e.road_m;
+  study::RunIdentity id;
+  for (const auto& c : kAccChannels) id.channels.emplace_back(c);
+  id.rows = run.t_s.size();
+  id.hash = study::HashColumns(run.acc);
   io::WriteCsv(
       a.out, names, cols,
       {"roadprof estimate --method kalman: vehicle " +
@@ -77,7 +82,7 @@ void RunKalman(const EstimateArgs& a) {
        "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
        "ride model, road prior Gd(n0) = " +
            std::to_string(o.gd_n0_m3) + " m^3",
-       e.summary.BriefReport()});
+       e.summary.BriefReport(), study::RunIdentityComment(id)});
   std::printf("%s\nestimated %ld samples (%s) -> %s\n", e.summary.BriefReport().c_str(),
               static_cast<long>(run.t_s.size()), a.data.c_str(), a.out.c_str());
 }
@@ -122,6 +127,12 @@ void Run(const EstimateArgs& a) {
           : "closed loop: estimated from the accelerations alone (own estimates fed back)",
       "start-up: the first " + std::to_string(model.history()) +
           " rows use held first inputs and zero-scaled past outputs (transient)"};
+  // The run's identity, which `evaluate` checks against the truth it is given.
+  study::RunIdentity id;
+  id.channels = model.input_channels;
+  id.rows = d.rows();
+  id.hash = study::HashColumns(d.inputs);
+  comments.push_back(study::RunIdentityComment(id));
   if (model.lookahead() > 0)
     comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
                        " samples: the last rows hold the final input");
@@ -169,5 +180,6 @@ void Setup(CLI::App& app) {
 
 }  // namespace
 
-ROADPROF_COMMAND(50, "estimate", "Estimate road profiles from accelerations with a NARX model",
+ROADPROF_COMMAND(50, "estimate",
+                 "Estimate road profiles from accelerations (NARX network or Kalman smoother)",
                  Setup);
