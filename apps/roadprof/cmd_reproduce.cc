@@ -55,6 +55,12 @@ void Run(const ReproduceArgs& a) {
         "psd_log %.3f\n",
         c.combination.id, c.mean_time_correlation, c.wheels[0].time_correlation,
         c.mean_psd_log_correlation);
+  for (const auto& c : r.kalman)
+    std::printf(
+        "Kalman smoother (no training) on combination %d: r_mean %.3f, r_fl %.3f, psd_log %.3f, "
+        "mean NIS %.1f\n",
+        c.combination.id, c.mean_time_correlation, c.wheels[0].time_correlation,
+        c.mean_psd_log_correlation, c.kalman_mean_nis);
   for (const auto& c : r.sensitivity)
     std::printf("sensitivity (vehicle %s) on combination %d: r_mean %.3f\n", c.vehicle.c_str(),
                 c.combination.id, c.mean_time_correlation);

@@ -114,6 +114,9 @@ void StudyDefinition::Validate() const {
           "must be 0 or the id of a combination");
   Require(sensitivity_vehicle_file.empty() || ids.count(sensitivity_combination) == 1,
           "sensitivity.combination", "must be the id of a combination");
+  Require(std::isfinite(kalman_noise_rms_m_per_s2) && kalman_noise_rms_m_per_s2 > 0 &&
+              kalman_noise_rms_m_per_s2 < 1e3,
+          "kalman.noise_rms_m_per_s2", "must be in (0, 1000) m/s^2");
 }
 
 NetworkSpec PaperNetwork() {
@@ -260,6 +263,11 @@ StudyDefinition ReadStudyToml(const std::string& path) {
         static_cast<int>(sens->Integer("combination", s.sensitivity_combination));
     sens->RejectUnknown();
   }
+  if (auto k = top.Table("kalman")) {
+    s.kalman_rows = k->Bool("enabled", s.kalman_rows);
+    s.kalman_noise_rms_m_per_s2 = k->Number("noise_rms_m_per_s2", s.kalman_noise_rms_m_per_s2);
+    k->RejectUnknown();
+  }
   for (auto& cs : top.TableArray("combinations")) {
     Combination c;
     c.id = static_cast<int>(cs.Integer("id", static_cast<long long>(s.combinations.size() + 1)));
@@ -332,6 +340,8 @@ std::string StudyToToml(const StudyDefinition& s) {
   network("network", s.network, "");
   network("paper_network", s.paper_network,
           std::string("enabled = ") + (s.paper_network_rows ? "true" : "false") + "\n");
+  o << "[kalman]\nenabled = " << (s.kalman_rows ? "true" : "false")
+    << "\nnoise_rms_m_per_s2 = " << Shortest{s.kalman_noise_rms_m_per_s2} << "\n\n";
   for (const auto& c : s.combinations) {
     o << "[[combinations]]\nid = " << c.id << "\ntrain = [";
     for (size_t i = 0; i < c.train_roads.size(); ++i) o << (i ? ", " : "") << str(c.train_roads[i]);

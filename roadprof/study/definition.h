@@ -87,6 +87,12 @@ struct StudyDefinition {
   // Empty: no sensitivity row.
   std::string sensitivity_vehicle_file;
   int sensitivity_combination = 1;
+  // Table 3 also for the model-based Kalman filter + RTS smoother
+  // (kalman/road_smoother.h): network "kalman", no training; its road prior
+  // is the training roads' roughness (the geometric mean of their Gd(n0)),
+  // as a network learns from them, never the test road's.
+  bool kalman_rows = true;
+  double kalman_noise_rms_m_per_s2 = 1.0;  // its measurement noise (and model-error) floor
   // Throws InputError naming the field (and the source, when from a file).
   void Validate() const;
   const RoadSpec& Road(const std::string& name) const;

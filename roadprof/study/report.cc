@@ -28,6 +28,7 @@ std::vector<const CombinationResult*> AllRows(const StudyResult& r) {
   std::vector<const CombinationResult*> rows;
   for (const auto& c : r.combinations) rows.push_back(&c);
   for (const auto& c : r.paper_network) rows.push_back(&c);
+  for (const auto& c : r.kalman) rows.push_back(&c);
   for (const auto& c : r.sensitivity) rows.push_back(&c);
   return rows;
 }
@@ -58,6 +59,7 @@ std::string Table3Csv(const StudyResult& r) {
        "network never saw\n";
   o << "# network: default = roadprof's NARX (study [network]); paper_narx = the paper's NARX "
        "(inputs 0:2, feedback 1:2) trained open loop then closed loop ([paper_network]); "
+       "kalman = the Kalman filter + RTS smoother on the vehicle model, no training ([kalman]); "
        "vehicle: the vehicle simulated (a row with another vehicle is the sensitivity row)\n";
   o << "# psd_log_correlation: Pearson of log10 PSDs over the band; psd_linear_correlation: of "
        "linear PSDs; psd_level_error_*_db: |10 log10(G_est/G_true)| over third-octave bands in "
@@ -177,6 +179,10 @@ void WriteTable3(const StudyResult& r, const std::string& out_dir) {
   };
   for (const auto& c : r.combinations) j["combinations"].push_back(combination(c));
   for (const auto& c : r.paper_network) j["paper_network"].push_back(combination(c));
+  for (const auto& c : r.kalman) {
+    j["kalman"].push_back(combination(c));
+    j["kalman"].back()["mean_nis"] = c.kalman_mean_nis;
+  }
   for (const auto& c : r.sensitivity) j["sensitivity"].push_back(combination(c));
   if (!r.sensitivity_note.empty()) j["sensitivity_note"] = r.sensitivity_note;
   for (const auto& row : r.comparison) {
@@ -371,6 +377,38 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
       << " of " << r.paper_network.size() << " combinations.\n\n";
   }
 
+  if (!r.kalman.empty()) {
+    o << "## Table 3, the Kalman smoother (no training)\n\n";
+    o << "The model-based alternative to a network: a Kalman filter and a Rauch-Tung-Striebel "
+         "smoother on the vehicle's linearised ride model, the road under each wheel an ISO 8608 "
+         "shaping filter in distance (`roadprof estimate --method kalman`). Nothing is trained; "
+         "its road prior is the training roads' roughness, never the test road's. Where tyres "
+         "leave the road the linear model is wrong (the mean NIS, 7 for a consistent filter, "
+         "says how wrong): the estimate there is the linear model's best fit.\n\n";
+    o << "| comb. | train | test | r (mean of 4) | r left front | PSD r log | PSD r lin | true "
+         "class | est. class | rel. RMS error | mean NIS | roadprof default r |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    int wins = 0;
+    for (size_t i = 0; i < r.kalman.size(); ++i) {
+      const auto& c = r.kalman[i];
+      double rel = 0;
+      for (const auto& w : c.wheels) rel += w.relative_rms_error / c.wheels.size();
+      const bool have = i < r.combinations.size();
+      wins += have && c.mean_time_correlation > r.combinations[i].mean_time_correlation;
+      o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | **"
+        << F(c.mean_time_correlation) << "** | " << F(c.wheels[0].time_correlation) << " | "
+        << F(c.mean_psd_log_correlation) << " | " << F(c.mean_psd_linear_correlation) << " | "
+        << Classes(c, false) << " | " << Classes(c, true) << " | " << F(rel) << " | "
+        << F(c.kalman_mean_nis, 1) << " | "
+        << (have ? F(r.combinations[i].mean_time_correlation) : "–") << " |\n";
+    }
+    o << "\nThe smoother beats the default network's time-domain r in " << wins << " of "
+      << r.kalman.size()
+      << " combinations. The network was trained at this speed on this vehicle's own "
+         "accelerations; the smoother knows only the vehicle's parameters, so it holds at other "
+         "speeds too (docs/kalman.md).\n\n";
+  }
+
   // The null baseline and the scores it does not fool.
   {
     o << "## How honest is the PSD score? The null baseline\n\n";
@@ -387,13 +425,17 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     std::vector<const CombinationResult*> rows;
     for (const auto& c : r.combinations) rows.push_back(&c);
     for (const auto& c : r.paper_network) rows.push_back(&c);
+    for (const auto& c : r.kalman) rows.push_back(&c);
     for (const auto* cp : rows) {
       const CombinationResult& c = *cp;
       const WheelScores& e = c.scores;
       const WheelScores& n = c.null_baseline;
-      o << "| " << (c.network == "default" ? "default" : "paper NARX") << " | " << c.combination.id
-        << " | " << c.test_class << " | " << F(e.mean_time_correlation) << " | "
-        << F(n.mean_time_correlation) << " | " << F(e.mean_psd_log_correlation) << " | "
+      o << "| "
+        << (c.network == "default"  ? "default"
+            : c.network == "kalman" ? "Kalman"
+                                    : "paper NARX")
+        << " | " << c.combination.id << " | " << c.test_class << " | " << F(e.mean_time_correlation)
+        << " | " << F(n.mean_time_correlation) << " | " << F(e.mean_psd_log_correlation) << " | "
         << F(n.mean_psd_log_correlation) << " | " << F(e.mean_psd_linear_correlation) << " | "
         << F(n.mean_psd_linear_correlation) << " | " << F(e.mean_psd_level_error_mean_db, 1)
         << " / " << F(e.mean_psd_level_error_max_db, 1) << " | "

@@ -16,10 +16,12 @@
 
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/common/progress.h"
 #include "roadprof/common/rng.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/kalman/road_smoother.h"
 #include "roadprof/nn/delays.h"
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/narx.h"
@@ -426,7 +428,8 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
   int done = 0;
   // One progress line per scored combination and variant.
   const int total =
-      static_cast<int>(study.combinations.size() * (study.paper_network_rows ? 2 : 1) +
+      static_cast<int>(study.combinations.size() *
+                           (1 + (study.paper_network_rows ? 1 : 0) + (study.kalman_rows ? 1 : 0)) +
                        variants.size() + (other_runs.empty() ? 0 : 1));
   const int networks = static_cast<int>(groups.size() * (study.paper_network_rows ? 2 : 1) +
                                         variants.size() + (other_runs.empty() ? 0 : 1));
@@ -526,6 +529,51 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
                     var.label.c_str(), compare->id, r.mean_time_correlation);
       report(line);
     });
+  }
+  // The Kalman smoother: no training, one estimate per combination, its road
+  // prior from the training roads (what a network would have learnt from).
+  if (study.kalman_rows) {
+    result.kalman.resize(study.combinations.size());
+    for (size_t i = 0; i < study.combinations.size(); ++i)
+      tasks.push_back([&, i] {
+        const Combination& c = study.combinations[i];
+        const vehicle::Run& test = runs.at(c.test_road);
+        kalman::RoadSmootherOptions ko;
+        ko.noise_rms_m_per_s2 = study.kalman_noise_rms_m_per_s2;
+        double log_gd = 0;
+        for (const auto& name : c.train_roads) {
+          const RoadSpec& spec = study.Road(name);
+          log_gd += std::log(spec.gd_n0_m3 > 0 ? spec.gd_n0_m3
+                                               : road::IsoClassOf(spec.iso_class).geometric_mean);
+        }
+        ko.gd_n0_m3 = std::exp(log_gd / static_cast<double>(c.train_roads.size()));
+        const auto t0 = std::chrono::steady_clock::now();
+        const kalman::RoadEstimate e = kalman::EstimateRoad(
+            vehicle, test.acc, Vec::Constant(test.t_s.size(), study.speed_m_per_s), test.x_m,
+            study.rate_hz, ko);
+        CombinationResult r = Score(study, test, e.road_m, c);
+        r.network = "kalman";
+        r.vehicle = vehicle_name;
+        r.null_baseline = null_scores(test, c, false);
+        r.null_seed = nulls.at(c.test_road).seed;
+        r.train_classes = ClassesOf(study, c.train_roads);
+        r.test_class = study.Road(c.test_road).iso_class;
+        r.algorithm = "kalman";
+        r.estimate_time_s = Seconds(t0);
+        r.kalman_mean_nis = e.summary.mean_nis;
+        WriteEstimate(out + "/estimates/kalman_combination_" + std::to_string(c.id) + ".csv", test,
+                      e.road_m,
+                      "estimate of road '" + c.test_road + "' by the Kalman smoother (prior " +
+                          FormatNumber(ko.gd_n0_m3) + " m^3 from the training roads); " +
+                          e.summary.BriefReport());
+        char line[300];
+        std::snprintf(line, sizeof line,
+                      "kalman smoother, combination %d: r = %.3f (mean of 4 wheels), fl %.3f; %s",
+                      c.id, r.mean_time_correlation, r.wheels[0].time_correlation,
+                      e.summary.BriefReport().c_str());
+        report(line);
+        result.kalman[i] = std::move(r);
+      });
   }
   RunParallel(tasks, threads);
 

@@ -36,6 +36,7 @@ struct CombinationResult {
   train::TrainSummary closed_loop_training;  // epochs 0 if none
   double train_time_s = 0;
   double estimate_time_s = 0;
+  double kalman_mean_nis = -1;  // the Kalman smoother's mean NIS (7 if consistent); -1: a network
   // Scored part of the test run (after the start-up transient), for figures.
   Vec x_m;               // [n] front-axle position
   Mat truth_m;           // [n x 4]
@@ -73,6 +74,8 @@ struct StudyResult {
   // The paper's network trained the MATLAB way, per combination (empty if
   // study.paper_network_rows is off).
   std::vector<CombinationResult> paper_network;
+  // Table 3 by the Kalman smoother (empty when study.kalman_rows is off).
+  std::vector<CombinationResult> kalman;
   // Vehicle sensitivity: one combination with the other vehicle reading
   // (empty if none; sensitivity_note says why).
   std::vector<CombinationResult> sensitivity;

@@ -62,21 +62,23 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
   const std::string a = dir.File("a"), b = dir.File("b");
   const auto ra = RunCli({"reproduce", "--quick", "--quiet", "--out", a});
   ASSERT_EQ(ra.exit_code, 0) << ra.err;
-  for (const char* f : {"table3.csv", "table3.json", "report.md", "study.toml", "timings.json",
-                        "roads/road1.csv", "roads/null_baseline/road3.csv", "runs/road3.csv",
-                        "models/combination_1.json", "models/paper_narx_combination_1.json",
-                        "estimates/combination_1.csv", "estimates/paper_narx_combination_2.csv",
-                        "figures/combination_1_time.png", "figures/combination_1_psd.svg",
-                        "figures/training_curves.png", "figures/trainer_comparison.png"})
+  for (const char* f :
+       {"table3.csv", "table3.json", "report.md", "study.toml", "timings.json", "roads/road1.csv",
+        "roads/null_baseline/road3.csv", "runs/road3.csv", "models/combination_1.json",
+        "models/paper_narx_combination_1.json", "estimates/combination_1.csv",
+        "estimates/paper_narx_combination_2.csv", "estimates/kalman_combination_2.csv",
+        "figures/combination_1_time.png", "figures/combination_1_psd.svg",
+        "figures/training_curves.png", "figures/trainer_comparison.png"})
     EXPECT_TRUE(Exists(a + "/" + f)) << f;
   // Nothing left beside the folder: no temporary folder, no lock file.
   EXPECT_EQ(dir.List().size(), 1u);
 
-  // Table 3: 2 networks x 2 combinations x (4 wheels + mean), correlations
+  // Table 3: 2 networks and the Kalman smoother x 2 combinations x (4 wheels
+  // + mean), correlations
   // in [-1, 1], the trained networks do better than chance on a road they
   // never saw, the null baseline does not.
   const TextTable t = ReadTextCsv(a + "/table3.csv");
-  ASSERT_EQ(t.rows.size(), 20u);
+  ASSERT_EQ(t.rows.size(), 30u);
   for (const auto& row : t.rows) EXPECT_EQ(row.size(), t.names.size());
   const auto r = t.Numbers("time_correlation");
   const auto p = t.Numbers("psd_log_correlation");
@@ -88,7 +90,10 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
   const size_t true_class = Col(t, "true_class"), est_class = Col(t, "estimated_class");
   for (size_t i = 0; i < t.rows.size(); ++i) {
     const bool paper = t.rows[i][network] == "paper_narx";
-    EXPECT_EQ(t.rows[i][network], i < 10 ? "default" : "paper_narx") << "row " << i;
+    EXPECT_EQ(t.rows[i][network], i < 10   ? "default"
+                                  : i < 20 ? "paper_narx"
+                                           : "kalman")
+        << "row " << i;
     EXPECT_EQ(t.rows[i][wheel] == "mean", i % 5 == 4) << "row " << i;
     // Quick study (250 m roads, 25 epochs), closed loop on a road the
     // network never saw. Measured over network seeds 1-5 (both networks'
@@ -97,6 +102,9 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
     // paper's network with 25 + 5 closed-loop epochs ranges from collapse
     // to 0.85 (r 0.005-0.85, PSD log r -0.27-0.97): only bounded here; the
     // full study scores it.
+    // The Kalman smoother trains nothing (no seed): r 0.88-0.89 per wheel on
+    // combination 1 (E), 0.57-0.58 on combination 2 (F, tyres often in the
+    // air), PSD log r 0.96-0.97; it shares the default network's bounds.
     if (paper) {
       EXPECT_LE(std::abs(r[i]), 1.0) << "row " << i;
     } else {
@@ -124,6 +132,9 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
   EXPECT_EQ(j["combinations"].size(), 2u);
   EXPECT_EQ(j["paper_network"].size(), 2u);
   EXPECT_EQ(j["paper_network"][0]["network"], "paper_narx");
+  ASSERT_EQ(j["kalman"].size(), 2u);
+  EXPECT_EQ(j["kalman"][0]["network"], "kalman");
+  EXPECT_GT(j["kalman"][0]["mean_nis"].get<double>(), 0.0);
   EXPECT_GT(j["paper_network"][0]["training"]["closed_loop"]["epochs"].get<int>(), 0);
   EXPECT_TRUE(j["combinations"][0]["null_baseline"]["wheels"].contains("rr"));
   EXPECT_FALSE(j["trainer_comparison"].empty());
@@ -133,6 +144,7 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
   EXPECT_NE(report.find("figures/combination_1_psd.png"), std::string::npos);
   EXPECT_NE(report.find("null baseline"), std::string::npos);
   EXPECT_NE(report.find("the paper's network (open loop, then closed loop)"), std::string::npos);
+  EXPECT_NE(report.find("the Kalman smoother (no training)"), std::string::npos);
 
   // The estimates carry their run's identity: evaluate scores them against
   // their own run without a warning, and refuses another run's truth.
@@ -230,6 +242,7 @@ TEST(ReproduceTest, SensitivityRowUsesTheOtherVehicleOrSaysWhyNot) {
   text += "\n[sensitivity]\nvehicle_file = \"" + vehicle + "\"\ncombination = 1\n";
   text.replace(text.find("[paper_network]\nenabled = true"), 30,
                "[paper_network]\nenabled = false");
+  text.replace(text.find("[kalman]\nenabled = true"), 23, "[kalman]\nenabled = false");
   const auto r = RunCli({"reproduce", "--study", dir.Write("s.toml", text), "--quiet",
                          "--no-figures", "--out", dir.File("out")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
