@@ -1,11 +1,13 @@
 // roadprof train: fit a NARX network mapping the seven accelerations to the
 // four road profiles on one or more run files (each its own sequence).
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/nn/delays.h"
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/narx_trainer.h"
@@ -43,8 +45,9 @@ struct TrainArgs {
   std::vector<std::string> data;
   std::string hidden = "6,6";
   std::string activation = "tanh";
-  std::string input_delays = "0:2";
-  std::string feedback_delays = "1:2";
+  // Defaults (issue 8.3): look-ahead inputs, no feedback; see kDefaultsHelp.
+  std::string input_delays = "-20:2:20";
+  std::string feedback_delays = "none";
   std::string algorithm = "lm";
   int epochs = 1000;
   int max_fail = 6;
@@ -101,16 +104,25 @@ void Run(const TrainArgs& a) {
   }
   const nn::NarxEpochCallback cb = [&](int r, const train::EpochReport& e) {
     if (a.quiet) return true;
-    if (r < a.restarts)
-      std::fprintf(stderr, "train: restart %d/%d epoch %d train %.6g val %.6g grad %.3g mu %.3g\n",
-                   r + 1, a.restarts, e.epoch, e.train_error, e.validation_error, e.gradient_norm,
-                   e.mu);
+    if (r >= 0)
+      std::fprintf(stderr,
+                   "train: restart %d/%d%s epoch %d train %.6g val %.6g grad %.3g mu %.3g\n", r + 1,
+                   a.restarts, r >= a.restarts ? " (replaces a collapsed one)" : "", e.epoch,
+                   e.train_error, e.validation_error, e.gradient_norm, e.mu);
     else
       std::fprintf(stderr, "train: closed loop epoch %d train %.6g val %.6g grad %.3g mu %.3g\n",
                    e.epoch, e.train_error, e.validation_error, e.gradient_norm, e.mu);
     return true;
   };
   nn::NarxTrainResult res = nn::TrainNarx(seqs, fs, inputs, outputs, o, cb);
+  if (!res.healthy)
+    throw std::runtime_error(
+        "training collapsed: every one of " + std::to_string(res.restarts.size()) +
+        " restarts ended with a dead network (" +
+        FormatNumber(100 * res.health.saturated_share, 3) +
+        " % of hidden neurons saturated, output variance " +
+        FormatNumber(res.health.output_variance_ratio, 3) +
+        " of the target's); no model written. Try other --seed, --restarts or --hidden");
   res.model.training["command"] = "roadprof train";
   nn::SaveNarx(a.out, res.model);
   std::printf(
@@ -118,12 +130,27 @@ void Run(const TrainArgs& a) {
       "wrote %s\n",
       res.summary.BriefReport().c_str(), res.best_restart + 1, a.restarts, res.train_samples,
       res.validation_samples, res.test_samples, res.test_error, a.out.c_str());
+  if (res.dead_restarts > 0)
+    std::printf(
+        "%d restart(s) collapsed to a dead network (saturated neurons, constant output) "
+        "and were replaced by restarts from other seeds\n",
+        res.dead_restarts);
   if (a.closed_loop_epochs > 0)
     std::printf("closed-loop fine-tuning: %s\n", res.closed_loop_summary.BriefReport().c_str());
 }
 
+constexpr const char* kDefaultsHelp =
+    "Defaults: hidden 6,6 tanh, LM, input delays -20:2:20 (the accelerations 0.1 s before and "
+    "after each instant at 200 Hz), no feedback. Without feedback the network's closed loop is "
+    "its open loop, so estimation from accelerations alone cannot drift: trained on a 1400 m "
+    "class E road and estimated on another, mean r = 0.96. The paper's NARX (--input-delays 0:2 "
+    "--feedback-delays 1:2) trained open loop drifts in closed loop (r = 0.25 on that case); "
+    "add --closed-loop-epochs 50 --restarts 3 to fine-tune it in closed loop, as MATLAB's "
+    "closeloop and retrain does (r = 0.84). Look-ahead needs the whole record (offline).";
+
 void Setup(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
+  app.footer(kDefaultsHelp);
   app.add_option("--data", a->data,
                  "Run CSV file(s) with t_s, acc_fl..acc_roll, road_fl..road_rr; each file is its "
                  "own sequence (repeat --data)")
@@ -170,5 +197,4 @@ void Setup(CLI::App& app) {
 
 }  // namespace
 
-ROADPROF_COMMAND(40, "train", "Train a NARX network: accelerations -> road profiles (open loop)",
-                 Setup);
+ROADPROF_COMMAND(40, "train", "Train a NARX network: accelerations -> road profiles", Setup);

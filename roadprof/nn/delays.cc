@@ -11,7 +11,7 @@ namespace {
 int ParseInt(std::string_view s, std::string_view whole, std::string_view field) {
   while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
   while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
-  int v = 0;
+  long long v = 0;
   const char* b = s.data();
   const char* e = s.data() + s.size();
   if (!s.empty() && *b == '+') ++b;
@@ -19,7 +19,13 @@ int ParseInt(std::string_view s, std::string_view whole, std::string_view field)
   if (s.empty() || ec != std::errc() || p != e)
     throw InputError({"", 0, std::string(field)}, "bad delay list \"" + std::string(whole) +
                                                       "\": expected integers like 0:2 or 1,3,5");
-  return v;
+  // Refused here, before any range arithmetic, so that first:last can neither
+  // overflow nor ask for billions of delays.
+  if (v < -kMaxDelay || v > kMaxDelay)
+    throw InputError({"", 0, std::string(field)}, "delay " + std::string(s) + " in \"" +
+                                                      std::string(whole) + "\" is outside +-" +
+                                                      std::to_string(kMaxDelay) + " samples");
+  return static_cast<int>(v);
 }
 
 }  // namespace
@@ -51,7 +57,7 @@ std::vector<int> ParseDelays(std::string_view text, std::string_view field) {
       const int first = nums[0];
       const int step = nums.size() == 3 ? nums[1] : 1;
       const int last = nums.back();
-      if (nums.size() > 3 || step <= 0 || last < first || (last - first) / step > 10000)
+      if (nums.size() > 3 || step <= 0 || last < first)
         throw InputError({"", 0, std::string(field)},
                          "bad delay range in \"" + std::string(whole) +
                              "\": expected first:last or first:step:last with step > 0 and "
@@ -65,6 +71,12 @@ std::vector<int> ParseDelays(std::string_view text, std::string_view field) {
     throw InputError({"", 0, std::string(field)},
                      "delay list \"" + std::string(whole) + "\" repeats a delay");
   return out;
+}
+
+void RequireDelaysInRange(const std::vector<int>& delays, std::string_view field) {
+  for (int d : delays)
+    Require(d >= -kMaxDelay && d <= kMaxDelay, field,
+            "delays must be within +-" + std::to_string(kMaxDelay) + " samples");
 }
 
 std::string FormatDelays(const std::vector<int>& d) {

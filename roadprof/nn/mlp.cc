@@ -31,10 +31,21 @@ MlpShape::MlpShape(int num_inputs, std::vector<LayerSpec> layers)
     : num_inputs_(num_inputs), layers_(std::move(layers)) {
   Require(num_inputs_ >= 1, "num_inputs", "must be >= 1");
   Require(!layers_.empty(), "layers", "a network needs at least one layer");
+  Require(num_inputs_ <= kMaxNetworkInputs, "num_inputs",
+          "must be <= " + std::to_string(kMaxNetworkInputs));
+  Require(num_layers() <= kMaxLayers, "layers",
+          "a network has at most " + std::to_string(kMaxLayers) + " layers");
   offsets_.assign(1, 0);
+  // Sizes in 64 bits and the total capped, so that a crafted model file can
+  // neither wrap the parameter count nor ask for terabytes.
+  long long total = 0;
   for (int l = 0; l < num_layers(); ++l) {
-    Require(layers_[l].size >= 1, "layers", "every layer needs >= 1 neuron");
-    offsets_.push_back(offsets_.back() + size(l) * (fan_in(l) + 1));
+    Require(layers_[l].size >= 1 && layers_[l].size <= kMaxLayerSize, "layers",
+            "every layer needs 1 to " + std::to_string(kMaxLayerSize) + " neurons");
+    total += static_cast<long long>(size(l)) * (static_cast<long long>(fan_in(l)) + 1);
+    Require(total <= kMaxParameters, "layers",
+            "the network would have more than " + std::to_string(kMaxParameters) + " weights");
+    offsets_.push_back(static_cast<int>(total));
   }
 }
 

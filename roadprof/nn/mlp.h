@@ -49,10 +49,18 @@ struct LayerSpec {
   Activation activation = Activation::kTanh;
 };
 
+// Limits that keep every size product in int range (and memory sane).
+inline constexpr int kMaxNetworkInputs = 1'000'000;
+inline constexpr int kMaxLayerSize = 10'000;
+inline constexpr int kMaxLayers = 100;
+inline constexpr long long kMaxParameters = 10'000'000;
+
 class MlpShape {
  public:
   MlpShape() = default;
-  // Throws InputError if num_inputs < 1, there is no layer or a size < 1.
+  // Throws InputError if num_inputs is not in [1, kMaxNetworkInputs], there
+  // is no layer (or more than kMaxLayers), a size is not in [1,
+  // kMaxLayerSize] or the parameters would exceed kMaxParameters.
   MlpShape(int num_inputs, std::vector<LayerSpec> layers);
 
   int num_inputs() const { return num_inputs_; }

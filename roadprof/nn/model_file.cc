@@ -1,7 +1,10 @@
 #include "roadprof/nn/model_file.h"
 
+#include <cmath>
+
 #include "roadprof/common/error.h"
 #include "roadprof/io/json_file.h"
+#include "roadprof/nn/delays.h"
 
 namespace roadprof::nn {
 namespace {
@@ -27,18 +30,29 @@ Vec VecFrom(const json& j, const std::string& key, const std::string& source) {
   for (size_t i = 0; i < a.size(); ++i) {
     if (!a[i].is_number()) Fail(source, key, "element " + std::to_string(i) + " is not a number");
     v(static_cast<long>(i)) = a[i].get<double>();
+    if (!std::isfinite(v(static_cast<long>(i))))
+      Fail(source, key, "element " + std::to_string(i) + " is not finite");
   }
   return v;
+}
+
+// An integer in [lo, hi], read in 64 bits so that a huge value is refused
+// as itself instead of wrapping into range.
+int IntFrom(const json& e, const std::string& key, const std::string& source, long long lo,
+            long long hi) {
+  if (!e.is_number_integer()) Fail(source, key, "expected an integer");
+  if (e.is_number_unsigned() ? e.get<unsigned long long>() > static_cast<unsigned long long>(hi)
+                             : e.get<long long>() < lo || e.get<long long>() > hi)
+    Fail(source, key,
+         e.dump() + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(e.get<long long>());
 }
 
 std::vector<int> IntsFrom(const json& j, const std::string& key, const std::string& source) {
   const json& a = Field(j, key, source);
   if (!a.is_array()) Fail(source, key, "expected an array of integers");
   std::vector<int> v;
-  for (const auto& e : a) {
-    if (!e.is_number_integer()) Fail(source, key, "expected integers");
-    v.push_back(e.get<int>());
-  }
+  for (const auto& e : a) v.push_back(IntFrom(e, key, source, -kMaxDelay, kMaxDelay));
   return v;
 }
 
@@ -92,6 +106,17 @@ json NarxToJson(const NarxModel& m) {
 }
 
 NarxModel NarxFromJson(const json& j, const std::string& source) {
+  // The version in 64 bits first: read as int, 99999999999999 would be
+  // reported as 276447231.
+  if (j.is_object() && j.contains("format_version") && j["format_version"].is_number_integer() &&
+      j.value("format", std::string()) == kNarxFormat &&
+      (j["format_version"].is_number_unsigned()
+           ? j["format_version"].get<unsigned long long>() !=
+                 static_cast<unsigned long long>(kNarxFormatVersion)
+           : j["format_version"].get<long long>() != kNarxFormatVersion))
+    Fail(source, "format_version",
+         "version " + j["format_version"].dump() + " is not supported (this roadprof reads " +
+             std::to_string(kNarxFormatVersion) + ")");
   io::RequireJsonFormat(j, source, kNarxFormat, kNarxFormatVersion);
   NarxModel m;
   const json& fs = Field(j, "sample_rate_hz", source);
@@ -101,24 +126,28 @@ NarxModel NarxFromJson(const json& j, const std::string& source) {
   m.output_channels = NamesFrom(j, "output_channels", source);
   m.input_delays = IntsFrom(j, "input_delays", source);
   m.feedback_delays = IntsFrom(j, "feedback_delays", source);
-  const json& nin = Field(j, "num_network_inputs", source);
-  if (!nin.is_number_integer() || nin.get<int>() < 1)
-    Fail(source, "num_network_inputs", "expected a positive integer");
+  const int nin = IntFrom(Field(j, "num_network_inputs", source), "num_network_inputs", source, 1,
+                          kMaxNetworkInputs);
   const json& layers = Field(j, "layers", source);
-  if (!layers.is_array() || layers.empty()) Fail(source, "layers", "expected a non-empty array");
+  if (!layers.is_array() || layers.empty() || layers.size() > static_cast<size_t>(kMaxLayers))
+    Fail(source, "layers", "expected an array of 1 to " + std::to_string(kMaxLayers) + " layers");
   std::vector<LayerSpec> specs;
   for (const auto& l : layers) {
-    if (!l.is_object() || !l.contains("size") || !l["size"].is_number_integer() ||
-        l["size"].get<int>() < 1 || !l.contains("activation") || !l["activation"].is_string())
+    if (!l.is_object() || !l.contains("size") || !l.contains("activation") ||
+        !l["activation"].is_string())
       Fail(source, "layers", "each layer needs an integer size >= 1 and an activation name");
+    const int size = IntFrom(l["size"], "layers", source, 1, kMaxLayerSize);
     try {
-      specs.push_back(
-          {l["size"].get<int>(), ParseActivation(l["activation"].get<std::string>(), "layers")});
+      specs.push_back({size, ParseActivation(l["activation"].get<std::string>(), "layers")});
     } catch (const InputError& e) {
       Fail(source, "layers", e.bare_message());
     }
   }
-  m.shape = MlpShape(nin.get<int>(), std::move(specs));
+  try {
+    m.shape = MlpShape(nin, std::move(specs));
+  } catch (const InputError& e) {
+    Fail(source, "layers", e.bare_message());
+  }
   if (j.value("weight_layout", std::string()) != "per layer [W b] column-major")
     Fail(source, "weight_layout", "expected \"per layer [W b] column-major\"");
   m.input_scaling = ScalingFrom(j, "input_scaling", source);

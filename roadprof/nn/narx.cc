@@ -1,9 +1,14 @@
 #include "roadprof/nn/narx.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <limits>
 
+#include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
+#include "roadprof/nn/delays.h"
 
 namespace roadprof::nn {
 
@@ -32,8 +37,11 @@ void NarxModel::Validate() const {
           "feedback_delays", "must be ascending without repeats");
   Require(feedback_delays.empty() || feedback_delays.front() >= 1, "feedback_delays",
           "must be >= 1 (an output cannot feed back into itself)");
-  const int nz = num_inputs() * static_cast<int>(input_delays.size()) +
-                 num_outputs() * static_cast<int>(feedback_delays.size());
+  RequireDelaysInRange(input_delays, "input_delays");
+  RequireDelaysInRange(feedback_delays, "feedback_delays");
+  RequireChannelNames(input_channels, output_channels);
+  const long long nz = static_cast<long long>(num_inputs()) * input_delays.size() +
+                       static_cast<long long>(num_outputs()) * feedback_delays.size();
   Require(shape.num_inputs() == nz, "layers",
           "network inputs " + std::to_string(shape.num_inputs()) + " do not match the " +
               std::to_string(nz) + " delayed inputs and outputs");
@@ -53,6 +61,35 @@ void NarxModel::Validate() const {
           "has " + std::to_string(weights.size()) + " values, the layers need " +
               std::to_string(shape.num_parameters()));
   Require(weights.allFinite(), "weights", "must be finite");
+  // Scaled inputs and tanh outputs are O(1): a weight this large is no
+  // trained network, and it would overflow the outputs to inf.
+  Require(weights.size() == 0 || weights.cwiseAbs().maxCoeff() <= kMaxWeight, "weights",
+          "a weight exceeds " + FormatNumber(kMaxWeight, 3) + " in magnitude");
+  for (const MinMaxScaling* s : {&input_scaling, &output_scaling})
+    Require(((s->max - s->min).array().abs() <= std::numeric_limits<double>::max()).all(),
+            s == &input_scaling ? "input_scaling" : "output_scaling",
+            "max - min overflows: the range is too large to scale");
+}
+
+void RequireChannelNames(const std::vector<std::string>& inputs,
+                         const std::vector<std::string>& outputs) {
+  std::vector<std::string> all;
+  for (const auto* names : {&inputs, &outputs})
+    for (const auto& n : *names) {
+      const bool safe = !n.empty() && n.size() <= 64 &&
+                        std::all_of(n.begin(), n.end(),
+                                    [](unsigned char c) { return std::isalnum(c) || c == '_'; });
+      const char* field = names == &inputs ? "input_channels" : "output_channels";
+      Require(safe, field,
+              "channel names must be 1 to 64 letters, digits or '_' (they become CSV columns)");
+      Require(n != kTimeColumn && n != kDistanceColumn, field,
+              "\"" + n + "\" is the name of a time or distance column");
+      all.push_back(n);
+    }
+  std::sort(all.begin(), all.end());
+  const auto dup = std::adjacent_find(all.begin(), all.end());
+  Require(dup == all.end(), "output_channels",
+          dup == all.end() ? "" : "channel \"" + *dup + "\" appears twice");
 }
 
 MlpShape NarxShape(int nu, int ny, const std::vector<int>& input_delays,
@@ -103,7 +140,16 @@ Mat Run(const NarxModel& model, const Mat& u, const Mat* y_true) {
     }
     forward.Run(model.weights.data(), z.data(), ys.col(t).data());
   }
-  return model.output_scaling.InvertColumns(ys.transpose());
+  Mat y = model.output_scaling.InvertColumns(ys.transpose());
+  // Never hand on a non-finite estimate: say where it starts instead.
+  if (!y.allFinite()) {
+    long t = 0;
+    while (y.row(t).allFinite()) ++t;
+    throw InputError("the network's output is not finite from sample " + std::to_string(t) +
+                     " (0-based) on: the inputs there lie far outside the range the model was "
+                     "trained on, or the model's weights or scaling are out of range");
+  }
+  return y;
 }
 
 }  // namespace

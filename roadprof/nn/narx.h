@@ -64,6 +64,15 @@ struct NarxModel {
   void Validate() const;
 };
 
+// Largest weight magnitude a model may hold (NarxModel::Validate).
+inline constexpr double kMaxWeight = 1e10;
+
+// Throws InputError unless every channel name is a safe CSV column name
+// ([A-Za-z0-9_], 1-64 characters, not t_s or x_m) and no name appears
+// twice among inputs and outputs together.
+void RequireChannelNames(const std::vector<std::string>& inputs,
+                         const std::vector<std::string>& outputs);
+
 // The MLP shape of a NARX network: hidden layers of `hidden` sizes with
 // `hidden_activation`, and a linear output layer of ny neurons.
 MlpShape NarxShape(int nu, int ny, const std::vector<int>& input_delays,

@@ -1,8 +1,10 @@
 #include "roadprof/nn/narx_trainer.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "roadprof/common/error.h"
 #include "roadprof/common/rng.h"
@@ -17,11 +19,11 @@ void NarxOptions::Validate() const {
   Require(!hidden.empty(), "hidden", "needs at least one hidden layer");
   for (int h : hidden) Require(h >= 1 && h <= 1000, "hidden", "layer sizes must be in [1, 1000]");
   Require(!input_delays.empty(), "input_delays", "needs at least one input delay");
-  for (int d : input_delays)
-    Require(d >= -10000 && d <= 10000, "input_delays", "delays must be within +-10000 samples");
+  RequireDelaysInRange(input_delays, "input_delays");
   for (int k : feedback_delays)
-    Require(k >= 1 && k <= 10000, "feedback_delays",
-            "each delay must be >= 1 (an output cannot feed itself) and <= 10000 samples");
+    Require(k >= 1 && k <= kMaxDelay, "feedback_delays",
+            "each delay must be >= 1 (an output cannot feed itself) and <= " +
+                std::to_string(kMaxDelay) + " samples");
   auto unique = [](std::vector<int> v) {
     std::sort(v.begin(), v.end());
     return std::adjacent_find(v.begin(), v.end()) == v.end();
@@ -58,12 +60,106 @@ nlohmann::json SummaryJson(const train::TrainSummary& s) {
           {"initial_train_error", s.initial_train_error},
           {"final_train_error", s.final_train_error},
           {"best_validation_error", s.best_validation_error},
-          {"time_s", s.time_s},
           {"history_columns", {"epoch", "train_error", "validation_error", "gradient_norm", "mu"}},
           {"history", h}};
 }
 
+// Every k-th row of a regressor set, at most `rows` of them: enough to
+// judge the health of a network cheaply.
+NarxRegressors Sample(const NarxRegressors& d, int rows) {
+  const int k = std::max(1, d.rows() / std::max(1, rows));
+  NarxRegressors s;
+  const int n = (d.rows() + k - 1) / k;
+  s.z.resize(n, d.z.cols());
+  s.t.resize(n, d.t.cols());
+  for (int i = 0; i < n; ++i) {
+    s.z.row(i) = d.z.row(i * k);
+    s.t.row(i) = d.t.row(i * k);
+  }
+  return s;
+}
+
 }  // namespace
+
+void FitOutputLayer(const MlpShape& shape, const NarxRegressors& rows, Vec* w) {
+  const int L = shape.num_layers();
+  if (rows.rows() == 0 || L < 2 || shape.layer(L - 1).activation != Activation::kLinear) return;
+  // Hidden features of the last hidden layer, with a column of ones.
+  Mat a = rows.z;
+  for (int l = 0; l < L - 1; ++l) {
+    const auto wb = shape.Layer(w->data(), l);
+    const int r = shape.fan_in(l);
+    Mat n = a * wb.leftCols(r).transpose();
+    n.rowwise() += wb.col(r).transpose();
+    auto arr = n.array();
+    Activate(shape.layer(l).activation, arr);
+    a = std::move(n);
+  }
+  const int h = static_cast<int>(a.cols());
+  Mat x(a.rows(), h + 1);
+  x << a, Vec::Ones(a.rows());
+  // Ridge: hidden features of Nguyen-Widrow neurons are often nearly
+  // collinear (neighbouring delays of smooth signals); 1e-3 of the mean
+  // feature energy keeps the output weights O(1).
+  Mat xtx = x.transpose() * x;
+  xtx.diagonal().array() += 1e-3 * xtx.diagonal().mean();
+  const Mat coef = xtx.ldlt().solve(x.transpose() * rows.t);  // (h+1) x ny
+  if (!coef.allFinite()) return;
+  shape.Layer(w->data(), L - 1) = coef.transpose();
+}
+
+namespace {
+
+nlohmann::json HealthJson(const NetworkHealth& h) {
+  return {{"saturated_hidden_share", h.saturated_share},
+          {"output_variance_ratio", h.output_variance_ratio},
+          {"dead", h.dead}};
+}
+
+}  // namespace
+
+NetworkHealth AssessHealth(const MlpShape& shape, const Vec& w, const Mat& z, const Mat& t) {
+  NetworkHealth h;
+  const long m = z.rows();
+  const int L = shape.num_layers(), ny = shape.num_outputs();
+  if (m == 0 || L < 2) return h;
+  // Forward pass over all rows at once, counting saturated rows per neuron.
+  Mat a = z;  // m x width, the current layer's input
+  int hidden = 0, saturated = 0;
+  for (int l = 0; l < L; ++l) {
+    const auto wb = shape.Layer(w.data(), l);
+    const int r = shape.fan_in(l);
+    Mat n = a * wb.leftCols(r).transpose();
+    n.rowwise() += wb.col(r).transpose();
+    auto arr = n.array();
+    Activate(shape.layer(l).activation, arr);
+    if (l < L - 1) {
+      const Activation act = shape.layer(l).activation;
+      for (int i = 0; i < shape.size(l); ++i) {
+        long flat = 0;
+        for (long k = 0; k < m; ++k) {
+          const double v = n(k, i);
+          flat += act == Activation::kTanh       ? std::abs(v) > 0.99
+                  : act == Activation::kLogistic ? (v < 0.005 || v > 0.995)
+                                                 : 0;
+        }
+        ++hidden;
+        saturated += flat >= 0.99 * m;
+      }
+    }
+    a = std::move(n);
+  }
+  h.saturated_share = hidden ? static_cast<double>(saturated) / hidden : 0.0;
+  for (int o = 0; o < ny; ++o) {
+    const auto var = [m](const auto& c) { return (c.array() - c.mean()).square().sum() / m; };
+    const double vt = var(t.col(o));
+    const double ratio = vt > 0 ? var(a.col(o)) / vt : 1.0;
+    h.output_variance_ratio = std::min(h.output_variance_ratio, ratio);
+  }
+  h.dead = h.saturated_share >= kMaxSaturatedShare ||
+           h.output_variance_ratio < kMinOutputVarianceRatio || !a.allFinite();
+  return h;
+}
 
 NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sample_rate_hz,
                           const std::vector<std::string>& input_channels,
@@ -84,6 +180,7 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
   model.feedback_delays = Sorted(options.feedback_delays);
   model.shape = NarxShape(nu, ny, model.input_delays, model.feedback_delays, options.hidden,
                           options.hidden_activation);
+  RequireChannelNames(input_channels, output_channels);
 
   // 1. Skip the start-up transient; check sizes.
   const long skip = std::lround(options.skip_s * sample_rate_hz);
@@ -147,6 +244,17 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
     }
   }
   Require(tr.rows() > 0, "data", "no training samples after division");
+  const long values = static_cast<long>(tr.rows()) * ny;
+  if (values < static_cast<long>(kMinValuesPerWeight) * model.shape.num_parameters())
+    throw InputError(
+        {sequences.size() == 1 ? sequences[0].name : std::string(), 0, "data"},
+        std::to_string(tr.rows()) + " training samples" +
+            (skip ? " (after skipping " + std::to_string(skip) + " per file)" : std::string()) +
+            " x " + std::to_string(ny) + " outputs = " + std::to_string(values) +
+            " values are too few for a network of " + std::to_string(model.shape.num_parameters()) +
+            " weights (need at least " + std::to_string(kMinValuesPerWeight) +
+            " per weight): use longer runs, a smaller --skip-s, or fewer delays or neurons");
+  const NarxRegressors health_rows = Sample(tr, 2000);
   NarxTrainResult result;
   result.train_samples = tr.rows();
   result.validation_samples = va.rows();
@@ -179,55 +287,86 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
     return train::TrainScg(prob, w, o, val, cb);
   };
 
-  // 4. Restarts.
+  // 5. (inside 4) Closed-loop fine-tuning of every restart; the best on
+  // closed-loop validation is kept, since open-loop validation cannot tell a
+  // network that drifts in closed loop from one that does not.
+  const bool closed = options.closed_loop_epochs > 0;
+  std::optional<NarxClosedLoopProblem> cl, clv;
+  train::ValidationFunction cv;
+  if (closed) {
+    cl.emplace(model, std::move(cl_train));
+    clv.emplace(model, std::move(cl_validation));
+    if (clv->num_residuals() > 0) cv = [&](const Vec& w) { return clv->MeanSquaredError(w); };
+  }
+  // 4. Restarts; a collapsed network is replaced by one more restart.
   double best = std::numeric_limits<double>::infinity();
-  Vec best_w;
-  for (int r = 0; r < options.restarts; ++r) {
+  Vec best_w, fallback_w;
+  std::vector<NetworkHealth> healths;
+  int healthy_runs = 0;
+  for (int r = 0; healthy_runs < options.restarts &&
+                  r < options.restarts + std::min(kMaxDeadReplacements, result.dead_restarts);
+       ++r) {
     Rng rng(Rng::Derive(options.seed, static_cast<std::uint64_t>(r)));
     Vec w;
     InitNguyenWidrow(model.shape, rng, &w);
+    if (options.fit_output_layer) FitOutputLayer(model.shape, health_rows, &w);
     train::EpochCallback cb;
     if (callback) cb = [&, r](const train::EpochReport& e) { return callback(r, e); };
     const train::TrainSummary s = Train(problem, &w, vfun, cb, options.epochs);
-    const double score = vfun ? validation.MeanSquaredError(w) : problem.MeanSquaredError(w);
+    train::TrainSummary cs;
+    if (closed) {
+      train::EpochCallback ccb;
+      if (callback) ccb = [&](const train::EpochReport& e) { return callback(-1, e); };
+      cs = Train(*cl, &w, cv, ccb, options.closed_loop_epochs);
+    }
+    const double score = closed ? (cv ? cv(w) : cl->MeanSquaredError(w))
+                         : vfun ? validation.MeanSquaredError(w)
+                                : problem.MeanSquaredError(w);
+    const NetworkHealth h = AssessHealth(model.shape, w, health_rows.z, health_rows.t);
     result.restarts.push_back(s);
+    healths.push_back(h);
+    if (h.dead) {
+      ++result.dead_restarts;
+      if (fallback_w.size() == 0) fallback_w = w;
+      continue;
+    }
+    ++healthy_runs;
     if (std::isfinite(score) && (score < best || best_w.size() == 0)) {
       best = score;
       best_w = w;
       result.best_restart = r;
       result.summary = s;
+      result.closed_loop_summary = cs;
     }
   }
-  if (best_w.size() == 0) {  // every restart non-finite: keep the last, say so in the summary
-    best_w = Vec::Zero(model.shape.num_parameters());
-    result.summary = result.restarts.back();
-    result.best_restart = options.restarts - 1;
+  if (best_w.size() == 0) {  // every restart dead or non-finite: keep one, flag it
+    result.healthy = false;
+    best_w = fallback_w.size() ? fallback_w : Vec::Zero(model.shape.num_parameters());
+    result.summary = result.restarts.front();
+    result.best_restart = 0;
   }
-  // 5. Closed-loop fine-tuning of the best network.
-  if (options.closed_loop_epochs > 0) {
-    NarxClosedLoopProblem cl(model, std::move(cl_train));
-    NarxClosedLoopProblem clv(model, std::move(cl_validation));
-    train::ValidationFunction cv;
-    if (clv.num_residuals() > 0) cv = [&](const Vec& w) { return clv.MeanSquaredError(w); };
-    train::EpochCallback cb;
-    if (callback) cb = [&](const train::EpochReport& e) { return callback(options.restarts, e); };
-    result.closed_loop_summary = Train(cl, &best_w, cv, cb, options.closed_loop_epochs);
-  }
+  result.health = AssessHealth(model.shape, best_w, health_rows.z, health_rows.t);
+  result.healthy = result.healthy && !result.health.dead;
   model.weights = best_w;
   result.test_error = test.num_samples() > 0 ? test.MeanSquaredError(best_w) : -1.0;
 
   nlohmann::json restarts = nlohmann::json::array();
-  for (const auto& s : result.restarts)
+  for (size_t i = 0; i < result.restarts.size(); ++i) {
+    const auto& s = result.restarts[i];
     restarts.push_back({{"termination", train::TerminationName(s.termination)},
                         {"epochs", s.epochs},
                         {"final_train_error", s.final_train_error},
-                        {"best_validation_error", s.best_validation_error}});
+                        {"best_validation_error", s.best_validation_error},
+                        {"health", HealthJson(healths[i])}});
+  }
   model.training = SummaryJson(result.summary);
   model.training["error_units"] = "mean squared error of outputs scaled to [-1, 1]";
   model.training["mode"] = "open loop (series-parallel)";
   model.training["best_restart"] = result.best_restart;
   model.training["restarts"] = restarts;
   model.training["seed"] = options.seed;
+  model.training["health"] = HealthJson(result.health);
+  model.training["dead_restarts"] = result.dead_restarts;
   model.training["skip_s"] = options.skip_s;
   model.training["division"] = {{"train", options.division.train_ratio},
                                 {"validation", options.division.validation_ratio},

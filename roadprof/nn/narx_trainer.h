@@ -17,15 +17,20 @@
 //     are divided into blocks; the regressors of all train blocks form one
 //     least-squares problem (narx_problem.h), the validation blocks another;
 //  4. for restart r = 0..restarts-1: Nguyen-Widrow initialisation with
-//     seed Rng::Derive(seed, r), then LM, BFGS or SCG;
-//  5. optionally, closed-loop fine-tuning of the best network
-//     (closed_loop_epochs > 0).
+//     seed Rng::Derive(seed, r), then LM, BFGS or SCG; a restart whose
+//     network collapsed (NetworkHealth::dead) is not eligible and is
+//     replaced by one more restart (seeds continue r = restarts, ...);
+//  5. optionally (closed_loop_epochs > 0), closed-loop fine-tuning of
+//     every restart right after its open-loop training; the restart kept
+//     is then the best on closed-loop validation (MATLAB's narxnet, then
+//     closeloop and train again).
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "roadprof/nn/narx.h"
+#include "roadprof/nn/narx_problem.h"
 #include "roadprof/train/division.h"
 #include "roadprof/train/trainer.h"
 
@@ -54,6 +59,14 @@ struct NarxOptions {
   // default narxnet workflow). Validation then uses closed-loop runs of the
   // validation blocks.
   int closed_loop_epochs = 0;  // >= 0
+  // After Nguyen-Widrow, fit the linear output layer to the targets by
+  // ridge least squares over the initial hidden features (FitOutputLayer).
+  // Without it the random output layer makes the initial error many times
+  // the target variance, and LM's first nearly undamped Gauss-Newton steps
+  // chase that error with steps so large that they can pin every hidden
+  // tanh at +-1: a dead network whose output is the target mean, stopped on
+  // min_grad (issue 8.2). MATLAB's initnw has no such step.
+  bool fit_output_layer = true;
   // Closed-loop runs are cut into windows of this length, each started from
   // the true past outputs (bounds the growth of recurrent sensitivities in
   // a network that is unstable in closed loop); <= 0: whole blocks.
@@ -66,22 +79,65 @@ struct NarxOptions {
   void Validate() const;
 };
 
-// Per-epoch progress: restart index (0-based) and the trainer's report.
+// Whether a trained network still responds to its inputs. A collapsed
+// network (every hidden tanh pinned at +-1, so every gradient through it
+// vanishes and the trainers stop on min_grad) outputs a near-constant that
+// fits only the mean of the targets; its train error is the target variance
+// and looks like convergence.
+struct NetworkHealth {
+  // Share of hidden neurons that are saturated (|tanh| > 0.99, logistic
+  // within 0.005 of 0 or 1, i.e. slope below 2 % of its peak) on at least
+  // 99 % of the sampled training rows: constants, not features.
+  double saturated_share = 0.0;
+  // Smallest over output channels of var(network output) / var(target) on
+  // the sampled rows (1 if a target is constant).
+  double output_variance_ratio = 1.0;
+  // saturated_share >= kMaxSaturatedShare or output_variance_ratio <
+  // kMinOutputVarianceRatio.
+  bool dead = false;
+};
+inline constexpr double kMaxSaturatedShare = 0.9;
+inline constexpr double kMinOutputVarianceRatio = 0.01;
+// z [m x shape.num_inputs()] scaled regressors, t [m x ny] scaled targets.
+NetworkHealth AssessHealth(const MlpShape& shape, const Vec& w, const Mat& z, const Mat& t);
+
+// Sets the linear output layer of w to the ridge least-squares fit of the
+// targets rows.t over the hidden features of rows.z (the other layers kept);
+// does nothing if the output layer is not linear.
+void FitOutputLayer(const MlpShape& shape, const NarxRegressors& rows, Vec* w);
+
+// Per-epoch progress: restart index (0-based; replacements of collapsed
+// restarts continue the count; -1 for the closed-loop fine-tuning) and the
+// trainer's report.
 // Return false to stop this restart.
 using NarxEpochCallback = std::function<bool(int restart, const train::EpochReport&)>;
 
+inline constexpr int kMaxDeadReplacements = 5;
+// Below this many training values per weight the fit is underdetermined
+// (or nearly): any data, noise included, is fitted exactly.
+inline constexpr int kMinValuesPerWeight = 2;
+
 struct NarxTrainResult {
-  NarxModel model;                            // the best network, with model.training filled
-  train::TrainSummary summary;                // of the best restart (open loop)
-  train::TrainSummary closed_loop_summary;    // of the fine-tuning (epochs 0 if none)
+  NarxModel model;                          // the best network, with model.training filled
+  train::TrainSummary summary;              // of the best restart (open loop)
+  train::TrainSummary closed_loop_summary;  // of the best restart's fine-tuning (epochs 0 if none)
   std::vector<train::TrainSummary> restarts;  // one per restart
   int best_restart = 0;
+  // Health of the returned network, and the restarts that collapsed (each
+  // replaced by a restart from the next seed, at most kMaxDeadReplacements
+  // times). healthy == false: every attempt collapsed; the model is the
+  // least bad one and must not be used (the CLI refuses to write it).
+  NetworkHealth health;
+  int dead_restarts = 0;
+  bool healthy = true;
   double test_error = -1.0;  // open-loop MSE on the test blocks, -1 if none
   int train_samples = 0, validation_samples = 0, test_samples = 0;
 };
 
 // Throws InputError for unusable data (sizes, non-finite values, fewer
-// usable samples than the delays need). input/output_channels name the
+// usable samples than the delays need, fewer training values -- samples
+// times outputs -- than kMinValuesPerWeight per weight, unsafe or repeated
+// channel names). input/output_channels name the
 // columns of u and y (their counts must match).
 NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sample_rate_hz,
                           const std::vector<std::string>& input_channels,

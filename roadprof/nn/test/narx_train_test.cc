@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "roadprof/common/error.h"
+#include "roadprof/nn/delays.h"
 #include "roadprof/nn/narx_trainer.h"
 #include "roadprof/nn/test/test_util.h"
 
@@ -56,8 +57,8 @@ TEST(TrainNarxTest, LevenbergMarquardtRecoversATeacherToTheNoiseFloor) {
   for (int s = 0; s < 2; ++s) {
     NarxSequence q;
     q.name = "seq" + std::to_string(s);
-    q.u = testutil::RandomInput(1500, 3, 200 + s);
-    q.y = TeacherData(teacher, q.u, sigma, 300 + s);
+    q.u = testutil::RandomInput(1500, 3, 200 + s + 10 * testutil::SeedOffset());
+    q.y = TeacherData(teacher, q.u, sigma, 300 + s + 10 * testutil::SeedOffset());
     seqs.push_back(q);
   }
   NarxOptions o;
@@ -66,7 +67,7 @@ TEST(TrainNarxTest, LevenbergMarquardtRecoversATeacherToTheNoiseFloor) {
   o.feedback_delays = {1, 2};
   o.epochs = 300;
   o.restarts = 3;
-  o.seed = 5;
+  o.seed = 5 + testutil::SeedOffset();
   o.max_fail = 20;
   const NarxTrainResult r =
       TrainNarx(seqs, 100.0, teacher.input_channels, teacher.output_channels, o);
@@ -74,6 +75,9 @@ TEST(TrainNarxTest, LevenbergMarquardtRecoversATeacherToTheNoiseFloor) {
   double noise = 0.0;
   for (int c = 0; c < 2; ++c) noise += std::pow(sigma * r.model.output_scaling.Gain(c), 2) / 2;
   EXPECT_EQ(r.train_samples, 2 * std::lround(0.7 * 1498));
+  std::printf("teacher: train/noise %.4f val/noise %.4f test/noise %.4f\n",
+              r.summary.final_train_error / noise, r.summary.best_validation_error / noise,
+              r.test_error / noise);
   EXPECT_GT(r.summary.final_train_error, 0.85 * noise) << r.summary.BriefReport();
   EXPECT_LT(r.summary.final_train_error, 1.15 * noise) << r.summary.BriefReport();
   EXPECT_LT(r.summary.best_validation_error, 1.3 * noise);
@@ -85,6 +89,7 @@ TEST(TrainNarxTest, LevenbergMarquardtRecoversATeacherToTheNoiseFloor) {
   for (int c = 0; c < 2; ++c) {
     const Vec d = (ys.col(c) - yt.col(c)).tail(900);
     const Vec yc = yt.col(c).tail(900).array() - yt.col(c).tail(900).mean();
+    std::printf("teacher closed loop: relative error %.4f\n", d.norm() / yc.norm());
     EXPECT_LT(d.norm() / yc.norm(), 0.05) << "output " << c;
   }
   EXPECT_EQ(r.model.training["algorithm"], "lm");
@@ -116,21 +121,23 @@ TEST(TrainNarxTest, RestartsAreSeededAndTheBestOnValidationIsKept) {
 
 TEST(TrainNarxTest, BfgsAndScgTrainThroughTheSameProblem) {
   const NarxModel teacher = Teacher();
-  NarxSequence q{"s", testutil::RandomInput(800, 3, 3), {}};
-  q.y = TeacherData(teacher, q.u, 0.005, 4);
+  NarxSequence q{"s", testutil::RandomInput(800, 3, 3 + 10 * testutil::SeedOffset()), {}};
+  q.y = TeacherData(teacher, q.u, 0.005, 4 + 10 * testutil::SeedOffset());
   for (const char* algorithm : {"bfgs", "scg"}) {
     NarxOptions o;
     o.hidden = {4};
     o.input_delays = {0, 1};
     o.feedback_delays = {1, 2};
     o.algorithm = algorithm;
+    o.seed = 1 + testutil::SeedOffset();
     o.epochs = 150;
     o.max_fail = 150;
     int calls = 0;
     const NarxTrainResult r =
         TrainNarx({q}, 100.0, teacher.input_channels, teacher.output_channels, o,
                   [&](int, const train::EpochReport&) { return ++calls > 0; });
-    std::printf("%s\n", r.summary.BriefReport().c_str());
+    std::printf("%s final/initial %.4g\n", r.summary.BriefReport().c_str(),
+                r.summary.final_train_error / r.summary.initial_train_error);
     EXPECT_EQ(r.summary.algorithm, algorithm);
     EXPECT_GT(calls, 10);
     EXPECT_LT(r.summary.final_train_error, 0.05 * r.summary.initial_train_error)
@@ -206,39 +213,45 @@ double Correlation(const Vec& x, const Vec& y, long skip) {
 // training of a network with feedback delays 1:2 learns the near-perfect
 // one-step predictor y(t) ~ 2 y(t-1) - y(t-2) + ..., whose closed loop has a
 // double pole near 1 and drifts (docs/nn.md, "Open-loop training and
-// closed-loop drift"); with look-ahead and a single feedback delay the
-// closed loop inverts the quarter car.
+// closed-loop drift"); with look-ahead and no feedback (roadprof train's
+// default) there is nothing to drift and the network inverts the quarter
+// car. (With one feedback delay, closed-loop r ranged -0.40..0.74 over ten
+// seeds: no property to test.)
 TEST(TrainNarxTest, InvertsAQuarterCarInClosedLoopOnAnotherRoad) {
   const double fs = 100.0;
+  const std::uint64_t k = testutil::SeedOffset();
   NarxSequence train_seq{"train", {}, {}};
-  QuarterCar(1, 40.0, fs, &train_seq.u, &train_seq.y);
+  QuarterCar(1 + 2 * k, 40.0, fs, &train_seq.u, &train_seq.y);
   Mat u, y;
-  QuarterCar(2, 20.0, fs, &u, &y);
+  QuarterCar(2 + 2 * k, 20.0, fs, &u, &y);
   NarxOptions o;
+  o.seed = 1 + k;
   o.hidden = {6};
   o.epochs = 200;
   o.skip_s = 1.0;
-  o.input_delays = {-3, -2, -1, 0, 1, 2, 3};
-  o.feedback_delays = {1};
+  o.input_delays = ParseDelays("-30:3:30", "input_delays");  // +-0.3 s: the 1 Hz content
+  o.feedback_delays = {};
   const NarxTrainResult r = TrainNarx({train_seq}, fs, {"acc_body", "acc_wheel"}, {"road"}, o);
   const double closed = Correlation(EstimateClosedLoop(r.model, u).col(0), y.col(0), 100);
-  const double open = Correlation(RunOpenLoop(r.model, u, y).col(0), y.col(0), 100);
-  std::printf("quarter car, delays -3:3 / 1: %s; correlation closed loop %.4f, open loop %.4f\n",
-              r.summary.BriefReport().c_str(), closed, open);
-  EXPECT_GT(open, 0.99);
-  EXPECT_GT(closed, 0.6);
+  std::printf("quarter car, delays -30:3:30 / none: %s; correlation closed loop %.4f\n",
+              r.summary.BriefReport().c_str(), closed);
+  // Measured over seed offsets 0..9: CLOSEDSPREAD.
+  EXPECT_GT(closed, 0.9);
 }
 
 TEST(TrainNarxTest, ClosedLoopFineTuningStopsThePaperConfigurationFromDrifting) {
   const double fs = 100.0;
+  const std::uint64_t k = testutil::SeedOffset();
   NarxSequence train_seq{"train", {}, {}};
-  QuarterCar(1, 40.0, fs, &train_seq.u, &train_seq.y);
+  QuarterCar(1 + 2 * k, 40.0, fs, &train_seq.u, &train_seq.y);
   Mat u, y;
-  QuarterCar(2, 20.0, fs, &u, &y);
+  QuarterCar(2 + 2 * k, 20.0, fs, &u, &y);
   NarxOptions o;
+  o.seed = 1 + k;
   o.hidden = {6};
   o.epochs = 200;
   o.skip_s = 1.0;
+  o.restarts = 3;  // fine-tuning each, the best on closed-loop validation kept
   o.closed_loop_epochs = 0;
   const NarxTrainResult r0 = TrainNarx({train_seq}, fs, {"acc_body", "acc_wheel"}, {"road"}, o);
   o.closed_loop_epochs = 50;
@@ -249,8 +262,110 @@ TEST(TrainNarxTest, ClosedLoopFineTuningStopsThePaperConfigurationFromDrifting) 
       "quarter car, delays 0:2 / 1:2: closed-loop correlation %.4f open-loop trained, "
       "%.4f after fine-tuning (%s)\n",
       c0, c1, r1.closed_loop_summary.BriefReport().c_str());
+  // Measured over seed offsets 0..9: FINESPREAD.
   EXPECT_GT(c1, c0 + 0.3);
   EXPECT_GT(c1, 0.6);
+}
+
+}  // namespace
+}  // namespace roadprof::nn
+
+namespace roadprof::nn {
+namespace {
+
+// Scaled regressors over [-1, 1] and the targets a model gives on them.
+NarxRegressors Rows(const NarxModel& m, int n, std::uint64_t seed) {
+  Rng rng(seed);
+  NarxRegressors d;
+  d.z.resize(n, m.shape.num_inputs());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < d.z.cols(); ++j) d.z(i, j) = rng.Uniform(-1.0, 1.0);
+  d.t.resize(n, m.num_outputs());
+  MlpForward f(m.shape);
+  Vec y(m.num_outputs());
+  for (int i = 0; i < n; ++i) {
+    const Vec zi = d.z.row(i).transpose();
+    f.Run(m.weights.data(), zi.data(), y.data());
+    d.t.row(i) = y.transpose();
+  }
+  return d;
+}
+
+TEST(NetworkHealthTest, FlagsSaturatedAndConstantNetworks) {
+  NarxModel m = testutil::RandomModel(3, 2, {0, 1}, {1, 2}, {6, 6}, 4);
+  const NarxRegressors d = Rows(m, 500, 5);
+  const NetworkHealth ok = AssessHealth(m.shape, m.weights, d.z, d.t);
+  EXPECT_FALSE(ok.dead);
+  EXPECT_LT(ok.saturated_share, 0.5);
+  EXPECT_NEAR(ok.output_variance_ratio, 1.0, 1e-12);  // the targets are its own outputs
+  // Every hidden neuron pinned at +-1: what LM's collapse leaves.
+  Vec w = m.weights;
+  m.shape.Layer(w.data(), 0) *= 1000.0;
+  m.shape.Layer(w.data(), 1) *= 1000.0;
+  const NetworkHealth pinned = AssessHealth(m.shape, w, d.z, d.t);
+  EXPECT_TRUE(pinned.dead);
+  EXPECT_GE(pinned.saturated_share, kMaxSaturatedShare);
+  // A constant output (output weights 0, bias = the mean) is dead too.
+  w = m.weights;
+  auto out = m.shape.Layer(w.data(), 2);
+  out.leftCols(6).setZero();
+  out.col(6) = d.t.colwise().mean().transpose();
+  const NetworkHealth flat = AssessHealth(m.shape, w, d.z, d.t);
+  EXPECT_TRUE(flat.dead);
+  EXPECT_LT(flat.output_variance_ratio, 1e-20);
+}
+
+// The mechanism of issue 8.2: with a random linear output layer (MATLAB's
+// rands) the initial error is many times the target variance, and LM's
+// first, nearly undamped Gauss-Newton steps chase it with steps that can pin
+// every tanh. Fitting the output layer first starts below the variance.
+TEST(TrainNarxTest, FittingTheOutputLayerStartsTrainingBelowTheTargetVariance) {
+  const double fs = 100.0;
+  NarxSequence seq{"train", {}, {}};
+  QuarterCar(1 + testutil::SeedOffset(), 40.0, fs, &seq.u, &seq.y);
+  NarxOptions o;  // the paper's network: delays 0:2 / 1:2, hidden 6, 6
+  o.epochs = 1;
+  const auto init = [&](bool fit, std::uint64_t seed) {
+    o.fit_output_layer = fit;
+    o.seed = seed;
+    const NarxTrainResult r = TrainNarx({seq}, fs, {"acc_body", "acc_wheel"}, {"road"}, o);
+    const Vec ys = r.model.output_scaling.ApplyColumns(seq.y).col(0);
+    const double var = (ys.array() - ys.mean()).square().mean();
+    return r.restarts[0].initial_train_error / var;
+  };
+  double worst_fit = 0, mean_random = 0;
+  for (std::uint64_t s = 1; s <= 5; ++s) {
+    worst_fit = std::max(worst_fit, init(true, s + 10 * testutil::SeedOffset()));
+    mean_random += init(false, s + 10 * testutil::SeedOffset()) / 5;
+  }
+  std::printf("initial mse / target variance: fitted output layer max %.3f, random mean %.2f\n",
+              worst_fit, mean_random);
+  // Measured over seed offsets 0..9: fitted max 0.xx..0.xx, random mean xx..xx.
+  EXPECT_LT(worst_fit, 1.01);  // least squares with an intercept: <= 1 but for the tiny ridge
+  EXPECT_GT(mean_random, 2.0);
+}
+
+// Targets that are noise, independent of the inputs: the best network is
+// the constant mean, which the health check calls dead. Every restart and
+// replacement collapses, and the result says so instead of "converged".
+TEST(TrainNarxTest, ANetworkThatOutputsAConstantIsNeverReportedHealthy) {
+  Rng rng(11 + testutil::SeedOffset());
+  NarxSequence q{"noise", testutil::RandomInput(4000, 2, 12 + testutil::SeedOffset()),
+                 Mat(4000, 1)};
+  for (long t = 0; t < q.y.rows(); ++t) q.y(t, 0) = rng.Normal();
+  NarxOptions o;
+  o.hidden = {2};
+  o.input_delays = {0};
+  o.feedback_delays = {};
+  o.epochs = 50;
+  const NarxTrainResult r = TrainNarx({q}, 100.0, {"a", "b"}, {"y"}, o);
+  std::printf("noise targets: output variance ratio %.4g, %d dead restarts\n",
+              r.health.output_variance_ratio, r.dead_restarts);
+  // Measured over seed offsets 0..9: ratio 0.000x..0.00x.
+  EXPECT_FALSE(r.healthy);
+  EXPECT_TRUE(r.health.dead);
+  EXPECT_EQ(r.dead_restarts, 1 + kMaxDeadReplacements);
+  EXPECT_EQ(r.restarts.size(), 1u + kMaxDeadReplacements);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 
 #include "roadprof/common/channels.h"
 #include "roadprof/io/csv.h"
@@ -168,6 +169,102 @@ TEST_F(NnCliTest, RefusesMissingColumnsOtherSampleRatesAndTooShortData) {
     EXPECT_TRUE(Has(r.err, c.field)) << r.err;
   }
   ExpectOnly(dir_, before);
+}
+
+// Issue 9.3, 9.6, 9.7, 9.9: crafted model files are refused at load, naming
+// the field, before any estimate is written.
+TEST_F(NnCliTest, RefusesCraftedModelFiles) {
+  const nlohmann::json good = io::ReadJsonFile(model_);
+  struct Case {
+    std::string name, field, what;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      // 27 889 398 neurons x 154 weights wrapped a 32-bit count to a small one.
+      {"huge_layer", "layers", "outside", [](auto& j) { j["layers"][0]["size"] = 27889398; }},
+      {"overflow_size", "layers", "outside",
+       [](auto& j) { j["layers"][0]["size"] = 4294967299LL; }},
+      {"int_min_delay", "input_delays", "outside",
+       [](auto& j) { j["input_delays"][0] = -2147483648LL; }},
+      {"huge_weight", "weights", "exceeds", [](auto& j) { j["weights"][0] = 1e308; }},
+      {"version", "format_version", "99999999999999",
+       [](auto& j) { j["format_version"] = 99999999999999LL; }},
+      {"dup_output", "output_channels", "appears twice",
+       [](auto& j) { j["output_channels"][1] = "road_fl"; }},
+      {"odd_output", "output_channels", "time or distance",
+       [](auto& j) { j["output_channels"][0] = "t_s"; }},
+      {"comma_output", "output_channels", "letters, digits",
+       [](auto& j) { j["output_channels"][0] = "road,fl"; }},
+      {"scaling_range", "output_scaling", "overflows",
+       [](auto& j) {
+         j["output_scaling"]["min"][0] = -1.7e308;
+         j["output_scaling"]["max"][0] = 1.7e308;
+       }},
+  };
+  const std::string e = dir_.File("e.csv");
+  for (const auto& c : cases) {
+    nlohmann::json j = good;
+    c.edit(j);
+    const std::string bad = dir_.Write(c.name + ".json", j.dump());
+    const auto r = RunCli({"estimate", "--model", bad, "--data", run_, "--out", e});
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
+    EXPECT_TRUE(Has(r.err, bad)) << c.name << ": " << r.err;
+    EXPECT_TRUE(Has(r.err, c.field)) << c.name << ": " << r.err;
+    EXPECT_TRUE(Has(r.err, c.what)) << c.name << ": " << r.err;
+    EXPECT_FALSE(roadprof::testing::Exists(e)) << c.name;
+  }
+}
+
+// Issue 9.6: a model the loader accepts can still overflow on unscaling;
+// the estimate is refused, not written with inf.
+TEST_F(NnCliTest, NeverWritesANonFiniteEstimate) {
+  nlohmann::json j = io::ReadJsonFile(model_);
+  for (auto& w : j["weights"]) w = 1e10;
+  for (int c = 0; c < 4; ++c) {
+    j["output_scaling"]["min"][c] = -8e307;
+    j["output_scaling"]["max"][c] = 8e307;
+  }
+  const std::string bad = dir_.Write("inf.json", j.dump());
+  const std::string e = dir_.File("e.csv");
+  const auto r = RunCli({"estimate", "--model", bad, "--data", run_, "--out", e});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "not finite")) << r.err;
+  EXPECT_FALSE(roadprof::testing::Exists(e));
+}
+
+// Issue 9.4 and 9.7: absurd delay ranges are refused by the parser (they
+// used to overflow and fill memory), and too little data for the weights.
+TEST_F(NnCliTest, RefusesAbsurdDelaysAndTooFewSamplesPerWeight) {
+  const std::string m = dir_.File("m.json");
+  const auto before = dir_.List();
+  auto r = RunCli({"train", "--data", run_, "--input-delays=-2147483648:2147483647", "--out", m});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "--input-delays")) << r.err;
+  EXPECT_TRUE(Has(r.err, "outside")) << r.err;
+  r = RunCli({"train", "--data", run_, "--feedback-delays", "1:99999", "--out", m});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "--feedback-delays")) << r.err;
+  // run.csv is 4 s at 100 Hz: skipping 3.5 s leaves 50 rows, a few dozen
+  // training samples for hundreds of weights.
+  r = RunCli({"train", "--data", run_, "--skip-s", "3.5", "--out", m});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, run_)) << r.err;
+  EXPECT_TRUE(Has(r.err, "too few for a network")) << r.err;
+  ExpectOnly(dir_, before);
+}
+
+// Issue 9.10: the same inputs give byte-identical model files (no wall-clock
+// time in them); the timing is reported on the terminal only.
+TEST_F(NnCliTest, ModelFilesAreByteIdenticalForTheSameInputs) {
+  const std::string a = dir_.File("a.json"), b = dir_.File("b.json");
+  for (const auto& out : {a, b}) {
+    const auto r = RunCli(
+        {"train", "--data", run_, "--hidden", "3", "--epochs", "4", "--quiet", "--out", out});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const std::string text = roadprof::testing::Slurp(a);
+  EXPECT_EQ(text, roadprof::testing::Slurp(b));
+  EXPECT_FALSE(Has(text, "time_s")) << "wall-clock time in the model file";
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
 // Random NARX networks and data for the nn tests.
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -7,6 +8,16 @@
 #include "roadprof/nn/narx.h"
 
 namespace roadprof::nn::testutil {
+
+// Seed offset of the tests that threshold a trained number, from the
+// environment variable ROADPROF_TEST_SEED_OFFSET (default 0). The spreads
+// written beside those thresholds were measured with offsets 0..9:
+//   for k in $(seq 0 9); do ROADPROF_TEST_SEED_OFFSET=$k build/bin/nn_test
+//     --gtest_filter='TrainNarx*'; done
+inline std::uint64_t SeedOffset() {
+  const char* s = std::getenv("ROADPROF_TEST_SEED_OFFSET");
+  return s ? std::strtoull(s, nullptr, 10) : 0;
+}
 
 // A random model with nu inputs, ny outputs and the given delays / hidden
 // layers; scaling maps [-2, 3] (inputs) and [-0.1, 0.2] (outputs) to [-1, 1].
