@@ -253,6 +253,33 @@ TEST_F(NnCliTest, RefusesAbsurdDelaysAndTooFewSamplesPerWeight) {
   ExpectOnly(dir_, before);
 }
 
+// Issue 8.2: a network that collapsed to a constant is never written as a
+// trained model. Profiles that are noise, independent of the accelerations,
+// collapse every restart (the best network is the mean).
+TEST_F(NnCliTest, RefusesToWriteACollapsedNetwork) {
+  const long n = 2000;
+  const Mat acc = testutil::RandomInput(n, 7, 21, -5.0, 5.0);
+  Rng rng(22);
+  std::vector<std::string> names = {"t_s"};
+  Mat cols(n, 12);
+  for (long t = 0; t < n; ++t) {
+    cols(t, 0) = 0.01 * t;
+    for (int c = 0; c < 4; ++c) cols(t, 8 + c) = 0.01 * rng.Normal();
+  }
+  cols.middleCols(1, 7) = acc;
+  for (int c = 0; c < 7; ++c) names.emplace_back(kAccChannels[c]);
+  for (int c = 0; c < 4; ++c) names.emplace_back(kRoadChannels[c]);
+  const std::string noise = dir_.File("noise.csv");
+  io::WriteCsv(noise, names, cols, {"profiles unrelated to the accelerations"});
+  const std::string m = dir_.File("m.json");
+  const auto r = RunCli({"train", "--data", noise, "--hidden", "2", "--input-delays", "0",
+                         "--epochs", "30", "--quiet", "--out", m});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_TRUE(Has(r.err, "collapsed")) << r.err;
+  EXPECT_TRUE(Has(r.err, "no model written")) << r.err;
+  EXPECT_FALSE(roadprof::testing::Exists(m));
+}
+
 // Issue 9.10: the same inputs give byte-identical model files (no wall-clock
 // time in them); the timing is reported on the terminal only.
 TEST_F(NnCliTest, ModelFilesAreByteIdenticalForTheSameInputs) {
