@@ -146,7 +146,7 @@ constexpr const char* kDefaultsHelp =
     "class E road and estimated on another, mean r = 0.96. The paper's NARX (--input-delays 0:2 "
     "--feedback-delays 1:2) trained open loop drifts in closed loop (r = 0.25 on that case); "
     "add --closed-loop-epochs 50 --restarts 3 to fine-tune it in closed loop, as MATLAB's "
-    "closeloop and retrain does (r = 0.84). Look-ahead needs the whole record (offline).";
+    "closeloop and retrain does (r = 0.85). Look-ahead needs the whole record (offline).";
 
 void Setup(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
@@ -171,15 +171,16 @@ void Setup(CLI::App& app) {
   app.add_option("--max-fail", a->max_fail, "Validation rises in a row before stopping")
       ->capture_default_str();
   app.add_option("--restarts", a->restarts,
-                 "Trainings from different seeds; best on validation kept")
+                 "Trainings from different seeds; best on validation kept (closed-loop validation "
+                 "with --closed-loop-epochs); a collapsed one is replaced by one more")
       ->capture_default_str();
   app.add_option("--seed", a->seed, "Seed of the Nguyen-Widrow initialisation")
       ->capture_default_str();
   app.add_option("--skip-s", a->skip_s, "Start-up transient dropped from each file, s")
       ->capture_default_str();
   app.add_option("--closed-loop-epochs", a->closed_loop_epochs,
-                 "Epochs of closed-loop (own outputs fed back) fine-tuning after open-loop "
-                 "training; 0 = none")
+                 "Epochs of closed-loop (own outputs fed back) fine-tuning of each restart after "
+                 "its open-loop training; 0 = none")
       ->capture_default_str();
   app.add_option("--closed-loop-window-s", a->closed_loop_window_s,
                  "Closed-loop fine-tuning runs windows of this length from true past profiles, s "
