@@ -128,8 +128,9 @@ void Run(const TrainArgs& a) {
   std::printf(
       "%s\nbest restart %d of %d; samples train %d, validation %d, test %d; test mse %.6g\n"
       "wrote %s\n",
-      res.summary.BriefReport().c_str(), res.best_restart + 1, a.restarts, res.train_samples,
-      res.validation_samples, res.test_samples, res.test_error, a.out.c_str());
+      res.summary.BriefReport().c_str(), res.best_restart + 1,
+      static_cast<int>(res.restarts.size()), res.train_samples, res.validation_samples,
+      res.test_samples, res.test_error, a.out.c_str());
   if (res.dead_restarts > 0)
     std::printf(
         "%d restart(s) collapsed to a dead network (saturated neurons, constant output) "

@@ -36,8 +36,10 @@ void NarxOptions::Validate() const {
   Require(max_fail >= 1, "max_fail", "must be >= 1");
   Require(restarts >= 1 && restarts <= 1000, "restarts", "must be in [1, 1000]");
   Require(closed_loop_epochs >= 0, "closed_loop_epochs", "must be >= 0");
-  Require(std::isfinite(closed_loop_window_s), "closed_loop_window_s", "must be a number");
-  Require(std::isfinite(skip_s) && skip_s >= 0, "skip_s", "must be >= 0 s");
+  // Both become sample counts by lround: bounded so that the conversion cannot overflow.
+  Require(std::isfinite(closed_loop_window_s) && closed_loop_window_s <= 1e6,
+          "closed_loop_window_s", "must be a number <= 1e6 s");
+  Require(std::isfinite(skip_s) && skip_s >= 0 && skip_s <= 1e6, "skip_s", "must be in [0, 1e6] s");
   division.Validate();
 }
 

@@ -246,6 +246,9 @@ TEST_F(NnCliTest, RefusesAbsurdDelaysAndTooFewSamplesPerWeight) {
   EXPECT_TRUE(Has(r.err, "--feedback-delays")) << r.err;
   // run.csv is 4 s at 100 Hz: skipping 3.5 s leaves 50 rows, a few dozen
   // training samples for hundreds of weights.
+  r = RunCli({"train", "--data", run_, "--skip-s", "1e300", "--out", m});  // lround overflow
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "--skip-s")) << r.err;
   r = RunCli({"train", "--data", run_, "--skip-s", "3.5", "--out", m});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(Has(r.err, run_)) << r.err;
