@@ -76,6 +76,8 @@ TEST(Scg, UnscaledMisra1aIsReducedThenStopsWithNoProgress) {
   Vec w = ToVec(Misra1aInfo().start1);
   const TrainSummary s = TrainScg(problem, &w, ScgOptions{});
   SCOPED_TRACE(s.BriefReport());
+  // Measured (deterministic problem, no seed): final/initial 0.0018 after 20
+  // epochs; thresholds 0.01 and 1000 leave 5x and 50x for other CPUs.
   EXPECT_LT(s.final_train_error, s.initial_train_error / 100);
   EXPECT_EQ(s.termination, Termination::kNoProgress);
   EXPECT_LT(s.epochs, 1000);
@@ -106,6 +108,7 @@ TEST(Scg, SolvesThurberInScaledParametersAndReducesItUnscaled) {
     const TrainSummary s = TrainScg(problem, &w, options);
     SCOPED_TRACE(s.BriefReport());
     EXPECT_EQ(s.termination, Termination::kMaxEpochs);
+    // Measured: final/initial 0.0020 (threshold 0.01: 5x margin).
     EXPECT_LT(s.final_train_error, s.initial_train_error / 100);
   }
 }
