@@ -153,7 +153,8 @@ void WriteTable3(const StudyResult& r, const std::string& out_dir) {
                           {"epochs", t.epochs},
                           {"best_epoch", t.best_epoch},
                           {"final_train_error", t.final_train_error},
-                          {"best_validation_error", t.best_validation_error}};
+                          {"best_validation_error", t.best_validation_error},
+                          {"message", t.message}};
   };
   auto combination = [&](const CombinationResult& c) {
     nlohmann::json jc;
