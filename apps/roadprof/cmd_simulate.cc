@@ -67,8 +67,10 @@ void RunSimulate(const SimulateArgs& args) {
           args.road,
       "speed_m_per_s " + g(options.speed_m_per_s) + ", rate_hz " + g(options.rate_hz) +
           ", internal RK4 step " + g(1.0 / (options.rate_hz * run.internal_steps_per_sample)) +
-          " s, anti-alias Butterworth order " + std::to_string(options.anti_alias_order) +
-          " zero-phase at " + g(options.anti_alias_cutoff_fraction * 0.5 * options.rate_hz) + " Hz",
+          " s with contact events located, accelerations as means over " +
+          g(0.5 / options.rate_hz) + " s windows, anti-alias Butterworth order " +
+          std::to_string(options.anti_alias_order) + " zero-phase at " +
+          g(options.anti_alias_cutoff_fraction * 0.5 * options.rate_hz) + " Hz",
       "noise_rms_m_per_s2 " + g(options.noise_rms_m_per_s2) + ", noise_rms_rad_per_s2 " +
           g(angular) + ", seed " + std::to_string(options.seed),
       "x_m is the front axle position; the rear wheels are at x_m - " + g(params.wheelbase_m) +
@@ -94,7 +96,8 @@ void Setup(CLI::App& app) {
   app.add_option("--rate", o.rate_hz, "Output sample rate, Hz")->capture_default_str();
   app.add_option(
          "--max-step", o.max_step_s,
-         "Largest internal RK4 step, s (used: 1/(rate k), k the smallest integer meeting it)")
+         "Largest internal RK4 step, s (used: 1/(rate k), k the smallest multiple of 4 meeting "
+         "it); tyre lift-off, stop contacts and curve knees are located inside a step")
       ->capture_default_str();
   app.add_option("--noise-rms", o.noise_rms_m_per_s2,
                  "Sensor noise RMS on the wheel and bounce channels, m/s^2 (0: none)")

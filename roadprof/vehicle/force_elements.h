@@ -35,6 +35,9 @@ class PiecewiseLinearCurve {
   double Integral(double x0, double x1) const { return Primitive(x1) - Primitive(x0); }
   // The x at which the curve equals y (the curve must increase strictly).
   double Inverse(double y) const;
+  // Index of the linear piece used at x (0 .. points - 2): where it changes,
+  // the slope jumps (an event for the integrator).
+  int SegmentOf(double x) const { return Segment(x); }
 
   const std::vector<double>& x() const { return x_; }
   const std::vector<double>& y() const { return y_; }
@@ -79,6 +82,7 @@ class Spring {
   double Energy(double d) const {
     return curve_.Integral(static_deflection_m_, static_deflection_m_ + d);
   }
+  int Segment(double d) const { return curve_.SegmentOf(static_deflection_m_ + d); }
   double static_deflection_m() const { return static_deflection_m_; }
   const PiecewiseLinearCurve& curve() const { return curve_; }
 
@@ -93,6 +97,7 @@ class Damper {
   Damper() = default;
   explicit Damper(const CurveParams& curve) : curve_(curve) {}
   double Force(double v) const { return curve_(v); }
+  int Segment(double v) const { return curve_.SegmentOf(v); }
   const PiecewiseLinearCurve& curve() const { return curve_; }
 
  private:
@@ -109,6 +114,13 @@ struct EndStops {
     if (d > bump_travel_m) return bump_stiffness_N_per_m * (d - bump_travel_m);
     if (d < -rebound_travel_m) return rebound_stiffness_N_per_m * (d + rebound_travel_m);
     return 0.0;
+  }
+  // 1 in bump-stop contact, 2 in rebound-stop contact, else 0 (as Force).
+  // A stop of zero stiffness is no stop: no contact, no event.
+  int Contact(double d) const {
+    if (d > bump_travel_m && bump_stiffness_N_per_m > 0) return 1;
+    if (d < -rebound_travel_m && rebound_stiffness_N_per_m > 0) return 2;
+    return 0;
   }
   double Energy(double d) const {
     if (d > bump_travel_m)
@@ -131,6 +143,12 @@ struct Tyre {
     if (!lift_off) return f;
     if (deflection <= 0.0) return 0.0;
     return f > 0.0 ? f : 0.0;
+  }
+  // Whether Force(deflection, rate) is on its loaded branch (false: zero
+  // because the tyre has lifted off; always true without lift-off).
+  bool Loaded(double deflection, double rate) const {
+    if (!lift_off) return true;
+    return deflection > 0.0 && stiffness_N_per_m * deflection + damping_N_s_per_m * rate > 0.0;
   }
   // Elastic energy at `deflection` (total), zero when lifted off.
   double Energy(double deflection) const {

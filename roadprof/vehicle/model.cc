@@ -24,6 +24,18 @@ RideModel::RideModel(const VehicleParams& p) : p_(p) {
   dampers_[0] = Damper(p_.front.damper);
   dampers_[1] = Damper(p_.rear.damper);
   const AxleParams* axles[2] = {&p_.front, &p_.rear};
+  auto kinked = [](const CurveParams& c) {
+    for (std::size_t i = 2; i < c.x.size(); ++i) {
+      const double s0 = (c.force_N[i - 1] - c.force_N[i - 2]) / (c.x[i - 1] - c.x[i - 2]);
+      const double s1 = (c.force_N[i] - c.force_N[i - 1]) / (c.x[i] - c.x[i - 1]);
+      if (std::abs(s1 - s0) > 1e-12 * std::max(std::abs(s0), std::abs(s1))) return true;
+    }
+    return false;
+  };
+  for (int a = 0; a < 2; ++a) {
+    spring_kinked_[a] = kinked(axles[a]->spring);
+    damper_kinked_[a] = kinked(axles[a]->damper);
+  }
   for (int a = 0; a < 2; ++a)
     stops_[a] = EndStops{axles[a]->bump_travel_m, axles[a]->rebound_travel_m,
                          p_.stops.bump_stiffness_N_per_m, p_.stops.rebound_stiffness_N_per_m};
@@ -87,6 +99,30 @@ void RideModel::Derivative(const State& s, const RoadInput& road, State& ds) con
   ds[kNumDof + kFrontRoll] = ma[0] * inv_mass_[kFrontRoll];
   ds[kNumDof + kRearBounce] = fa[1] * inv_mass_[kRearBounce] + gravity_[kRearBounce];
   ds[kNumDof + kRearRoll] = ma[1] * inv_mass_[kRearRoll];
+}
+
+std::uint64_t RideModel::Branches(const State& s, const RoadInput& road) const {
+  const double* q = s.data();
+  const double* v = s.data() + kNumDof;
+  std::uint64_t code = 0;
+  for (int c = 0; c < 4; ++c) {
+    const Corner& k = corners_[c];
+    const int a = k.axle, ib = kFrontBounce + 2 * a, ir = ib + 1;
+    const double d = (q[ib] + k.y_spring * q[ir]) -
+                     (q[kBodyBounce] - k.x * q[kBodyPitch] + k.y_spring * q[kBodyRoll]);
+    const double rate = (v[ib] + k.y_damper * v[ir]) -
+                        (v[kBodyBounce] - k.x * v[kBodyPitch] + k.y_damper * v[kBodyRoll]);
+    const bool loaded =
+        tyre_.Loaded(k.tyre_static_deflection + road.z_m[c] - (q[ib] + k.y_tyre * q[ir]),
+                     road.rate_m_per_s[c] - (v[ib] + k.y_tyre * v[ir]));
+    // 16 bits a corner: tyre 1, stops 2, damper and spring segments (< 32) 5 each.
+    const std::uint64_t corner =
+        (loaded ? 1u : 0u) | (static_cast<std::uint64_t>(stops_[a].Contact(d)) << 1) |
+        (damper_kinked_[a] ? static_cast<std::uint64_t>(dampers_[a].Segment(rate) & 31) << 3 : 0) |
+        (spring_kinked_[a] ? static_cast<std::uint64_t>(springs_[a].Segment(d) & 31) << 8 : 0);
+    code |= corner << (16 * c);
+  }
+  return code;
 }
 
 Accelerations RideModel::Outputs(const State& ds) const {

@@ -48,6 +48,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <complex>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,11 @@ class RideModel {
 
   // ds = f(s, road). Allocation-free.
   void Derivative(const State& s, const RoadInput& road, State& ds) const;
+  // Which piece of every piecewise force law the state is on (tyre loaded or
+  // lifted off, stop contact, damper and spring curve segments at each
+  // corner), packed in an integer: where it changes, the right-hand side has
+  // a kink or a jump, and the integrator locates that instant (simulate.cc).
+  std::uint64_t Branches(const State& s, const RoadInput& road) const;
   // The outputs from a state derivative ds (its second half is q'').
   Accelerations Outputs(const State& ds) const;
 
@@ -122,6 +128,8 @@ class RideModel {
   std::array<Spring, 2> springs_;  // front, rear
   std::array<Damper, 2> dampers_;
   std::array<EndStops, 2> stops_;
+  // Whether a curve has a slope change at all (a straight line gives no event).
+  std::array<bool, 2> spring_kinked_{}, damper_kinked_{};
   Tyre tyre_;
   std::array<Corner, 4> corners_{};
   std::array<double, kNumDof> inv_mass_{};

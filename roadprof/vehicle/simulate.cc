@@ -61,6 +61,83 @@ struct FlatSystem {
   }
 };
 
+// One internal step of the road simulation: classical RK4 from (t, x, f =
+// f(t, x)) to t + dt, restarted at every instant where a force law changes
+// piece (RideModel::Branches: tyre lift-off and landing, stop contacts,
+// damper and spring curve knees). Without that, a step across a kink or a
+// jump loses RK4's order (the error of one crossing is O(h^2) or O(h)), and
+// on rough roads with lift-off the answer depended on the step. The instant
+// is found by bisection on the cubic Hermite interpolant of the tentative
+// step (no extra right-hand sides), then the step is taken to just past it.
+// On return x and f are at t + dt.
+class EventLocatingStepper {
+ public:
+  EventLocatingStepper(const RideModel& model, const RoadUnderWheels& road)
+      : model_(model), road_(road), system_{&model, &road} {}
+
+  void Step(State& x, State& f, double t, double dt) {
+    const double t_end = t + dt;
+    double tc = t;
+    std::uint64_t b0 = model_.Branches(x, road_.At(tc));
+    for (int n = 0;; ++n) {
+      const double rem = t_end - tc;
+      stepper_.do_step(system_, x, f, tc, x1_, rem);
+      const RoadInput r1 = road_.At(t_end);
+      const std::uint64_t b1 = model_.Branches(x1_, r1);
+      if (b1 == b0 || n == kMaxEventsPerStep) {
+        x = x1_;
+        model_.Derivative(x, r1, f);
+        return;
+      }
+      model_.Derivative(x1_, r1, f1_);
+      double lo = 0, hi = rem;
+      while (hi - lo > kLocateTolerance * dt) {
+        const double mid = 0.5 * (lo + hi);
+        Hermite(x, f, x1_, f1_, rem, mid, xm_);
+        (model_.Branches(xm_, road_.At(tc + mid)) == b0 ? lo : hi) = mid;
+      }
+      if (hi >= rem) hi = rem;
+      stepper_.do_step(system_, x, f, tc, x1_, hi);
+      tc = hi >= rem ? t_end : tc + hi;
+      x = x1_;
+      const RoadInput r = road_.At(tc);
+      model_.Derivative(x, r, f);
+      ++events_;
+      if (tc >= t_end) return;
+      b0 = model_.Branches(x, r);
+    }
+  }
+  long events() const { return events_; }
+
+ private:
+  static constexpr int kMaxEventsPerStep = 32;      // a bound, against chattering
+  static constexpr double kLocateTolerance = 1e-8;  // of the step
+
+  // Cubic Hermite interpolant of the step (x0, f0) -> (x1, f1) of length h at s.
+  static void Hermite(const State& x0, const State& f0, const State& x1, const State& f1, double h,
+                      double s, State& out) {
+    const double u = s / h, u2 = u * u, u3 = u2 * u;
+    const double h00 = 2 * u3 - 3 * u2 + 1, h10 = (u3 - 2 * u2 + u) * h;
+    const double h01 = -2 * u3 + 3 * u2, h11 = (u3 - u2) * h;
+    for (int i = 0; i < kNumState; ++i)
+      out[i] = h00 * x0[i] + h10 * f0[i] + h01 * x1[i] + h11 * f1[i];
+  }
+
+  const RideModel& model_;
+  const RoadUnderWheels& road_;
+  RoadSystem system_;
+  Stepper stepper_;
+  State x1_{}, f1_{}, xm_{};
+  long events_ = 0;
+};
+
+// Internal steps per half averaging window (the window is two internal
+// sample periods of the filter, 1 / (2 rate)): the smallest p with
+// 1 / (4 rate p) <= max_step_s.
+int StepsPerHalfWindow(const SimulationOptions& o) {
+  return std::max(1, static_cast<int>(std::ceil(1.0 / (4.0 * o.rate_hz * o.max_step_s) - 1e-9)));
+}
+
 }  // namespace
 
 void SimulationOptions::Validate() const {
@@ -81,7 +158,7 @@ void SimulationOptions::Validate() const {
   Require(anti_alias_cutoff_fraction > 0 && anti_alias_cutoff_fraction < 1,
           "anti_alias_cutoff_fraction",
           "must be in (0, 1), got " + FormatNumber(anti_alias_cutoff_fraction));
-  const double k = std::ceil(1.0 / (rate_hz * max_step_s) - 1e-9);
+  const double k = 4 * std::ceil(1.0 / (4.0 * rate_hz * max_step_s) - 1e-9);
   Require(k <= 1e4, "max_step_s", "gives more than 10^4 internal steps per output sample");
 }
 
@@ -101,8 +178,8 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
           "road heights must be finite");
 
   const double v = options.speed_m_per_s, wb = params.wheelbase_m;
-  const int k =
-      std::max(1, static_cast<int>(std::ceil(1.0 / (options.rate_hz * options.max_step_s) - 1e-9)));
+  const int p = StepsPerHalfWindow(options);
+  const int k = 4 * p;  // internal steps per output sample
   const double h = 1.0 / (options.rate_hz * k);
   const double front_x0 = options.start_m ? *options.start_m : road.x0_m + wb;
   const double tol = 1e-9 * std::max(1.0, std::abs(road.end_m()));
@@ -132,19 +209,17 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
                                v,
                                front_x0,
                                wb};
-  const RoadSystem system{&model, &wheels};
   const Eigen::Index n_int = (n_out - 1) * k + 1;
+  // Window averages at twice the output rate, i.e. every 2p internal steps.
+  const Eigen::Index n_win = 2 * (n_out - 1) + 1;
+  const double window_s = 2 * p * h;
 
-  // All storage before the loop; the loop itself allocates nothing. The raw
-  // accelerations go straight into the anti-alias filter's padded buffer.
-  signal::SosFilter aa;
-  Eigen::Index pad = 0;
-  if (k > 1) {
-    aa = signal::ButterworthLowPass(options.anti_alias_order,
-                                    options.anti_alias_cutoff_fraction * 0.5 / k, 1.0);
-    pad = signal::FiltFiltPadding(aa, n_int);
-  }
-  signal::FilterRows raw(n_int + 2 * pad, 7);
+  // All storage before the loop; the loop itself allocates nothing. The
+  // window averages go straight into the anti-alias filter's padded buffer.
+  const signal::SosFilter aa = signal::ButterworthLowPass(
+      options.anti_alias_order, options.anti_alias_cutoff_fraction * 0.5 / 2.0, 1.0);
+  const Eigen::Index pad = signal::FiltFiltPadding(aa, n_win);
+  signal::FilterRows raw(n_win + 2 * pad, 7);
   Run run;
   run.internal_steps_per_sample = k;
   run.t_s.resize(n_out);
@@ -154,16 +229,28 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
   run.deflection_m.resize(n_out, 4);
   State x = model.Equilibrium(wheels.At(0.0));
   State dxdt;
-  Stepper stepper;
+  model.Derivative(x, wheels.At(0.0), dxdt);
+  State v_edge{}, mean_acc{};  // velocities at the last window edge; a window's mean
+  EventLocatingStepper stepper(model, wheels);
+  auto store = [&](Eigen::Index m, const State& ds) {
+    const Accelerations a = model.Outputs(ds);
+    double* row = raw.row(pad + m).data();
+    for (int c = 0; c < 7; ++c) row[c] = a[c];
+  };
   for (Eigen::Index i = 0; i < n_int; ++i) {
     const double t = static_cast<double>(i) * h;
-    const RoadInput r = wheels.At(t);
-    model.Derivative(x, r, dxdt);
-    const Accelerations a = model.Outputs(dxdt);
-    double* row = raw.row(pad + i).data();
-    for (int c = 0; c < 7; ++c) row[c] = a[c];
+    if (i % p == 0 && (i / p) % 2 == 1) {
+      // A window edge: the window that ends here is centred p steps back.
+      if (i > p) {
+        for (int c = 0; c < kNumDof; ++c)
+          mean_acc[kNumDof + c] = (x[kNumDof + c] - v_edge[kNumDof + c]) / window_s;
+        store((i / p - 1) / 2, mean_acc);
+      }
+      v_edge = x;
+    }
     if (i % k == 0) {
       const Eigen::Index j = i / k;
+      const RoadInput r = wheels.At(t);
       run.t_s[j] = static_cast<double>(j) / options.rate_hz;
       run.x_m[j] = front_x0 + v * run.t_s[j];
       const auto tf = model.TyreForces(x, r);
@@ -173,13 +260,29 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
         run.tyre_force_N(j, c) = tf[c];
         run.deflection_m(j, c) = d[c];
       }
+      // The first and the last window reach outside the run: the
+      // instantaneous accelerations stand in for their means.
+      if (j == 0 || j == n_out - 1) store(2 * j, dxdt);
     }
-    if (i + 1 < n_int) stepper.do_step(system, x, dxdt, t, h);
+    if (i + 1 < n_int) stepper.Step(x, dxdt, t, h);
   }
 
-  if (k > 1) signal::FiltFiltPaddedRows(aa, raw, pad, n_int);
+  // The window mean has the response sinc(f T) (T the window); a three-tap
+  // correction flattens it in the band (|error| < 3e-4 below 0.15 / T, i.e.
+  // 30 Hz at 200 Hz output), then the zero-phase Butterworth and every
+  // second sample.
+  {
+    Eigen::Matrix<double, 1, 7> prev = raw.row(pad), cur;
+    for (Eigen::Index m = 1; m + 1 < n_win; ++m) {
+      cur = raw.row(pad + m);
+      raw.row(pad + m) = (13.0 / 12.0) * cur - (1.0 / 24.0) * (prev + raw.row(pad + m + 1));
+      prev = cur;
+    }
+  }
+  signal::FiltFiltPaddedRows(aa, raw, pad, n_win);
   run.acc.resize(n_out, 7);
-  for (Eigen::Index j = 0; j < n_out; ++j) run.acc.row(j) = raw.row(pad + j * k);
+  for (Eigen::Index j = 0; j < n_out; ++j) run.acc.row(j) = raw.row(pad + 2 * j);
+  run.located_events = stepper.events();
   if (options.noise_rms_m_per_s2 > 0 || options.noise_rms_rad_per_s2 > 0) {
     const double angular = options.noise_rms_rad_per_s2 < 0 ? options.noise_rms_m_per_s2
                                                             : options.noise_rms_rad_per_s2;

@@ -15,17 +15,21 @@
 // settling transient; a flat road gives zero accelerations to round-off.
 //
 // Integration. Classical 4th-order Runge-Kutta (boost::numeric::odeint::
-// runge_kutta4) on a fixed internal step h = 1 / (rate_hz * k) with k the
-// smallest integer making h <= max_step_s: error O(h^4), no adaptive
-// bookkeeping, and an output instant every k steps. The state is a
-// std::array, so the stepping loop allocates nothing. The default step (at
-// 200 Hz output: k = 2, h = 2.5 ms) puts 34 steps in a period of the
-// stiffest mode of the jeep (front axle roll, 11.7 Hz; h * omega = 0.18).
+// runge_kutta4) on a fixed internal step h = 1 / (rate_hz * k), k the
+// smallest multiple of 4 making h <= max_step_s (default 1.25 ms at 200 Hz).
+// Where a force law changes piece inside a step (tyre lift-off and landing,
+// stop contact, damper and spring curve knees: RideModel::Branches), the
+// instant is located by bisection on the step's Hermite interpolant and the
+// step restarted there, so the kinks and the landing jump do not cost RK4
+// its order. The state is a std::array: the stepping loop allocates nothing.
 //
-// Outputs. The seven accelerations are the model's own (q'' from the state
-// derivative at each internal step), low-pass filtered with a zero-phase
-// Butterworth filter (signal::FiltFiltPaddedRows, order 4, cut-off 0.8 x the
-// output Nyquist frequency) and decimated to rate_hz. The road columns are
+// Outputs. The seven accelerations are the model's own, as exact means over
+// windows of 1 / (2 rate_hz) (velocity increments of the integrated state,
+// so a landing impact is not point-sampled and the outputs do not depend on
+// the internal step), flattened by a 3-tap correction of the window's sinc
+// response, low-pass filtered with a zero-phase Butterworth filter
+// (signal::FiltFiltPaddedRows, order 4, cut-off 0.8 x the output Nyquist
+// frequency) at 2 rate_hz and decimated to rate_hz. The road columns are
 // the true heights under each wheel at the output instants. Optional sensor
 // noise is white Gaussian, added after sampling, seeded.
 #include <cstdint>
@@ -44,8 +48,8 @@ struct SimulationOptions {
   double speed_m_per_s = 30;  // the paper's 30 m/s
   double rate_hz = 200;       // output sample rate
   // Largest internal RK4 step; the step used is 1 / (rate_hz * k) for the
-  // smallest integer k that meets this bound.
-  double max_step_s = 2.5e-3;
+  // smallest multiple k of 4 that meets this bound (1.25 ms at 200 Hz).
+  double max_step_s = 1.25e-3;
   // Sensor noise, RMS, white: on the four wheel and the bounce channels
   // (m/s^2) and on pitch and roll (rad/s^2). A negative angular value means
   // "the same number as the linear one" (an angular channel from
@@ -76,7 +80,8 @@ struct Run {
   Mat tyre_force_N;  // [n x 4]
   Mat deflection_m;  // [n x 4]
   int internal_steps_per_sample = 1;
-  double rate_hz() const;  // from t_s
+  long located_events = 0;  // force-law changes located inside internal steps
+  double rate_hz() const;   // from t_s
 };
 
 // Simulates `params` over `road`. Throws InputError for bad options or a road

@@ -9,6 +9,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/rng.h"
 #include "roadprof/common/units.h"
+#include "roadprof/road/iso8608.h"
 #include "roadprof/testing/cli.h"
 
 namespace roadprof::vehicle {
@@ -62,7 +63,7 @@ TEST(SimulateTest, FlatRoadGivesZeroAccelerations) {
   EXPECT_LT(run.acc.cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_NEAR(run.road(0, 0), 0.03, 1e-15);
   EXPECT_NEAR(run.road(100, 3), -0.02, 1e-15);
-  EXPECT_EQ(run.internal_steps_per_sample, 2);
+  EXPECT_EQ(run.internal_steps_per_sample, 4);  // 1.25 ms at 200 Hz
   // Time and distance columns.
   EXPECT_DOUBLE_EQ(run.t_s[200], 1.0);
   EXPECT_NEAR(run.x_m[0], DefaultJeep().wheelbase_m, 1e-12);
@@ -251,6 +252,41 @@ TEST(SimulateTest, RunCsvRoundTripAndRefusals) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.where().field, "road_fr");
+  }
+}
+
+// Issue 8.4: on a rough road with tyre lift-off and stop contacts the
+// default step gives every channel within 1 % RMS of a 62.5 us reference
+// (before contact events were located and the accelerations window-averaged:
+// 0.8 % on the paper's E roads, 14-17 % on the F roads).
+TEST(SimulateTest, DefaultStepMatchesAFineStepReferenceOnARoughRoadWithLiftOff) {
+  road::SynthesisOptions so;
+  so.road_class = "E";
+  so.length_m = 300;
+  so.spacing_m = 0.05;
+  so.n_min_cpm = 0.1;
+  so.n_max_cpm = 1;
+  so.tracks = 2;
+  so.seed = 103;
+  const road::RoadProfile road = road::SynthesizeRoad(so);
+  SimulationOptions o;
+  const vehicle::Run run = Simulate(DefaultJeep(), road, o);
+  SimulationOptions fine = o;
+  fine.max_step_s = 6.25e-5;
+  const vehicle::Run ref = Simulate(DefaultJeep(), road, fine);
+  // The case has what made the step matter: lift-off and stop contacts.
+  EXPECT_GT((run.tyre_force_N.array() <= 0.0).count(), 20);
+  const VehicleParams p = DefaultJeep();
+  const auto d = run.deflection_m.array();
+  EXPECT_GT((d.leftCols(2) > p.front.bump_travel_m).count() +
+                (d.rightCols(2) > p.rear.bump_travel_m).count() +
+                (d.leftCols(2) < -p.front.rebound_travel_m).count() +
+                (d.rightCols(2) < -p.rear.rebound_travel_m).count(),
+            5);
+  EXPECT_GT(run.located_events, 1000);
+  for (int c = 0; c < 7; ++c) {
+    const double err = (run.acc.col(c) - ref.acc.col(c)).norm() / ref.acc.col(c).norm();
+    EXPECT_LT(err, 0.01) << "channel " << c;  // measured 0.06-0.14 %
   }
 }
 
