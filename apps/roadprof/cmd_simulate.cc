@@ -92,7 +92,10 @@ void Setup(CLI::App& app) {
   app.add_option("--out", args->out, "Run CSV to write (t_s,x_m,acc_*,road_*)")->required();
   app.add_option("--vehicle", args->vehicle,
                  "Vehicle TOML file (default: the built-in jeep = data/vehicles/jeep.toml)");
-  app.add_option("--speed", o.speed_m_per_s, "Vehicle speed, m/s")->capture_default_str();
+  app.add_option("--speed", o.speed_m_per_s,
+                 "Vehicle speed, m/s (a run may have at most 5e6 output samples and 2e8 "
+                 "internal steps)")
+      ->capture_default_str();
   app.add_option("--rate", o.rate_hz, "Output sample rate, Hz")->capture_default_str();
   app.add_option(
          "--max-step", o.max_step_s,

@@ -25,13 +25,29 @@ void RequireRange(double v, double lo, double hi, const std::string& field, cons
 // dampers need only not decrease (zero damping is allowed, e.g. for tests).
 void ValidateCurve(const CurveParams& c, const std::string& x_field, const std::string& f_field,
                    bool strict) {
-  Require(c.x.size() >= 2, x_field, "needs at least 2 points, got " + std::to_string(c.x.size()));
+  Require(c.x.size() >= 2 && c.x.size() <= 32, x_field,
+          "needs 2 to 32 points, got " + std::to_string(c.x.size()));
   Require(c.force_N.size() == c.x.size(), f_field,
           "must have as many points as " + x_field + " (" + std::to_string(c.x.size()) + "), got " +
               std::to_string(c.force_N.size()));
   for (std::size_t i = 0; i < c.x.size(); ++i) {
     Require(std::isfinite(c.x[i]), x_field, "point " + std::to_string(i) + " is not finite");
     Require(std::isfinite(c.force_N[i]), f_field, "point " + std::to_string(i) + " is not finite");
+    // Plausible for a road vehicle (issue 9.6): finite forces and rates a
+    // suspension can have, so the model stays integrable.
+    Require(std::abs(c.x[i]) <= (strict ? 2.0 : 20.0), x_field,
+            "point " + std::to_string(i) + " (" + FormatNumber(c.x[i]) + ") is beyond " +
+                (strict ? "2 m" : "20 m/s"));
+    Require(
+        std::abs(c.force_N[i]) <= 1e7, f_field,
+        "point " + std::to_string(i) + " (" + FormatNumber(c.force_N[i]) + " N) is beyond 1e7 N");
+    if (i > 0) {
+      const double slope = (c.force_N[i] - c.force_N[i - 1]) / (c.x[i] - c.x[i - 1]);
+      Require(slope <= (strict ? 1e8 : 1e6), f_field,
+              "rises by " + FormatNumber(slope) + (strict ? " N/m" : " N s/m") +
+                  " between points " + std::to_string(i - 1) + " and " + std::to_string(i) +
+                  ", beyond " + (strict ? "1e8 N/m" : "1e6 N s/m"));
+    }
     if (i > 0) {
       Require(c.x[i] > c.x[i - 1], x_field,
               "must increase strictly, but point " + std::to_string(i) + " (" +
@@ -102,6 +118,10 @@ void StaticsOfAxle(const AxleParams& a, double& wheel_load, double& spring_load,
 
 void VehicleParams::Validate() const {
   Require(!name.empty(), "name", "must not be empty");
+  for (const char ch : name)
+    Require(static_cast<unsigned char>(ch) >= 0x20 && ch != 0x7f, "name",
+            "must not contain control characters (a newline would break the run file's "
+            "comment lines)");
   RequireRange(wheelbase_m, 0.5, 8, "body.wheelbase_m", "m");
   RequireRange(pitch_inertia_kg_m2, 0, 1e6, "body.pitch_inertia_kg_m2", "kg m^2");
   RequireRange(roll_inertia_kg_m2, 0, 1e6, "body.roll_inertia_kg_m2", "kg m^2");
@@ -113,6 +133,18 @@ void VehicleParams::Validate() const {
                false);
   ValidateAxle(front, "front");
   ValidateAxle(rear, "rear");
+  // Radii of gyration a road vehicle can have: an inertia of 1e-300 kg m^2
+  // passes "> 0" but makes a mode of ~1e150 Hz that no step resolves.
+  auto gyration = [](double inertia, double mass, const std::string& field) {
+    const double r = std::sqrt(inertia / mass);
+    Require(r >= 0.05 && r <= 10, field,
+            "gives a radius of gyration of " + FormatNumber(r) + " m (about " + FormatNumber(mass) +
+                " kg); a road vehicle has 0.05-10 m");
+  };
+  gyration(pitch_inertia_kg_m2, sprung_mass_kg(), "body.pitch_inertia_kg_m2");
+  gyration(roll_inertia_kg_m2, sprung_mass_kg(), "body.roll_inertia_kg_m2");
+  gyration(front.roll_inertia_kg_m2, front.unsprung_mass_kg, "front.roll_inertia_kg_m2");
+  gyration(rear.roll_inertia_kg_m2, rear.unsprung_mass_kg, "rear.roll_inertia_kg_m2");
 }
 
 VehicleStatics Statics(const VehicleParams& p) {

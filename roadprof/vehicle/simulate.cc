@@ -183,14 +183,23 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
   const double h = 1.0 / (options.rate_hz * k);
   const double front_x0 = options.start_m ? *options.start_m : road.x0_m + wb;
   const double tol = 1e-9 * std::max(1.0, std::abs(road.end_m()));
-  Eigen::Index n_out = 0;
-  if (options.duration_s > 0) {
-    n_out = static_cast<Eigen::Index>(std::floor(options.duration_s * options.rate_hz + 1e-9)) + 1;
-  } else {
-    const double t_end = (road.end_m() - front_x0) / v;
-    n_out =
-        t_end > 0 ? static_cast<Eigen::Index>(std::floor(t_end * options.rate_hz + 1e-9)) + 1 : 0;
-  }
+  Require(road.left_m.cwiseAbs().maxCoeff() <= kMaxRoadHeight_m &&
+              road.right_m.cwiseAbs().maxCoeff() <= kMaxRoadHeight_m,
+          "left_m", "road heights must be within +-" + FormatNumber(kMaxRoadHeight_m) + " m");
+  // Size first (issue 9.5): a tiny speed or a huge road would ask for
+  // petabytes. Counted in double, so nothing overflows.
+  const double t_run = options.duration_s > 0 ? options.duration_s : (road.end_m() - front_x0) / v;
+  const double samples = t_run > 0 ? std::floor(t_run * options.rate_hz + 1e-9) + 1 : 0;
+  const double steps = samples * 4 * StepsPerHalfWindow(options);
+  if (samples > kMaxOutputSamples || steps > kMaxInternalSteps)
+    throw InputError({"", 0, "samples"},
+                     "the run would have " + FormatNumber(samples) + " output samples (" +
+                         FormatNumber(t_run) + " s at " + FormatNumber(options.rate_hz) +
+                         " Hz) and " + FormatNumber(steps) + " internal steps; the limits are " +
+                         FormatNumber(kMaxOutputSamples) + " and " +
+                         FormatNumber(kMaxInternalSteps) +
+                         " (check --speed, --rate, --duration, --max-step and the road's length)");
+  const Eigen::Index n_out = static_cast<Eigen::Index>(samples);
   const double t_last = static_cast<double>(n_out - 1) / options.rate_hz;
   const double need_lo = front_x0 - wb, need_hi = front_x0 + v * std::max(t_last, 0.0);
   if (n_out < 2 || need_lo < road.x0_m - tol || need_hi > road.end_m() + tol)
@@ -283,6 +292,13 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
   run.acc.resize(n_out, 7);
   for (Eigen::Index j = 0; j < n_out; ++j) run.acc.row(j) = raw.row(pad + 2 * j);
   run.located_events = stepper.events();
+  // Never write a non-finite number (issue 9.6): say what caused it.
+  if (!run.acc.allFinite())
+    throw InputError({"", 0, "vehicle"},
+                     "the simulation of vehicle '" + params.name +
+                         "' gave non-finite accelerations: its parameters make the model "
+                         "unstable at the internal step " +
+                         FormatNumber(h) + " s (try a smaller --max-step) or are implausible");
   if (options.noise_rms_m_per_s2 > 0 || options.noise_rms_rad_per_s2 > 0) {
     const double angular = options.noise_rms_rad_per_s2 < 0 ? options.noise_rms_m_per_s2
                                                             : options.noise_rms_rad_per_s2;

@@ -44,6 +44,12 @@
 
 namespace roadprof::vehicle {
 
+// Limits of one simulation (stated in `simulate --help`): about 7 h at
+// 200 Hz, some 2 GB of memory.
+inline constexpr double kMaxOutputSamples = 5e6;
+inline constexpr double kMaxInternalSteps = 2e8;
+inline constexpr double kMaxRoadHeight_m = 1000;
+
 struct SimulationOptions {
   double speed_m_per_s = 30;  // the paper's 30 m/s
   double rate_hz = 200;       // output sample rate

@@ -74,6 +74,13 @@ TEST(VehicleCliTest, BadVehicleFilesAreRefused) {
        "body.rol_inertia", "rol_inertia = 3"},
       {"damping_N_s_per_m = 300", "damping_N_s_per_m = -300", "tyre.damping_N_s_per_m",
        "damping_N_s_per_m = -300"},
+      // Issue 9.6: accepted before, and gave all-NaN accelerations with exit 0.
+      {"spring_force_N = [0.0, 7875.0]", "spring_force_N = [0.0, 1e300]", "front.spring_force_N",
+       "spring_force_N = [0.0, 1e300]"},
+      {"pitch_inertia_kg_m2 = 1949", "pitch_inertia_kg_m2 = 1e-300", "body.pitch_inertia_kg_m2",
+       "pitch_inertia_kg_m2 = 1e-300"},
+      // Issue 9.9: a newline in the name broke the run file's comment lines.
+      {"name = \"jeep\"", "name = \"je\\nep\"", "name", "name = \"je"},
   };
   for (const Case& c : cases) {
     const std::string text = JeepWith(c.from, c.to);
@@ -92,6 +99,26 @@ TEST(VehicleCliTest, BadVehicleFilesAreRefused) {
         << s.err;
     EXPECT_FALSE(roadprof::testing::Exists(dir.File("run.csv")));
   }
+}
+
+// Issue 9.5: the size is estimated first; a run that would need petabytes
+// is refused with exit 2 and no output. Issue 9.6: road heights of 1e300 too.
+TEST(SimulateCliTest, HugeRunsAndAbsurdRoadsAreRefusedBeforeAnyWork) {
+  TempDir dir;
+  const std::string road = dir.Write("road.csv", SineRoad(1000));  // at 0.01 m/s: 2e7 samples
+  for (const char* speed : {"1e-9", "0.01"}) {
+    const auto r =
+        RunCli({"simulate", "--road", road, "--speed", speed, "--out", dir.File("run.csv")});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("output samples"), std::string::npos) << r.err;
+    EXPECT_FALSE(roadprof::testing::Exists(dir.File("run.csv")));
+  }
+  const std::string tall =
+      dir.Write("tall.csv", "x_m,left_m,right_m\n0,0,0\n5,1e300,0\n10,0,0\n");
+  const auto t = RunCli({"simulate", "--road", tall, "--out", dir.File("run.csv")});
+  EXPECT_EQ(t.exit_code, 2) << t.err;
+  EXPECT_NE(t.err.find("road heights"), std::string::npos) << t.err;
+  EXPECT_FALSE(roadprof::testing::Exists(dir.File("run.csv")));
 }
 
 TEST(SimulateCliTest, WritesARunFile) {
