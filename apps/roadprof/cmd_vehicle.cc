@@ -1,12 +1,15 @@
 // roadprof vehicle: the vehicle's parameters and what follows from them
 // (masses, centre of gravity, static loads and deflections, the linearised
 // model's modes).
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "apps/roadprof/command.h"
+#include "roadprof/common/units.h"
 #include "roadprof/io/json_file.h"
+#include "roadprof/vehicle/force_elements.h"
 #include "roadprof/vehicle/model.h"
 #include "roadprof/vehicle/params.h"
 
@@ -43,6 +46,27 @@ void RunVehicle(const VehicleArgs& args) {
   const vehicle::LinearModel lin(p);
   const auto modes = lin.Modes();
   const auto undamped = lin.UndampedFrequenciesHz();
+  // Quarter-car ride frequency of each axle: spring and tyre in series under
+  // the sprung load of one corner.
+  auto ride_hz = [&](double k_s, double spring_load) {
+    const double k = k_s * p.tyre.stiffness_N_per_m / (k_s + p.tyre.stiffness_N_per_m);
+    return std::sqrt(k / (spring_load / kGravity_m_per_s2)) / (2 * kPi);
+  };
+  const double ride_f = ride_hz(s.spring_rate_front_N_per_m, s.spring_load_front_N);
+  const double ride_r = ride_hz(s.spring_rate_rear_N_per_m, s.spring_load_rear_N);
+  // On rough roads the dampers run at 1-2 m/s (E/F roads at 30 m/s): the
+  // modes with each damper replaced by its secant rate at 1 m/s (mean of
+  // bump and rebound), which sets the wheel-hop damping there.
+  constexpr double kFastDamper_m_per_s = 1.0;
+  auto secant = [&](const vehicle::CurveParams& c) {
+    const vehicle::PiecewiseLinearCurve d(c);
+    return 0.5 * (d(kFastDamper_m_per_s) - d(-kFastDamper_m_per_s)) / kFastDamper_m_per_s;
+  };
+  const double fast_f = secant(p.front.damper), fast_r = secant(p.rear.damper);
+  vehicle::VehicleParams pf = vehicle::Linearised(p);
+  pf.front.damper = {{-1.0, 0.0, 1.0}, {-fast_f, 0.0, fast_f}};
+  pf.rear.damper = {{-1.0, 0.0, 1.0}, {-fast_r, 0.0, fast_r}};
+  const auto fast_modes = vehicle::LinearModel(pf).Modes();
 
   std::ostringstream o;
   char buf[1024];
@@ -73,6 +97,8 @@ void RunVehicle(const VehicleArgs& args) {
   row("damper rate (equivalent)", s.damper_rate_front_N_s_per_m, s.damper_rate_rear_N_s_per_m,
       "N s/m");
   row("tyre deflection", s.tyre_deflection_front_m, s.tyre_deflection_rear_m, "m");
+  row("ride frequency (quarter car)", ride_f, ride_r, "Hz");
+  row("damper rate at 1 m/s (secant)", fast_f, fast_r, "N s/m");
   o << "  linearised modes (eigen-analysis of the 7-DOF model):\n"
     << "    f_n (Hz)  f_d (Hz)  zeta    dominant            shape: zb th ph zf phf zr phr (|.|, "
        "m or rad per unit dominant)\n";
@@ -86,6 +112,13 @@ void RunVehicle(const VehicleArgs& args) {
     }
     o << "\n";
   }
+  o << "  damping ratios with the dampers at their 1 m/s secant rates (rough roads):\n   ";
+  for (const auto& m : fast_modes) {
+    std::snprintf(buf, sizeof buf, " %s %.3f;", vehicle::DofName(m.dominant_dof).c_str(),
+                  m.damping_ratio);
+    o << buf;
+  }
+  o << "\n";
   o << "  undamped natural frequencies (Hz):";
   for (int i = 0; i < 7; ++i) {
     std::snprintf(buf, sizeof buf, " %.3f", undamped[i]);
@@ -123,7 +156,9 @@ void RunVehicle(const VehicleArgs& args) {
         {"spring_deflection_m", {s.spring_deflection_front_m, s.spring_deflection_rear_m}},
         {"spring_rate_N_per_m", {s.spring_rate_front_N_per_m, s.spring_rate_rear_N_per_m}},
         {"damper_rate_N_s_per_m", {s.damper_rate_front_N_s_per_m, s.damper_rate_rear_N_s_per_m}},
-        {"tyre_deflection_m", {s.tyre_deflection_front_m, s.tyre_deflection_rear_m}}};
+        {"tyre_deflection_m", {s.tyre_deflection_front_m, s.tyre_deflection_rear_m}},
+        {"ride_frequency_hz", {ride_f, ride_r}},
+        {"damper_secant_rate_1m_per_s_N_s_per_m", {fast_f, fast_r}}};
     nlohmann::json jm = nlohmann::json::array();
     for (const auto& m : modes) {
       nlohmann::json shape_re = nlohmann::json::array(), shape_im = nlohmann::json::array();
@@ -139,6 +174,12 @@ void RunVehicle(const VehicleArgs& args) {
                     {"shape_im", shape_im}});
     }
     j["modes"] = jm;
+    nlohmann::json jf = nlohmann::json::array();
+    for (const auto& m : fast_modes)
+      jf.push_back({{"dominant", vehicle::DofName(m.dominant_dof)},
+                    {"natural_frequency_hz", m.natural_frequency_hz},
+                    {"damping_ratio", m.damping_ratio}});
+    j["modes_dampers_at_1m_per_s"] = jf;
     j["dof_order"] = {"body bounce (m)",       "body pitch (rad)",      "body roll (rad)",
                       "front axle bounce (m)", "front axle roll (rad)", "rear axle bounce (m)",
                       "rear axle roll (rad)"};

@@ -199,24 +199,26 @@ VehicleParams DefaultJeep() {
   p.front.spring_spacing_m = 1.0;                 // assumption
   p.front.damper_spacing_m = 1.1;                 // assumption
   p.front.spring = {{0.0, 0.35}, {0.0, 7875.0}};  // linear 22 500 N/m, Table 4
-  p.front.damper = {{-1.0, -0.4, -0.15, 0.0, 0.15, 0.4, 1.0},
-                    {-1333, -806, -439, 0, 176, 325, 533}};  // assumption
-  p.front.bump_travel_m = 0.09;                              // assumption
-  p.front.rebound_travel_m = 0.10;                           // assumption
-  p.rear.load_mass_kg = 783;                                 // Table 4 (783 kgf)
-  p.rear.unsprung_mass_kg = 125;                             // assumption
-  p.rear.roll_inertia_kg_m2 = 50;                            // assumption
-  p.rear.track_m = 1.45;                                     // assumption
-  p.rear.spring_spacing_m = 1.0;                             // assumption
-  p.rear.damper_spacing_m = 1.1;                             // assumption
-  p.rear.spring = {{0.0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.12, 0.14},
-                   {0, 889, 1950, 3184, 4589, 6167, 7917, 9838}};  // progressive, mean 55 720 N/m
-  p.rear.damper = {{-1.0, -0.4, -0.15, 0.0, 0.15, 0.4, 1.0},
-                   {-2925, -1768, -965, 0, 392, 718, 1188}};  // assumption
-  p.rear.bump_travel_m = 0.075;                               // assumption
-  p.rear.rebound_travel_m = 0.055;                            // assumption
-  p.tyre.stiffness_N_per_m = 220e3;                           // Table 4
-  p.tyre.damping_N_s_per_m = 300;                             // Table 4
+  p.front.damper = {{-1.0, -0.25, 0.0, 0.25, 1.0},
+                    {-1831.25, -732.5, 0, 292.5, 731.25}};  // assumption, knee 0.25 m/s, 50 %
+  p.front.bump_travel_m = 0.09;                             // assumption
+  p.front.rebound_travel_m = 0.10;                          // assumption
+  p.rear.load_mass_kg = 783;                                // Table 4 (783 kgf)
+  p.rear.unsprung_mass_kg = 125;                            // assumption
+  p.rear.roll_inertia_kg_m2 = 50;                           // assumption
+  p.rear.track_m = 1.45;                                    // assumption
+  p.rear.spring_spacing_m = 1.0;                            // assumption
+  p.rear.damper_spacing_m = 1.1;                            // assumption
+  // Progressive, mean slope over 0-140 mm (and rate at the static point)
+  // 55 720 N/m; see data/vehicles/jeep.toml for why.
+  p.rear.spring = {{0.0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.12, 0.14, 0.16},
+                   {0, 705.0, 1546.5, 2524.5, 3638.9, 4889.7, 6277.0, 7800.8, 9461.0}};
+  p.rear.damper = {{-1.0, -0.25, 0.0, 0.25, 1.0},
+                   {-3418.75, -1367.5, 0, 555, 1387.5}};  // assumption, knee 0.25 m/s, 50 %
+  p.rear.bump_travel_m = 0.075;                              // assumption
+  p.rear.rebound_travel_m = 0.055;                           // assumption
+  p.tyre.stiffness_N_per_m = 220e3;                          // Table 4
+  p.tyre.damping_N_s_per_m = 300;                            // Table 4
   p.tyre.lift_off = true;
   p.stops.bump_stiffness_N_per_m = 200e3;     // assumption
   p.stops.rebound_stiffness_N_per_m = 200e3;  // assumption

@@ -176,8 +176,8 @@ TEST(ModelTest, EigenvaluesAgreeWithTheSimulatedFreeResponse) {
 TEST(ModelTest, UndampedFreeVibrationKeepsItsEnergy) {
   const VehicleParams p = Undamped(DefaultJeep());
   State offset{};
-  offset[kBodyBounce] = -0.03;  // compresses the progressive rear springs
-  offset[kBodyPitch] = 0.01;
+  offset[kBodyBounce] = -0.02;  // compresses the progressive rear springs
+  offset[kBodyPitch] = 0.007;
   offset[kBodyRoll] = 0.02;
   offset[kFrontBounce] = 0.01;
   offset[kRearRoll] = 0.005;

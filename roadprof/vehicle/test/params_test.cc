@@ -42,18 +42,25 @@ TEST(ParamsTest, DefaultHonoursTable4) {
   EXPECT_NEAR(s.tyre_deflection_front_m, s.wheel_load_front_N / 220e3, 1e-15);
 }
 
-TEST(ParamsTest, RearSpringIsProgressiveWithMeanSecant55720) {
+// Issue 8.7: Table 4's 55 720 N/m is the rear spring's mean slope over the
+// working range 0-140 mm and its rate at the static point.
+TEST(ParamsTest, RearSpringIsProgressiveWithMeanSlope55720) {
   const VehicleParams p = DefaultJeep();
   const PiecewiseLinearCurve c(p.rear.spring);
-  const double lo = p.rear.spring.x.front(), hi = p.rear.spring.x.back();
-  // Mean secant rate F(d)/d over the working range (midpoint rule).
+  EXPECT_NEAR((c(0.14) - c(0.0)) / 0.14, 55720.0, 0.001 * 55720.0);
+  EXPECT_NEAR(Statics(p).spring_rate_rear_N_per_m, 55720.0, 0.001 * 55720.0);
+  // The other reading (kept for the sensitivity row): mean secant F(d)/d.
+  const VehicleParams o =
+      ReadVehicleToml(std::string(ROADPROF_DATA_DIR) + "/vehicles/jeep_other_reading.toml");
+  const PiecewiseLinearCurve co(o.rear.spring);
   const int n = 100000;
   double sum = 0;
   for (int i = 0; i < n; ++i) {
-    const double d = lo + (hi - lo) * (i + 0.5) / n;
-    sum += c(d) / d;
+    const double d = 0.14 * (i + 0.5) / n;
+    sum += co(d) / d;
   }
   EXPECT_NEAR(sum / n, 55720.0, 0.005 * 55720.0);
+  EXPECT_NEAR(Statics(o).spring_rate_rear_N_per_m, 70250.0, 1.0);
   // Progressive: every segment stiffer than the one before.
   for (std::size_t i = 1; i + 1 < p.rear.spring.x.size(); ++i)
     EXPECT_GT(c.Slope(p.rear.spring.x[i]), c.Slope(p.rear.spring.x[i - 1]));
@@ -64,9 +71,9 @@ TEST(ParamsTest, DampersAreAsymmetricAndDigressive) {
   for (const AxleParams* a : {&p.front, &p.rear}) {
     const PiecewiseLinearCurve d(a->damper);
     for (double v : {0.05, 0.15, 0.4, 1.0}) EXPECT_GT(-d(-v), 1.5 * d(v)) << v;  // rebound stiffer
-    EXPECT_GT(d.Slope(0.01), d.Slope(0.2));  // digressive in bump
-    EXPECT_GT(d.Slope(0.2), d.Slope(0.6));
-    EXPECT_GT(d.Slope(-0.01), d.Slope(-0.2));  // and in rebound
+    EXPECT_GT(d.Slope(0.01), 1.5 * d.Slope(0.6));    // digressive in bump, to 50 %
+    EXPECT_GT(d.Slope(-0.01), 1.5 * d.Slope(-0.6));  // and in rebound
+    EXPECT_NEAR(d.Slope(0.6), 0.5 * d.Slope(0.01), 1e-9 * d.Slope(0.01));
   }
 }
 
@@ -120,13 +127,14 @@ TEST(ParamsTest, BadValuesAreRefusedNamingFileLineAndKey) {
                 LineOf("stiffness_N_per_m = 220e3"), "tyre.stiffness_N_per_m");
   ExpectRefused("spring_force_N = [0.0, 7875.0]", "spring_force_N = [0.0, 7875.0, 9000.0]",
                 LineOf("spring_force_N = [0.0, 7875.0]"), "front.spring_force_N");
-  ExpectRefused("[0, 889, 1950", "[0, 889, 850", LineOf("[0, 889, 1950"), "rear.spring_force_N");
+  ExpectRefused("[0, 705.0, 1546.5", "[0, 705.0, 500.0", LineOf("[0, 705.0, 1546.5"),
+                "rear.spring_force_N");
   ExpectRefused("spring_force_N = [0.0, 7875.0]", "spring_force_N = [0.0, 2000.0]",
                 LineOf("spring_force_N = [0.0, 7875.0]"), "front.spring_force_N");  // static load
-  ExpectRefused("[-1333, -806, -439, 0, 176", "[-1333, -806, -439, 10, 176", LineOf("[-1333, -806"),
-                "front.damper_force_N");
-  ExpectRefused("[-1.0, -0.4, -0.15, 0.0, 0.15, 0.4, 1.0]", "[0.0, 0.1, 0.15, 0.2, 0.3, 0.4, 1.0]",
-                LineOf("[-1.0, -0.4, -0.15"), "front.damper_velocity_m_per_s");
+  ExpectRefused("[-1831.25, -732.5, 0, 292.5", "[-1831.25, -732.5, 10, 292.5",
+                LineOf("[-1831.25, -732.5"), "front.damper_force_N");
+  ExpectRefused("[-1.0, -0.25, 0.0, 0.25, 1.0]", "[0.0, 0.1, 0.2, 0.3, 1.0]",
+                LineOf("[-1.0, -0.25, 0.0"), "front.damper_velocity_m_per_s");
   ExpectRefused("track_m = 1.45", "track_m = 1.45\nmass_kg = 3", LineOf("track_m = 1.45") + 1,
                 "front.mass_kg");  // unknown key
   ExpectRefused("spring_spacing_m = 1.0", "spring_spacing_m = 2.0",
