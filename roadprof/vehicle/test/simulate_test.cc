@@ -257,17 +257,18 @@ TEST(SimulateTest, RunCsvRoundTripAndRefusals) {
 
 // Issue 8.4: on a rough road with tyre lift-off and stop contacts the
 // default step gives every channel within 1 % RMS of a 62.5 us reference
-// (before contact events were located and the accelerations window-averaged:
-// 0.8 % on the paper's E roads, 14-17 % on the F roads).
+// (before contact events were located and the accelerations window-averaged,
+// with the jeep's old damper reading: 0.8 % on the paper's E roads, 14-17 %
+// on the F roads; with that reading and the new integrator 0.14 % and 4-6 %).
 TEST(SimulateTest, DefaultStepMatchesAFineStepReferenceOnARoughRoadWithLiftOff) {
   road::SynthesisOptions so;
-  so.road_class = "E";
+  so.road_class = "F";  // the paper's roughest
   so.length_m = 300;
   so.spacing_m = 0.05;
   so.n_min_cpm = 0.1;
   so.n_max_cpm = 1;
   so.tracks = 2;
-  so.seed = 103;
+  so.seed = 104;
   const road::RoadProfile road = road::SynthesizeRoad(so);
   SimulationOptions o;
   const vehicle::Run run = Simulate(DefaultJeep(), road, o);
@@ -286,7 +287,7 @@ TEST(SimulateTest, DefaultStepMatchesAFineStepReferenceOnARoughRoadWithLiftOff) 
   EXPECT_GT(run.located_events, 1000);
   for (int c = 0; c < 7; ++c) {
     const double err = (run.acc.col(c) - ref.acc.col(c)).norm() / ref.acc.col(c).norm();
-    EXPECT_LT(err, 0.01) << "channel " << c;  // measured 0.06-0.14 %
+    EXPECT_LT(err, 0.01) << "channel " << c << ": " << err;  // measured 0.12-0.24 % (via the CLI)
   }
 }
 
