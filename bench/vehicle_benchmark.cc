@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "roadprof/common/rng.h"
+#include "roadprof/road/iso8608.h"
 #include "roadprof/vehicle/model.h"
 #include "roadprof/vehicle/simulate.h"
 
@@ -34,16 +35,47 @@ void BM_SimulateJeep(benchmark::State& state) {
   roadprof::vehicle::SimulationOptions o;
   o.max_step_s = 1e-3 * static_cast<double>(state.range(0)) / 4.0;  // arg: step in 1/4 ms
   double simulated = 0;
+  long events = 0;
   for (auto _ : state) {
     const auto run = roadprof::vehicle::Simulate(params, road, o);
     benchmark::DoNotOptimize(run.acc.data());
     simulated += run.t_s[run.t_s.size() - 1];
+    events = run.located_events;
   }
   state.counters["realtime_x"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   state.counters["step_ms"] = o.max_step_s * 1e3;
+  state.counters["events"] = static_cast<double>(events);
 }
 // 2.5 ms (the default), 1 ms, 0.5 ms (the internal step used is 1/(200 k)).
 BENCHMARK(BM_SimulateJeep)->Arg(10)->Arg(4)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The paper's class F test road (seed 104, band 0.1-1 cycle/m, 1000 m), the
+// roughest the study drives: tyre lift-off and stop contacts, so many
+// located events.
+void BM_SimulateJeepPaperRoadF(benchmark::State& state) {
+  roadprof::road::SynthesisOptions so;
+  so.road_class = "F";
+  so.length_m = 1000;
+  so.spacing_m = 0.05;
+  so.n_min_cpm = 0.1;
+  so.n_max_cpm = 1;
+  so.tracks = 2;
+  so.seed = 104;
+  const auto road = roadprof::road::SynthesizeRoad(so);
+  const auto params = roadprof::vehicle::DefaultJeep();
+  const roadprof::vehicle::SimulationOptions o;
+  double simulated = 0;
+  long events = 0;
+  for (auto _ : state) {
+    const auto run = roadprof::vehicle::Simulate(params, road, o);
+    benchmark::DoNotOptimize(run.acc.data());
+    simulated += run.t_s[run.t_s.size() - 1];
+    events = run.located_events;
+  }
+  state.counters["realtime_x"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  state.counters["events"] = static_cast<double>(events);
+}
+BENCHMARK(BM_SimulateJeepPaperRoadF)->Unit(benchmark::kMillisecond);
 
 // One right-hand-side evaluation of the nonlinear model.
 void BM_Derivative(benchmark::State& state) {

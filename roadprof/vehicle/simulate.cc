@@ -111,7 +111,7 @@ class EventLocatingStepper {
 
  private:
   static constexpr int kMaxEventsPerStep = 32;      // a bound, against chattering
-  static constexpr double kLocateTolerance = 1e-8;  // of the step
+  static constexpr double kLocateTolerance = 1e-4;  // of the step
 
   // Cubic Hermite interpolant of the step (x0, f0) -> (x1, f1) of length h at s.
   static void Hermite(const State& x0, const State& f0, const State& x1, const State& f1, double h,
