@@ -4,6 +4,7 @@
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/road/classify.h"
 #include "roadprof/road/track_file.h"
@@ -50,7 +51,11 @@ void SetupClassify(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--waviness", a->waviness, "w of the fixed-waviness fit, 1")
       ->capture_default_str();
-  app.add_option("--json", a->json, "also write the fits as JSON to this file");
+  app.add_option("--json", a->json,
+                 "also write the fits as JSON to this file (- or /dev/stdout: standard output)");
+  app.footer(
+      "Input limits: a regular file of at most 256 MiB; heights within +-1e4 m; x within +-1e12 m, "
+      "spacing 1e-6..1e4 m.");
   app.callback([a] {
     namespace rs = roadprof::signal;
     namespace rr = roadprof::road;
@@ -67,6 +72,9 @@ void SetupClassify(CLI::App& app) {
     fo.waviness = a->waviness;
     rs::Spectrum psd;
     rr::ClassFit fixed, free;
+    // With the JSON on stdout, the summary goes to stderr.
+    std::FILE* log =
+        !a->json.empty() && roadprof::io::ResolveOutput(a->json).to_stdout ? stderr : stdout;
     try {
       psd = rs::WelchPsd(t.values, 1.0 / t.spacing, w);
       fixed = rr::FitIsoClass(psd, fo);
@@ -74,23 +82,28 @@ void SetupClassify(CLI::App& app) {
       free = rr::FitIsoClass(psd, fo);
     } catch (const roadprof::InputError& e) {
       const std::string f = e.where().field;
-      throw roadprof::InputError({a->in, 0, f == "segment_length" ? "--segment" : "--" + f},
+      throw roadprof::InputError({a->in, 0,
+                                  f == "segment_length" ? "--segment"
+                                  : f == "sample_rate"  ? t.axis
+                                                        : roadprof::cli::OptionName(f)},
                                  e.bare_message());
     }
-    std::printf(
-        "%s, column %s: Welch %s, segment %d samples (%g m), %d segments, band %g..%g "
-        "cycle/m\n",
-        a->in.c_str(), t.column.c_str(), rs::WindowName(w.window).c_str(), w.segment_length,
-        w.segment_length * t.spacing, psd.segments, fo.n_min_cpm, fo.n_max_cpm);
-    std::printf(
-        "w fixed: class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
-        "residual %.3f)\n",
-        fixed.road_class, fixed.gd_n0_m3 * 1e6, fixed.waviness, fixed.bins,
-        fixed.rms_log10_residual);
-    std::printf(
-        "w free:  class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
-        "residual %.3f)\n",
-        free.road_class, free.gd_n0_m3 * 1e6, free.waviness, free.bins, free.rms_log10_residual);
+    std::fprintf(log,
+                 "%s, column %s: Welch %s, segment %d samples (%g m), %d segments, band %g..%g "
+                 "cycle/m\n",
+                 a->in.c_str(), t.column.c_str(), rs::WindowName(w.window).c_str(),
+                 w.segment_length, w.segment_length * t.spacing, psd.segments, fo.n_min_cpm,
+                 fo.n_max_cpm);
+    std::fprintf(log,
+                 "w fixed: class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
+                 "residual %.3f)\n",
+                 fixed.road_class, fixed.gd_n0_m3 * 1e6, fixed.waviness, fixed.bins,
+                 fixed.rms_log10_residual);
+    std::fprintf(log,
+                 "w free:  class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
+                 "residual %.3f)\n",
+                 free.road_class, free.gd_n0_m3 * 1e6, free.waviness, free.bins,
+                 free.rms_log10_residual);
     if (!a->json.empty()) {
       nlohmann::json j = {{"format", "roadprof.classify"},
                           {"format_version", 1},
@@ -106,7 +119,7 @@ void SetupClassify(CLI::App& app) {
                           {"fixed_waviness", FitJson(fixed)},
                           {"free_waviness", FitJson(free)}};
       roadprof::io::WriteJsonFile(a->json, j);
-      std::printf("wrote %s\n", a->json.c_str());
+      std::fprintf(log, "wrote %s\n", a->json.c_str());
     }
   });
 }

@@ -5,6 +5,7 @@
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/iri.h"
 #include "roadprof/road/track_file.h"
@@ -25,9 +26,15 @@ void SetupIri(CLI::App& app) {
       ->required();
   app.add_option("--column", a->column, "profile column of a CSV, m (ignored for 'x z' text)")
       ->capture_default_str();
-  app.add_option("--segment", a->segment_m, "segment length, m")->capture_default_str();
+  app.add_option("--segment", a->segment_m,
+                 "segment length, m (at least the sample spacing; at most 1e6 segments)")
+      ->capture_default_str();
   app.add_option("--start", a->start_m, "start of the first segment, m (default: first sample)");
-  app.add_option("--out", a->out, "output CSV start_m,end_m,iri_m_per_km; default: stdout");
+  app.add_option("--out", a->out,
+                 "output CSV start_m,end_m,iri_m_per_km; default (or -): standard output");
+  app.footer(
+      "Input limits: a regular file of at most 256 MiB; heights within +-1e4 m; x within +-1e12 m, "
+      "spacing 1e-6..1e4 m.");
   app.callback([a] {
     namespace rr = roadprof::road;
     const rr::Track t = rr::ReadTrack(a->in, a->column, "x_m");
@@ -39,7 +46,10 @@ void SetupIri(CLI::App& app) {
       o.Validate();
       segs = rr::ComputeIri(t.values, t.x0, t.spacing, o);
     } catch (const roadprof::InputError& e) {
-      throw roadprof::InputError({a->in, 0, "--" + e.where().field}, e.bare_message());
+      const std::string& f = e.where().field;
+      throw roadprof::InputError(
+          {a->in, 0, f == "profile" || f == "spacing" ? t.column : roadprof::cli::OptionName(f)},
+          e.bare_message());
     }
     roadprof::Mat m(static_cast<long>(segs.size()), 3);
     for (size_t i = 0; i < segs.size(); ++i)
@@ -50,8 +60,8 @@ void SetupIri(CLI::App& app) {
                   "average, %g m segments",
                   a->in.c_str(), t.column.c_str(), o.segment_m);
     const std::vector<std::string> names = {"start_m", "end_m", "iri_m_per_km"};
-    if (a->out.empty()) {
-      std::fputs(roadprof::io::FormatCsv(names, m, {info}).c_str(), stdout);
+    if (a->out.empty() || roadprof::io::ResolveOutput(a->out).to_stdout) {
+      roadprof::io::WriteCsv("-", names, m, {info});
     } else {
       roadprof::io::WriteCsv(a->out, names, m, {info});
       for (const auto& s : segs)

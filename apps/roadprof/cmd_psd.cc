@@ -5,6 +5,7 @@
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/plot/figure.h"
 #include "roadprof/plot/iso_bands.h"
@@ -57,7 +58,10 @@ void SetupPsd(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--out", a->out,
                  "output CSV: n_cpm (or f_hz) then psd_<column> (m^3, or u^2/Hz); default: stdout "
-                 "unless --plot is given");
+                 "unless --plot is given; - or /dev/stdout: standard output");
+  app.footer(
+      "Input limits: a regular file of at most 256 MiB; profile heights (x_m axis) within +-1e4 m, "
+      "other columns within +-1e100; axis within +-1e12, spacing 1e-6..1e4 m or 1e-9..1e6 s.");
   app.add_option("--plot", a->plot,
                  "figure FILE.png or FILE.svg: log-log PSD (with ISO 8608 class bands if spatial)");
   app.add_option("--plot-band", a->plot_band,
@@ -81,9 +85,16 @@ void SetupPsd(CLI::App& app) {
       for (const auto& t : tracks) spectra.push_back(rs::WelchPsd(t.values, 1.0 / t.spacing, w));
     } catch (const roadprof::InputError& e) {
       const std::string f = e.where().field;
-      throw roadprof::InputError({a->in, 0, f == "segment_length" ? "--segment" : "--" + f},
+      throw roadprof::InputError({a->in, 0,
+                                  f == "segment_length" ? "--segment"
+                                  : f == "sample_rate"  ? t0.axis
+                                                        : roadprof::cli::OptionName(f)},
                                  e.bare_message());
     }
+    for (size_t i = 0; i < spectra.size(); ++i)
+      if (!spectra[i].density.allFinite())
+        throw roadprof::InputError({a->in, 0, tracks[i].column},
+                                   "the PSD overflowed: the column's values are too large");
     const bool spatial = t0.spatial;
     std::vector<std::string> names = {spatial ? "n_cpm" : "f_hz"};
     roadprof::Mat m(spectra[0].size(), 1 + static_cast<long>(spectra.size()));
@@ -126,16 +137,21 @@ void SetupPsd(CLI::App& app) {
       if (spatial) roadprof::plot::AddIsoClassBands(*ax);
       roadprof::plot::SaveFigure(fig, a->plot);
     }
+    // Messages go to stderr when a result is on stdout.
+    const bool csv_stdout =
+        a->out.empty() ? a->plot.empty() : roadprof::io::ResolveOutput(a->out).to_stdout;
+    const bool plot_stdout = !a->plot.empty() && roadprof::io::ResolveOutput(a->plot).to_stdout;
+    std::FILE* log = csv_stdout || plot_stdout ? stderr : stdout;
     if (!a->out.empty()) {
       roadprof::io::WriteCsv(a->out, names, m, {info});
-      std::printf("%s\nwrote %s (%lld bins)\n", info, a->out.c_str(),
-                  static_cast<long long>(m.rows()));
+      std::fprintf(log, "%s\nwrote %s (%lld bins)\n", info, a->out.c_str(),
+                   static_cast<long long>(m.rows()));
     } else if (a->plot.empty()) {
-      std::fputs(roadprof::io::FormatCsv(names, m, {info}).c_str(), stdout);
+      roadprof::io::WriteCsv("-", names, m, {info});
     } else {
-      std::printf("%s\n", info);
+      std::fprintf(log, "%s\n", info);
     }
-    if (!a->plot.empty()) std::printf("wrote %s\n", a->plot.c_str());
+    if (!a->plot.empty()) std::fprintf(log, "wrote %s\n", a->plot.c_str());
   });
 }
 

@@ -9,6 +9,7 @@
 // command parses options, reads files, calls the library, writes files.
 // Errors in input are thrown as roadprof::InputError and reported by main.
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -24,6 +25,32 @@ struct Command {
 
 bool RegisterCommand(Command command);
 std::vector<Command>& Commands();
+
+// Strict number options, for every command at once (main calls this after
+// the commands have added their options). CLI11 alone turns "--seed -1" and
+// "--seed 18446744073709551616" into the same seed and "--length 1e999" into
+// inf. Checked on the text, before conversion:
+//  - unsigned options (seeds, counts): digits only, at most 2^64 - 1 (and the
+//    target type's own maximum, which CLI11 checks);
+//  - signed integer options: an optional '-' then digits;
+//  - floating-point options: a finite number ("not a finite number" for
+//    1e999, inf, nan);
+//  - path options (--in, --out, --json, --plot, --road, ...): not empty (an
+//    empty --out would otherwise mean "the default", or name no file).
+void HardenNumberOptions(CLI::App& app);
+
+// Parses a seed: an integer in [0, 2^64 - 1] written in decimal digits;
+// throws InputError naming `field` otherwise. The one seed parser of the CLI.
+std::uint64_t ParseSeed(const std::string& text, const std::string& field);
+
+// "Did you mean" for an unknown argument of `command`: the option of that
+// command nearest to `arg` by edit distance (with '_' read as '-' and the
+// leading dashes ignored, so "--gd_n0", "gd-n0" and "segment_length" find
+// "--gd-n0" and "--segment"), or "" if none is close.
+std::string SuggestOption(const CLI::App& command, const std::string& arg);
+
+// The CLI option for a library field name: "gd_n0" -> "--gd-n0".
+std::string OptionName(const std::string& field);
 
 }  // namespace roadprof::cli
 

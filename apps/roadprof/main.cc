@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
@@ -25,15 +26,36 @@ int main(int argc, char** argv) {
     sub->get_formatter()->column_width(40);
     c.setup(*sub);
   }
+  roadprof::cli::HardenNumberOptions(app);
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::ExtrasError& e) {
+    // An unknown option: name the nearest valid one of the command.
+    const auto subs = app.get_subcommands();
+    CLI::App* sub = subs.empty() ? nullptr : subs.front();
+    const std::vector<std::string> extras = sub != nullptr ? sub->remaining() : app.remaining();
+    std::string msg;
+    for (const std::string& arg : extras) {
+      const std::string hint = sub != nullptr ? roadprof::cli::SuggestOption(*sub, arg) : "";
+      if (arg.empty() || (arg[0] != '-' && hint.empty())) continue;
+      msg += "roadprof " + (sub != nullptr ? sub->get_name() : std::string()) +
+             ": unknown option " + roadprof::QuoteForMessage(arg) +
+             (hint.empty() ? "" : "; did you mean " + hint + "?") + "\n";
+    }
+    if (msg.empty()) return app.exit(e) == 0 ? 0 : 2;
+    std::fputs(msg.c_str(), stderr);
+    std::fprintf(stderr, "Run with --help for more information.\n");
+    return 2;
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   } catch (const roadprof::InputError& e) {
     std::fprintf(stderr, "roadprof: error: %s\n", e.what());
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "roadprof: failed: out of memory\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "roadprof: failed: %s\n", e.what());
     return 1;

@@ -32,7 +32,20 @@ class InputError : public std::runtime_error {
 };
 
 // Formats "file:line: field 'f': what" leaving out the parts that are empty.
+// Every part goes through SanitizeForMessage: control bytes are escaped and
+// the field is cut to 64 characters, so no input can put raw bytes, a line
+// break or megabytes of text into a message.
 std::string FormatInputError(const InputLocation& where, std::string_view what);
+
+// Text echoed from an input, made safe for a one-line message: control bytes
+// (line breaks, escape sequences) and bytes that are not UTF-8 become \xNN,
+// and text beyond `max_chars` bytes is cut (at a character boundary) with
+// "..." appended. `max_chars` 0 means no cut. `keep_newlines` lets '\n'
+// through (a message that lists several problems on several lines).
+std::string SanitizeForMessage(std::string_view text, size_t max_chars = 0,
+                               bool keep_newlines = false);
+// A cell or value quoted for a message: "text", cut to 40 characters.
+std::string QuoteForMessage(std::string_view text);
 
 // Throws InputError{{"", 0, field}, message} when `condition` is false. Used by
 // the Validate() methods of Options and Params structs.

@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
+#include <stdexcept>
 
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
@@ -42,12 +44,20 @@ double ParseCell(std::string_view cell, const std::string& source, int line,
   double v = 0.0;
   const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
   if (ec == std::errc::result_out_of_range)
-    throw InputError({source, line, field}, "number out of range: \"" + std::string(cell) + "\"");
+    throw InputError({source, line, field}, "number out of range: " + QuoteForMessage(cell));
   if (ec != std::errc() || ptr != cell.data() + cell.size())
-    throw InputError({source, line, field}, "not a number: \"" + std::string(cell) + "\"");
+    throw InputError({source, line, field}, "not a number: " + QuoteForMessage(cell));
   if (!std::isfinite(v))
-    throw InputError({source, line, field}, "not a finite number: \"" + std::string(cell) + "\"");
+    throw InputError({source, line, field}, "not a finite number: " + QuoteForMessage(cell));
   return v;
+}
+
+// Bounds the numbers a file may hold (their doubles live in memory twice:
+// while parsing and in the table).
+void CheckCellCount(size_t cells, const std::string& source, int line) {
+  if (cells > kMaxCsvCells)
+    throw InputError({source, line, ""}, "more than " + std::to_string(kMaxCsvCells) +
+                                             " numbers: above roadprof's input limit");
 }
 
 }  // namespace
@@ -64,7 +74,7 @@ int CsvTable::Index(std::string_view name) const {
   std::string have;
   for (const auto& n : names) have += (have.empty() ? "" : ",") + n;
   throw InputError({source, header_line, std::string(name)},
-                   "missing column (the header has: " + have + ")");
+                   "missing column (the header has: " + SanitizeForMessage(have, 200) + ")");
 }
 
 int CsvTable::LineOf(int row) const {
@@ -126,6 +136,7 @@ CsvTable ParseCsv(std::string_view text, const std::string& source) {
       values.push_back(ParseCell(cell, source, line_no, t.names[c]));
       pos = comma + 1;
     }
+    CheckCellCount(values.size(), source, line_no);
     t.line_of_row.push_back(line_no);
     return true;
   });
@@ -138,10 +149,14 @@ CsvTable ParseCsv(std::string_view text, const std::string& source) {
   return t;
 }
 
-CsvTable ReadCsv(const std::string& path) { return ParseCsv(ReadFile(path), path); }
+CsvTable ReadCsv(const std::string& path) { return ParseCsv(ReadTextFile(path), path); }
 
 Mat ReadNumericText(const std::string& path, int columns) {
-  const std::string text = ReadFile(path);
+  return ParseNumericText(ReadTextFile(path), path, columns);
+}
+
+Mat ParseNumericText(std::string_view text, const std::string& path, int columns) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   std::vector<double> values;
   int rows = 0;
   ForEachLine(text, [&](int line_no, std::string_view raw) {
@@ -163,6 +178,7 @@ Mat ReadNumericText(const std::string& path, int columns) {
       ++c;
       pos = end;
     }
+    CheckCellCount(values.size(), path, line_no);
     if (c != columns)
       throw InputError(
           {path, line_no, "column " + std::to_string(c + 1)},
@@ -221,13 +237,28 @@ double RequireUniformSpacing(const CsvTable& t, std::string_view name, double re
   return RequireUniformSpacing(t.data.col(t.Index(name)), t.source, name, rel_tol, t.line_of_row);
 }
 
-std::string FormatCsv(const std::vector<std::string>& names, const Mat& columns,
-                      const std::vector<std::string>& comments) {
+namespace {
+// Formats the table into `out` in chunks of about 1 MB, so that a large table
+// is never held twice in memory. Refuses any non-finite number: every
+// roadprof writer goes through here, so no command can write one.
+void WriteCsvTo(std::ostream& out, const std::string& source, const std::vector<std::string>& names,
+                const Mat& columns, const std::vector<std::string>& comments) {
   if (static_cast<Eigen::Index>(names.size()) != columns.cols())
     throw std::logic_error("FormatCsv: names and columns differ in number");
+  for (Eigen::Index c = 0; c < columns.cols(); ++c)
+    for (Eigen::Index r = 0; r < columns.rows(); ++r)
+      if (!std::isfinite(columns(r, c)))
+        throw std::runtime_error(
+            "refusing to write " + std::string(std::isnan(columns(r, c)) ? "NaN" : "an infinity") +
+            " in column '" + names[static_cast<size_t>(c)] + "', data row " +
+            std::to_string(r + 1) + (source.empty() ? "" : " of " + source) +
+            ": a computation overflowed (are the input's values in a plausible range?)");
   std::string s;
-  s.reserve(static_cast<size_t>(columns.size()) * 14 + 256);
-  for (const auto& c : comments) s += "# " + c + "\n";
+  constexpr size_t kChunk = 1 << 20;
+  s.reserve(kChunk + 4096);
+  // Comments are one line each: a line break in a name must not end the
+  // comment and start a data line.
+  for (const auto& c : comments) s += "# " + SanitizeForMessage(c) + "\n";
   for (size_t i = 0; i < names.size(); ++i) s += (i ? "," : "") + names[i];
   s += '\n';
   char buf[32];
@@ -239,13 +270,27 @@ std::string FormatCsv(const std::vector<std::string>& names, const Mat& columns,
       s.append(buf, res.ptr);
     }
     s += '\n';
+    if (s.size() >= kChunk) {
+      out.write(s.data(), static_cast<std::streamsize>(s.size()));
+      s.clear();
+    }
   }
-  return s;
+  out.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+}  // namespace
+
+std::string FormatCsv(const std::vector<std::string>& names, const Mat& columns,
+                      const std::vector<std::string>& comments) {
+  std::ostringstream out;
+  WriteCsvTo(out, "", names, columns, comments);
+  return out.str();
 }
 
 void WriteCsv(const std::string& path, const std::vector<std::string>& names, const Mat& columns,
               const std::vector<std::string>& comments) {
-  WriteFileAtomic(path, FormatCsv(names, columns, comments));
+  AtomicFile f(path);
+  WriteCsvTo(f.stream(), path, names, columns, comments);
+  f.Commit();
 }
 
 }  // namespace roadprof::io

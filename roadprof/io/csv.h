@@ -6,6 +6,15 @@
 //
 // ReadNumericText reads headerless numeric text (whitespace or comma
 // separated), such as a profilometer's two-column "x z" export.
+//
+// Limits: files go through io::ReadTextFile (regular files of at most
+// kMaxInputFileBytes, UTF-8 text), and a table holds at most kMaxCsvCells
+// numbers. Cells echoed in messages are cut to 40 characters.
+//
+// Writing: every number is checked to be finite first; a NaN or an infinity
+// is refused (std::runtime_error naming the column and row), so that no
+// command can write a file the readers would refuse. Comment lines have their
+// control characters escaped (a line break in a name stays in its comment).
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,6 +22,9 @@
 #include "roadprof/common/types.h"
 
 namespace roadprof::io {
+
+// At most 32 Mi numbers per table (256 MB of doubles).
+inline constexpr size_t kMaxCsvCells = size_t{32} << 20;
 
 struct CsvTable {
   std::string source;                 // file path (or a name for in-memory text)
@@ -39,6 +51,8 @@ CsvTable ReadCsv(const std::string& path);
 // Headerless numeric text: every non-empty, non-'#' line has exactly
 // `columns` numbers separated by whitespace or commas. Returns rows x columns.
 Mat ReadNumericText(const std::string& path, int columns);
+// The same on text in memory; `source` names it in messages.
+Mat ParseNumericText(std::string_view text, const std::string& source, int columns);
 
 // Checks that column `name` strictly increases; the error names the first
 // offending line.

@@ -1,5 +1,7 @@
 #pragma once
-// JSON files (models, metrics). Parse errors name the file and line.
+// JSON files (models, metrics). Files are read with io::ReadTextFile (size
+// cap, UTF-8); every parse error, including a number too large for a double
+// (1e999), is an InputError naming the file, line and column.
 #include <nlohmann/json.hpp>
 #include <string>
 

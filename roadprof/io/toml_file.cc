@@ -1,6 +1,8 @@
 #include "roadprof/io/toml_file.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "roadprof/io/atomic_file.h"
 
@@ -11,11 +13,14 @@ toml::table ParseTomlText(std::string_view text, const std::string& source) {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw InputError({source, static_cast<int>(e.source().begin.line), ""},
-                     "invalid TOML: " + std::string(e.description()));
+                     "column " + std::to_string(e.source().begin.column) +
+                         ": invalid TOML: " + std::string(e.description()));
   }
 }
 
-toml::table ParseTomlFile(const std::string& path) { return ParseTomlText(ReadFile(path), path); }
+toml::table ParseTomlFile(const std::string& path) {
+  return ParseTomlText(ReadTextFile(path), path);
+}
 
 TomlSection::TomlSection(const toml::table& table, std::string source, std::string prefix)
     : table_(&table), source_(std::move(source)), prefix_(std::move(prefix)) {}
@@ -46,7 +51,11 @@ const toml::node* TomlSection::Get(std::string_view key) {
 double TomlSection::Number(std::string_view key, double fallback) {
   const toml::node* n = Get(key);
   if (n == nullptr) return fallback;
-  if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) return *v;
+  if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
+    // TOML has inf and nan literals; no roadprof value may be either.
+    if (!std::isfinite(*v)) Fail(key, "not a finite number");
+    return *v;
+  }
   Fail(key, "expected a number");
 }
 
@@ -55,11 +64,26 @@ double TomlSection::Number(std::string_view key) {
   return Number(key, 0.0);
 }
 
-long long TomlSection::Integer(std::string_view key, long long fallback) {
+long long TomlSection::Integer(std::string_view key, long long fallback, long long min,
+                               long long max) {
   const toml::node* n = Get(key);
   if (n == nullptr) return fallback;
   if (!n->is_integer()) Fail(key, "expected an integer");
-  return *n->value<long long>();
+  const long long v = *n->value<long long>();
+  if (v < min || v > max)
+    Fail(key, "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
+                  "], got " + std::to_string(v));
+  return v;
+}
+
+int TomlSection::Int(std::string_view key, int fallback, int min, int max) {
+  return static_cast<int>(Integer(key, fallback, min, max));
+}
+
+std::uint64_t TomlSection::Seed(std::string_view key, std::uint64_t fallback) {
+  // TOML integers are signed 64-bit: a seed from a file is in [0, 2^63 - 1].
+  const long long v = Integer(key, -1, 0, std::numeric_limits<long long>::max());
+  return Has(key) ? static_cast<std::uint64_t>(v) : fallback;
 }
 
 std::string TomlSection::String(std::string_view key, std::string fallback) {
@@ -89,6 +113,7 @@ std::vector<double> TomlSection::NumberArray(std::string_view key, std::vector<d
   std::vector<double> out;
   for (const auto& e : *a) {
     if (!(e.is_floating_point() || e.is_integer())) Fail(key, "expected an array of numbers");
+    if (!std::isfinite(*e.value<double>())) Fail(key, "not a finite number in the array");
     out.push_back(*e.value<double>());
   }
   return out;

@@ -5,6 +5,8 @@
 // file, line and key rather than a silently ignored line.
 #include <toml++/toml.h>
 
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,9 +26,17 @@ class TomlSection {
   TomlSection(const toml::table& table, std::string source, std::string prefix = "");
 
   bool Has(std::string_view key) const;
+  // Numbers must be finite (TOML's inf and nan are refused with file:line:key).
   double Number(std::string_view key, double fallback);
   double Number(std::string_view key);  // required
-  long long Integer(std::string_view key, long long fallback);
+  // Integers are refused outside [min, max] (file:line:key), so that a value
+  // is never narrowed silently: use Int() for an int field, Seed() for a seed.
+  long long Integer(std::string_view key, long long fallback,
+                    long long min = std::numeric_limits<long long>::min(),
+                    long long max = std::numeric_limits<long long>::max());
+  int Int(std::string_view key, int fallback, int min = std::numeric_limits<int>::min(),
+          int max = std::numeric_limits<int>::max());
+  std::uint64_t Seed(std::string_view key, std::uint64_t fallback);
   std::string String(std::string_view key, std::string fallback);
   std::string String(std::string_view key);  // required
   bool Bool(std::string_view key, bool fallback);

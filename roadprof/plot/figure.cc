@@ -245,9 +245,14 @@ void SaveFigure(const Figure& fig, const std::string& path) {
     }
   } cleanup{work, {}};
 
-  // gnuplot writes beside the target, then we rename (same file system).
-  const std::string tmp_out = path + ".tmp" + std::to_string(::getpid()) + ext;
+  // gnuplot writes beside the target (a link's final target), then we rename
+  // (same file system); a figure for stdout is made in the work folder.
+  const io::OutputTarget target = io::ResolveOutput(path);
+  const std::string tmp_out = target.to_stdout
+                                  ? (work / ("figure" + ext)).string()
+                                  : target.path + ".tmp" + std::to_string(::getpid()) + ext;
   cleanup.tmp_out = tmp_out;
+  const io::TempFileGuard guard(tmp_out);
   const std::string script_path = (work / "figure.gp").string();
   const std::string err_path = (work / "gnuplot.err").string();
   io::WriteFileAtomic(script_path, GnuplotScript(fig, tmp_out, format));
@@ -280,8 +285,7 @@ void SaveFigure(const Figure& fig, const std::string& path) {
     if (err.size() > 600) err = err.substr(0, 600) + "...";
     throw InputError({path, 0, "plot"}, "gnuplot failed: " + err);
   }
-  std::filesystem::rename(tmp_out, path, ec);
-  if (ec) throw InputError({path, 0, "plot"}, "cannot write the figure: " + ec.message());
+  io::CommitTempFile(tmp_out, target, path);
   cleanup.keep_out = true;
 }
 

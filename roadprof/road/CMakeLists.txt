@@ -3,5 +3,5 @@ roadprof_module(road
   DEPS roadprof::common roadprof::io roadprof::signal)
 roadprof_test(road_test
   SOURCES test/profile_test.cc test/iso8608_test.cc test/classify_test.cc test/iri_test.cc
-          test/road_cli_test.cc
+          test/road_cli_test.cc test/hardening_cli_test.cc
   DEPS roadprof::road)

@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
 
 namespace roadprof::road {
@@ -75,57 +76,94 @@ std::vector<IriSegment> ComputeIri(const Vec& y, double x0, double dx, const Iri
   const Eigen::Index intervals = n - 1;
   Vec slope(intervals);
   for (Eigen::Index i = 0; i < intervals; ++i) slope[i] = (avg[i + 1] - avg[i]) / dx;
-  const double x_end = x0 + static_cast<double>(intervals) * dx;
+  // Positions are kept relative to the first sample and in units of samples
+  // (u = (x - x0) / dx): with x0 = 1e7 m an absolute x has ulps of 2e-9 m,
+  // and a loop that advances x by dx - and compares it with a tolerance of
+  // 1e-9 dx - would never reach its target.
+  const double length = static_cast<double>(intervals) * dx;
+  const double x_end = x0 + length;
   const double start = std::isnan(o.start_m) ? x0 : o.start_m;
-  if (start < x0 - 1e-9 * dx || start >= x_end)
-    throw InputError({"", 0, "start"}, "start " + std::to_string(start) +
-                                           " m lies outside the profile [" + std::to_string(x0) +
-                                           ", " + std::to_string(x_end) + "] m");
-  const long segments = static_cast<long>(std::floor((x_end - start) / o.segment_m + 1e-9));
+  const double start_rel = start - x0;
+  if (start_rel < -1e-9 * dx || start_rel >= length)
+    throw InputError({"", 0, "start"}, "start " + FormatNumber(start, 10) +
+                                           " m lies outside the profile [" + FormatNumber(x0, 10) +
+                                           ", " + FormatNumber(x_end, 10) + "] m");
+  if (o.segment_m < dx)
+    throw InputError({"", 0, "segment"}, "segment " + FormatNumber(o.segment_m) +
+                                             " m is shorter than the sample spacing " +
+                                             FormatNumber(dx) + " m");
+  const double whole = std::floor((length - std::max(0.0, start_rel)) / o.segment_m + 1e-9);
+  if (whole > kMaxIriSegments)
+    throw InputError({"", 0, "segment"},
+                     FormatNumber(whole) + " segments of " + FormatNumber(o.segment_m) +
+                         " m: above roadprof's limit of " + FormatNumber(kMaxIriSegments) +
+                         " (use longer segments)");
+  const long segments = static_cast<long>(whole);
   if (segments < 1) {
     char buf[200];
     std::snprintf(
         buf, sizeof buf,
-        "no whole %.6g m segment fits between the start %.6g m and the profile end %.6g m",
+        "no whole %.6g m segment fits between the start %.10g m and the profile end %.10g m",
         o.segment_m, start, x_end);
     throw InputError({"", 0, "segment"}, buf);
   }
 
-  // Averaged profile height at x, linear between samples.
-  auto averaged_height = [&](double x) {
-    const double u = std::clamp((x - x0) / dx, 0.0, static_cast<double>(intervals));
+  // Averaged profile height at u samples from the first, linear between samples.
+  auto averaged_height = [&](double u) {
+    u = std::clamp(u, 0.0, static_cast<double>(intervals));
     const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), intervals - 1);
     return avg[i] + (u - static_cast<double>(i)) * (avg[i + 1] - avg[i]);
   };
-  const double init_len = std::min(o.init_length_m, x_end - start);
-  const double s0 = (averaged_height(start + init_len) - averaged_height(start)) / init_len;
+  const double u_start = std::max(0.0, start_rel / dx);
+  const double init_len = std::min(o.init_length_m, length - std::max(0.0, start_rel));
+  const double s0 =
+      (averaged_height(u_start + init_len / dx) - averaged_height(u_start)) / init_len;
   Vec4 z(s0, 0.0, s0, 0.0);
 
   const double v = o.car.speed_m_per_s;
   const Transition full = Discretise(o.car, dx / v);
   std::vector<IriSegment> out;
-  double x = start;
+  out.reserve(static_cast<size_t>(segments));
+  // The current interval i and the position u in it: every pass of the inner
+  // loop either moves to the next interval or ends the segment, so the loop
+  // ends whatever the rounding.
+  Eigen::Index i =
+      std::min<Eigen::Index>(static_cast<Eigen::Index>(std::floor(u_start + 1e-9)), intervals - 1);
+  double u = u_start;
+  const double seg_u = o.segment_m / dx;
   for (long s = 0; s < segments; ++s) {
-    const double seg_end = start + static_cast<double>(s + 1) * o.segment_m;
+    const double seg_end =
+        std::min(u_start + static_cast<double>(s + 1) * seg_u, static_cast<double>(intervals));
     double sum = 0.0;  // integral of |Z1 - Z3| over distance
-    while (x < seg_end - 1e-9 * dx) {
-      const double u = (x - x0) / dx;
-      Eigen::Index i = static_cast<Eigen::Index>(std::floor(u + 1e-9));
-      i = std::clamp<Eigen::Index>(i, 0, intervals - 1);
-      const double interval_end = x0 + static_cast<double>(i + 1) * dx;
-      const double next = std::min(interval_end, seg_end);
-      const double h = next - x;
-      if (std::abs(h - dx) <= 1e-9 * dx) {
-        z = full.s * z + full.p * slope[i];
-      } else {
-        const Transition part = Discretise(o.car, h / v);
-        z = part.s * z + part.p * slope[i];
+    while (true) {
+      const double interval_end = static_cast<double>(i + 1);
+      const bool last = seg_end <= interval_end + 1e-9 || i + 1 >= intervals;
+      const double next = last ? std::min(seg_end, interval_end) : interval_end;
+      const double h_u = next - u;  // step, in samples
+      if (h_u > 0.0) {
+        if (std::abs(h_u - 1.0) <= 1e-9) {
+          z = full.s * z + full.p * slope[i];
+        } else {
+          const Transition part = Discretise(o.car, h_u * dx / v);
+          z = part.s * z + part.p * slope[i];
+        }
+        sum += std::abs(z[0] - z[2]) * h_u * dx;
       }
-      sum += std::abs(z[0] - z[2]) * h;
-      x = std::abs(next - interval_end) <= 1e-9 * dx ? interval_end : next;
+      if (next >= interval_end - 1e-9 && i + 1 < intervals) {
+        ++i;
+        u = static_cast<double>(i);
+      } else {
+        u = next;
+      }
+      if (last) break;
     }
-    out.push_back({seg_end - o.segment_m, seg_end, sum / o.segment_m * 1000.0});
+    const double a = start + static_cast<double>(s) * o.segment_m;
+    out.push_back({a, a + o.segment_m, sum / o.segment_m * 1000.0});
   }
+  for (const IriSegment& seg : out)
+    if (!std::isfinite(seg.iri_m_per_km))
+      throw InputError({"", 0, "profile"},
+                       "the IRI overflowed: the profile's heights are not plausible");
   return out;
 }
 

@@ -65,8 +65,14 @@ struct IriSegment {
   double iri_m_per_km = 0.0;
 };
 
+// At most 1e6 segments per call (the segment count is checked before any work).
+inline constexpr double kMaxIriSegments = 1e6;
+
 // IRI per segment of an evenly spaced profile (heights in m starting at x0_m).
-// Throws InputError if no whole segment fits after the start.
+// Throws InputError if no whole segment fits after the start, if a segment is
+// shorter than the spacing, or if there would be more than kMaxIriSegments.
+// Positions are computed relative to x0_m, so a profile that starts at any
+// chainage (1e7 m) gives the same result as one that starts at 0.
 std::vector<IriSegment> ComputeIri(const Vec& height_m, double x0_m, double spacing_m,
                                    const IriOptions& options);
 

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/common/rng.h"
 #include "roadprof/common/units.h"
 #include "roadprof/signal/fft.h"
@@ -40,16 +41,31 @@ char ClassOfGd(double gd_n0_m3) {
   return 'H';
 }
 
+Amplitudes ParseAmplitudes(std::string_view name, std::string_view field) {
+  if (name == "random") return Amplitudes::kRandom;
+  if (name == "fixed") return Amplitudes::kFixed;
+  throw InputError({"", 0, std::string(field)},
+                   "unknown amplitudes " + QuoteForMessage(name) + " (use random or fixed)");
+}
+
+std::string AmplitudesName(Amplitudes a) { return a == Amplitudes::kFixed ? "fixed" : "random"; }
+
 void SynthesisOptions::Validate() const {
   Require(std::isfinite(gd_n0_m3) && gd_n0_m3 >= 0.0, "gd_n0",
           "must be positive (or 0 to use the class)");
+  Require(gd_n0_m3 == 0.0 || (gd_n0_m3 >= kMinGdN0_m3 && gd_n0_m3 <= kMaxGdN0_m3), "gd_n0",
+          "must be in the plausible range " + FormatNumber(kMinGdN0_m3) + ".." +
+              FormatNumber(kMaxGdN0_m3) + " m^3 (class H's geometric mean is 0.262 m^3)");
   if (gd_n0_m3 == 0.0) IsoClassOf(road_class, "class");
   Require(std::isfinite(waviness) && waviness > 0.0 && waviness < 10.0, "waviness",
           "must be in (0, 10)");
   Require(std::isfinite(length_m) && length_m > 0.0, "length", "must be positive");
   Require(std::isfinite(spacing_m) && spacing_m > 0.0, "spacing", "must be positive");
   Require(length_m / spacing_m >= 8.0, "spacing", "must give at least 8 samples over the length");
-  Require(length_m / spacing_m <= 1e9, "spacing", "gives more than 1e9 samples");
+  Require(length_m / spacing_m <= kMaxSynthesisSamples, "length",
+          "length / spacing = " + FormatNumber(length_m / spacing_m) +
+              " samples per track, above roadprof's limit of " +
+              FormatNumber(kMaxSynthesisSamples) + " (shorten the road or widen the spacing)");
   Require(std::isfinite(n_min_cpm) && n_min_cpm > 0.0, "band", "n_min must be positive");
   Require(std::isfinite(n_max_cpm) && n_max_cpm > n_min_cpm, "band", "n_max must exceed n_min");
   Require(n_max_cpm <= 0.5 / spacing_m * (1.0 + 1e-12), "band",
@@ -122,6 +138,12 @@ RoadProfile SynthesizeRoad(const SynthesisOptions& o) {
   const long m = g.intervals;
   const double gd = o.EffectiveGd();
   Rng rng_left(Rng::Derive(o.seed, 0)), rng_right(Rng::Derive(o.seed, 1));
+  // Amplitude streams of their own, so that the phases do not depend on the
+  // choice of amplitudes.
+  Rng amp_left(Rng::Derive(o.seed, 2)), amp_right(Rng::Derive(o.seed, 3));
+  const bool random = o.amplitudes == Amplitudes::kRandom;
+  // Rayleigh factor sqrt(-ln U), U on (0, 1]: E[factor^2] = 1.
+  auto rayleigh = [](Rng& rng) { return std::sqrt(-std::log(1.0 - rng.Uniform())); };
 
   std::vector<signal::Complex> left(m, {0.0, 0.0}), right;
   const bool two = o.tracks == 2;
@@ -133,11 +155,19 @@ RoadProfile SynthesizeRoad(const SynthesisOptions& o) {
     // track does not depend on the number of tracks.
     const double phi_l = 2.0 * kPi * rng_left.Uniform();
     const double phi_r = 2.0 * kPi * rng_right.Uniform();
-    const signal::Complex cl = std::polar(a, phi_l);
+    // Both amplitude streams advance for every bin, as the phase streams do.
+    const double f_l = random ? rayleigh(amp_left) : 1.0;
+    const double f_r = random ? rayleigh(amp_right) : 1.0;
+    const signal::Complex cl = std::polar(a * f_l, phi_l);
     left[k] = cl;
     if (two) {
-      const signal::Complex cr = std::polar(a, phi_r);
-      if (o.coherence_n_cpm > 0.0) {
+      const signal::Complex cr = std::polar(a * f_r, phi_r);
+      if (o.coherence_n_cpm > 0.0 && random) {
+        // Two independent complex Gaussians mixed so: again complex Gaussian,
+        // E|c|^2 = a^2, correlation rho with the left coefficient.
+        const double rho = std::exp(-n / o.coherence_n_cpm);
+        right[k] = rho * cl + std::sqrt(1.0 - rho * rho) * cr;
+      } else if (o.coherence_n_cpm > 0.0) {
         // Mixed coefficient keeps |c| = a only on average over the phases;
         // normalise so that each track keeps its exact amplitude.
         const double rho = std::exp(-n / o.coherence_n_cpm);

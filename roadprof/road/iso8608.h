@@ -27,17 +27,30 @@
 // left out: a cosine at Nyquist is aliased to cos(phi) (-1)^j, whose power
 // depends on its phase (so a band reaching Nyquist loses its last half cell).
 //
-// Deterministic amplitudes (rather than Rayleigh-distributed ones) make the
-// synthesised periodogram equal Gd(n_i) exactly; the only randomness is the
-// phase, so a Welch estimate scatters about the target only through the
-// phase interference of neighbouring cosines inside a window.
+// Amplitudes (SynthesisOptions::amplitudes):
+//  - kRandom (the default): c_i is a complex Gaussian coefficient with
+//    E|c_i|^2 = a_i^2, i.e. a Rayleigh amplitude |c_i| = a_i sqrt(-ln U)
+//    (U uniform on (0, 1]) and the uniform phase phi_i. This is what a
+//    stationary Gaussian road is (Rice's representation), so two roads of one
+//    class differ in their amplitude spectra too, as measured roads do; the
+//    periodogram of one road scatters about Gd(n_i) (an exponential
+//    distribution per bin), and a Welch estimate averages that scatter down.
+//  - kFixed: |c_i| = a_i exactly (the paper's and the usual textbook
+//    synthesis): the periodogram equals Gd(n_i), the only randomness is the
+//    phase, and all roads of a class share one amplitude spectrum (an F road
+//    is then an E road times 2 in amplitude). The paper study keeps it.
+// Both draw the same phases from the seed (the amplitudes come from streams
+// of their own), so a fixed and a random road of one seed share their phases.
 //
 // Tracks: left and right are independent by default (separate phase streams
 // derived from the seed). An optional coherence model mixes them: the right
-// coefficient is rho(n) c_left + sqrt(1 - rho^2) c_own, rescaled to the bin's
-// amplitude a_i, with rho(n) = exp(-n / coherence_n_cpm), so that long waves
-// are common to both tracks and short ones independent while each track
-// keeps the ISO PSD exactly (the coherence is then about rho, not exactly;
+// coefficient is rho(n) c_left + sqrt(1 - rho^2) c_own, with
+// rho(n) = exp(-n / coherence_n_cpm), so that long waves are common to both
+// tracks and short ones independent. With random amplitudes the mix is again
+// complex Gaussian with the same expected power, and its coherence is rho^2
+// exactly (rho the correlation of the coefficients); with fixed amplitudes it
+// is rescaled to the bin's amplitude a_i, so that each track keeps the ISO
+// PSD exactly (the coherence is then about rho^2, not exactly;
 // the exponential form is an assumption, in the spirit of ISO/TR 8608's
 // remarks and of measured left/right coherences that fall with n).
 //
@@ -73,6 +86,22 @@ char ClassOfGd(double gd_n0_m3);
 // ISO 8608 PSD at n (cycle/m).
 inline double IsoPsd(double n_cpm, double gd_n0_m3, double waviness = 2.0);
 
+// Amplitudes of the synthesised cosines (see above).
+enum class Amplitudes { kFixed, kRandom };
+// "fixed" / "random"; ParseAmplitudes throws InputError naming `field`.
+Amplitudes ParseAmplitudes(std::string_view name, std::string_view field = "amplitudes");
+std::string AmplitudesName(Amplitudes a);
+
+// Plausible range of Gd(n0), m^3: from 1e-10 (1/160 000 of class A's mean)
+// to 1 (4x class H's geometric mean, 0.262 m^3; a road rougher than that is
+// a boulder field: its rms height over 0.01..10 cycle/m is a metre).
+inline constexpr double kMinGdN0_m3 = 1e-10;
+inline constexpr double kMaxGdN0_m3 = 1.0;
+// At most 4e6 samples per track (200 km at 0.05 m), so that the road CSV
+// (about 56 bytes a row) stays below the readers' 256 MiB input limit and
+// can be read back; the synthesis holds about 100 bytes per sample.
+inline constexpr double kMaxSynthesisSamples = 4e6;
+
 struct SynthesisOptions {
   double gd_n0_m3 = 0.0;         // Gd(n0), m^3; 0 means "use road_class"
   std::string road_class = "C";  // ISO class letter, used when gd_n0_m3 == 0
@@ -84,6 +113,7 @@ struct SynthesisOptions {
   int tracks = 2;                // 1 (right = left) or 2
   double coherence_n_cpm = 0.0;  // 0: independent tracks; > 0: rho = exp(-n / this)
   std::uint64_t seed = 1;
+  Amplitudes amplitudes = Amplitudes::kRandom;
   double x0_m = 0.0;  // position of the first sample
   void Validate() const;
   // Gd(n0) actually used (gd_n0_m3 or the class's geometric mean).

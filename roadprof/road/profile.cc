@@ -1,9 +1,11 @@
 #include "roadprof/road/profile.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/io/csv.h"
 
 namespace roadprof::road {
@@ -16,8 +18,12 @@ Vec RoadProfile::x_m() const {
 double HeightAt(const Vec& track_m, double x0_m, double spacing_m, double x_m) {
   const double u = (x_m - x0_m) / spacing_m;
   const Eigen::Index n = track_m.size();
-  // Allow round-off at the ends.
-  if (!(u >= -1e-9) || !(u <= static_cast<double>(n - 1) + 1e-9))
+  // Allow round-off at the ends: x - x0 carries an absolute error of a few
+  // ulps of |x| and |x0| (a road that starts at 1e7 m), which is this many
+  // samples.
+  const double tol = 1e-9 + 8.0 * std::numeric_limits<double>::epsilon() *
+                                (std::abs(x_m) + std::abs(x0_m)) / spacing_m;
+  if (!(u >= -tol) || !(u <= static_cast<double>(n - 1) + tol))
     throw std::out_of_range("road height requested at x = " + std::to_string(x_m) +
                             " m, outside the road");
   Eigen::Index i = static_cast<Eigen::Index>(std::floor(u));
@@ -36,6 +42,14 @@ RoadProfile ReadRoadCsv(const std::string& path) {
   if (t.rows() < 2) throw InputError({path, t.header_line, "x_m"}, "need at least two samples");
   r.spacing_m = io::RequireUniformSpacing(t, "x_m");
   r.x0_m = x[0];
+  for (const char* name : {"left_m", "right_m"}) {
+    const Vec& z = name[0] == 'l' ? r.left_m : r.right_m;
+    for (Eigen::Index i = 0; i < z.size(); ++i)
+      if (!(std::abs(z[i]) <= kMaxRoadHeight_m))
+        throw InputError({path, t.LineOf(static_cast<int>(i)), name},
+                         "road height " + FormatNumber(z[i]) + " m is outside +-" +
+                             FormatNumber(kMaxRoadHeight_m) + " m (not a plausible road)");
+  }
   return r;
 }
 

@@ -10,11 +10,16 @@
 
 namespace roadprof::road {
 
+// The plausible range of a road height: |z| <= 1e4 m (any elevation on Earth,
+// so measured profiles with their altitude still read). Readers refuse
+// heights beyond it, naming the line.
+inline constexpr double kMaxRoadHeight_m = 1e4;
+
 struct RoadProfile {
-  double x0_m = 0.0;       // distance of the first sample
-  double spacing_m = 0.05; // sample spacing, > 0
-  Vec left_m;              // [n] left-track height
-  Vec right_m;             // [n] right-track height, same size as left_m
+  double x0_m = 0.0;        // distance of the first sample
+  double spacing_m = 0.05;  // sample spacing, > 0
+  Vec left_m;               // [n] left-track height
+  Vec right_m;              // [n] right-track height, same size as left_m
 
   Eigen::Index size() const { return left_m.size(); }
   double length_m() const { return spacing_m * static_cast<double>(size() - 1); }
@@ -28,7 +33,8 @@ struct RoadProfile {
 double HeightAt(const Vec& track_m, double x0_m, double spacing_m, double x_m);
 
 // Reads a road CSV: columns x_m, left_m and right_m (evenly spaced,
-// increasing x). Errors name the file, line and column.
+// increasing x, heights within kMaxRoadHeight_m). Errors name the file, line
+// and column.
 RoadProfile ReadRoadCsv(const std::string& path);
 // Writes a road CSV atomically, with optional '#' comment lines.
 void WriteRoadCsv(const std::string& path, const RoadProfile& road,

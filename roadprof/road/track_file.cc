@@ -5,8 +5,10 @@
 #include <vector>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/road/profile.h"
 
 namespace roadprof::road {
 namespace {
@@ -47,14 +49,46 @@ std::vector<int> DataLines(const std::string& text) {
   return lines;
 }
 
+// Refuses values outside [-limit, limit], naming the first offending line.
+void RequireWithin(const Vec& v, double limit, const std::string& source, const std::string& field,
+                   const std::vector<int>& lines, const std::string& why) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!(std::abs(v[i]) <= limit))
+      throw InputError({source, i < static_cast<Eigen::Index>(lines.size()) ? lines[i] : 0, field},
+                       "value " + FormatNumber(v[i]) + " is outside +-" + FormatNumber(limit) +
+                           " (" + why + ")");
+}
+
+// Plausibility of a track (track_file.h): values, axis and spacing.
+void CheckTrack(const Track& t, const Vec& axis, const std::vector<int>& lines,
+                const std::string& axis_field, const std::string& value_field) {
+  if (t.spatial)
+    RequireWithin(t.values, kMaxRoadHeight_m, t.source, value_field, lines,
+                  "a road height in m: no elevation on Earth is that far from 0");
+  else
+    RequireWithin(t.values, kMaxTrackValue, t.source, value_field, lines,
+                  "larger values overflow the squares of a PSD");
+  RequireWithin(axis, kMaxTrackAxis, t.source, axis_field, lines,
+                t.spatial ? "a distance in m" : "a time in s");
+  const double lo = t.spatial ? kMinTrackSpacing_m : kMinTrackSpacing_s;
+  const double hi = t.spatial ? kMaxTrackSpacing_m : kMaxTrackSpacing_s;
+  if (!(t.spacing >= lo && t.spacing <= hi))
+    throw InputError({t.source, lines.size() > 1 ? lines[1] : 0, axis_field},
+                     "sample spacing " + FormatNumber(t.spacing) + (t.spatial ? " m" : " s") +
+                         " is outside the plausible range " + FormatNumber(lo) + ".." +
+                         FormatNumber(hi));
+}
+
 }  // namespace
 
 Track ReadTrack(const std::string& path, const std::string& column, const std::string& axis) {
-  const std::string text = io::ReadFile(path);
+  // ReadTextFile drops a byte-order mark, so a headerless file that starts
+  // with one is still recognised as headerless.
+  const std::string text = io::ReadTextFile(path);
   Track t;
   t.source = path;
   if (LooksHeaderless(text)) {
-    const Mat m = io::ReadNumericText(path, 2);
+    const Mat m = io::ParseNumericText(text, path, 2);
     const std::vector<int> lines = DataLines(text);
     t.column = "z";
     t.axis = "x_m";
@@ -65,6 +99,7 @@ Track ReadTrack(const std::string& path, const std::string& column, const std::s
     t.spacing = io::RequireUniformSpacing(Vec(m.col(0)), path, "column 1 (x)", 1e-6, lines);
     t.x0 = m(0, 0);
     t.values = m.col(1);
+    CheckTrack(t, m.col(0), lines, "column 1 (x)", "column 2");
     return t;
   }
   const io::CsvTable table = io::ParseCsv(text, path);
@@ -77,6 +112,7 @@ Track ReadTrack(const std::string& path, const std::string& column, const std::s
     throw InputError({path, table.LineOf(0), t.axis}, "need at least two samples");
   t.spacing = io::RequireUniformSpacing(table, t.axis);
   t.x0 = ax[0];
+  CheckTrack(t, ax, table.line_of_row, t.axis, column);
   return t;
 }
 
@@ -91,9 +127,10 @@ std::pair<double, double> ParseBand(const std::string& text, const std::string& 
   double lo = 0, hi = 0;
   if (comma == std::string::npos || !parse(std::string_view(text).substr(0, comma), lo) ||
       !parse(std::string_view(text).substr(comma + 1), hi))
-    throw InputError({"", 0, field}, "expected NMIN,NMAX (two numbers), got \"" + text + "\"");
+    throw InputError({"", 0, field},
+                     "expected NMIN,NMAX (two finite numbers), got " + QuoteForMessage(text));
   if (!(lo > 0.0) || !(hi > lo))
-    throw InputError({"", 0, field}, "need 0 < NMIN < NMAX, got \"" + text + "\"");
+    throw InputError({"", 0, field}, "need 0 < NMIN < NMAX, got " + QuoteForMessage(text));
   return {lo, hi};
 }
 

@@ -9,12 +9,23 @@
 //    is then not used.
 // The axis must increase with even spacing (relative tolerance 1e-6); errors
 // name the file, the line and the field.
+//
+// Plausible ranges, refused with the line of the first value outside them
+// (so that no result overflows to inf or NaN):
+//  - profile heights (spatial tracks): |z| <= kMaxRoadHeight_m = 1e4 m;
+//  - other columns (time series): |v| <= kMaxTrackValue = 1e100;
+//  - the axis: |x| <= 1e12 (m or s), spacing 1e-6..1e4 m or 1e-9..1e6 s.
 #include <string>
 #include <utility>
 
 #include "roadprof/common/types.h"
 
 namespace roadprof::road {
+
+inline constexpr double kMaxTrackValue = 1e100;
+inline constexpr double kMaxTrackAxis = 1e12;
+inline constexpr double kMinTrackSpacing_m = 1e-6, kMaxTrackSpacing_m = 1e4;
+inline constexpr double kMinTrackSpacing_s = 1e-9, kMaxTrackSpacing_s = 1e6;
 
 struct Track {
   std::string source;    // file path

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <set>
 #include <sstream>
 
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/toml_file.h"
 #include "roadprof/nn/delays.h"
 
@@ -20,6 +22,7 @@ RoadSpec MakeRoad(std::string name, std::string cls, std::uint64_t seed, std::st
                   double length_m) {
   RoadSpec r;
   r.name = std::move(name);
+  r.amplitudes = road::Amplitudes::kFixed;  // the paper study stays reproducible
   r.iso_class = std::move(cls);
   r.seed = seed;
   r.role = std::move(role);
@@ -29,6 +32,20 @@ RoadSpec MakeRoad(std::string name, std::string cls, std::uint64_t seed, std::st
 
 }  // namespace
 
+road::SynthesisOptions ToSynthesisOptions(const RoadSpec& spec) {
+  road::SynthesisOptions so;
+  so.gd_n0_m3 = spec.gd_n0_m3;
+  so.road_class = spec.iso_class.empty() ? "C" : spec.iso_class;
+  so.length_m = spec.length_m;
+  so.spacing_m = spec.spacing_m;
+  so.n_min_cpm = spec.band_min_cycle_per_m;
+  so.n_max_cpm = spec.band_max_cycle_per_m;
+  so.tracks = 2;
+  so.seed = spec.seed;
+  so.amplitudes = spec.amplitudes;
+  return so;
+}
+
 const RoadSpec& StudyDefinition::Road(const std::string& road_name) const {
   for (const auto& r : roads)
     if (r.name == road_name) return r;
@@ -37,15 +54,26 @@ const RoadSpec& StudyDefinition::Road(const std::string& road_name) const {
 
 void StudyDefinition::Validate() const {
   Require(!roads.empty(), "roads", "the study needs at least one road");
+  // The name is shown in reports and CSV comments, never used as a path.
+  Require(name.size() <= 200 && SanitizeForMessage(name) == name, "name",
+          "must be at most 200 characters of printable UTF-8 text (no line breaks)");
   std::set<std::string> names;
   for (size_t i = 0; i < roads.size(); ++i) {
     const auto& r = roads[i];
     const std::string f = "roads[" + std::to_string(i) + "]";
     Require(!r.name.empty(), f + ".name", "must not be empty");
+    // Road names become file names under --out (roads/NAME.csv).
+    Require(io::IsSafeName(r.name), f + ".name",
+            std::string(io::kSafeNameRule) + ", got " + QuoteForMessage(r.name));
     Require(names.insert(r.name).second, f + ".name", "duplicate road name '" + r.name + "'");
     Require(r.gd_n0_m3 > 0 || IsIsoClass(r.iso_class), f + ".class",
             "must be one of A..H (or give gd_n0_m3 > 0)");
-    Require(r.gd_n0_m3 >= 0, f + ".gd_n0_m3", "must be >= 0");
+    Require(std::isfinite(r.gd_n0_m3) && r.gd_n0_m3 >= 0, f + ".gd_n0_m3", "must be >= 0");
+    for (const auto& [v, key] : {std::pair{r.length_m, ".length_m"},
+                                 {r.spacing_m, ".spacing_m"},
+                                 {r.band_min_cycle_per_m, ".band_min_cycle_per_m"},
+                                 {r.band_max_cycle_per_m, ".band_max_cycle_per_m"}})
+      Require(std::isfinite(v), f + key, "must be a finite number");
     Require(r.length_m > 10.0, f + ".length_m", "must be > 10 m");
     Require(r.spacing_m > 0 && r.spacing_m < r.length_m / 10, f + ".spacing_m",
             "must be > 0 and well below the length");
@@ -55,11 +83,26 @@ void StudyDefinition::Validate() const {
             "must be \"training\" or \"test\" (or left out)");
     Require(r.band_max_cycle_per_m <= 0.5 / r.spacing_m, f + ".band_max_cycle_per_m",
             "must not exceed the Nyquist wavenumber 1/(2 spacing)");
+    // Every limit of the synthesis (plausible Gd(n0), samples per track),
+    // under the study file's key names.
+    try {
+      ToSynthesisOptions(r).Validate();
+    } catch (const InputError& e) {
+      const std::string& k = e.where().field;
+      const std::string key = k == "gd_n0"     ? "gd_n0_m3"
+                              : k == "length"  ? "length_m"
+                              : k == "spacing" ? "spacing_m"
+                              : k == "band"    ? "band_max_cycle_per_m"
+                                               : k;
+      throw InputError({"", 0, f + "." + key}, e.bare_message());
+    }
   }
   Require(speed_m_per_s > 0 && speed_m_per_s < 100, "speed_m_per_s", "must be in (0, 100) m/s");
   Require(rate_hz > 0 && rate_hz <= 10000, "rate_hz", "must be in (0, 10000] Hz");
-  Require(noise_rms_m_per_s2 >= 0, "noise_rms_m_per_s2", "must be >= 0");
-  Require(skip_m >= 0, "skip_m", "must be >= 0");
+  Require(
+      std::isfinite(noise_rms_m_per_s2) && noise_rms_m_per_s2 >= 0 && noise_rms_m_per_s2 <= 1000,
+      "noise_rms_m_per_s2", "must be in [0, 1000] m/s^2 (1000 m/s^2 is 100 g)");
+  Require(std::isfinite(skip_m) && skip_m >= 0, "skip_m", "must be a finite number >= 0");
   Require(!network.hidden.empty(), "network.hidden", "needs at least one hidden layer");
   for (int h : network.hidden) Require(h >= 1, "network.hidden", "layer sizes must be >= 1");
   Require(network.algorithm == "lm" || network.algorithm == "bfgs" || network.algorithm == "scg",
@@ -86,6 +129,10 @@ void StudyDefinition::Validate() const {
     const auto& c = combinations[i];
     const std::string f = "combinations[" + std::to_string(i) + "]";
     Require(c.id >= 1 && ids.insert(c.id).second, f + ".id", "must be a unique integer >= 1");
+    for (const auto& [v, key] : {std::pair{c.paper_time_correlation, ".paper_time_correlation"},
+                                 {c.paper_psd_correlation, ".paper_psd_correlation"}})
+      Require(std::isfinite(v) && v >= -1 && v <= 1, f + key,
+              "must be a correlation in [-1, 1] (-1: none)");
     Require(!c.train_roads.empty(), f + ".train", "needs at least one training road");
     for (const auto& t : c.train_roads) {
       Require(names.count(t) == 1, f + ".train", "unknown road '" + t + "'");
@@ -177,8 +224,7 @@ StudyDefinition ReadStudyToml(const std::string& path) {
   s.speed_m_per_s = top.Number("speed_m_per_s", s.speed_m_per_s);
   s.rate_hz = top.Number("rate_hz", s.rate_hz);
   s.noise_rms_m_per_s2 = top.Number("noise_rms_m_per_s2", s.noise_rms_m_per_s2);
-  s.noise_seed =
-      static_cast<std::uint64_t>(top.Integer("noise_seed", static_cast<long long>(s.noise_seed)));
+  s.noise_seed = top.Seed("noise_seed", s.noise_seed);
   s.skip_m = top.Number("skip_m", s.skip_m);
   for (auto& rs : top.TableArray("roads")) {
     RoadSpec r;
@@ -189,10 +235,14 @@ StudyDefinition ReadStudyToml(const std::string& path) {
     r.spacing_m = rs.Number("spacing_m", r.spacing_m);
     r.band_min_cycle_per_m = rs.Number("band_min_cycle_per_m", r.band_min_cycle_per_m);
     r.band_max_cycle_per_m = rs.Number("band_max_cycle_per_m", r.band_max_cycle_per_m);
-    const long long seed = rs.Integer("seed", 1);
-    if (seed < 0) rs.Fail("seed", "must be >= 0");
-    r.seed = static_cast<std::uint64_t>(seed);
+    r.seed = rs.Seed("seed", 1);
     r.role = rs.String("role", "");
+    // New study files get random amplitudes unless they say otherwise.
+    try {
+      r.amplitudes = road::ParseAmplitudes(rs.String("amplitudes", "random"), "amplitudes");
+    } catch (const InputError& e) {
+      rs.Fail("amplitudes", e.bare_message());
+    }
     rs.RejectUnknown();
     s.roads.push_back(r);
   }
@@ -200,23 +250,23 @@ StudyDefinition ReadStudyToml(const std::string& path) {
     const auto hidden = net->NumberArray("hidden", {6, 6});
     s.network.hidden.clear();
     for (double h : hidden) {
-      if (h != static_cast<int>(h) || h < 1)
-        net->Fail("hidden", "layer sizes must be integers >= 1");
+      // (Compared before the cast: casting 1e300 to int is undefined.)
+      if (!(h >= 1 && h <= 1e6) || h != std::floor(h))
+        net->Fail("hidden", "layer sizes must be integers in [1, 1000000]");
       s.network.hidden.push_back(static_cast<int>(h));
     }
     s.network.input_delays = net->String("input_delays", s.network.input_delays);
     s.network.feedback_delays = net->String("feedback_delays", s.network.feedback_delays);
     s.network.algorithm = net->String("algorithm", s.network.algorithm);
-    s.network.epochs = static_cast<int>(net->Integer("epochs", s.network.epochs));
-    s.network.max_fail = static_cast<int>(net->Integer("max_fail", s.network.max_fail));
-    s.network.restarts = static_cast<int>(net->Integer("restarts", s.network.restarts));
-    s.network.seed =
-        static_cast<std::uint64_t>(net->Integer("seed", static_cast<long long>(s.network.seed)));
+    s.network.epochs = net->Int("epochs", s.network.epochs, 1);
+    s.network.max_fail = net->Int("max_fail", s.network.max_fail, 1);
+    s.network.restarts = net->Int("restarts", s.network.restarts, 1);
+    s.network.seed = net->Seed("seed", s.network.seed);
     net->RejectUnknown();
   }
   for (auto& cs : top.TableArray("combinations")) {
     Combination c;
-    c.id = static_cast<int>(cs.Integer("id", static_cast<long long>(s.combinations.size() + 1)));
+    c.id = cs.Int("id", static_cast<int>(s.combinations.size() + 1), 1);
     c.train_roads = cs.StringArray("train", {});
     c.test_road = cs.String("test");
     c.paper_time_correlation = cs.Number("paper_time_correlation", -1);
@@ -226,7 +276,7 @@ StudyDefinition ReadStudyToml(const std::string& path) {
   }
   if (auto cmp = top.Table("compare")) {
     s.compare_algorithms = cmp->StringArray("algorithms", s.compare_algorithms);
-    s.compare_combination = static_cast<int>(cmp->Integer("combination", s.compare_combination));
+    s.compare_combination = cmp->Int("combination", s.compare_combination, 0);
     s.compare_paper_network = cmp->Bool("paper_network", s.compare_paper_network);
     cmp->RejectUnknown();
   }
@@ -254,7 +304,23 @@ std::ostream& operator<<(std::ostream& o, Shortest x) {
 
 std::string StudyToToml(const StudyDefinition& s) {
   std::ostringstream o;
-  auto str = [](const std::string& v) { return "\"" + v + "\""; };
+  // A TOML basic string: quotes, backslashes and control characters escaped.
+  auto str = [](const std::string& v) {
+    std::string q = "\"";
+    for (const char c : v) {
+      if (c == '"' || c == '\\') {
+        q += '\\';
+        q += c;
+      } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned>(c));
+        q += buf;
+      } else {
+        q += c;
+      }
+    }
+    return q + "\"";
+  };
   o << "# roadprof study definition\n";
   o << "name = " << str(s.name) << "\n";
   if (!s.vehicle_file.empty()) o << "vehicle_file = " << str(s.vehicle_file) << "\n";
@@ -270,7 +336,7 @@ std::string StudyToToml(const StudyDefinition& s) {
     o << "length_m = " << Shortest{r.length_m} << "\nspacing_m = " << Shortest{r.spacing_m}
       << "\nband_min_cycle_per_m = " << Shortest{r.band_min_cycle_per_m}
       << "\nband_max_cycle_per_m = " << Shortest{r.band_max_cycle_per_m} << "\nseed = " << r.seed
-      << "\n";
+      << "\namplitudes = " << str(road::AmplitudesName(r.amplitudes)) << "\n";
     if (!r.role.empty()) o << "role = " << str(r.role) << "\n";
     o << "\n";
   }

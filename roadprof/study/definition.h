@@ -9,10 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/road/iso8608.h"
+
 namespace roadprof::study {
 
 struct RoadSpec {
-  std::string name;          // unique, e.g. "road1"
+  std::string name;          // unique, e.g. "road1"; a file name (io::IsSafeName)
   std::string iso_class;     // "A".."H"; the class's geometric-mean Gd(n0)
   double gd_n0_m3 = 0.0;     // > 0 overrides the class (m^3); 0: use the class
   double length_m = 1000.0;  // > wheelbase
@@ -21,6 +23,9 @@ struct RoadSpec {
   double band_max_cycle_per_m = 1.0;
   std::uint64_t seed = 1;
   std::string role;  // "training" or "test" (Table 1), informative
+  // Random (Rayleigh) amplitudes by default, as `roadprof road`; the paper's
+  // study keeps fixed ones (road/iso8608.h) so that it stays reproducible.
+  road::Amplitudes amplitudes = road::Amplitudes::kRandom;
 };
 
 struct Combination {
@@ -72,6 +77,9 @@ struct StudyDefinition {
   void Validate() const;
   const RoadSpec& Road(const std::string& name) const;
 };
+
+// The synthesis options of a study road (two tracks).
+road::SynthesisOptions ToSynthesisOptions(const RoadSpec& spec);
 
 // The paper's study (Tables 1 and 2) with roadprof's defaults.
 StudyDefinition PaperStudy();

@@ -182,6 +182,7 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
       so.n_max_cpm = spec.band_max_cycle_per_m;
       so.tracks = 2;
       so.seed = spec.seed;
+      so.amplitudes = spec.amplitudes;
       const road::RoadProfile road = road::SynthesizeRoad(so);
       road::WriteRoadCsv(
           out + "/roads/" + spec.name + ".csv", road,

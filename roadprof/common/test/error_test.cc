@@ -22,3 +22,23 @@ TEST(InputErrorTest, RequireThrowsOnlyWhenFalse) {
 }
 
 }  // namespace roadprof
+
+namespace roadprof {
+
+TEST(InputErrorTest, MessagesAreSanitised) {
+  // Control bytes and invalid UTF-8 are escaped, long fields and cells cut.
+  EXPECT_EQ(SanitizeForMessage("a\x1b[31mb\xFF"
+                               "c\xC3\xA9"),
+            "a\\x1B[31mb\\xFF"
+            "c\xC3\xA9");
+  EXPECT_EQ(SanitizeForMessage("x\ny"), "x\\x0Ay");
+  EXPECT_EQ(SanitizeForMessage("x\ny", 0, true), "x\ny");
+  EXPECT_EQ(QuoteForMessage(std::string(100, 'x')), "\"" + std::string(40, 'x') + "...\"");
+  const InputError e({"f\n.csv", 3, std::string(1000, 'k') + "\x01"}, "bad \x07 thing");
+  const std::string s = e.what();
+  EXPECT_EQ(s.find('\x07'), std::string::npos);
+  EXPECT_EQ(s.find('\n'), std::string::npos);
+  EXPECT_LT(s.size(), 140u);
+}
+
+}  // namespace roadprof

@@ -1,6 +1,11 @@
 #include "roadprof/io/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "roadprof/common/error.h"
 #include "roadprof/testing/cli.h"
@@ -30,6 +35,82 @@ TEST(AtomicFileTest, CommitWritesUncommittedLeavesNothing) {
 TEST(AtomicFileTest, UnwritablePathIsAnInputError) {
   EXPECT_THROW(WriteFileAtomic("/nonexistent-dir/x.csv", "x"), InputError);
   EXPECT_THROW(ReadFile("/nonexistent-dir/x.csv"), InputError);
+}
+
+TEST(AtomicFileTest, SignalRemovesTheTemporaryFile) {
+  roadprof::testing::TempDir dir;
+  const std::string path = dir.File("out.csv");
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      AtomicFile f(path);
+      f.stream() << "partial" << std::flush;
+      ::raise(sig);
+      ::_exit(0);  // not reached: the handler re-raises with the default action
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << sig;
+    EXPECT_TRUE(dir.List().empty()) << sig << ": " << dir.List().front();
+  }
+}
+
+TEST(AtomicFileTest, ResolvesLinksAndRefusesNonRegularTargets) {
+  roadprof::testing::TempDir dir;
+  std::filesystem::create_directory(dir.File("sub"));
+  std::filesystem::create_symlink("sub/target.csv", dir.File("a"));
+  std::filesystem::create_symlink("a", dir.File("b"));  // a chain of links
+  EXPECT_EQ(ResolveOutput(dir.File("b")).path, dir.path() + "/sub/target.csv");
+  EXPECT_TRUE(ResolveOutput("-").to_stdout);
+  EXPECT_TRUE(ResolveOutput("/dev/stdout").to_stdout);
+  EXPECT_THROW(ResolveOutput(""), InputError);
+  EXPECT_THROW(ResolveOutput("/dev/null"), InputError);
+  EXPECT_THROW(ResolveOutput(dir.path()), InputError);
+  std::filesystem::create_symlink("loop", dir.File("loop"));
+  EXPECT_THROW(ResolveOutput(dir.File("loop")), InputError);
+  WriteFileAtomic(dir.File("b"), "x");
+  EXPECT_TRUE(std::filesystem::is_symlink(dir.File("b")));
+  EXPECT_EQ(ReadFile(dir.File("sub/target.csv")), "x");
+}
+
+TEST(AtomicFileTest, TextChecks) {
+  auto message = [](const std::string& text) {
+    try {
+      RequireUtf8Text(text, "t.csv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("ok");
+  };
+  EXPECT_EQ(message("x,y\n1,2\n"), "ok");
+  EXPECT_EQ(message("caf\xC3\xA9 \xE2\x80\x93 \xF0\x9F\x9A\x97\n"), "ok");
+  EXPECT_EQ(message("\xFF\xFEx\0"), "t.csv:1: UTF-16 text: save the file as UTF-8");
+  EXPECT_EQ(message(std::string("x\0y\0", 4)),
+            "t.csv:1: UTF-16 text (NUL bytes between the characters): save the file as UTF-8");
+  EXPECT_EQ(message("a\nb\n\x89PNG"),
+            "t.csv:3: not UTF-8 text (invalid byte 0x89): save the "
+            "file as UTF-8 text");
+  EXPECT_EQ(message("a\n\x07"), "t.csv:2: not UTF-8 text (control byte 0x07: a binary file?)");
+  EXPECT_EQ(message("\xC0\xAF"),
+            "t.csv:1: not UTF-8 text (invalid byte 0xC0): save the file as "
+            "UTF-8 text");  // overlong '/'
+  EXPECT_EQ(message("\xED\xA0\x80"),
+            "t.csv:1: not UTF-8 text (invalid byte 0xED): save the file "
+            "as UTF-8 text");  // a surrogate
+  EXPECT_EQ(message("\xE2\x80"),
+            "t.csv:1: not UTF-8 text (invalid byte 0xE2): save the file as "
+            "UTF-8 text");  // cut short
+}
+
+TEST(AtomicFileTest, SafeNames) {
+  for (const std::string& ok :
+       {std::string("road1"), std::string("Road_2.E"), std::string("a-b"), std::string(64, 'x')})
+    EXPECT_TRUE(IsSafeName(ok)) << ok;
+  for (const std::string& bad :
+       {std::string(""), std::string(".hidden"), std::string("a/b"), std::string("../x"),
+        std::string("a b"), std::string("a\nb"), std::string(65, 'x'), std::string("caf\xC3\xA9")})
+    EXPECT_FALSE(IsSafeName(bad)) << bad;
 }
 
 }  // namespace

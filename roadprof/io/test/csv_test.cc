@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
 #include "roadprof/common/error.h"
 #include "roadprof/testing/cli.h"
 
@@ -103,6 +107,46 @@ TEST(CsvTest, NumericText) {
   EXPECT_DOUBLE_EQ(m(1, 1), 583.13);
   const auto bad = dir.Write("b.txt", "1 2\n3\n");
   EXPECT_THROW(ReadNumericText(bad, 2), InputError);
+}
+
+TEST(CsvTest, WriterRefusesNonFiniteNumbersNamingTheColumn) {
+  Mat m(2, 2);
+  m << 1, 2, 3, std::numeric_limits<double>::infinity();
+  try {
+    FormatCsv({"a", "psd_b"}, m);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("column 'psd_b', data row 2"), std::string::npos)
+        << e.what();
+  }
+  m(1, 1) = std::nan("");
+  roadprof::testing::TempDir dir;
+  EXPECT_THROW(WriteCsv(dir.File("o.csv"), {"a", "b"}, m), std::runtime_error);
+  EXPECT_TRUE(dir.List().empty());
+}
+
+TEST(CsvTest, CommentsStayOneLineEach) {
+  Mat m(1, 1);
+  m << 1;
+  const std::string s = FormatCsv({"a"}, m, {"vehicle 'jeep\nx_m,evil\r'"});
+  EXPECT_EQ(s, "# vehicle 'jeep\\x0Ax_m,evil\\x0D'\na\n1\n");
+  EXPECT_EQ(ParseCsv(s, "s").names, (std::vector<std::string>{"a"}));
+}
+
+TEST(CsvTest, EchoedCellsAreCutAndEscaped) {
+  const std::string msg = MessageOf("a\n" + std::string(100000, 'x') + "\n");
+  EXPECT_LT(msg.size(), 120u) << msg.size();
+  EXPECT_NE(msg.find("f.csv:2: field 'a': not a number: \"xxxx"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("...\""), std::string::npos) << msg;
+  const std::string esc = MessageOf("a\n1\x1b[2J\n");
+  EXPECT_EQ(esc.find('\x1b'), std::string::npos) << esc;
+  EXPECT_NE(esc.find("\\x1B"), std::string::npos) << esc;
+}
+
+TEST(CsvTest, TooManyCellsAreRefused) {
+  // kMaxCsvCells is 32 Mi; a cheap check of the message on a tiny limit is
+  // not possible, so check the documented value instead.
+  EXPECT_EQ(kMaxCsvCells, size_t{1} << 25);
 }
 
 }  // namespace

@@ -45,5 +45,30 @@ TEST(TomlFileTest, WrongTypeAndSyntaxErrors) {
   }
 }
 
+TEST(TomlFileTest, NonFiniteNumbersAndOutOfRangeIntegersAreRefused) {
+  const auto t = ParseTomlText(
+      "a = inf\nb = nan\nc = [1, -inf]\nepochs = 4294967297\nseed = -1\nok = 7\n", "v.toml");
+  TomlSection s(t, "v.toml");
+  auto message = [](auto f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([&] { s.Number("a"); }), "v.toml:1: field 'a': not a finite number");
+  EXPECT_EQ(message([&] { s.Number("b", 0.0); }), "v.toml:2: field 'b': not a finite number");
+  EXPECT_NE(message([&] { s.NumberArray("c", {}); }).find("v.toml:3: field 'c'"),
+            std::string::npos);
+  EXPECT_NE(message([&] { s.Int("epochs", 1, 1); })
+                .find("v.toml:4: field 'epochs': must be an "
+                      "integer in [1, 2147483647]"),
+            std::string::npos);
+  EXPECT_NE(message([&] { s.Seed("seed", 1); }).find("v.toml:5: field 'seed'"), std::string::npos);
+  EXPECT_EQ(s.Int("ok", 0, 0, 10), 7);
+  EXPECT_EQ(s.Seed("absent", 42u), 42u);
+}
+
 }  // namespace
 }  // namespace roadprof::io

@@ -8,11 +8,17 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/rng.h"
 #include "roadprof/common/units.h"
+#include "roadprof/signal/fft.h"
 #include "roadprof/signal/stats.h"
 #include "roadprof/signal/welch.h"
 
 namespace roadprof::road {
 namespace {
+
+// `roadprof road --class E --band 0.1,1 --seed 101` before amplitudes were
+// a choice (commit 412eae3): x = 0 left and x = 50 m right.
+constexpr double kPaperRoad1Left0 = 0.028527924851357075;
+constexpr double kPaperRoad1Right1000 = 0.021618083130801637;
 
 TEST(Iso8608Test, ClassTable) {
   const auto& c = IsoClasses();
@@ -37,6 +43,7 @@ TEST(Iso8608Test, VarianceEqualsBandIntegral) {
     o.road_class = cls;
     o.length_m = 2000;
     o.seed = 42;
+    o.amplitudes = Amplitudes::kFixed;  // exact variance
     const RoadProfile r = SynthesizeRoad(o);
     const double integral = IsoBandVariance(o.EffectiveGd(), 2.0, o.n_min_cpm, o.n_max_cpm);
     // Over one period (drop the repeated last sample) the mean square is
@@ -57,6 +64,7 @@ TEST(Iso8608Test, MatchesDirectSumOfCosines) {
   o.n_min_cpm = 0.05;
   o.n_max_cpm = 2.0;
   o.tracks = 1;
+  o.amplitudes = Amplitudes::kFixed;
   const RoadProfile r = SynthesizeRoad(o);
   ASSERT_EQ(r.size(), 2008);
   EXPECT_EQ(r.left_m, r.right_m);
@@ -105,6 +113,7 @@ TEST(Iso8608Test, CoherenceCorrelatesTracks) {
   o.road_class = "C";
   o.n_min_cpm = 0.01;
   o.n_max_cpm = 0.2;
+  o.amplitudes = Amplitudes::kFixed;  // each track keeps its variance exactly
   const double r_ind =
       signal::PearsonCorrelation(SynthesizeRoad(o).left_m, SynthesizeRoad(o).right_m);
   o.coherence_n_cpm = 1.0;  // rho > 0.8 over the whole band
@@ -114,6 +123,83 @@ TEST(Iso8608Test, CoherenceCorrelatesTracks) {
   // Each track keeps its variance.
   EXPECT_NEAR(signal::Variance(r.right_m), signal::Variance(r.left_m),
               0.02 * signal::Variance(r.left_m));
+}
+
+// Random amplitudes: the same phases as fixed ones, Rayleigh moduli whose
+// mean square is the fixed amplitude's square, so the expected variance is
+// the band integral; one road's variance scatters about it.
+TEST(Iso8608Test, RandomAmplitudesAreRayleighWithTheSamePower) {
+  SynthesisOptions o;
+  o.road_class = "D";
+  o.length_m = 2000;
+  o.tracks = 1;
+  const double target = SynthesisVariance(o);
+  double mean = 0.0;
+  const int seeds = 40;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    o.seed = static_cast<std::uint64_t>(seed);
+    o.amplitudes = Amplitudes::kRandom;
+    const RoadProfile r = SynthesizeRoad(o);
+    o.amplitudes = Amplitudes::kFixed;
+    const RoadProfile f = SynthesizeRoad(o);
+    EXPECT_NE(r.left_m, f.left_m);
+    mean += signal::Variance(r.left_m.head(r.size() - 1)) / seeds;
+  }
+  // The variance of one road is dominated by the few longest waves (0.01
+  // cycle/m upward, w = 2): measured over these 40 seeds its mean is within
+  // 6 % of the target; 15 % leaves margin.
+  EXPECT_NEAR(mean, target, 0.15 * target);
+  // Per-bin power: the periodogram over one period is |c_k|^2 / 4 per side;
+  // with Rayleigh moduli |c_k|^2 / a_k^2 is exponential with mean 1 (its
+  // standard deviation is 1 too), with fixed ones exactly 1.
+  o.seed = 5;
+  o.amplitudes = Amplitudes::kRandom;
+  const RoadProfile r = SynthesizeRoad(o);
+  o.amplitudes = Amplitudes::kFixed;
+  const RoadProfile f = SynthesizeRoad(o);
+  std::vector<signal::Complex> zr(r.size() - 1), zf(r.size() - 1);
+  for (Eigen::Index j = 0; j + 1 < r.size(); ++j) {
+    zr[j] = r.left_m[j];
+    zf[j] = f.left_m[j];
+  }
+  const auto cr = signal::Dft(zr, false), cf = signal::Dft(zf, false);
+  double sum = 0.0, sq = 0.0;
+  int bins = 0;
+  for (size_t k = 100; k < 10000; ++k) {  // inside the band, away from its edges
+    const double ratio = std::norm(cr[k]) / std::norm(cf[k]);
+    sum += ratio;
+    sq += ratio * ratio;
+    ++bins;
+  }
+  const double m = sum / bins, sd = std::sqrt(sq / bins - m * m);
+  EXPECT_NEAR(m, 1.0, 0.05);   // 9900 bins: standard error 0.01
+  EXPECT_NEAR(sd, 1.0, 0.08);  // exponential: sd = mean
+}
+
+TEST(Iso8608Test, RandomAmplitudeCoherenceCorrelatesTracks) {
+  SynthesisOptions o;
+  o.road_class = "C";
+  o.n_min_cpm = 0.01;
+  o.n_max_cpm = 0.2;
+  o.coherence_n_cpm = 1.0;
+  const RoadProfile r = SynthesizeRoad(o);
+  EXPECT_GT(signal::PearsonCorrelation(r.left_m, r.right_m), 0.8);
+}
+
+TEST(Iso8608Test, FixedAmplitudesAreThePreviousSynthesis) {
+  // The paper study's roads must not change: seed 101, class E, 1000 m,
+  // 0.1..1 cycle/m, fixed amplitudes; the first samples as synthesised
+  // before random amplitudes existed.
+  SynthesisOptions o;
+  o.road_class = "E";
+  o.n_min_cpm = 0.1;
+  o.n_max_cpm = 1.0;
+  o.seed = 101;
+  o.amplitudes = Amplitudes::kFixed;
+  const RoadProfile r = SynthesizeRoad(o);
+  EXPECT_EQ(r.size(), 20001);
+  EXPECT_EQ(r.left_m[0], kPaperRoad1Left0);
+  EXPECT_EQ(r.right_m[1000], kPaperRoad1Right1000);
 }
 
 TEST(Iso8608Test, ValidatesOptions) {
@@ -129,6 +215,15 @@ TEST(Iso8608Test, ValidatesOptions) {
   o = SynthesisOptions{};
   o.tracks = 3;
   EXPECT_THROW(o.Validate(), InputError);
+  o = SynthesisOptions{};
+  o.gd_n0_m3 = 2.0;  // above the plausible range
+  EXPECT_THROW(o.Validate(), InputError);
+  o = SynthesisOptions{};
+  o.length_m = 5e7;  // 1e9 samples
+  EXPECT_THROW(o.Validate(), InputError);
+  EXPECT_THROW(ParseAmplitudes("rayleigh"), InputError);
+  EXPECT_EQ(ParseAmplitudes("fixed"), Amplitudes::kFixed);
+  EXPECT_EQ(AmplitudesName(Amplitudes::kRandom), "random");
 }
 
 }  // namespace

@@ -44,3 +44,21 @@ TEST(RoadProfileTest, RefusesUnevenOrMissingColumns) {
 
 }  // namespace
 }  // namespace roadprof::road
+
+namespace roadprof::road {
+namespace {
+
+// Far from the origin, x - x0 carries rounding of the size of |x|'s ulps:
+// the end of a road that starts at 1e9 m is still inside it.
+TEST(ProfileTest, HeightAtTheEndOfARoadFarFromTheOrigin) {
+  const Vec z = Vec::LinSpaced(2001, 0.0, 1.0);
+  for (double x0 : {0.0, 1e7, 1e9}) {
+    const double end = x0 + 2000 * 0.05;
+    EXPECT_NEAR(HeightAt(z, x0, 0.05, end), 1.0, 1e-6) << x0;
+    EXPECT_NEAR(HeightAt(z, x0, 0.05, x0), 0.0, 1e-6) << x0;
+    EXPECT_THROW(HeightAt(z, x0, 0.05, end + 0.01), std::out_of_range) << x0;
+  }
+}
+
+}  // namespace
+}  // namespace roadprof::road
