@@ -285,6 +285,20 @@ TEST(HardeningCliTest, MessagesAreShortPreciseAndClean) {
   EXPECT_TRUE(Has(r.err, "UTF-16 text: save the file as UTF-8")) << r.err;
   r = RunCli({"psd", "--in", dir.Write("in.csv", u16.substr(2))});  // no BOM
   EXPECT_TRUE(Has(r.err, "UTF-16")) << r.err;
+  // JSON: a number too large for a double, and a version too large for an int.
+  const std::string data = dir.Write("run.csv", "t_s\n0\n");
+  r = RunCli({"estimate", "--model",
+              dir.Write("m.json", "{\n \"format\": \"roadprof-narx\",\n \"x\": 1e999\n}\n"),
+              "--data", data, "--out", dir.File("e.csv")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(Has(r.err, "m.json:3: column 7: invalid JSON: number overflow parsing '1e999'"))
+      << r.err;
+  r = RunCli(
+      {"estimate", "--model",
+       dir.Write("m.json", R"({"format": "roadprof-narx", "format_version": 99999999999999})"),
+       "--data", data, "--out", dir.File("e.csv")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(Has(r.err, "version 99999999999999 is not supported")) << r.err;
   // A byte-order mark on a headerless 'x z' profile.
   r = RunCli({"iri", "--in", dir.Write("bom.txt", "\xEF\xBB\xBF" + Slurp(kProfile1))});
   EXPECT_EQ(r.exit_code, 0) << r.err;
