@@ -99,7 +99,9 @@ inline constexpr double kMinGdN0_m3 = 1e-10;
 inline constexpr double kMaxGdN0_m3 = 1.0;
 // At most 4e6 samples per track (200 km at 0.05 m), so that the road CSV
 // (about 56 bytes a row) stays below the readers' 256 MiB input limit and
-// can be read back; the synthesis holds about 100 bytes per sample.
+// can be read back. Measured at the cap (199 999 m at 0.05 m, two tracks):
+// 1.1 GB peak memory for `roadprof road`, a 216 MB file, 0.5 GB to read it
+// back with `roadprof psd`.
 inline constexpr double kMaxSynthesisSamples = 4e6;
 
 struct SynthesisOptions {
