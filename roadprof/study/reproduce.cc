@@ -178,16 +178,7 @@ std::string ClassesOf(const StudyDefinition& s, const std::vector<std::string>& 
 }
 
 road::RoadProfile SynthesizeSpec(const RoadSpec& spec) {
-  road::SynthesisOptions so;
-  so.gd_n0_m3 = spec.gd_n0_m3;
-  so.road_class = spec.iso_class.empty() ? "C" : spec.iso_class;
-  so.length_m = spec.length_m;
-  so.spacing_m = spec.spacing_m;
-  so.n_min_cpm = spec.band_min_cycle_per_m;
-  so.n_max_cpm = spec.band_max_cycle_per_m;
-  so.tracks = 2;
-  so.seed = spec.seed;
-  return road::SynthesizeRoad(so);
+  return road::SynthesizeRoad(ToSynthesisOptions(spec));
 }
 
 vehicle::Run Drive(const StudyDefinition& study, const vehicle::VehicleParams& v,
