@@ -367,8 +367,10 @@ TEST(HardeningCliTest, StudyValuesNameFileLineAndKey) {
   }
 }
 
-// A line break in a name stays inside its CSV comment.
-TEST(HardeningCliTest, ALineBreakInANameStaysInItsComment) {
+// A line break in a vehicle name never reaches a CSV comment: the vehicle
+// reader refuses control characters in names (and io's comment writer
+// escapes them for any other source: CsvTest.CommentsStayOneLineEach).
+TEST(HardeningCliTest, ALineBreakInANameIsRefused) {
   TempDir dir;
   const std::string road = SmallRoad(dir);
   std::string veh = Slurp(std::string(ROADPROF_DATA_DIR) + "/vehicles/jeep.toml");
@@ -377,12 +379,9 @@ TEST(HardeningCliTest, ALineBreakInANameStaysInItsComment) {
   veh.insert(at + 8, "line one\\nx_m,evil\\n");
   const auto r = RunCli({"simulate", "--road", road, "--vehicle", dir.Write("v.toml", veh), "--out",
                          dir.File("run.csv")});
-  if (r.exit_code == 2) {
-    GTEST_SKIP() << "the vehicle reader refuses the name: " << r.err;
-  }
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const io::CsvTable t = io::ReadCsv(dir.File("run.csv"));
-  EXPECT_EQ(t.names.front(), "t_s");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "name")) << r.err;
+  EXPECT_FALSE(Exists(dir.File("run.csv")));
 }
 
 // 8.6: random amplitudes by default, fixed on request, said in the file.
