@@ -82,8 +82,8 @@ Trained TrainOn(const StudyDefinition& s, const std::map<std::string, vehicle::R
   // Every restart collapsed (nn::NetworkHealth): the row is still scored --
   // a study reports what happened -- but never as a converged network.
   if (!t.result.healthy) {
-    t.result.summary.message = "COLLAPSED (every restart saturated or constant): " +
-                               t.result.summary.message;
+    t.result.summary.message =
+        "COLLAPSED (every restart saturated or constant): " + t.result.summary.message;
     std::fprintf(stderr, "roadprof reproduce: warning: the network of combination %d collapsed\n",
                  c.id);
   }

@@ -46,23 +46,23 @@
 namespace roadprof::train {
 
 enum class Termination {
-  kMinGradient,      // ||gradient|| < min_grad
-  kGoal,             // E(w)/m <= goal
-  kMaxEpochs,        // max_epochs reached
-  kValidationStop,   // max_fail validation rises in a row
-  kMuMax,            // LM: mu > mu_max
-  kNoProgress,       // line search / step found no decrease
-  kTimeLimit,        // time_limit_s reached
-  kUserStop,         // the epoch callback returned false
+  kMinGradient,     // ||gradient|| < min_grad
+  kGoal,            // E(w)/m <= goal
+  kMaxEpochs,       // max_epochs reached
+  kValidationStop,  // max_fail validation rises in a row
+  kMuMax,           // LM: mu > mu_max
+  kNoProgress,      // line search / step found no decrease
+  kTimeLimit,       // time_limit_s reached
+  kUserStop,        // the epoch callback returned false
 };
 const char* TerminationName(Termination t);
 
 // Options every trainer shares. Errors are mean squared residuals E(w)/m.
 struct CommonOptions {
-  int max_epochs = 1000;       // >= 1
-  int max_fail = 6;            // >= 1; validation rises in a row before stopping
-  double min_grad = 1e-7;      // >= 0; stop when ||dE/dw||_2 / m < min_grad
-  double goal = 0.0;           // >= 0; stop when E(w)/m <= goal
+  int max_epochs = 1000;   // >= 1
+  int max_fail = 6;        // >= 1; validation rises in a row before stopping
+  double min_grad = 1e-7;  // >= 0; stop when ||dE/dw||_2 / m < min_grad
+  double goal = 0.0;       // >= 0; stop when E(w)/m <= goal
   double time_limit_s = std::numeric_limits<double>::infinity();  // > 0
   void Validate() const;
 };
@@ -82,9 +82,9 @@ struct BfgsOptions : CommonOptions {
   //   |g(w + a d)^T d| <= wolfe_c2 |g^T d|       (curvature, if reached)
   // If max_line_search trials do not meet both, the trial with the lowest f
   // that meets Armijo is taken.
-  double armijo_c1 = 1e-4;      // in (0, 1)
-  int max_line_search = 20;     // >= 1 trial steps (gradient evaluations) per epoch
-  double wolfe_c2 = 0.9;        // in (armijo_c1, 1)
+  double armijo_c1 = 1e-4;   // in (0, 1)
+  int max_line_search = 20;  // >= 1 trial steps (gradient evaluations) per epoch
+  double wolfe_c2 = 0.9;     // in (armijo_c1, 1)
   void Validate() const;
 };
 
@@ -95,21 +95,20 @@ struct ScgOptions : CommonOptions {
 };
 
 struct TrainSummary {
-  std::string algorithm;                 // "lm", "bfgs", "scg"
+  std::string algorithm;  // "lm", "bfgs", "scg"
   Termination termination = Termination::kMaxEpochs;
-  std::string message;                   // human-readable reason
-  int epochs = 0;                        // epochs performed
-  int best_epoch = 0;                    // epoch of the returned weights
-  double initial_train_error = 0.0;      // E(w0)/m
-  double final_train_error = 0.0;        // E/m at the returned weights
-  double best_validation_error = -1.0;   // V at the returned weights, -1 if none
-  double time_s = 0.0;                   // wall time
-  std::vector<EpochReport> history;      // one per epoch (epoch 0 = start)
-  std::string BriefReport() const;       // one line
+  std::string message;                  // human-readable reason
+  int epochs = 0;                       // epochs performed
+  int best_epoch = 0;                   // epoch of the returned weights
+  double initial_train_error = 0.0;     // E(w0)/m
+  double final_train_error = 0.0;       // E/m at the returned weights
+  double best_validation_error = -1.0;  // V at the returned weights, -1 if none
+  double time_s = 0.0;                  // wall time
+  std::vector<EpochReport> history;     // one per epoch (epoch 0 = start)
+  std::string BriefReport() const;      // one line
 };
 
-TrainSummary TrainLevenbergMarquardt(LeastSquaresProblem& problem, Vec* w,
-                                     const LmOptions& options,
+TrainSummary TrainLevenbergMarquardt(LeastSquaresProblem& problem, Vec* w, const LmOptions& options,
                                      const ValidationFunction& validation = {},
                                      const EpochCallback& callback = {});
 TrainSummary TrainBfgs(LeastSquaresProblem& problem, Vec* w, const BfgsOptions& options,

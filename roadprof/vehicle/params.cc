@@ -215,10 +215,10 @@ VehicleParams DefaultJeep() {
                    {0, 705.0, 1546.5, 2524.5, 3638.9, 4889.7, 6277.0, 7800.8, 9461.0}};
   p.rear.damper = {{-1.0, -0.25, 0.0, 0.25, 1.0},
                    {-3418.75, -1367.5, 0, 555, 1387.5}};  // assumption, knee 0.25 m/s, 50 %
-  p.rear.bump_travel_m = 0.075;                              // assumption
-  p.rear.rebound_travel_m = 0.055;                           // assumption
-  p.tyre.stiffness_N_per_m = 220e3;                          // Table 4
-  p.tyre.damping_N_s_per_m = 300;                            // Table 4
+  p.rear.bump_travel_m = 0.075;                           // assumption
+  p.rear.rebound_travel_m = 0.055;                        // assumption
+  p.tyre.stiffness_N_per_m = 220e3;                       // Table 4
+  p.tyre.damping_N_s_per_m = 300;                         // Table 4
   p.tyre.lift_off = true;
   p.stops.bump_stiffness_N_per_m = 200e3;     // assumption
   p.stops.rebound_stiffness_N_per_m = 200e3;  // assumption

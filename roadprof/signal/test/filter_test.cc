@@ -23,8 +23,7 @@ TEST(FilterTest, ButterworthMatchesClosedFormMagnitude) {
     EXPECT_NEAR(std::abs(SosResponse(f, 0.0)), 1.0, 1e-12);
     EXPECT_NEAR(std::abs(SosResponse(f, 80.0)), 1.0 / std::sqrt(2.0), 1e-12);
     for (double fr : {5.0, 30.0, 79.0, 120.0, 190.0})
-      EXPECT_NEAR(std::abs(SosResponse(f, fr)), ButterworthMagnitude(order, fr, 80.0, 400.0),
-                  1e-12)
+      EXPECT_NEAR(std::abs(SosResponse(f, fr)), ButterworthMagnitude(order, fr, 80.0, 400.0), 1e-12)
           << "order " << order << " f " << fr;
   }
 }

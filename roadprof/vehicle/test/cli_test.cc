@@ -113,8 +113,7 @@ TEST(SimulateCliTest, HugeRunsAndAbsurdRoadsAreRefusedBeforeAnyWork) {
     EXPECT_NE(r.err.find("output samples"), std::string::npos) << r.err;
     EXPECT_FALSE(roadprof::testing::Exists(dir.File("run.csv")));
   }
-  const std::string tall =
-      dir.Write("tall.csv", "x_m,left_m,right_m\n0,0,0\n5,1e300,0\n10,0,0\n");
+  const std::string tall = dir.Write("tall.csv", "x_m,left_m,right_m\n0,0,0\n5,1e300,0\n10,0,0\n");
   const auto t = RunCli({"simulate", "--road", tall, "--out", dir.File("run.csv")});
   EXPECT_EQ(t.exit_code, 2) << t.err;
   EXPECT_NE(t.err.find("road height"), std::string::npos) << t.err;
