@@ -8,20 +8,27 @@
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/test/test_util.h"
 
-extern "C" void* __libc_malloc(std::size_t);
 namespace {
 long g_mallocs = 0;
 bool g_counting = false;
 }  // namespace
+// AddressSanitizer owns malloc; a second definition would break its
+// bookkeeping, so under it the counter is left out and the test skipped.
+#ifndef __SANITIZE_ADDRESS__
+extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* malloc(std::size_t n) {
   if (g_counting) ++g_mallocs;
   return __libc_malloc(n);
 }
+#endif
 
 namespace roadprof::nn {
 namespace {
 
 TEST(AllocTest, StreamingEstimatorDoesNotAllocatePerSample) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "malloc belongs to AddressSanitizer in this build";
+#endif
   const NarxModel m = testutil::RandomModel(7, 4, {-2, 0, 1, 2}, {1, 2}, {6, 6}, 3);
   const Mat u = testutil::RandomInput(500, 7, 4).transpose();  // a sample contiguous
   NarxEstimator est(m);
