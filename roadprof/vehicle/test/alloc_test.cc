@@ -14,6 +14,11 @@ namespace {
 std::atomic<long> g_news{0};
 }  // namespace
 
+// The replacement pair allocates with malloc and frees with free, which is
+// consistent; GCC's -Wmismatched-new-delete cannot see that once it inlines
+// them (seen at -O2 -g), hence the pragma.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_news.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -21,6 +26,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace roadprof::vehicle {
 namespace {
