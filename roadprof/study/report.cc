@@ -243,6 +243,24 @@ std::string Classes(const CombinationResult& c, bool estimate) {
   return s;
 }
 
+double MeanRelativeRmsError(const CombinationResult& c) {
+  double rel = 0;
+  for (const auto& w : c.wheels) rel += w.relative_rms_error / c.wheels.size();
+  return rel;
+}
+
+// A Table 3 row of report.md up to its relative RMS error: "| id | ... | rel |".
+std::string Table3Cells(const CombinationResult& c) {
+  std::ostringstream o;
+  o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | "
+    << F(c.combination.paper_time_correlation, 2) << " | **" << F(c.mean_time_correlation)
+    << "** | " << F(c.wheels[0].time_correlation) << " | "
+    << F(c.combination.paper_psd_correlation, 2) << " | " << F(c.mean_psd_log_correlation) << " | "
+    << F(c.mean_psd_linear_correlation) << " | " << Classes(c, false) << " | " << Classes(c, true)
+    << " | " << F(MeanRelativeRmsError(c)) << " |";
+  return o.str();
+}
+
 }  // namespace
 
 void WriteReport(const StudyResult& r, const std::string& out_dir) {
@@ -315,14 +333,7 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
   int beats = 0;
   std::string verdicts;
   for (const auto& c : r.combinations) {
-    double rel = 0;
-    for (const auto& w : c.wheels) rel += w.relative_rms_error / c.wheels.size();
-    o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | "
-      << F(c.combination.paper_time_correlation, 2) << " | **" << F(c.mean_time_correlation)
-      << "** | " << F(c.wheels[0].time_correlation) << " | "
-      << F(c.combination.paper_psd_correlation, 2) << " | " << F(c.mean_psd_log_correlation)
-      << " | " << F(c.mean_psd_linear_correlation) << " | " << Classes(c, false) << " | "
-      << Classes(c, true) << " | " << F(rel) << " |\n";
+    o << Table3Cells(c) << "\n";
     const bool time_ok = c.mean_time_correlation >= c.combination.paper_time_correlation &&
                          c.wheels[0].time_correlation >= c.combination.paper_time_correlation;
     const bool psd_ok = std::max(c.mean_psd_log_correlation, c.mean_psd_linear_correlation) >=
@@ -361,14 +372,7 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (size_t i = 0; i < r.paper_network.size(); ++i) {
       const auto& c = r.paper_network[i];
-      double rel = 0;
-      for (const auto& w : c.wheels) rel += w.relative_rms_error / c.wheels.size();
-      o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | "
-        << F(c.combination.paper_time_correlation, 2) << " | **" << F(c.mean_time_correlation)
-        << "** | " << F(c.wheels[0].time_correlation) << " | "
-        << F(c.combination.paper_psd_correlation, 2) << " | " << F(c.mean_psd_log_correlation)
-        << " | " << F(c.mean_psd_linear_correlation) << " | " << Classes(c, false) << " | "
-        << Classes(c, true) << " | " << F(rel) << " | "
+      o << Table3Cells(c) << " "
         << (i < r.combinations.size() ? F(r.combinations[i].mean_time_correlation) : "–") << " |\n";
     }
     int beats = 0;
@@ -392,8 +396,7 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     int wins = 0;
     for (size_t i = 0; i < r.kalman.size(); ++i) {
       const auto& c = r.kalman[i];
-      double rel = 0;
-      for (const auto& w : c.wheels) rel += w.relative_rms_error / c.wheels.size();
+      const double rel = MeanRelativeRmsError(c);
       const bool have = i < r.combinations.size();
       wins += have && c.mean_time_correlation > r.combinations[i].mean_time_correlation;
       o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | **"
