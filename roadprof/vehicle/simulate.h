@@ -78,6 +78,7 @@ struct SimulationOptions {
 struct Run {
   Vec t_s;   // [n] time from the start, s
   Vec x_m;   // [n] front axle position on the road, m (empty if not in a file)
+  Vec speed_m_per_s;  // [n] front axle speed, m/s (empty if not in a file)
   Mat acc;   // [n x 7] accelerations, roadprof::kAccChannels order
   Mat road;  // [n x 4] true road heights, kRoadChannels order (0 columns if absent)
   // Diagnostics of a simulation (not written to the run file), at the output

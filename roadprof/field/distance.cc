@@ -1,0 +1,109 @@
+#include "roadprof/field/distance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "roadprof/common/error.h"
+#include "roadprof/signal/fft.h"
+
+namespace roadprof::field {
+
+DistanceGrid GridInside(const Vec& x_m, double spacing_m) {
+  DistanceGrid g;
+  g.spacing_m = spacing_m;
+  if (x_m.size() < 2 || !(spacing_m > 0)) return g;
+  g.x0_m = x_m(0) + spacing_m / 2;
+  g.size = static_cast<long>(std::floor((x_m(x_m.size() - 1) - x_m(0)) / spacing_m * (1 + 1e-12)));
+  return g;
+}
+
+namespace {
+
+// Integral of the piecewise-linear column from x_m(0) to x, for x inside;
+// k is a cursor (the interval searched from), advanced monotonically.
+double IntegralTo(const Vec& x_m, const Vec& cum, const Eigen::Ref<const Vec>& s, double x,
+                  long& k) {
+  const long last = x_m.size() - 1;
+  while (k + 1 < last && x_m(k + 1) <= x) ++k;
+  const double h = x_m(k + 1) - x_m(k);
+  const double u = std::clamp((x - x_m(k)) / h, 0.0, 1.0);
+  return cum(k) + h * (s(k) * u + (s(k + 1) - s(k)) * u * u / 2);
+}
+
+}  // namespace
+
+Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid) {
+  const long n = x_m.size();
+  if (columns.rows() != n || n < 2) throw InputError({"", 0, "x_m"}, "too few samples to resample");
+  for (long k = 1; k < n; ++k)
+    if (!(x_m(k) > x_m(k - 1)))
+      throw InputError({"", 0, "x_m"}, "distance must increase (speed > 0) to resample in x");
+  Mat out(grid.size, columns.cols());
+  Vec cum(n);
+  for (long c = 0; c < columns.cols(); ++c) {
+    const auto s = columns.col(c);
+    cum(0) = 0;
+    for (long k = 1; k < n; ++k)
+      cum(k) = cum(k - 1) + (x_m(k) - x_m(k - 1)) * (s(k) + s(k - 1)) / 2;
+    long k = 0;
+    double left = IntegralTo(x_m, cum, s, grid.At(0) - grid.spacing_m / 2, k);
+    for (long j = 0; j < grid.size; ++j) {
+      const double right = IntegralTo(x_m, cum, s, grid.At(j) + grid.spacing_m / 2, k);
+      out(j, c) = (right - left) / grid.spacing_m;
+      left = right;
+    }
+  }
+  return out;
+}
+
+Mat ToRunPositions(const DistanceGrid& grid, const Mat& columns, const Vec& x_m) {
+  Mat out(x_m.size(), columns.cols());
+  const long last = grid.size - 1;
+  for (long k = 0; k < x_m.size(); ++k) {
+    const double u = (x_m(k) - grid.x0_m) / grid.spacing_m;
+    if (u <= 0 || last < 1) {
+      out.row(k) = columns.row(0);
+    } else if (u >= static_cast<double>(last)) {
+      out.row(k) = columns.row(last);
+    } else {
+      const long j = static_cast<long>(u);
+      const double f = u - static_cast<double>(j);
+      out.row(k) = (1 - f) * columns.row(j) + f * columns.row(j + 1);
+    }
+  }
+  return out;
+}
+
+Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min, double n_max, int power) {
+  if (!(n_min > 0 && n_max > n_min && spacing_m > 0) || (power != 0 && power != 2))
+    throw InputError({"", 0, "band"}, "BandIntegrate needs 0 < n_min < n_max and power 0 or 2");
+  const long n = columns.rows();
+  long m = n + 2 * static_cast<long>(std::ceil(1.0 / (n_min * spacing_m)));
+  while (!signal::IsSmoothLength(m)) ++m;
+  signal::DftPlan forward(m, false), inverse(m, true);
+  // The operator's response per bin (real: zero phase; (i 2 pi n)^-2 = -1/(2 pi n)^2).
+  std::vector<double> h(m, 0.0);
+  for (long k = 1; k < m; ++k) {
+    const long kk = k <= m / 2 ? k : m - k;
+    const double f = static_cast<double>(kk) / (static_cast<double>(m) * spacing_m);
+    const double b = 1 / std::sqrt((1 + std::pow(n_min / f, 8)) * (1 + std::pow(f / n_max, 8)));
+    const double w = 2 * M_PI * f;
+    h[k] = power == 0 ? b : -b / (w * w);
+  }
+  std::vector<signal::Complex> in(m), spec;
+  std::vector<signal::Complex> back;
+  Mat out(n, columns.cols());
+  for (long c = 0; c < columns.cols(); ++c) {
+    const double mean = columns.col(c).mean();
+    std::fill(in.begin(), in.end(), signal::Complex(0, 0));
+    for (long k = 0; k < n; ++k) in[k] = columns(k, c) - mean;
+    forward.Execute(in, spec);
+    for (long k = 0; k < m; ++k) spec[k] *= h[k] / static_cast<double>(m);
+    inverse.Execute(spec, back);
+    for (long k = 0; k < n; ++k) out(k, c) = back[k].real();
+  }
+  return out;
+}
+
+}  // namespace roadprof::field

@@ -1,0 +1,52 @@
+#pragma once
+// Between the time axis of a run and the distance axis of the road.
+//
+// A run is sampled in time; the road, IRI and ISO classes live in distance
+// (DESIGN.md, "Growing into the field"). Speed links them: the front axle is
+// at x(t_k) = x_m[k], increasing. Two maps:
+//
+//  - ToDistance: a column sampled at the run's positions x_k to a regular
+//    grid x_j = x0 + j dx as the mean over each bin [x_j - dx/2, x_j + dx/2]
+//    of the piecewise-linear signal (the integral of the signal in x is
+//    accumulated by trapezoids and differenced). The bin mean is the
+//    anti-alias step: at 8 m/s and 200 Hz the run holds 2.5 samples per
+//    0.1 m bin, at 30 m/s fewer than one, where it becomes interpolation.
+//  - ToRunPositions: a grid column back to the run's positions by linear
+//    interpolation.
+//
+// BandIntegrate: a zero-phase band-limited operator in distance, applied by
+// one DFT of the (zero-padded, mean-removed) record:
+//    Y(n) = B(n) (i 2 pi n)^-p X(n),
+//    B(n) = [1 + (n_min/n)^8]^-1/2 [1 + (n/n_max)^8]^-1/2
+// (the magnitude of 4th-order Butterworth high- and low-pass, no phase), p
+// = 0 band-passes, p = 2 integrates twice: a/v^2 ~ d^2z/dx^2 at the slow
+// accelerations of a drive (a = v^2 z'' + (dv/dt) z', the second term is the
+// slope times the longitudinal acceleration, under 1 %). The zero padding
+// (at least two longest wavelengths) keeps the DFT's circular wrap off the
+// record.
+#include "roadprof/common/types.h"
+
+namespace roadprof::field {
+
+struct DistanceGrid {
+  double x0_m = 0;         // first grid point
+  double spacing_m = 0.1;  // > 0
+  long size = 0;
+  double At(long j) const { return x0_m + spacing_m * static_cast<double>(j); }
+};
+
+// The grid of whole bins inside [x.front(), x.back()] (x increasing).
+DistanceGrid GridInside(const Vec& x_m, double spacing_m);
+
+// columns [n x c] at positions x_m [n] (strictly increasing) -> [grid.size x c].
+Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid);
+
+// grid columns [grid.size x c] -> values at positions x_m [n]; positions
+// outside the grid take the end values.
+Mat ToRunPositions(const DistanceGrid& grid, const Mat& columns, const Vec& x_m);
+
+// Y = B(n) (i 2 pi n)^-power X, per column; power 0 or 2. 0 < n_min < n_max.
+Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min_cycle_per_m,
+                  double n_max_cycle_per_m, int power);
+
+}  // namespace roadprof::field

@@ -1,0 +1,256 @@
+#include "roadprof/field/field_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "roadprof/common/channels.h"
+#include "roadprof/common/error.h"
+#include "roadprof/io/json_file.h"
+#include "roadprof/nn/model_file.h"
+#include "roadprof/nn/run_data.h"
+
+namespace roadprof::field {
+
+void TargetBand::Validate() const {
+  if (!(spacing_m >= 0.01 && spacing_m <= 1))
+    throw InputError({"", 0, "spacing_m"}, "grid spacing must be in 0.01..1 m");
+  if (!(band_min_cycle_per_m > 0 && band_max_cycle_per_m > band_min_cycle_per_m))
+    throw InputError({"", 0, "band"}, "the target band needs 0 < min < max (cycle/m)");
+  if (!(band_max_cycle_per_m <= 0.5 / spacing_m))
+    throw InputError({"", 0, "band"}, "the target band's top exceeds the grid's Nyquist 1/(2 dx)");
+}
+
+std::vector<std::string> FeatureNames() {
+  std::vector<std::string> n;
+  for (const char* w : {"fl", "fr", "rl", "rr"}) n.push_back(std::string("zw_") + w);
+  for (const char* w : {"fl", "fr", "rl", "rr"}) n.push_back(std::string("cw_") + w);
+  for (const char* b : {"bounce", "pitch", "roll"}) n.push_back(std::string("zb_") + b);
+  for (const char* b : {"bounce", "pitch", "roll"}) n.push_back(std::string("cb_") + b);
+  n.emplace_back("speed");
+  return n;
+}
+
+Mat Features(const Mat& acc, const Vec& speed, const TargetBand& b) {
+  // Spatial accelerations a / v^2 (1/m, or rad/m^2 for pitch and roll).
+  Mat spatial = acc.array().colwise() / speed.array().square();
+  const Mat z =
+      BandIntegrate(spatial, b.spacing_m, b.band_min_cycle_per_m, b.band_max_cycle_per_m, 2);
+  const Mat c =
+      BandIntegrate(spatial, b.spacing_m, b.band_min_cycle_per_m, b.band_max_cycle_per_m, 0);
+  Mat f(acc.rows(), 15);
+  f.leftCols(4) = z.leftCols(4);
+  f.middleCols(4, 4) = c.leftCols(4);
+  f.middleCols(8, 3) = z.rightCols(3);
+  f.middleCols(11, 3) = c.rightCols(3);
+  f.col(14) = speed;
+  return f;
+}
+
+Vec RunSpeed(const vehicle::Run& run, const std::string& source) {
+  const long n = run.t_s.size();
+  Vec v(n);
+  if (run.speed_m_per_s.size() == n && n > 0) {
+    v = run.speed_m_per_s;
+  } else {
+    if (run.x_m.size() != n || n < 2)
+      throw InputError({source, 0, "speed_m_per_s"},
+                       "the speed is needed: give a speed_m_per_s (or x_m) column");
+    for (long k = 0; k < n; ++k) {
+      const long a = std::max(0L, k - 1), b = std::min(n - 1, k + 1);
+      v(k) = (run.x_m(b) - run.x_m(a)) / (run.t_s(b) - run.t_s(a));
+    }
+  }
+  for (long k = 0; k < n; ++k)
+    if (!(v(k) > 0))
+      throw InputError({source, 0, "speed_m_per_s"},
+                       "speed must be > 0 at every row (row " + std::to_string(k + 1) + ")");
+  return v;
+}
+
+namespace {
+
+struct OnGrid {
+  DistanceGrid grid;
+  Mat features;
+  Vec speed;
+};
+
+OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string& source) {
+  if (run.x_m.size() != run.t_s.size())
+    throw InputError({source, 0, std::string(kDistanceColumn)},
+                     "the field model works in distance: the run needs x_m");
+  OnGrid g;
+  const Vec v = RunSpeed(run, source);
+  g.grid = GridInside(run.x_m, band.spacing_m);
+  if (g.grid.size < 64)
+    throw InputError(
+        {source, 0, std::string(kDistanceColumn)},
+        "the run covers too little distance for the field model (under 64 grid steps)");
+  const Mat acc = ToDistance(run.x_m, run.acc, g.grid);
+  g.speed = ToDistance(run.x_m, v, g.grid).col(0);
+  g.features = Features(acc, g.speed, band);
+  return g;
+}
+
+// Averages the front and rear estimates of each track at the same road
+// position (the rear wheel is at x - wheelbase when the front axle is at x).
+void TieFrontRear(Mat& road, const DistanceGrid& grid, double wheelbase_m) {
+  const double lag = wheelbase_m / grid.spacing_m;
+  const long g = grid.size;
+  auto at = [&](long col, double u) {  // column value at fractional row u
+    const long j = static_cast<long>(std::floor(u));
+    const double f = u - static_cast<double>(j);
+    return (1 - f) * road(j, col) + f * road(j + 1, col);
+  };
+  Mat tied = road;
+  for (long side = 0; side < 2; ++side) {
+    const long front = side, rear = side + 2;
+    for (long j = 0; j < g; ++j) {
+      // Track point x_j: front wheel at row j; rear wheel at fractional row j + lag.
+      const double u_rear = static_cast<double>(j) + lag;
+      if (u_rear < static_cast<double>(g - 1))
+        tied(j, front) = 0.5 * (road(j, front) + at(rear, u_rear));
+      // Rear wheel at row j sits on track point x_j - wheelbase: front row j - lag.
+      const double u_front = static_cast<double>(j) - lag;
+      if (u_front >= 0) tied(j, rear) = 0.5 * (road(j, rear) + at(front, u_front));
+    }
+  }
+  road = tied;
+}
+
+}  // namespace
+
+void FieldTrainOptions::Validate() const {
+  band.Validate();
+  narx.Validate();
+  if (!narx.feedback_delays.empty())
+    throw InputError({"", 0, "feedback_delays"}, "the field network has no feedback");
+  if (!(wheelbase_m > 0) || !(skip_m >= 0))
+    throw InputError({"", 0, "wheelbase_m"}, "wheelbase must be > 0 and skip >= 0");
+}
+
+FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
+                            const std::vector<std::string>& names, const FieldTrainOptions& o,
+                            const nn::NarxEpochCallback& callback) {
+  o.Validate();
+  std::vector<nn::NarxSequence> seqs;
+  double vmin = INFINITY, vmax = 0;
+  const long skip = static_cast<long>(std::ceil(o.skip_m / o.band.spacing_m));
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const vehicle::Run& run = *runs[i];
+    if (run.road.cols() != 4)
+      throw InputError({names[i], 0, "road_fl"}, "a training run needs its true road columns");
+    const OnGrid g = ToGrid(run, o.band, names[i]);
+    const Mat road = ToDistance(run.x_m, run.road, g.grid);
+    const Mat target = BandIntegrate(road, o.band.spacing_m, o.band.band_min_cycle_per_m,
+                                     o.band.band_max_cycle_per_m, 0);
+    const long keep = g.grid.size - 2 * skip;
+    if (keep < 64) throw InputError({names[i], 0, "x_m"}, "training run too short for skip_m");
+    seqs.push_back({names[i], g.features.middleRows(skip, keep), target.middleRows(skip, keep)});
+    vmin = std::min(vmin, g.speed.segment(skip, keep).minCoeff());
+    vmax = std::max(vmax, g.speed.segment(skip, keep).maxCoeff());
+  }
+  nn::NarxOptions narx = o.narx;
+  narx.skip_s = 0;  // skipped above, in distance
+  FieldTrainResult r;
+  r.network = nn::TrainNarx(seqs, 1.0 / o.band.spacing_m, FeatureNames(), nn::RoadChannelNames(),
+                            narx, callback);
+  r.model.band = o.band;
+  r.model.wheelbase_m = o.wheelbase_m;
+  r.model.speed_min_m_per_s = vmin;
+  r.model.speed_max_m_per_s = vmax;
+  r.model.network = r.network.model;
+  return r;
+}
+
+FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run,
+                            const std::string& source) {
+  FieldEstimate e;
+  const OnGrid g = ToGrid(run, m.band, source);
+  e.grid = g.grid;
+  e.road_on_grid_m = nn::EstimateClosedLoop(m.network, g.features);
+  TieFrontRear(e.road_on_grid_m, e.grid, m.wheelbase_m);
+  e.road_m = ToRunPositions(e.grid, e.road_on_grid_m, run.x_m);
+  const Vec v = RunSpeed(run, source);
+  e.speed_min_m_per_s = v.minCoeff();
+  e.speed_max_m_per_s = v.maxCoeff();
+  // 2 % grace: a speed profile's ends are rarely exactly the trained range's.
+  if (e.speed_min_m_per_s < 0.98 * m.speed_min_m_per_s ||
+      e.speed_max_m_per_s > 1.02 * m.speed_max_m_per_s) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "WARNING: the run's speed %.3g..%.3g m/s leaves the model's trained range "
+                  "%.3g..%.3g m/s; the estimate there is an extrapolation",
+                  e.speed_min_m_per_s, e.speed_max_m_per_s, m.speed_min_m_per_s,
+                  m.speed_max_m_per_s);
+    e.warning = buf;
+  }
+  return e;
+}
+
+nlohmann::json FieldToJson(const FieldModel& m) {
+  return {{"format", kFieldFormat},
+          {"format_version", kFieldFormatVersion},
+          {"spacing_m", m.band.spacing_m},
+          {"band_min_cycle_per_m", m.band.band_min_cycle_per_m},
+          {"band_max_cycle_per_m", m.band.band_max_cycle_per_m},
+          {"wheelbase_m", m.wheelbase_m},
+          {"speed_min_m_per_s", m.speed_min_m_per_s},
+          {"speed_max_m_per_s", m.speed_max_m_per_s},
+          {"features", FeatureNames()},
+          {"network", nn::NarxToJson(m.network)}};
+}
+
+FieldModel FieldFromJson(const nlohmann::json& j, const std::string& source) {
+  io::RequireJsonFormat(j, source, kFieldFormat, kFieldFormatVersion);
+  auto number = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_number())
+      throw InputError({source, 0, key}, "missing or not a number");
+    const double v = j[key].get<double>();
+    if (!std::isfinite(v)) throw InputError({source, 0, key}, "not finite");
+    return v;
+  };
+  FieldModel m;
+  m.band.spacing_m = number("spacing_m");
+  m.band.band_min_cycle_per_m = number("band_min_cycle_per_m");
+  m.band.band_max_cycle_per_m = number("band_max_cycle_per_m");
+  m.wheelbase_m = number("wheelbase_m");
+  m.speed_min_m_per_s = number("speed_min_m_per_s");
+  m.speed_max_m_per_s = number("speed_max_m_per_s");
+  try {
+    m.band.Validate();
+  } catch (const InputError& e) {
+    throw InputError({source, 0, e.where().field}, e.bare_message());
+  }
+  if (!(m.wheelbase_m > 0) || !(m.speed_min_m_per_s > 0) ||
+      !(m.speed_max_m_per_s >= m.speed_min_m_per_s))
+    throw InputError({source, 0, "speed_min_m_per_s"}, "wheelbase and speed range must be > 0");
+  if (!j.contains("network")) throw InputError({source, 0, "network"}, "missing");
+  m.network = nn::NarxFromJson(j["network"], source);
+  if (m.network.input_channels != FeatureNames() ||
+      m.network.output_channels != nn::RoadChannelNames())
+    throw InputError({source, 0, "network.input_channels"},
+                     "the network's channels are not the field features and road_fl..road_rr");
+  return m;
+}
+
+void SaveField(const std::string& path, const FieldModel& model) {
+  model.network.Validate();
+  io::WriteJsonFile(path, FieldToJson(model));
+}
+
+FieldModel LoadField(const std::string& path) {
+  return FieldFromJson(io::ReadJsonFile(path), path);
+}
+
+bool IsFieldModelFile(const std::string& path) {
+  try {
+    const nlohmann::json j = io::ReadJsonFile(path);
+    return j.is_object() && j.contains("format") && j["format"] == kFieldFormat;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace roadprof::field

@@ -1,0 +1,110 @@
+#pragma once
+// The field estimator: one network for every speed, working in distance.
+//
+// A run (accelerations in time, the front axle's position x_m and speed v)
+// is moved to a regular distance grid (distance.h, bin means), where the
+// road lives and where the rear axle sees the front's road at a fixed lag
+// (the wheelbase), whatever the speed. Physics features per grid point:
+//   zw_*  the wheel accelerations divided by v^2 (~ d^2 z_wheel / dx^2),
+//         integrated twice in x over the target band: the wheel's own
+//         height, which follows the road below the wheel-hop mode;
+//   cw_*  a_wheel / v^2 band-passed: the local curvature, from which the
+//         tyre deflection (road minus wheel) follows;
+//   zb_*, cb_* the same for bounce, pitch and roll;
+//   speed the speed, so that one network covers the speed range (the
+//         wheel-hop and body modes sit at fixed frequencies, i.e. at
+//         wavelengths that scale with v).
+// A NARX network without feedback (nn/narx.h) maps a window of features
+// (input delays in grid samples, e.g. -10:5:10 = +-1 m) to the four wheels'
+// road heights in the target band; front and rear estimates of each track
+// are then averaged at the same road position (rear at x - wheelbase), as
+// the Kalman smoother ties them. The estimate goes back to the run's rows
+// by linear interpolation.
+//
+// The target band. Very long waves leave no acceleration (a road wave of
+// wavelength L at speed v excites (2 pi v / L)^2 z), so no estimator
+// recovers hills; the estimate targets wavelengths 0.5-40 m (0.025-2
+// cycle/m, the upper limit below the simulate anti-alias cut-off of 80 Hz
+// at 30 m/s and 200 Hz). IRI's band (about 1.3-30 m) is inside. Training
+// targets are the true profiles band-passed to it, and scores are taken in
+// it (study/field.h).
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "roadprof/common/types.h"
+#include "roadprof/field/distance.h"
+#include "roadprof/nn/narx.h"
+#include "roadprof/nn/narx_trainer.h"
+#include "roadprof/vehicle/simulate.h"
+
+namespace roadprof::field {
+
+struct TargetBand {
+  double spacing_m = 0.1;               // distance grid
+  double band_min_cycle_per_m = 0.025;  // 40 m waves
+  double band_max_cycle_per_m = 2.0;    // 0.5 m waves
+  void Validate() const;
+};
+
+// The feature columns, in order (15).
+std::vector<std::string> FeatureNames();
+
+// Features on `grid` from accelerations and speed already on the grid
+// ([g x 7] kAccChannels order, [g]).
+Mat Features(const Mat& acc_on_grid, const Vec& speed_on_grid, const TargetBand& band);
+
+// Speed per run row: the run's speed_m_per_s column when it has one, else
+// central differences of x_m over t_s (x = integral of v dt, so exact to
+// the sampling). Throws InputError (naming `source`) when the run has
+// neither, or a speed <= 0.
+Vec RunSpeed(const vehicle::Run& run, const std::string& source);
+
+struct FieldModel {
+  TargetBand band;
+  double wheelbase_m = 2.28;                            // front/rear tie
+  double speed_min_m_per_s = 0, speed_max_m_per_s = 0;  // trained range
+  nn::NarxModel network;  // inputs FeatureNames(), outputs road_fl..road_rr; rate = 1/spacing
+};
+
+inline constexpr const char* kFieldFormat = "roadprof-field";
+inline constexpr int kFieldFormatVersion = 1;
+nlohmann::json FieldToJson(const FieldModel& model);
+FieldModel FieldFromJson(const nlohmann::json& j, const std::string& source);
+void SaveField(const std::string& path, const FieldModel& model);
+FieldModel LoadField(const std::string& path);
+// True when the JSON file's "format" is kFieldFormat (peeks; false on any error).
+bool IsFieldModelFile(const std::string& path);
+
+// One training run: accelerations, x_m, speed and the true road (4 columns).
+struct FieldTrainOptions {
+  TargetBand band;
+  double wheelbase_m = 2.28;
+  double skip_m = 40;    // dropped at each end of every run (start-up, DFT edges)
+  nn::NarxOptions narx;  // input delays in grid samples; feedback must be empty
+  void Validate() const;
+};
+
+struct FieldTrainResult {
+  FieldModel model;
+  nn::NarxTrainResult network;
+};
+
+FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
+                            const std::vector<std::string>& names, const FieldTrainOptions& options,
+                            const nn::NarxEpochCallback& callback = {});
+
+struct FieldEstimate {
+  DistanceGrid grid;   // front-axle positions
+  Mat road_on_grid_m;  // [grid.size x 4], road under each wheel, front axle at grid x
+  Mat road_m;          // [n x 4] at the run's rows
+  double speed_min_m_per_s = 0, speed_max_m_per_s = 0;  // of the run
+  std::string warning;  // non-empty when the run's speed leaves the trained range
+};
+
+// Estimates from the run's accelerations and speed alone (never its road).
+FieldEstimate EstimateField(const FieldModel& model, const vehicle::Run& run,
+                            const std::string& source);
+
+}  // namespace roadprof::field
