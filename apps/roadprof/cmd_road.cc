@@ -1,17 +1,49 @@
-// roadprof road: synthesise an ISO 8608 random road profile.
+// roadprof road: synthesise an ISO 8608 random road profile, or convert a
+// measured one (--from: "x z" text, CSV or OpenCRG); writes a road CSV or,
+// for an --out ending in .crg, an OpenCRG file.
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/units.h"
 #include "roadprof/io/atomic_file.h"
+#include "roadprof/road/crg.h"
 #include "roadprof/road/iso8608.h"
+#include "roadprof/road/measured.h"
 #include "roadprof/road/profile.h"
 #include "roadprof/road/track_file.h"
 #include "roadprof/signal/stats.h"
+#include "roadprof/signal/welch.h"
 
 namespace {
+
+// "VL,VR": two finite numbers (m).
+std::pair<double, double> ParseOffsets(const std::string& text) {
+  const size_t comma = text.find(',');
+  double a = 0, b = 0;
+  auto parse = [](std::string s, double& v) {
+    try {
+      size_t used = 0;
+      v = std::stod(s, &used);
+      while (used < s.size() && s[used] == ' ') ++used;
+      return used == s.size() && std::isfinite(v);
+    } catch (const std::exception&) {
+      return false;
+    }
+  };
+  if (comma == std::string::npos || !parse(text.substr(0, comma), a) ||
+      !parse(text.substr(comma + 1), b))
+    throw roadprof::InputError(
+        {"", 0, "--offsets"},
+        "expected VL,VR (two finite numbers, m), got " + roadprof::QuoteForMessage(text));
+  if (!(std::abs(a - b) >= 1e-6))
+    throw roadprof::InputError({"", 0, "--offsets"}, "the left and right offsets must differ");
+  return {a, b};
+}
 
 struct RoadArgs {
   std::string road_class;
@@ -25,7 +57,27 @@ struct RoadArgs {
   std::string amplitudes = "random";
   std::uint64_t seed = 1;
   std::string out;
+  std::string from;
+  std::string offsets = "0.725,-0.725";
+  std::string detrend = "none";
+  std::string column;
+  double right_shift_m = 0.0;
+  std::string crg_format = "KDBI";
 };
+
+// Writes the road as a CSV, or as OpenCRG if the path ends in .crg.
+void WriteRoad(const RoadArgs& a, const roadprof::road::RoadProfile& r, const std::string& info) {
+  namespace rr = roadprof::road;
+  if (a.out.size() >= 4 && rr::LooksLikeCrg(a.out, "")) {
+    rr::CrgWriteOptions c;
+    c.format = rr::ParseCrgFormat(a.crg_format, "--crg-format");
+    std::tie(c.left_offset_m, c.right_offset_m) = ParseOffsets(a.offsets);
+    c.comments = {"roadprof road: " + info};
+    rr::WriteCrg(a.out, r, c);
+  } else {
+    rr::WriteRoadCsv(a.out, r, {"roadprof road: " + info});
+  }
+}
 
 void SetupRoad(CLI::App& app) {
   auto a = std::make_shared<RoadArgs>();
@@ -40,7 +92,11 @@ void SetupRoad(CLI::App& app) {
   app.add_option("--waviness", a->waviness, "waviness w of Gd(n) = Gd(n0)(n/n0)^-w, 1")
       ->capture_default_str();
   app.add_option("--length", a->length_m, "road length, m")->capture_default_str();
-  app.add_option("--spacing", a->spacing_m, "sample spacing, m")->capture_default_str();
+  auto* spacing = app.add_option(
+      "--spacing", a->spacing_m,
+      "sample spacing, m (with --from: default the source's own if even, else 0.05; uneven "
+      "sources are resampled by linear interpolation)");
+  spacing->capture_default_str();
   app.add_option("--band", a->band, "spatial-frequency band NMIN,NMAX, cycle/m")
       ->capture_default_str();
   app.add_option("--tracks", a->tracks, "1 (right = left) or 2 tracks")->capture_default_str();
@@ -56,12 +112,67 @@ void SetupRoad(CLI::App& app) {
   app.add_option("--seed", a->seed, "random seed, an integer in [0, 2^64-1] (same seed, same road)")
       ->capture_default_str();
   app.add_option("--out", a->out,
-                 "output road CSV x_m,left_m,right_m (m); - or /dev/stdout: standard output")
+                 "output road CSV x_m,left_m,right_m (m); - or /dev/stdout: standard output; "
+                 "a name ending in .crg: an OpenCRG file (--crg-format)")
       ->required();
+  auto* from = app.add_option(
+      "--from", a->from,
+      "convert a measured road instead of synthesising one: headerless text 'x z' or "
+      "'x left right' (m, '#' comments), a CSV with x_m (--column), or an OpenCRG .crg file "
+      "(LRFI, LDFI, KRBI, KDBI; straight flat reference line)");
+  from->excludes(cls);
+  from->excludes(gd);
+  app.add_option("--offsets", a->offsets,
+                 "OpenCRG lateral positions VL,VR of the left and right tracks, m (OpenCRG's v: "
+                 "positive to the left of the reference line); also the tracks' v when writing "
+                 ".crg")
+      ->capture_default_str();
+  app.add_option("--detrend", a->detrend,
+                 "with --from: none, mean or linear (least squares, per track, after resampling)")
+      ->capture_default_str();
+  app.add_option("--column", a->column,
+                 "with --from a CSV: LEFT[,RIGHT] profile columns, m (default left_m,right_m, or "
+                 "the only column besides x_m)");
+  app.add_option("--right-shift", a->right_shift_m,
+                 "with --from a one-track source: right track = the same profile this far on, m "
+                 "(the road ends that much earlier); 0: right = left")
+      ->capture_default_str();
+  app.add_option("--crg-format", a->crg_format,
+                 "data format of an --out .crg: KDBI (binary float64), KRBI (binary float32, "
+                 "OpenCRG's default), LDFI or LRFI (text)")
+      ->capture_default_str();
   app.footer(
       "Limits: Gd(n0) in 1e-4..1e6 (1e-6 m^3); at most 4e6 samples (length/spacing) per track, "
       "so that the file stays below the readers' 256 MiB input limit.");
-  app.callback([a] {
+  app.callback([a, spacing] {
+    if (!a->from.empty()) {
+      namespace rr = roadprof::road;
+      rr::MeasuredRoadOptions m;
+      if (spacing->count() > 0) m.spacing_m = a->spacing_m;
+      std::tie(m.left_offset_m, m.right_offset_m) = ParseOffsets(a->offsets);
+      m.detrend = roadprof::signal::ParseDetrend(a->detrend, "--detrend");
+      m.right_shift_m = a->right_shift_m;
+      if (!a->column.empty()) {
+        const size_t comma = a->column.find(',');
+        m.columns.push_back(a->column.substr(0, comma));
+        if (comma != std::string::npos) m.columns.push_back(a->column.substr(comma + 1));
+      }
+      rr::MeasuredRoadInfo info;
+      rr::RoadProfile r;
+      try {
+        r = rr::ReadMeasuredRoad(a->from, m, &info);
+      } catch (const roadprof::InputError& e) {
+        if (!e.where().file.empty()) throw;
+        throw roadprof::InputError({"", 0, roadprof::cli::OptionName(e.where().field)},
+                                   e.bare_message());
+      }
+      WriteRoad(*a, r, info.description);
+      std::FILE* log = roadprof::io::ResolveOutput(a->out).to_stdout ? stderr : stdout;
+      std::fprintf(log, "%s\nwrote %s: %lld samples at %g m, x %.10g..%.10g m\n",
+                   info.description.c_str(), a->out.c_str(), static_cast<long long>(r.size()),
+                   r.spacing_m, r.x0_m, r.end_m());
+      return;
+    }
     roadprof::road::SynthesisOptions o;
     if (a->gd_n0_micro != 0.0) {
       if (!(a->gd_n0_micro > 0.0))
@@ -76,7 +187,8 @@ void SetupRoad(CLI::App& app) {
     } else if (!a->road_class.empty()) {
       o.road_class = a->road_class;
     } else {
-      throw roadprof::InputError({"", 0, "--class"}, "give --class A..H or --gd-n0 VALUE");
+      throw roadprof::InputError({"", 0, "--class"},
+                                 "give --class A..H or --gd-n0 VALUE (or --from FILE)");
     }
     o.waviness = a->waviness;
     o.length_m = a->length_m;
@@ -102,7 +214,7 @@ void SetupRoad(CLI::App& app) {
                   o.length_m, o.spacing_m, o.tracks, o.coherence_n_cpm,
                   roadprof::road::AmplitudesName(o.amplitudes).c_str(),
                   static_cast<unsigned long long>(o.seed));
-    roadprof::road::WriteRoadCsv(a->out, r, {std::string("roadprof road: ") + info});
+    WriteRoad(*a, r, info);
     // With the road on stdout, the summary goes to stderr.
     std::FILE* log = roadprof::io::ResolveOutput(a->out).to_stdout ? stderr : stdout;
     std::fprintf(log,
@@ -115,4 +227,7 @@ void SetupRoad(CLI::App& app) {
 
 }  // namespace
 
-ROADPROF_COMMAND(20, "road", "Synthesise an ISO 8608 random road profile (two tracks)", SetupRoad);
+ROADPROF_COMMAND(20, "road",
+                 "Synthesise an ISO 8608 random road profile (two tracks), or convert a measured "
+                 "one (--from text, CSV or OpenCRG)",
+                 SetupRoad);
