@@ -57,6 +57,26 @@ static void BM_Iri(benchmark::State& state) {
 }
 BENCHMARK(BM_Iri)->Unit(benchmark::kMillisecond);
 
+// The exact piecewise-linear IRI of the same 10 km track, at its even
+// positions (0) and with every position moved by up to +-40 % of a step (1).
+static void BM_IriUneven(benchmark::State& state) {
+  rr::SynthesisOptions o;
+  o.road_class = "C";
+  o.length_m = 10000;
+  o.tracks = 1;
+  const rr::RoadProfile r = rr::SynthesizeRoad(o);
+  roadprof::Vec x = r.x_m();
+  if (state.range(0) == 1)
+    for (Eigen::Index i = 1; i + 1 < x.size(); ++i)
+      x[i] += 0.4 * std::sin(1e3 * static_cast<double>(i)) * r.spacing_m;
+  for (auto _ : state) {
+    const auto segs = rr::ComputeIriUneven(x, r.left_m, rr::IriOptions{});
+    benchmark::DoNotOptimize(segs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * r.size());
+}
+BENCHMARK(BM_IriUneven)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // Measured roads in (roadprof road --from): a 10 km profile at 0.05 m
 // (200 001 samples) as a road CSV (the baseline), as "x z" text, as uneven
 // text (resampled), and as OpenCRG KRBI and LDFI files.

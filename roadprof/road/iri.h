@@ -53,6 +53,7 @@ struct GoldenCar {
 struct IriOptions {
   double segment_m = 100.0;        // segment length, > 0
   double start_m = NAN;            // start of the first segment; NaN: the first sample
+  double step_m = NAN;             // distance between segment starts; NaN: segment_m (consecutive)
   double moving_average_m = 0.25;  // base of the moving average (0: none)
   double init_length_m = 11.0;     // initial slope taken over this distance
   GoldenCar car;
@@ -75,6 +76,24 @@ inline constexpr double kMaxIriSegments = 1e6;
 // chainage (1e7 m) gives the same result as one that starts at 0.
 std::vector<IriSegment> ComputeIri(const Vec& height_m, double x0_m, double spacing_m,
                                    const IriOptions& options);
+
+// IRI per segment of a profile sampled at any increasing positions x_m,
+// taken as piecewise linear between its samples (Sroubek, Sorel and Zak,
+// "Precise International Roughness Index Calculation", Int. J. Pavement Res.
+// Technol., 2021): the moving average of base b of the piecewise-linear
+// profile has the slope s(x) = (y(x + b/2) - y(x - b/2)) / b, itself
+// piecewise linear with breakpoints at the samples +-b/2 (without averaging,
+// s is the profile's slope, constant between samples). Over each piece the
+// golden car's response to the linear input is exact (modal form: e^{lambda t}
+// and its first two integrals, no series truncation beyond 1e-16, no ODE
+// solver). IRI is the integral of |Z1 - Z3| over the segment divided by its
+// length, the integral taken by the exact rule for a linear |.| over
+// sub-steps of at most 2 cm. Segments start at start_m + k step_m
+// (overlapping if step_m < segment_m); the simulation runs once, from the
+// first segment's start, initialised as ComputeIri. The profile is extended
+// linearly by its end slopes for the moving average near its ends.
+std::vector<IriSegment> ComputeIriUneven(const Vec& x_m, const Vec& height_m,
+                                         const IriOptions& options);
 
 // Steady-state IRI (m/km) of the sinusoid y = a sin(2 pi x / wavelength), from
 // the golden car's frequency response: (2/pi) |H(i omega)| (2 pi a / wavelength),

@@ -149,7 +149,7 @@ ProfileSamples ReadProfileSamples(const std::string& path, const MeasuredRoadOpt
       throw InputError({path, DataLines(text).empty() ? 0 : DataLines(text)[0], ""},
                        "headerless text needs 2 columns (x z) or 3 (x left right), found " +
                            std::to_string(ncol));
-    if (!o.columns.empty())
+    if (!o.columns.empty() && o.columns_for_text)
       throw InputError({path, 0, "--column"}, "headerless text has no column names");
     const Mat m = io::ParseNumericText(text, path, ncol);
     s.format = ncol == 2 ? "x z text" : "x left right text";

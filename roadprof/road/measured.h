@@ -35,6 +35,7 @@ struct MeasuredRoadOptions {
   double left_offset_m = 0.725;  // CRG: v of the left track, m (v > 0 is left)
   double right_offset_m = -0.725;
   std::vector<std::string> columns;  // CSV: LEFT[,RIGHT]; empty: left_m,right_m or the only one
+  bool columns_for_text = true;      // false: `columns` is ignored for headerless text
   signal::Detrend detrend = signal::Detrend::kNone;
   double right_shift_m = 0.0;  // one-track sources: right(x) = left(x + shift); 0: right = left
   void Validate() const;

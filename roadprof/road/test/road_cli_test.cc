@@ -125,7 +125,8 @@ TEST(RoadCliTest, RefusesBadInput) {
        {"in.csv:5:", "field 'x_m'", "uneven spacing"}},
       {"uneven text profile",
        "0 0\n0.25 0\n0.6 0\n0.75 0\n",
-       {"iri", "--in", "{IN}", "--out", "{OUT}"},
+       // (iri reads uneven profiles; --method astm does not.)
+       {"iri", "--in", "{IN}", "--method", "astm", "--out", "{OUT}"},
        {"in.csv:3:", "column 1", "uneven"}},
       {"bad text cell",
        "0 0\n0.25 x\n",
