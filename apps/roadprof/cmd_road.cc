@@ -141,6 +141,13 @@ void SetupRoad(CLI::App& app) {
                  "data format of an --out .crg: KDBI (binary float64), KRBI (binary float32, "
                  "OpenCRG's default), LDFI or LRFI (text)")
       ->capture_default_str();
+  // Synthesis options mean nothing for a converted road, and the conversion
+  // options nothing for a synthesised one: refused, not ignored.
+  for (const char* name :
+       {"--waviness", "--length", "--band", "--tracks", "--coherence", "--amplitudes", "--seed"})
+    from->excludes(app.get_option(name));
+  for (const char* name : {"--detrend", "--column", "--right-shift"})
+    app.get_option(name)->needs(from);
   app.footer(
       "Limits: Gd(n0) in 1e-4..1e6 (1e-6 m^3); at most 4e6 samples (length/spacing) per track, "
       "so that the file stays below the readers' 256 MiB input limit.");

@@ -26,8 +26,9 @@
 //  - initialisation: Z1 = Z3 = (y(x_start + 11 m) - y(x_start)) / 11 m,
 //    Z2 = Z4 = 0 (the slope over the first 11 m, about 0.5 s at 80 km/h).
 // The simulation runs continuously from the start position; segments of
-// length L follow each other from the start and only whole segments are
-// reported. A segment boundary between two samples splits that step (exact
+// length L start every step_m (default L: consecutive; shorter: overlapping,
+// each the sum of the pieces between all segment boundaries) and only whole
+// segments are reported. A segment boundary between two samples splits that step (exact
 // transition for the shorter step, heights linearly interpolated), as in the
 // reference implementation of Sroubek and Sorel (Int. J. Pavement Res.
 // Technol., 2021), whose results for data/profile_1.txt this matches.

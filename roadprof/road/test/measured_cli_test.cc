@@ -89,6 +89,9 @@ TEST(MeasuredCliTest, HelpNamesTheNewOptions) {
   for (const char* s : {"--from", "--offsets TEXT=0.725,-0.725", "--detrend TEXT=none",
                         "--right-shift", "--crg-format TEXT=KDBI", "OpenCRG"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  // Synthesis options with --from, and conversion options without it, are refused.
+  EXPECT_EQ(RunCli({"road", "--from", kProfile1, "--length", "5", "--out", "-"}).exit_code, 2);
+  EXPECT_EQ(RunCli({"road", "--class", "C", "--detrend", "linear", "--out", "-"}).exit_code, 2);
 }
 
 TEST(MeasuredCliTest, RefusesBadInput) {
