@@ -134,8 +134,8 @@ ProfileSamples ReadProfileSamples(const std::string& path, const MeasuredRoadOpt
     s.x_m = g.u_m;
     s.left_m = CrgTrack(g, o.left_offset_m, "--offsets (left)");
     s.right_m = CrgTrack(g, o.right_offset_m, "--offsets (right)");
-    s.left_name = "v = " + FormatNumber(o.left_offset_m) + " m";
-    s.right_name = "v = " + FormatNumber(o.right_offset_m) + " m";
+    s.left_name = "CRG v = " + FormatNumber(o.left_offset_m) + " m";
+    s.right_name = "CRG v = " + FormatNumber(o.right_offset_m) + " m";
     s.line_of_row = g.line_of_row;
     CheckSamples(s, "u");
     return s;
