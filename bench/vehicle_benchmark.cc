@@ -5,6 +5,8 @@
 //   build/bench/bench_vehicle --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "roadprof/common/rng.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/vehicle/model.h"
@@ -48,6 +50,32 @@ void BM_SimulateJeep(benchmark::State& state) {
 }
 // 2.5 ms (the default), 1 ms, 0.5 ms (the internal step used is 1/(200 k)).
 BENCHMARK(BM_SimulateJeep)->Arg(10)->Arg(4)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The same road and step under a speed profile (issue 11.1: within a few
+// times the constant-speed cost): 202 rows 5 m apart, the speed swinging between 20
+// and 40 m/s every 100 m (mean 30 m/s, so about the same simulated time as
+// BM_SimulateJeep/10). Compare realtime_x.
+void BM_SimulateJeepSpeedProfile(benchmark::State& state) {
+  const auto road = RandomRoad(1000 + 2.28, 1);
+  const auto params = roadprof::vehicle::DefaultJeep();
+  roadprof::vehicle::SimulationOptions o;
+  roadprof::vehicle::SpeedProfile prof;
+  prof.x_m.resize(202);
+  prof.speed_m_per_s.resize(202);
+  for (int i = 0; i < 202; ++i) {
+    prof.x_m[i] = 5.0 * i;
+    prof.speed_m_per_s[i] = 30 + 10 * std::sin(2 * 3.141592653589793 * prof.x_m[i] / 100);
+  }
+  o.speed_profile = prof;
+  double simulated = 0;
+  for (auto _ : state) {
+    const auto run = roadprof::vehicle::Simulate(params, road, o);
+    benchmark::DoNotOptimize(run.acc.data());
+    simulated += run.t_s[run.t_s.size() - 1];
+  }
+  state.counters["realtime_x"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulateJeepSpeedProfile)->Unit(benchmark::kMillisecond);
 
 // The paper's class F test road (seed 104, band 0.1-1 cycle/m, 1000 m), the
 // roughest the study drives: tyre lift-off and stop contacts, so many

@@ -1,8 +1,11 @@
 // roadprof simulate: drive the vehicle over a road and record the seven
 // accelerations and the true road under each wheel (a run file).
+#include <charconv>
 #include <cstdio>
 #include <memory>
 #include <sstream>
+#include <string>
+#include <string_view>
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
@@ -18,10 +21,23 @@ struct SimulateArgs {
   std::string road;
   std::string vehicle;
   std::string out;
+  std::string speed = "30";  // m/s, or a speed profile CSV
   double start_m = 0;
   bool has_start = false;
   vehicle::SimulationOptions options;
 };
+
+// True (and `speed` set) when `text` is a number as a whole; otherwise it
+// names a speed profile file.
+bool ParseSpeed(const std::string& text, double& speed) {
+  std::string_view s = text;
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  double v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || s.empty()) return false;
+  speed = v;  // nan and inf parse, and Validate refuses them
+  return true;
+}
 
 void RunSimulate(const SimulateArgs& args) {
   const vehicle::VehicleParams params =
@@ -29,6 +45,8 @@ void RunSimulate(const SimulateArgs& args) {
   const road::RoadProfile road = road::ReadRoadCsv(args.road);
   vehicle::SimulationOptions options = args.options;
   if (args.has_start) options.start_m = args.start_m;
+  const bool speed_file = !ParseSpeed(args.speed, options.speed_m_per_s);
+  if (speed_file) options.speed_profile = vehicle::ReadSpeedProfileCsv(args.speed);
   try {
     options.Validate();
   } catch (const InputError& e) {
@@ -49,10 +67,14 @@ void RunSimulate(const SimulateArgs& args) {
   try {
     run = vehicle::Simulate(params, road, options);
   } catch (const InputError& e) {
-    if (!e.where().file.empty() || e.where().field != "x_m") throw;
-    // The road is too short: point at its file and last line.
-    const io::CsvTable t = io::ReadCsv(args.road);
-    throw InputError({args.road, t.LineOf(t.rows() - 1), "x_m"}, e.bare_message());
+    if (!e.where().file.empty()) throw;
+    // The road or the speed profile is too short: point at its file and
+    // last line.
+    const bool road = e.where().field == "x_m";
+    if (!road && e.where().field != "speed_profile") throw;
+    const std::string& file = road ? args.road : args.speed;
+    const io::CsvTable t = io::ReadCsv(file);
+    throw InputError({file, t.LineOf(t.rows() - 1), "x_m"}, e.bare_message());
   }
   auto g = [](double v) {
     std::ostringstream o;
@@ -65,8 +87,11 @@ void RunSimulate(const SimulateArgs& args) {
       "roadprof simulate: vehicle " + params.name +
           (args.vehicle.empty() ? " (built-in)" : " (" + args.vehicle + ")") + ", road " +
           args.road,
-      "speed_m_per_s " + g(options.speed_m_per_s) + ", rate_hz " + g(options.rate_hz) +
-          ", internal RK4 step " + g(1.0 / (options.rate_hz * run.internal_steps_per_sample)) +
+      (speed_file ? "speed profile " + args.speed + " (" + g(options.speed_profile->min_speed()) +
+                        "-" + g(options.speed_profile->max_speed()) + " m/s)"
+                  : "speed_m_per_s " + g(options.speed_m_per_s)) +
+          ", rate_hz " + g(options.rate_hz) + ", internal RK4 step " +
+          g(1.0 / (options.rate_hz * run.internal_steps_per_sample)) +
           " s with contact events located, accelerations as means over " +
           g(0.5 / options.rate_hz) + " s windows, anti-alias Butterworth order " +
           std::to_string(options.anti_alias_order) + " zero-phase at " +
@@ -89,12 +114,16 @@ void Setup(CLI::App& app) {
                  "Road CSV (x_m,left_m,right_m); left/right drive the "
                  "front wheels, delayed by the wheelbase the rear ones")
       ->required();
-  app.add_option("--out", args->out, "Run CSV to write (t_s,x_m,acc_*,road_*)")->required();
+  app.add_option("--out", args->out, "Run CSV to write (t_s,x_m,speed_m_per_s,acc_*,road_*)")
+      ->required();
   app.add_option("--vehicle", args->vehicle,
                  "Vehicle TOML file (default: the built-in jeep = data/vehicles/jeep.toml)");
-  app.add_option("--speed", o.speed_m_per_s,
-                 "Vehicle speed, m/s (a run may have at most 5e6 output samples and 2e8 "
-                 "internal steps)")
+  app.add_option("--speed", args->speed,
+                 "Vehicle speed: a number, m/s, or else a speed profile CSV file with columns "
+                 "x_m,speed_m_per_s (speed of the front axle at its distance x_m, linear "
+                 "between rows, covering the whole drive; speeds in (0, 100] m/s). A run may "
+                 "have at most 5e6 output samples and 2e8 internal steps")
+      ->type_name("NUMBER|FILE")
       ->capture_default_str();
   app.add_option("--rate", o.rate_hz, "Output sample rate, Hz")->capture_default_str();
   app.add_option(

@@ -3,22 +3,23 @@
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::nn {
 
 RunData ReadRunFile(const std::string& path, const std::vector<std::string>& inputs,
                     const std::vector<std::string>& outputs, bool require_outputs) {
   const io::CsvTable table = io::ReadCsv(path);
+  // The run file's one reader (issue 10.1) checks the table: t_s, the seven
+  // accelerations, speed > 0, road columns all four or none.
+  const vehicle::Run run = vehicle::RunFromCsvTable(table);
   RunData d;
   d.path = path;
   d.header_line = table.header_line;
-  d.t_s = table.Column(kTimeColumn);
-  if (table.rows() < 2)
-    throw InputError({path, table.header_line, std::string(kTimeColumn)},
-                     "needs at least 2 rows to know the sample rate");
-  const double dt = io::RequireUniformSpacing(table, kTimeColumn);
-  d.sample_rate_hz = 1.0 / dt;
-  if (table.Has(kDistanceColumn)) d.x_m = table.Column(kDistanceColumn);
+  d.t_s = run.t_s;
+  d.sample_rate_hz = 1.0 / io::RequireUniformSpacing(table, kTimeColumn);  // as before
+  d.x_m = run.x_m;
+  d.speed_m_per_s = run.speed_m_per_s;
   d.inputs.resize(table.rows(), static_cast<long>(inputs.size()));
   for (size_t c = 0; c < inputs.size(); ++c)
     d.inputs.col(static_cast<long>(c)) = table.Column(inputs[c]);

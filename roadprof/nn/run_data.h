@@ -1,9 +1,10 @@
 #pragma once
 // Reading the columns a NARX network needs from a run file (DESIGN.md,
-// "Files": t_s, x_m, acc_fl .. acc_roll, road_fl .. road_rr). Only t_s, the
-// optional x_m and the named input / output columns are read; other
-// columns are ignored. t_s must be uniformly spaced; its spacing gives the
-// sample rate.
+// "Files": t_s, x_m, speed_m_per_s, acc_fl .. acc_roll, road_fl .. road_rr).
+// The file is checked by the run file's one reader, vehicle::RunFromCsvTable
+// (t_s uniformly spaced, its spacing the sample rate; the seven acc_*
+// columns; speed > 0; road_* all four or none), then t_s, the optional x_m
+// and speed_m_per_s and the named input / output columns are taken.
 #include <string>
 #include <vector>
 
@@ -13,10 +14,11 @@ namespace roadprof::nn {
 
 struct RunData {
   std::string path;
-  Vec t_s;      // [n]
-  Vec x_m;      // [n], or empty if the file has no x_m column
-  Mat inputs;   // [n x inputs]
-  Mat outputs;  // [n x outputs], or n x 0 if not read
+  Vec t_s;            // [n]
+  Vec x_m;            // [n], or empty if the file has no x_m column
+  Vec speed_m_per_s;  // [n], or empty if the file has no speed_m_per_s column
+  Mat inputs;         // [n x inputs]
+  Mat outputs;        // [n x outputs], or n x 0 if not read
   double sample_rate_hz = 0.0;
   int header_line = 0;  // for messages
   long rows() const { return t_s.size(); }

@@ -17,15 +17,18 @@ namespace {
 namespace odeint = boost::numeric::odeint;
 using Stepper = odeint::runge_kutta4<State>;
 
-// The road under the four wheels at time t: front axle at x0 + v t, rear at
-// that minus the wheelbase. Bounds are checked before the loop.
+// The road under the four wheels at time t: front axle at drive->PositionAt(t)
+// (x0 + v t at constant speed), rear at that minus the wheelbase (a distance
+// lag), both moving at drive->SpeedAt(t). Bounds are checked before the loop.
 struct RoadUnderWheels {
   const double* left;
   const double* right;
   Eigen::Index n;
-  double x0, inv_dx, v, front_x0, wheelbase;
+  double x0, inv_dx;
+  const DriveKinematics* drive;
+  double wheelbase;
 
-  void Track(const double* z, double x, double& h, double& rate) const {
+  void Track(const double* z, double x, double v, double& h, double& rate) const {
     const double u = (x - x0) * inv_dx;
     Eigen::Index i = static_cast<Eigen::Index>(u);
     if (i < 0) i = 0;
@@ -37,11 +40,13 @@ struct RoadUnderWheels {
   }
   RoadInput At(double t) const {
     RoadInput r;
-    const double xf = front_x0 + v * t, xr = xf - wheelbase;
-    Track(left, xf, r.z_m[0], r.rate_m_per_s[0]);
-    Track(right, xf, r.z_m[1], r.rate_m_per_s[1]);
-    Track(left, xr, r.z_m[2], r.rate_m_per_s[2]);
-    Track(right, xr, r.z_m[3], r.rate_m_per_s[3]);
+    double xf, v;
+    drive->At(t, xf, v);
+    const double xr = xf - wheelbase;
+    Track(left, xf, v, r.z_m[0], r.rate_m_per_s[0]);
+    Track(right, xf, v, r.z_m[1], r.rate_m_per_s[1]);
+    Track(left, xr, v, r.z_m[2], r.rate_m_per_s[2]);
+    Track(right, xr, v, r.z_m[3], r.rate_m_per_s[3]);
     return r;
   }
 };
@@ -151,6 +156,7 @@ void SimulationOptions::Validate() const {
           "must be >= 0 m/s^2, got " + FormatNumber(noise_rms_m_per_s2));
   Require(std::isfinite(noise_rms_rad_per_s2), "noise_rms_rad_per_s2", "must be finite");
   if (start_m) Require(std::isfinite(*start_m), "start_m", "must be finite");
+  if (speed_profile) speed_profile->Validate();
   Require(std::isfinite(duration_s) && duration_s >= 0, "duration_s",
           "must be >= 0 s (0: the whole road), got " + FormatNumber(duration_s));
   Require(anti_alias_order >= 1 && anti_alias_order <= 16, "anti_alias_order",
@@ -167,30 +173,61 @@ double Run::rate_hz() const {
   return static_cast<double>(t_s.size() - 1) / (t_s[t_s.size() - 1] - t_s[0]);
 }
 
-Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
-             const SimulationOptions& options) {
-  options.Validate();
-  const RideModel model(params);
+namespace {
+
+void CheckRoad(const road::RoadProfile& road) {
   Require(road.size() >= 2 && road.right_m.size() == road.size(), "x_m",
           "the road needs at least two samples and equal left and right tracks");
   Require(road.spacing_m > 0 && std::isfinite(road.spacing_m), "x_m", "road spacing must be > 0");
   Require(road.left_m.allFinite() && road.right_m.allFinite(), "left_m",
           "road heights must be finite");
-
-  const double v = options.speed_m_per_s, wb = params.wheelbase_m;
-  const int p = StepsPerHalfWindow(options);
-  const int k = 4 * p;  // internal steps per output sample
-  const double h = 1.0 / (options.rate_hz * k);
-  const double front_x0 = options.start_m ? *options.start_m : road.x0_m + wb;
-  const double tol = 1e-9 * std::max(1.0, std::abs(road.end_m()));
   Require(road.left_m.cwiseAbs().maxCoeff() <= kMaxRoadHeight_m &&
               road.right_m.cwiseAbs().maxCoeff() <= kMaxRoadHeight_m,
           "left_m", "road heights must be within +-" + FormatNumber(kMaxRoadHeight_m) + " m");
-  // Size first (issue 9.5): a tiny speed or a huge road would ask for
-  // petabytes. Counted in double, so nothing overflows.
-  const double t_run = options.duration_s > 0 ? options.duration_s : (road.end_m() - front_x0) / v;
+}
+
+// What the run covers: the front axle's motion, the output samples and the
+// internal step.
+struct DrivePlan {
+  DriveKinematics drive;
+  double front_x0 = 0;
+  Eigen::Index n_out = 0;
+  int p = 1;  // internal steps per half averaging window
+  int k = 4;  // internal steps per output sample
+  double h = 0;
+};
+
+std::string SpeedText(const SimulationOptions& o) {
+  return o.speed_profile ? "the speed profile's " + FormatNumber(o.speed_profile->min_speed()) +
+                               "-" + FormatNumber(o.speed_profile->max_speed()) + " m/s"
+                         : FormatNumber(o.speed_m_per_s) + " m/s";
+}
+
+// Sizes the run before anything is allocated (issue 9.5: a tiny speed or a
+// huge road would ask for petabytes; counted in double, nothing overflows),
+// then checks that the road and the speed profile cover it.
+DrivePlan PlanDrive(const VehicleParams& params, const road::RoadProfile& road,
+                    const SimulationOptions& options) {
+  const double wb = params.wheelbase_m;
+  const double front_x0 = options.start_m ? *options.start_m : road.x0_m + wb;
+  const double tol = 1e-9 * std::max(1.0, std::abs(road.end_m()));
+  const SpeedProfile* profile = options.speed_profile ? &*options.speed_profile : nullptr;
+  if (profile && profile->x_m[0] > front_x0 + tol)
+    throw InputError({"", 0, "speed_profile"},
+                     "the speed profile starts at x = " + FormatNumber(profile->x_m[0]) +
+                         " m, after the drive's start (front axle at " + FormatNumber(front_x0) +
+                         " m)");
+  DrivePlan plan{profile ? DriveKinematics(front_x0, *profile)
+                         : DriveKinematics(front_x0, options.speed_m_per_s)};
+  plan.front_x0 = front_x0;
+  plan.p = StepsPerHalfWindow(options);
+  plan.k = 4 * plan.p;
+  plan.h = 1.0 / (options.rate_hz * plan.k);
+  const double t_run = options.duration_s > 0     ? options.duration_s
+                       : road.end_m() <= front_x0 ? -1.0
+                                                  : plan.drive.TimeAt(road.end_m());
   const double samples = t_run > 0 ? std::floor(t_run * options.rate_hz + 1e-9) + 1 : 0;
-  const double steps = samples * 4 * StepsPerHalfWindow(options);
+  const double steps = samples * plan.k;
   if (samples > kMaxOutputSamples || steps > kMaxInternalSteps)
     throw InputError({"", 0, "samples"},
                      "the run would have " + FormatNumber(samples) + " output samples (" +
@@ -199,43 +236,33 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
                          FormatNumber(kMaxOutputSamples) + " and " +
                          FormatNumber(kMaxInternalSteps) +
                          " (check --speed, --rate, --duration, --max-step and the road's length)");
-  const Eigen::Index n_out = static_cast<Eigen::Index>(samples);
-  const double t_last = static_cast<double>(n_out - 1) / options.rate_hz;
-  const double need_lo = front_x0 - wb, need_hi = front_x0 + v * std::max(t_last, 0.0);
-  if (n_out < 2 || need_lo < road.x0_m - tol || need_hi > road.end_m() + tol)
-    throw InputError({"", 0, "x_m"},
-                     "road too short for the run: it needs x from " + FormatNumber(need_lo) +
-                         " m (rear axle at the start) to " + FormatNumber(need_hi) +
-                         " m (front axle at the end, " + FormatNumber(std::max(t_last, 0.0)) +
-                         " s at " + FormatNumber(v) + " m/s), but covers [" +
-                         FormatNumber(road.x0_m) + ", " + FormatNumber(road.end_m()) + "] m");
+  plan.n_out = static_cast<Eigen::Index>(samples);
+  const double t_last = std::max(static_cast<double>(plan.n_out - 1) / options.rate_hz, 0.0);
+  const double need_lo = front_x0 - wb, need_hi = plan.drive.PositionAt(t_last);
+  if (plan.n_out < 2 || need_lo < road.x0_m - tol || need_hi > road.end_m() + tol)
+    throw InputError({"", 0, "x_m"}, "road too short for the run: it needs x from " +
+                                         FormatNumber(need_lo) + " m (rear axle at the start) to " +
+                                         FormatNumber(need_hi) + " m (front axle at the end, " +
+                                         FormatNumber(t_last) + " s at " + SpeedText(options) +
+                                         "), but covers [" + FormatNumber(road.x0_m) + ", " +
+                                         FormatNumber(road.end_m()) + "] m");
+  if (profile && profile->x_m[profile->x_m.size() - 1] < need_hi - tol)
+    throw InputError(
+        {"", 0, "speed_profile"},
+        "the speed profile ends at x = " + FormatNumber(profile->x_m[profile->x_m.size() - 1]) +
+            " m, before the drive's end (front axle at " + FormatNumber(need_hi) + " m)");
+  return plan;
+}
 
-  const RoadUnderWheels wheels{road.left_m.data(),
-                               road.right_m.data(),
-                               road.size(),
-                               road.x0_m,
-                               1.0 / road.spacing_m,
-                               v,
-                               front_x0,
-                               wb};
-  const Eigen::Index n_int = (n_out - 1) * k + 1;
-  // Window averages at twice the output rate, i.e. every 2p internal steps.
-  const Eigen::Index n_win = 2 * (n_out - 1) + 1;
-  const double window_s = 2 * p * h;
-
-  // All storage before the loop; the loop itself allocates nothing. The
-  // window averages go straight into the anti-alias filter's padded buffer.
-  const signal::SosFilter aa = signal::ButterworthLowPass(
-      options.anti_alias_order, options.anti_alias_cutoff_fraction * 0.5 / 2.0, 1.0);
-  const Eigen::Index pad = signal::FiltFiltPadding(aa, n_win);
-  signal::FilterRows raw(n_win + 2 * pad, 7);
-  Run run;
-  run.internal_steps_per_sample = k;
-  run.t_s.resize(n_out);
-  run.x_m.resize(n_out);
-  run.road.resize(n_out, 4);
-  run.tyre_force_N.resize(n_out, 4);
-  run.deflection_m.resize(n_out, 4);
+// The integration loop: RK4 with located events; at every output instant the
+// time, position, speed, road and diagnostics go into `run`, and the window
+// means of the accelerations into the filter's padded buffer `raw`. All
+// storage is allocated by the caller: the loop allocates nothing.
+long Integrate(const RideModel& model, const RoadUnderWheels& wheels, const DrivePlan& plan,
+               double rate_hz, Eigen::Index pad, signal::FilterRows& raw, Run& run) {
+  const int p = plan.p, k = plan.k;
+  const double h = plan.h, window_s = 2 * p * h;
+  const Eigen::Index n_out = plan.n_out, n_int = (n_out - 1) * k + 1;
   State x = model.Equilibrium(wheels.At(0.0));
   State dxdt;
   model.Derivative(x, wheels.At(0.0), dxdt);
@@ -260,8 +287,8 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
     if (i % k == 0) {
       const Eigen::Index j = i / k;
       const RoadInput r = wheels.At(t);
-      run.t_s[j] = static_cast<double>(j) / options.rate_hz;
-      run.x_m[j] = front_x0 + v * run.t_s[j];
+      run.t_s[j] = static_cast<double>(j) / rate_hz;
+      plan.drive.At(run.t_s[j], run.x_m[j], run.speed_m_per_s[j]);
       const auto tf = model.TyreForces(x, r);
       const auto d = model.Deflections(x);
       for (int c = 0; c < 4; ++c) {
@@ -275,11 +302,15 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
     }
     if (i + 1 < n_int) stepper.Step(x, dxdt, t, h);
   }
+  return stepper.events();
+}
 
-  // The window mean has the response sinc(f T) (T the window); a three-tap
-  // correction flattens it in the band (|error| < 3e-4 below 0.15 / T, i.e.
-  // 30 Hz at 200 Hz output), then the zero-phase Butterworth and every
-  // second sample.
+// The window mean has the response sinc(f T) (T the window); a three-tap
+// correction flattens it in the band (|error| < 3e-4 below 0.15 / T, i.e.
+// 30 Hz at 200 Hz output), then the zero-phase Butterworth and every
+// second sample.
+void FilterAndDecimate(const signal::SosFilter& aa, Eigen::Index pad, Eigen::Index n_win,
+                       signal::FilterRows& raw, Run& run) {
   {
     Eigen::Matrix<double, 1, 7> prev = raw.row(pad), cur;
     for (Eigen::Index m = 1; m + 1 < n_win; ++m) {
@@ -289,25 +320,58 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
     }
   }
   signal::FiltFiltPaddedRows(aa, raw, pad, n_win);
+  const Eigen::Index n_out = run.t_s.size();
   run.acc.resize(n_out, 7);
   for (Eigen::Index j = 0; j < n_out; ++j) run.acc.row(j) = raw.row(pad + 2 * j);
-  run.located_events = stepper.events();
+}
+
+void AddSensorNoise(const SimulationOptions& options, Mat& acc) {
+  if (!(options.noise_rms_m_per_s2 > 0 || options.noise_rms_rad_per_s2 > 0)) return;
+  const double angular =
+      options.noise_rms_rad_per_s2 < 0 ? options.noise_rms_m_per_s2 : options.noise_rms_rad_per_s2;
+  for (int c = 0; c < 7; ++c) {
+    Rng rng(Rng::Derive(options.seed, static_cast<std::uint64_t>(c)));
+    const double sigma = c < 5 ? options.noise_rms_m_per_s2 : angular;
+    for (Eigen::Index i = 0; i < acc.rows(); ++i) acc(i, c) += sigma * rng.Normal();
+  }
+}
+
+}  // namespace
+
+Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
+             const SimulationOptions& options) {
+  options.Validate();
+  const RideModel model(params);
+  CheckRoad(road);
+  const DrivePlan plan = PlanDrive(params, road, options);
+  const RoadUnderWheels wheels{road.left_m.data(), road.right_m.data(),  road.size(),
+                               road.x0_m,          1.0 / road.spacing_m, &plan.drive,
+                               params.wheelbase_m};
+  const Eigen::Index n_out = plan.n_out;
+  // Window averages at twice the output rate, i.e. every 2p internal steps.
+  const Eigen::Index n_win = 2 * (n_out - 1) + 1;
+  const signal::SosFilter aa = signal::ButterworthLowPass(
+      options.anti_alias_order, options.anti_alias_cutoff_fraction * 0.5 / 2.0, 1.0);
+  const Eigen::Index pad = signal::FiltFiltPadding(aa, n_win);
+  signal::FilterRows raw(n_win + 2 * pad, 7);
+  Run run;
+  run.internal_steps_per_sample = plan.k;
+  run.t_s.resize(n_out);
+  run.x_m.resize(n_out);
+  run.speed_m_per_s.resize(n_out);
+  run.road.resize(n_out, 4);
+  run.tyre_force_N.resize(n_out, 4);
+  run.deflection_m.resize(n_out, 4);
+  run.located_events = Integrate(model, wheels, plan, options.rate_hz, pad, raw, run);
+  FilterAndDecimate(aa, pad, n_win, raw, run);
   // Never write a non-finite number (issue 9.6): say what caused it.
   if (!run.acc.allFinite())
     throw InputError({"", 0, "vehicle"},
                      "the simulation of vehicle '" + params.name +
                          "' gave non-finite accelerations: its parameters make the model "
                          "unstable at the internal step " +
-                         FormatNumber(h) + " s (try a smaller --max-step) or are implausible");
-  if (options.noise_rms_m_per_s2 > 0 || options.noise_rms_rad_per_s2 > 0) {
-    const double angular = options.noise_rms_rad_per_s2 < 0 ? options.noise_rms_m_per_s2
-                                                            : options.noise_rms_rad_per_s2;
-    for (int c = 0; c < 7; ++c) {
-      Rng rng(Rng::Derive(options.seed, static_cast<std::uint64_t>(c)));
-      const double sigma = c < 5 ? options.noise_rms_m_per_s2 : angular;
-      for (Eigen::Index i = 0; i < n_out; ++i) run.acc(i, c) += sigma * rng.Normal();
-    }
-  }
+                         FormatNumber(plan.h) + " s (try a smaller --max-step) or are implausible");
+  AddSensorNoise(options, run.acc);
   return run;
 }
 
@@ -352,8 +416,10 @@ void WriteRunCsv(const std::string& path, const Run& run,
   const Eigen::Index n = run.t_s.size();
   const bool with_road = run.road.cols() == 4;
   const bool with_x = run.x_m.size() == n;
+  const bool with_speed = run.speed_m_per_s.size() == n;
   std::vector<std::string> names{std::string(kTimeColumn)};
   if (with_x) names.emplace_back(kDistanceColumn);
+  if (with_speed) names.emplace_back(kSpeedColumn);
   for (auto c : kAccChannels) names.emplace_back(c);
   if (with_road)
     for (auto c : kRoadChannels) names.emplace_back(c);
@@ -361,20 +427,29 @@ void WriteRunCsv(const std::string& path, const Run& run,
   Eigen::Index col = 0;
   m.col(col++) = run.t_s;
   if (with_x) m.col(col++) = run.x_m;
+  if (with_speed) m.col(col++) = run.speed_m_per_s;
   m.middleCols(col, 7) = run.acc;
   col += 7;
   if (with_road) m.middleCols(col, 4) = run.road;
   io::WriteCsv(path, names, m, comments);
 }
 
-Run ReadRunCsv(const std::string& path) {
-  const io::CsvTable t = io::ReadCsv(path);
+Run RunFromCsvTable(const io::CsvTable& t) {
+  const std::string& path = t.source;
   Run run;
   run.t_s = t.Column(kTimeColumn);
   if (t.rows() < 2)
-    throw InputError({path, t.header_line, std::string(kTimeColumn)}, "need at least two samples");
+    throw InputError({path, t.header_line, std::string(kTimeColumn)},
+                     "needs at least two rows (samples) to know the sample rate");
   io::RequireUniformSpacing(t, kTimeColumn);
   if (t.Has(kDistanceColumn)) run.x_m = t.Column(kDistanceColumn);
+  if (t.Has(kSpeedColumn)) {
+    run.speed_m_per_s = t.Column(kSpeedColumn);
+    for (int i = 0; i < t.rows(); ++i)
+      if (!(run.speed_m_per_s[i] > 0))  // the parser has refused non-finite cells
+        throw InputError({path, t.LineOf(i), std::string(kSpeedColumn)},
+                         "must be > 0 m/s, got " + FormatNumber(run.speed_m_per_s[i]));
+  }
   run.acc.resize(t.rows(), 7);
   for (int c = 0; c < 7; ++c) run.acc.col(c) = t.Column(kAccChannels[c]);
   int road_cols = 0;
@@ -388,5 +463,7 @@ Run ReadRunCsv(const std::string& path) {
   }
   return run;
 }
+
+Run ReadRunCsv(const std::string& path) { return RunFromCsvTable(io::ReadCsv(path)); }
 
 }  // namespace roadprof::vehicle

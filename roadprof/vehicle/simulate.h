@@ -2,13 +2,22 @@
 // Driving the ride model over a road: time integration, sampling and the
 // run file.
 //
-// Kinematics. The vehicle drives at constant speed v. The front axle is at
-// x_f(t) = x_start + v t, the rear one at x_f(t) - wheelbase, so the rear
-// wheels see the front tracks delayed by exactly wheelbase / v. By default
-// the run starts with the rear axle on the first road sample and ends when
-// the front axle reaches the last one; a road too short for the requested
-// run is an InputError, never zero padding. The road is linear between its
-// samples; its rate under a wheel is v times the local slope.
+// Kinematics. The vehicle drives at a constant speed v or under a speed
+// profile v(x) of the front axle's distance (speed_profile.h: dx/dt = v(x)
+// solved exactly per profile interval, so x(t) carries no integration
+// error; at constant speed x_f(t) = x_start + v t, the same numbers as
+// before speed profiles existed). The rear axle is at x_f(t) - wheelbase:
+// the rear wheels see the front tracks a wheelbase later in distance (at
+// constant speed exactly wheelbase / v later in time). Both axles move at
+// v(t), so the road's rate under a wheel is v(t) times the local slope. Left
+// out: the pitch (and load transfer) that longitudinal acceleration causes
+// (m a h / wheelbase moves from the rear axle to the front, h the CG height,
+// which the model does not have): with h = 0.6 m about 5 % of a static axle
+// load per m/s^2, but it changes as slowly as the speed does, so it tilts the
+// body quasi-statically, well below the 1-20 Hz band of the ride outputs. By default the run starts
+// with the rear axle on the first road sample and ends when the front axle reaches the last one; a
+// road too short for the requested run is an InputError, never zero padding. The road is linear
+// between its samples.
 //
 // Start. The vehicle starts in static equilibrium on the road heights under
 // its wheels at t = 0 (RideModel::Equilibrium), so there is no gravity
@@ -38,9 +47,11 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
+#include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
 #include "roadprof/vehicle/model.h"
 #include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/speed_profile.h"
 
 namespace roadprof::vehicle {
 
@@ -50,9 +61,14 @@ inline constexpr double kMaxOutputSamples = 5e6;
 inline constexpr double kMaxInternalSteps = 2e8;
 inline constexpr double kMaxRoadHeight_m = 1000;
 
+inline constexpr std::string_view kSpeedColumn = "speed_m_per_s";
+
 struct SimulationOptions {
-  double speed_m_per_s = 30;  // the paper's 30 m/s
-  double rate_hz = 200;       // output sample rate
+  double speed_m_per_s = 30;  // the paper's 30 m/s; in (0, 100]
+  // When set, replaces speed_m_per_s: speed as a function of the front
+  // axle's distance. It must cover the drive from its start to its end.
+  std::optional<SpeedProfile> speed_profile;
+  double rate_hz = 200;  // output sample rate
   // Largest internal RK4 step; the step used is 1 / (rate_hz * k) for the
   // smallest multiple k of 4 that meets this bound (1.25 ms at 200 Hz).
   double max_step_s = 1.25e-3;
@@ -76,10 +92,11 @@ struct SimulationOptions {
 
 // A simulated (or read) run, sampled at rate_hz.
 struct Run {
-  Vec t_s;   // [n] time from the start, s
-  Vec x_m;   // [n] front axle position on the road, m (empty if not in a file)
-  Mat acc;   // [n x 7] accelerations, roadprof::kAccChannels order
-  Mat road;  // [n x 4] true road heights, kRoadChannels order (0 columns if absent)
+  Vec t_s;            // [n] time from the start, s
+  Vec x_m;            // [n] front axle position on the road, m (empty if not in a file)
+  Vec speed_m_per_s;  // [n] front axle speed, m/s (empty if not in a file)
+  Mat acc;            // [n x 7] accelerations, roadprof::kAccChannels order
+  Mat road;           // [n x 4] true road heights, kRoadChannels order (0 columns if absent)
   // Diagnostics of a simulation (not written to the run file), at the output
   // instants, unfiltered: tyre forces (N) and suspension compressions from
   // static at the springs (m), fl fr rl rr.
@@ -108,13 +125,19 @@ struct FreeResponse {
 FreeResponse SimulateFree(const VehicleParams& params, const State& offset, double step_s,
                           int steps, int record_every = 1);
 
-// Run file: t_s,x_m,acc_fl..acc_roll,road_fl..road_rr (road columns only if
-// run.road has 4 columns), '#' comments at the top; written atomically.
+// Run file: t_s,x_m,speed_m_per_s,acc_fl..acc_roll,road_fl..road_rr (x_m and
+// speed_m_per_s when run has them, as every simulated run does; the road
+// columns when run.road has 4 columns), '#' comments at the top; written
+// atomically.
 void WriteRunCsv(const std::string& path, const Run& run,
                  const std::vector<std::string>& comments = {});
-// Reads a run file: t_s (increasing, evenly spaced) and the seven acc_*
-// columns are required; x_m and the four road_* columns are optional (all
-// four or none). Errors name the file, line and column.
+// Reads a run file: t_s (at least two rows, increasing, evenly spaced) and
+// the seven acc_* columns are required; x_m, speed_m_per_s (> 0; files
+// written before it existed have none) and the four road_* columns (all four
+// or none) are optional. Errors name the file, line and column. The one
+// reader of the format: nn::ReadRunFile uses RunFromCsvTable too.
 Run ReadRunCsv(const std::string& path);
+// The same on a parsed table (table.source names the file in messages).
+Run RunFromCsvTable(const io::CsvTable& table);
 
 }  // namespace roadprof::vehicle

@@ -360,7 +360,7 @@ TEST(CliHelpTest, EveryCommandShowsDefaultsAndUnits) {
       {"classify", {"--band", "cycle/m"}},
       {"iri", {"m/km"}},
       {"vehicle", {"--vehicle", "TOML"}},
-      {"simulate", {"--speed FLOAT=30", "m/s", "--rate FLOAT=200", "Hz"}},
+      {"simulate", {"--speed NUMBER|FILE=30", "m/s", "--rate FLOAT=200", "Hz"}},
       {"train", {"--epochs INT=1000", "--input-delays TEXT=-20:2:20", "--skip-s FLOAT=0", ", s"}},
       {"estimate", {"--model", "--open-loop"}},
       {"evaluate", {"--band TEXT=0.1,1", "cycle/m", "--skip-m FLOAT=0", ", m"}},

@@ -131,7 +131,8 @@ TEST(SimulateCliTest, WritesARunFile) {
   EXPECT_EQ(run.road.cols(), 4);
   EXPECT_NEAR(run.x_m[run.x_m.size() - 1], 100.0, 0.2);
   const std::string text = roadprof::testing::Slurp(dir.File("run.csv"));
-  EXPECT_NE(text.find("t_s,x_m,acc_fl,acc_fr,acc_rl,acc_rr,acc_bounce,acc_pitch,acc_roll,road_fl,"
+  EXPECT_NE(text.find("t_s,x_m,speed_m_per_s,acc_fl,acc_fr,acc_rl,acc_rr,acc_bounce,acc_pitch,"
+                      "acc_roll,road_fl,"
                       "road_fr,road_rl,road_rr\n"),
             std::string::npos);
   EXPECT_EQ(dir.List().size(), 2u);  // road.csv, run.csv: no temporaries left
