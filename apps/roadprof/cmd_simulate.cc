@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/variant_options.h"
 #include "roadprof/common/error.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
@@ -25,6 +26,7 @@ struct SimulateArgs {
   double start_m = 0;
   bool has_start = false;
   vehicle::SimulationOptions options;
+  VariantArgs variant;
 };
 
 // True (and `speed` set) when `text` is a number as a whole; otherwise it
@@ -40,8 +42,10 @@ bool ParseSpeed(const std::string& text, double& speed) {
 }
 
 void RunSimulate(const SimulateArgs& args) {
-  const vehicle::VehicleParams params =
-      args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle);
+  vehicle::Variant variant;
+  const vehicle::VehicleParams params = ApplyVariantOptions(
+      args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle),
+      args.variant, &variant);
   const road::RoadProfile road = road::ReadRoadCsv(args.road);
   vehicle::SimulationOptions options = args.options;
   if (args.has_start) options.start_m = args.start_m;
@@ -145,6 +149,7 @@ void Setup(CLI::App& app) {
   app.add_option("--duration", o.duration_s,
                  "Run length, s (0: until the front axle reaches the road's end)")
       ->capture_default_str();
+  AddVariantOptions(app, args->variant);
   app.callback([args] { RunSimulate(*args); });
 }
 

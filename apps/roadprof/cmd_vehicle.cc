@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/variant_options.h"
 #include "roadprof/common/units.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/vehicle/force_elements.h"
@@ -19,6 +20,7 @@ namespace {
 struct VehicleArgs {
   std::string vehicle;
   std::string json;
+  VariantArgs variant;
 };
 
 nlohmann::json CurveJson(const vehicle::CurveParams& c) {
@@ -38,9 +40,37 @@ nlohmann::json AxleJson(const vehicle::AxleParams& a) {
           {"rebound_travel_m", a.rebound_travel_m}};
 }
 
+// What a variant changed: axle loads, sprung mass and CG, inertias, stop
+// travels, before -> after.
+std::string VariantChanges(const vehicle::VehicleParams& b, const vehicle::VehicleParams& p,
+                           const vehicle::Variant& v) {
+  const vehicle::VehicleStatics s0 = vehicle::Statics(b), s1 = vehicle::Statics(p);
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "  variant: %s\n"
+                "    axle loads front %.1f -> %.1f kg, rear %.1f -> %.1f kg; sprung mass %.1f -> "
+                "%.1f kg\n"
+                "    centre of gravity behind the front axle: whole vehicle %.4f -> %.4f m, "
+                "sprung body %.4f -> %.4f m\n"
+                "    inertias pitch %.1f -> %.1f, roll %.1f -> %.1f kg m^2\n"
+                "    static spring deflection front %.4f -> %.4f m, rear %.4f -> %.4f m; bump "
+                "travel front %.4f -> %.4f m, rear %.4f -> %.4f m\n",
+                v.Describe().c_str(), b.front.load_mass_kg, p.front.load_mass_kg,
+                b.rear.load_mass_kg, p.rear.load_mass_kg, s0.sprung_mass_kg, s1.sprung_mass_kg,
+                s0.cg_to_front_axle_m, s1.cg_to_front_axle_m, s0.sprung_cg_to_front_axle_m,
+                s1.sprung_cg_to_front_axle_m, b.pitch_inertia_kg_m2, p.pitch_inertia_kg_m2,
+                b.roll_inertia_kg_m2, p.roll_inertia_kg_m2, s0.spring_deflection_front_m,
+                s1.spring_deflection_front_m, s0.spring_deflection_rear_m,
+                s1.spring_deflection_rear_m, b.front.bump_travel_m, p.front.bump_travel_m,
+                b.rear.bump_travel_m, p.rear.bump_travel_m);
+  return buf;
+}
+
 void RunVehicle(const VehicleArgs& args) {
-  const vehicle::VehicleParams p =
+  const vehicle::VehicleParams base =
       args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle);
+  vehicle::Variant variant;
+  const vehicle::VehicleParams p = ApplyVariantOptions(base, args.variant, &variant);
   p.Validate();
   const vehicle::VehicleStatics s = vehicle::Statics(p);
   const vehicle::LinearModel lin(p);
@@ -72,6 +102,7 @@ void RunVehicle(const VehicleArgs& args) {
   char buf[1024];
   o << "vehicle: " << p.name
     << (args.vehicle.empty() ? " (built-in default)" : " (" + args.vehicle + ")") << "\n";
+  if (!variant.is_identity()) o << VariantChanges(base, p, variant);
   std::snprintf(buf, sizeof buf,
                 "  wheelbase %.3f m; track front %.3f m, rear %.3f m\n"
                 "  total mass %.1f kg = sprung %.1f kg + front axle %.1f kg + rear axle %.1f kg\n"
@@ -131,6 +162,12 @@ void RunVehicle(const VehicleArgs& args) {
     nlohmann::json j;
     j["format"] = "roadprof.vehicle";
     j["format_version"] = 1;
+    j["variant"] = {{"payload_kg", variant.payload_kg},
+                    {"payload_x_m", variant.payload_x_m},
+                    {"payload_y_m", variant.payload_y_m},
+                    {"payload_z_m", variant.payload_z_m},
+                    {"tyre_stiffness_factor", variant.tyre_stiffness_factor},
+                    {"damper_factor", variant.damper_factor}};
     j["params"] = {{"name", p.name},
                    {"wheelbase_m", p.wheelbase_m},
                    {"pitch_inertia_kg_m2", p.pitch_inertia_kg_m2},
@@ -195,6 +232,7 @@ void Setup(CLI::App& app) {
                  "Vehicle TOML file (default: the built-in jeep, = data/vehicles/jeep.toml)");
   app.add_option("--json", args->json,
                  "Also write parameters, statics and modes to this JSON file");
+  AddVariantOptions(app, args->variant);
   app.callback([args] { RunVehicle(*args); });
 }
 
