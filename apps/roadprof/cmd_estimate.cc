@@ -9,6 +9,9 @@
 #include "apps/roadprof/command.h"
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
+#include "roadprof/field/field_model.h"
+#include "roadprof/field/survey.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/nn/delays.h"
@@ -16,6 +19,7 @@
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/run_data.h"
 #include "roadprof/road/iso8608.h"
+#include "roadprof/study/estimate_file.h"
 #include "roadprof/study/run_identity.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
@@ -28,26 +32,47 @@ struct EstimateArgs {
   std::string method = "narx";
   std::string model, data, out;
   bool open_loop = false;
+  // survey
+  std::string iri_out;
+  field::SurveyOptions survey;
   // kalman
   std::string vehicle;  // empty: the built-in jeep
   std::string road_class;
   double gd_n0_m3 = 0;
-  double speed_m_per_s = 0;  // 0: from x_m
+  double speed_m_per_s = 0;  // 0: from the run's speed_m_per_s or x_m
   kalman::RoadSmootherOptions kalman;
 };
 
-// Speed at each sample from the front-axle positions (central differences).
-Vec SpeedFromDistance(const vehicle::Run& run, const std::string& path) {
-  const long n = run.t_s.size();
-  if (run.x_m.size() != n)
-    throw InputError({path, 0, std::string(kDistanceColumn)},
-                     "the Kalman method needs the speed: give x_m in the data or --speed");
-  Vec v(n);
-  for (long k = 0; k < n; ++k) {
-    const long a = std::max(0L, k - 1), b = std::min(n - 1, k + 1);
-    v(k) = (run.x_m(b) - run.x_m(a)) / (run.t_s(b) - run.t_s(a));
+study::RunIdentity IdentityOf(const std::vector<std::string>& channels, const Mat& acc) {
+  study::RunIdentity id;
+  id.channels = channels;
+  id.rows = acc.rows();
+  id.hash = study::HashColumns(acc);
+  return id;
+}
+
+std::vector<std::string> AccNames() {
+  std::vector<std::string> n;
+  for (const auto& c : kAccChannels) n.emplace_back(c);
+  return n;
+}
+
+// Writes the estimate and, with --iri-out, the survey (IRI and class per
+// segment and track, from the front wheels' estimates in distance).
+void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
+  if (!a.iri_out.empty() && f.x_m.size() != f.t_s.size())
+    throw InputError({a.data, 0, std::string(kDistanceColumn)},
+                     "--iri-out needs the run's x_m (IRI lives in distance)");
+  std::vector<field::SurveySegment> segs;
+  if (!a.iri_out.empty()) segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey);
+  study::WriteEstimateFile(a.out, f);
+  if (!a.iri_out.empty()) {
+    field::WriteSurveyCsv(a.iri_out, segs,
+                          {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
+                           FormatNumber(a.survey.segment_m) + " m segment of the estimate " +
+                           a.out + " (front wheels, resampled to 0.1 m in distance)"});
+    std::printf("survey: %zu segments -> %s\n", segs.size(), a.iri_out.c_str());
   }
-  return v;
 }
 
 void RunKalman(const EstimateArgs& a) {
@@ -60,31 +85,44 @@ void RunKalman(const EstimateArgs& a) {
   else if (!a.road_class.empty())
     o.gd_n0_m3 = road::IsoClassOf(a.road_class, "--class").geometric_mean;
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
-                                    : SpeedFromDistance(run, a.data);
+                                    : field::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
   const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
-  std::vector<std::string> names = {std::string(kTimeColumn)};
-  const bool has_x = run.x_m.size() > 0;
-  if (has_x) names.emplace_back(kDistanceColumn);
-  for (const auto& c : kRoadChannels) names.emplace_back(c);
-  Mat cols(run.t_s.size(), static_cast<long>(names.size()));
-  cols.col(0) = run.t_s;
-  if (has_x) cols.col(1) = run.x_m;
-  cols.rightCols(4) = e.road_m;
-  study::RunIdentity id;
-  for (const auto& c : kAccChannels) id.channels.emplace_back(c);
-  id.rows = run.t_s.size();
-  id.hash = study::HashColumns(run.acc);
-  io::WriteCsv(
-      a.out, names, cols,
-      {"roadprof estimate --method kalman: vehicle " +
-           (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " + a.data,
-       "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
-       "ride model, road prior Gd(n0) = " +
-           std::to_string(o.gd_n0_m3) + " m^3",
-       e.summary.BriefReport(), study::RunIdentityComment(id)});
+  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
+                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+  f.comments = {"roadprof estimate --method kalman: vehicle " +
+                    (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " +
+                    a.data,
+                "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
+                "ride model, road prior Gd(n0) = " +
+                    std::to_string(o.gd_n0_m3) + " m^3",
+                e.summary.BriefReport()};
+  WriteOutputs(a, f);
   std::printf("%s\nestimated %ld samples (%s) -> %s\n", e.summary.BriefReport().c_str(),
               static_cast<long>(run.t_s.size()), a.data.c_str(), a.out.c_str());
+}
+
+// A field model (field/field_model.h): one network for every speed, in distance.
+void RunField(const EstimateArgs& a) {
+  const field::FieldModel m = field::LoadField(a.model);
+  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  const field::FieldEstimate e = field::EstimateField(m, run, a.data);
+  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
+                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+  f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
+                "closed loop: estimated from the accelerations and speed alone, in distance; "
+                "target band " +
+                    FormatNumber(m.band.band_min_cycle_per_m) + ".." +
+                    FormatNumber(m.band.band_max_cycle_per_m) +
+                    " cycle/m (longer waves are not estimated)"};
+  if (!e.warning.empty()) {
+    f.comments.push_back(e.warning);
+    std::fprintf(stderr, "roadprof estimate: %s\n", e.warning.c_str());
+  }
+  WriteOutputs(a, f);
+  std::printf("estimated %ld samples (%s, speed %.3g..%.3g m/s) -> %s\n",
+              static_cast<long>(run.t_s.size()), a.data.c_str(), e.speed_min_m_per_s,
+              e.speed_max_m_per_s, a.out.c_str());
 }
 
 void Run(const EstimateArgs& a) {
@@ -94,6 +132,10 @@ void Run(const EstimateArgs& a) {
     return RunKalman(a);
   }
   if (a.model.empty()) throw InputError({"", 0, "--model"}, "--method narx needs --model");
+  if (field::IsFieldModelFile(a.model)) {
+    if (a.open_loop) throw InputError({"", 0, "--open-loop"}, "a field model has no feedback");
+    return RunField(a);
+  }
   const nn::NarxModel model = nn::LoadNarx(a.model);
   const nn::RunData d = nn::ReadRunFile(a.data, model.input_channels, model.output_channels,
                                         /*require_outputs=*/a.open_loop);
@@ -111,15 +153,9 @@ void Run(const EstimateArgs& a) {
                          std::to_string(need));
   const Mat y = a.open_loop ? nn::RunOpenLoop(model, d.inputs, d.outputs)
                             : nn::EstimateClosedLoop(model, d.inputs);
-  std::vector<std::string> names = {std::string(kTimeColumn)};
-  const bool has_x = d.x_m.size() > 0;
-  if (has_x) names.emplace_back(kDistanceColumn);
-  for (const auto& c : model.output_channels) names.push_back(c);
-  Mat cols(d.rows(), static_cast<long>(names.size()));
-  cols.col(0) = d.t_s;
-  if (has_x) cols.col(1) = d.x_m;
-  cols.rightCols(y.cols()) = y;
-  std::vector<std::string> comments = {
+  study::EstimateFile f{d.t_s, d.x_m, model.output_channels,
+                        y,     {},    IdentityOf(model.input_channels, d.inputs)};
+  f.comments = {
       "roadprof estimate: model " + a.model + ", data " + a.data,
       a.open_loop
           ? "OPEN LOOP DIAGNOSTIC: the TRUE road_* columns of the data were fed back; this is "
@@ -127,16 +163,10 @@ void Run(const EstimateArgs& a) {
           : "closed loop: estimated from the accelerations alone (own estimates fed back)",
       "start-up: the first " + std::to_string(model.history()) +
           " rows use held first inputs and zero-scaled past outputs (transient)"};
-  // The run's identity, which `evaluate` checks against the truth it is given.
-  study::RunIdentity id;
-  id.channels = model.input_channels;
-  id.rows = d.rows();
-  id.hash = study::HashColumns(d.inputs);
-  comments.push_back(study::RunIdentityComment(id));
   if (model.lookahead() > 0)
-    comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
-                       " samples: the last rows hold the final input");
-  io::WriteCsv(a.out, names, cols, comments);
+    f.comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
+                         " samples: the last rows hold the final input");
+  WriteOutputs(a, f);
   std::printf("%s %ld samples (%s) -> %s\n",
               a.open_loop ? "open-loop diagnostic over" : "estimated", d.rows(), a.data.c_str(),
               a.out.c_str());
@@ -149,7 +179,9 @@ void Setup(CLI::App& app) {
                  "the vehicle model (--vehicle), no training")
       ->check(CLI::IsMember({"narx", "kalman"}))
       ->capture_default_str();
-  app.add_option("--model", a->model, "NARX model file from roadprof train (JSON); narx only")
+  app.add_option("--model", a->model,
+                 "Model file (JSON; narx only): a NARX network from roadprof train, or a field "
+                 "model (one network for every speed, from a field study's models/)")
       ->check(CLI::ExistingFile);
   app.add_option(
          "--data", a->data,
@@ -159,13 +191,19 @@ void Setup(CLI::App& app) {
   app.add_option("--out", a->out, "Estimate CSV to write: t_s,x_m,road_fl,..,road_rr")->required();
   app.add_flag("--open-loop", a->open_loop,
                "Diagnostic: feed back the TRUE road_* columns of --data instead of the estimates");
+  app.add_option("--iri-out", a->iri_out,
+                 "Also write IRI (m/km) and ISO 8608 class per segment and wheel track (left, "
+                 "right) of the estimate to this CSV; needs x_m in --data");
+  app.add_option("--segment", a->survey.segment_m, "Survey segment length for --iri-out, m")
+      ->capture_default_str();
   auto* k = app.add_option_group("kalman", "Options of --method kalman");
   k->add_option("--vehicle", a->vehicle, "Vehicle TOML (default: the built-in jeep)")
       ->check(CLI::ExistingFile);
   k->add_option("--class", a->road_class,
                 "ISO 8608 class of the road prior (A..H; default E's Gd(n0) = 4096e-6 m^3)");
   k->add_option("--gd-n0", a->gd_n0_m3, "Road prior Gd(n0), m^3 (overrides --class)");
-  k->add_option("--speed", a->speed_m_per_s, "Constant speed, m/s (default: from x_m)");
+  k->add_option("--speed", a->speed_m_per_s,
+                "Constant speed, m/s (default: the run's speed_m_per_s, else from x_m)");
   k->add_option("--noise-rms", a->kalman.noise_rms_m_per_s2,
                 "Sensor noise RMS, m/s^2 (and rad/s^2); also stands for model error")
       ->capture_default_str();

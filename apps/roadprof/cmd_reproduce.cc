@@ -4,6 +4,7 @@
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
 #include "roadprof/study/definition.h"
+#include "roadprof/study/field_study.h"
 #include "roadprof/study/reproduce.h"
 
 namespace roadprof::cli {
@@ -19,7 +20,35 @@ struct ReproduceArgs {
   int threads = 0;
 };
 
+// A field study (study/field_study.h): one speed-aware model, robustness table.
+void RunField(const ReproduceArgs& a) {
+  const study::FieldStudyDefinition def = study::ReadFieldStudyToml(a.study_file);
+  if (a.print_study) {
+    std::fputs(study::FieldStudyToToml(def).c_str(), stdout);
+    return;
+  }
+  study::ReproduceOptions o;
+  o.out_dir = a.out;
+  o.progress = !a.quiet;
+  o.write_figures = !a.no_figures;
+  o.threads = a.threads;
+  const study::FieldStudyResult r = study::RunFieldStudy(def, o);
+  std::printf("%-34s %9s %9s %9s %9s %9s\n", "row", "net_r", "net_iri%", "kal_r", "kal_iri%",
+              "null_iri%");
+  for (const auto& x : r.rows)
+    std::printf("%-34s %9.3f %9.1f %9.3f %9.1f %9.1f\n", x.row.label.c_str(), x.network.in_band_r,
+                x.network.iri_error_pct, x.kalman.in_band_r, x.kalman.iri_error_pct,
+                x.null_baseline.iri_error_pct);
+  std::printf(
+      "wrote %s/report.md, field_table.csv, field_table.json, models/field.json%s (%.1f s)\n",
+      a.out.c_str(), a.no_figures ? "" : ", figures/", r.total_time_s);
+}
+
 void Run(const ReproduceArgs& a) {
+  if (!a.study_file.empty() && study::IsFieldStudyFile(a.study_file)) {
+    if (a.quick) throw InputError({"", 0, "--quick"}, "cannot be combined with --study");
+    return RunField(a);
+  }
   if (a.quick && !a.study_file.empty())
     throw InputError({"", 0, "--quick"}, "cannot be combined with --study");
   const study::StudyDefinition def = !a.study_file.empty() ? study::ReadStudyToml(a.study_file)
@@ -74,7 +103,9 @@ void Run(const ReproduceArgs& a) {
 void Setup(CLI::App& app) {
   auto a = std::make_shared<ReproduceArgs>();
   app.add_option("--study", a->study_file,
-                 "Study definition (TOML); default: the paper's study (Tables 1-2: four 1000 m "
+                 "Study definition (TOML); a file with kind = \"field\" is a field study "
+                 "(data/studies/field.toml: one speed-aware model, robustness table); default: "
+                 "the paper's study (Tables 1-2: four 1000 m "
                  "ISO 8608 roads E, F, E, F in 0.1-1 cycle/m, the jeep at 30 m/s, 200 Hz, "
                  "five combinations)");
   app.add_option("--out", a->out,

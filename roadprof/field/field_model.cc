@@ -6,6 +6,7 @@
 
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
+#include "roadprof/field/survey.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/run_data.h"
@@ -21,12 +22,24 @@ void TargetBand::Validate() const {
     throw InputError({"", 0, "band"}, "the target band's top exceeds the grid's Nyquist 1/(2 dx)");
 }
 
+double FieldModel::GainAt(double v) const {
+  const auto& x = calibration_speeds_m_per_s;
+  const auto& g = calibration_gains;
+  if (g.empty()) return 1;
+  if (v <= x.front()) return g.front();
+  if (v >= x.back()) return g.back();
+  size_t k = 1;
+  while (x[k] < v) ++k;
+  const double f = (v - x[k - 1]) / (x[k] - x[k - 1]);
+  return (1 - f) * g[k - 1] + f * g[k];
+}
+
 std::vector<std::string> FeatureNames() {
   std::vector<std::string> n;
   for (const char* w : {"fl", "fr", "rl", "rr"}) n.push_back(std::string("zw_") + w);
-  for (const char* w : {"fl", "fr", "rl", "rr"}) n.push_back(std::string("cw_") + w);
+  for (const char* w : {"fl", "fr", "rl", "rr"}) n.push_back(std::string("aw_") + w);
   for (const char* b : {"bounce", "pitch", "roll"}) n.push_back(std::string("zb_") + b);
-  for (const char* b : {"bounce", "pitch", "roll"}) n.push_back(std::string("cb_") + b);
+  for (const char* b : {"bounce", "pitch", "roll"}) n.push_back(std::string("ab_") + b);
   n.emplace_back("speed");
   return n;
 }
@@ -36,8 +49,7 @@ Mat Features(const Mat& acc, const Vec& speed, const TargetBand& b) {
   Mat spatial = acc.array().colwise() / speed.array().square();
   const Mat z =
       BandIntegrate(spatial, b.spacing_m, b.band_min_cycle_per_m, b.band_max_cycle_per_m, 2);
-  const Mat c =
-      BandIntegrate(spatial, b.spacing_m, b.band_min_cycle_per_m, b.band_max_cycle_per_m, 0);
+  const Mat c = BandIntegrate(acc, b.spacing_m, b.band_min_cycle_per_m, b.band_max_cycle_per_m, 0);
   Mat f(acc.rows(), 15);
   f.leftCols(4) = z.leftCols(4);
   f.middleCols(4, 4) = c.leftCols(4);
@@ -119,6 +131,41 @@ void TieFrontRear(Mat& road, const DistanceGrid& grid, double wheelbase_m) {
   road = tied;
 }
 
+// The calibration (field_model.h): at kCalibrationKnots speeds evenly over
+// the trained range, the sum of true over the sum of estimated IRI of the
+// training runs' 100 m segments (front tracks, gain 1, inside the trained
+// part) whose mean speed is nearest that knot; 1 where a knot has none.
+void Calibrate(FieldModel* m, const std::vector<const vehicle::Run*>& runs,
+               const std::vector<std::string>& names, long skip) {
+  FieldModel raw = *m;
+  raw.calibration_speeds_m_per_s.clear();
+  raw.calibration_gains.clear();
+  const int k = kCalibrationKnots;
+  const Vec knots = Vec::LinSpaced(k, m->speed_min_m_per_s, m->speed_max_m_per_s);
+  Vec t = Vec::Zero(k), e = Vec::Zero(k);
+  SurveyOptions so;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const FieldEstimate est = EstimateField(raw, *runs[i], names[i]);
+    const Mat truth = ToDistance(runs[i]->x_m, runs[i]->road, est.grid);
+    const double lo = est.grid.At(skip), hi = est.grid.At(est.grid.size - 1 - skip);
+    const auto ts = Survey(est.grid, truth.leftCols(2), so);
+    const auto es = Survey(est.grid, est.road_on_grid_m.leftCols(2), so);
+    for (size_t j = 0; j < ts.size() && j < es.size(); ++j) {
+      if (ts[j].start_m < lo || ts[j].end_m > hi) continue;
+      const long a = std::lround((ts[j].start_m - est.grid.x0_m) / est.grid.spacing_m);
+      const long n = std::lround(so.segment_m / est.grid.spacing_m);
+      const double v = est.speed_on_grid.segment(a, std::min(n, est.grid.size - a)).mean();
+      Eigen::Index nearest;
+      (knots.array() - v).abs().minCoeff(&nearest);
+      t(nearest) += ts[j].iri_m_per_km;
+      e(nearest) += es[j].iri_m_per_km;
+    }
+  }
+  m->calibration_speeds_m_per_s.assign(knots.data(), knots.data() + k);
+  for (int j = 0; j < k; ++j)
+    m->calibration_gains.push_back(e(j) > 0 && t(j) > 0 ? t(j) / e(j) : 1.0);
+}
+
 }  // namespace
 
 void FieldTrainOptions::Validate() const {
@@ -161,6 +208,7 @@ FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
   r.model.speed_min_m_per_s = vmin;
   r.model.speed_max_m_per_s = vmax;
   r.model.network = r.network.model;
+  Calibrate(&r.model, runs, names, skip);
   return r;
 }
 
@@ -171,6 +219,8 @@ FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run,
   e.grid = g.grid;
   e.road_on_grid_m = nn::EstimateClosedLoop(m.network, g.features);
   TieFrontRear(e.road_on_grid_m, e.grid, m.wheelbase_m);
+  e.speed_on_grid = g.speed;
+  for (long j = 0; j < e.grid.size; ++j) e.road_on_grid_m.row(j) *= m.GainAt(g.speed(j));
   e.road_m = ToRunPositions(e.grid, e.road_on_grid_m, run.x_m);
   const Vec v = RunSpeed(run, source);
   e.speed_min_m_per_s = v.minCoeff();
@@ -198,6 +248,8 @@ nlohmann::json FieldToJson(const FieldModel& m) {
           {"wheelbase_m", m.wheelbase_m},
           {"speed_min_m_per_s", m.speed_min_m_per_s},
           {"speed_max_m_per_s", m.speed_max_m_per_s},
+          {"calibration_speeds_m_per_s", m.calibration_speeds_m_per_s},
+          {"calibration_gains", m.calibration_gains},
           {"features", FeatureNames()},
           {"network", nn::NarxToJson(m.network)}};
 }
@@ -218,6 +270,26 @@ FieldModel FieldFromJson(const nlohmann::json& j, const std::string& source) {
   m.wheelbase_m = number("wheelbase_m");
   m.speed_min_m_per_s = number("speed_min_m_per_s");
   m.speed_max_m_per_s = number("speed_max_m_per_s");
+  auto numbers = [&](const char* key) {
+    std::vector<double> v;
+    if (!j.contains(key) || !j[key].is_array())
+      throw InputError({source, 0, key}, "missing or not an array");
+    for (const auto& x : j[key]) {
+      if (!x.is_number() || !std::isfinite(x.get<double>()))
+        throw InputError({source, 0, key}, "holds a value that is not a finite number");
+      v.push_back(x.get<double>());
+    }
+    return v;
+  };
+  m.calibration_speeds_m_per_s = numbers("calibration_speeds_m_per_s");
+  m.calibration_gains = numbers("calibration_gains");
+  if (m.calibration_gains.size() != m.calibration_speeds_m_per_s.size())
+    throw InputError({source, 0, "calibration_gains"}, "needs one gain per calibration speed");
+  for (size_t k = 0; k < m.calibration_gains.size(); ++k)
+    if (!(m.calibration_gains[k] > 0.1 && m.calibration_gains[k] < 10) ||
+        (k > 0 && !(m.calibration_speeds_m_per_s[k] > m.calibration_speeds_m_per_s[k - 1])))
+      throw InputError({source, 0, "calibration_gains"},
+                       "gains must be in (0.1, 10) at increasing speeds");
   try {
     m.band.Validate();
   } catch (const InputError& e) {

@@ -21,6 +21,18 @@
 // the Kalman smoother ties them. The estimate goes back to the run's rows
 // by linear interpolation.
 //
+// Calibration. A least-squares network shrinks what it cannot predict
+// towards zero, so its profiles come out a few per cent smooth and their IRI
+// low (5-10 % on the corpus). As response-type roughness meters are
+// calibrated against reference profiles (ASTM E1364), the trained model
+// carries gains at kCalibrationKnots speeds over its trained range: the
+// ratio of true to estimated IRI summed over the training runs' 100 m
+// segments (never a test road) driven nearest each speed, applied to the
+// estimate at the local speed (linear between the knots). IRI is linear in
+// the profile's amplitude, so this removes the bias on average without
+// touching correlations; without it the corpus's IRI comes out 11 % high
+// at 8 m/s and 5 % low at 22-30 m/s (data/studies/field.toml).
+//
 // The target band. Very long waves leave no acceleration (a road wave of
 // wavelength L at speed v excites (2 pi v / L)^2 z), so no estimator
 // recovers hills; the estimate targets wavelengths 0.5-40 m (0.025-2
@@ -40,6 +52,8 @@
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::field {
+
+inline constexpr int kCalibrationKnots = 4;
 
 struct TargetBand {
   double spacing_m = 0.1;               // distance grid
@@ -65,7 +79,11 @@ struct FieldModel {
   TargetBand band;
   double wheelbase_m = 2.28;                            // front/rear tie
   double speed_min_m_per_s = 0, speed_max_m_per_s = 0;  // trained range
-  nn::NarxModel network;  // inputs FeatureNames(), outputs road_fl..road_rr; rate = 1/spacing
+  // Calibration (see above): gains at increasing speeds; empty: gain 1.
+  std::vector<double> calibration_speeds_m_per_s, calibration_gains;
+  nn::NarxModel network;
+  double GainAt(double speed_m_per_s) const;  // held at the ends        // inputs FeatureNames(),
+                                              // outputs road_fl..road_rr; rate = 1/spacing
 };
 
 inline constexpr const char* kFieldFormat = "roadprof-field";
@@ -99,6 +117,7 @@ struct FieldEstimate {
   DistanceGrid grid;   // front-axle positions
   Mat road_on_grid_m;  // [grid.size x 4], road under each wheel, front axle at grid x
   Mat road_m;          // [n x 4] at the run's rows
+  Vec speed_on_grid;   // [grid.size] m/s
   double speed_min_m_per_s = 0, speed_max_m_per_s = 0;  // of the run
   std::string warning;  // non-empty when the run's speed leaves the trained range
 };

@@ -26,6 +26,8 @@ std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
     throw InputError({"", 0, "--segment"}, "segment must span at least 20 grid samples");
   road::IriOptions iri;
   iri.segment_m = o.segment_m;
+  const double first_x = grid.x0_m - 1e-9 * o.segment_m;
+  iri.start_m = std::isnan(o.start_m) ? std::ceil(first_x / o.segment_m) * o.segment_m : o.start_m;
   const long per = static_cast<long>(std::floor(o.segment_m / grid.spacing_m + 1e-9));
   std::vector<SurveySegment> out;
   for (long side = 0; side < tracks.cols(); ++side) {

@@ -8,6 +8,7 @@
 // [class_band_min, class_band_max] (road/classify.h). A 100 m segment at
 // 0.1 m spacing has 1000 samples and about 7 averaged Welch segments of 25.6
 // m, resolution 0.039 cycle/m: 23 bins in 0.1-1 cycle/m.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,10 @@ namespace roadprof::field {
 
 struct SurveyOptions {
   double segment_m = 100;  // > 0
+  // First segment's start, m; NaN: the first multiple of segment_m on the
+  // grid, so that segments sit at round chainages (0, 100, 200 ... as
+  // `roadprof iri` of the road from x = 0) whatever the run's start.
+  double start_m = NAN;
   double class_band_min_cycle_per_m = 0.1;
   double class_band_max_cycle_per_m = 1.0;
   void Validate() const;

@@ -244,8 +244,6 @@ int LineOf(const toml::table& table, const std::string& field) {
 }
 }  // namespace
 
-namespace {
-// A [network] or [paper_network] table; keys left out keep *net's values.
 void ReadNetwork(io::TomlSection& net, NetworkSpec* n) {
   const std::vector<double> fallback(n->hidden.begin(), n->hidden.end());
   const auto hidden = net.NumberArray("hidden", fallback);
@@ -267,7 +265,6 @@ void ReadNetwork(io::TomlSection& net, NetworkSpec* n) {
   n->closed_loop_window_s = net.Number("closed_loop_window_s", n->closed_loop_window_s);
   net.RejectUnknown();
 }
-}  // namespace
 
 StudyDefinition ReadStudyToml(const std::string& path) {
   const toml::table table = io::ParseTomlFile(path);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/io/toml_file.h"
 #include "roadprof/road/iso8608.h"
 
 namespace roadprof::study {
@@ -58,6 +59,10 @@ struct NetworkSpec {
   int closed_loop_epochs = 0;
   double closed_loop_window_s = 5.0;  // closed-loop runs cut into windows this long
 };
+
+// Reads a [network]-like table into *n; keys left out keep *n's values;
+// unknown keys and bad values name file:line:key.
+void ReadNetwork(io::TomlSection& table, NetworkSpec* n);
 
 // The paper's NARX (inputs 0:2, feedback 1:2, 6-6 tanh, LM) trained as
 // MATLAB users train it: open loop, then the loop closed and retrained.

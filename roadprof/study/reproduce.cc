@@ -30,6 +30,8 @@
 #include "roadprof/plot/figure.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/signal/stats.h"
+#include "roadprof/study/estimate_file.h"
+#include "roadprof/study/parallel.h"
 #include "roadprof/study/report.h"
 #include "roadprof/study/results_folder.h"
 #include "roadprof/study/run_identity.h"
@@ -41,23 +43,6 @@ namespace {
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-nn::NarxOptions ToNarxOptions(const StudyDefinition& s, const NetworkSpec& net) {
-  nn::NarxOptions o;
-  o.hidden = net.hidden;
-  o.input_delays = nn::ParseDelays(net.input_delays, "network.input_delays");
-  o.feedback_delays = nn::ParseDelays(net.feedback_delays, "network.feedback_delays");
-  o.algorithm = net.algorithm;
-  o.epochs = net.epochs;
-  o.max_fail = net.max_fail;
-  o.restarts = net.restarts;
-  o.seed = net.seed;
-  o.skip_s = s.skip_m / s.speed_m_per_s;
-  o.closed_loop_epochs = net.closed_loop_epochs;
-  o.closed_loop_window_s = net.closed_loop_window_s;
-  o.Validate();
-  return o;
 }
 
 struct Trained {
@@ -77,7 +62,7 @@ Trained TrainOn(const StudyDefinition& s, const std::map<std::string, vehicle::R
   const auto t0 = std::chrono::steady_clock::now();
   Trained t;
   t.result = nn::TrainNarx(seqs, s.rate_hz, nn::AccChannelNames(), nn::RoadChannelNames(),
-                           ToNarxOptions(s, net));
+                           ToNarxOptions(net, s.skip_m / s.speed_m_per_s));
   t.time_s = Seconds(t0);
   // Every restart collapsed (nn::NetworkHealth): the row is still scored --
   // a study reports what happened -- but never as a converged network.
@@ -115,37 +100,6 @@ ComparisonRow MakeRow(const std::string& label, const NetworkSpec& net, const Co
   row.mean_psd_log_correlation = r.mean_psd_log_correlation;
   row.training = training;
   return row;
-}
-
-// Runs `tasks` on up to `threads` threads; each task is independent and
-// writes only its own result, so the outcome does not depend on scheduling.
-// A thread the system refuses to create is not fatal: fewer threads run.
-void RunParallel(std::vector<std::function<void()>>& tasks, int threads) {
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < tasks.size();) {
-      try {
-        tasks[i]();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  const int n = std::min(threads, static_cast<int>(tasks.size()));
-  for (int k = 1; k < n; ++k) {
-    try {
-      pool.emplace_back(worker);
-    } catch (const std::system_error&) {
-      break;
-    }
-  }
-  worker();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
 }
 
 // Scores an estimate of a test run after the start-up transient.
@@ -227,16 +181,11 @@ std::string FileStem(const std::string& path) {
 // The estimate file of a combination, with the test run's identity.
 void WriteEstimate(const std::string& path, const vehicle::Run& test, const Mat& estimate,
                    const std::string& what) {
-  Mat est_file(estimate.rows(), 6);
-  est_file.col(0) = test.t_s;
-  est_file.col(1) = test.x_m;
-  est_file.rightCols(4) = estimate;
   RunIdentity id;
   id.channels = nn::AccChannelNames();
   id.rows = test.acc.rows();
   id.hash = HashColumns(test.acc);
-  io::WriteCsv(path, {"t_s", "x_m", "road_fl", "road_fr", "road_rl", "road_rr"}, est_file,
-               {what, RunIdentityComment(id)});
+  WriteEstimateFile(path, {test.t_s, test.x_m, nn::RoadChannelNames(), estimate, {what}, id});
 }
 
 void SaveModel(const std::string& path, nn::NarxModel model) {
@@ -245,6 +194,23 @@ void SaveModel(const std::string& path, nn::NarxModel model) {
 }
 
 }  // namespace
+
+nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s) {
+  nn::NarxOptions o;
+  o.hidden = net.hidden;
+  o.input_delays = nn::ParseDelays(net.input_delays, "network.input_delays");
+  o.feedback_delays = nn::ParseDelays(net.feedback_delays, "network.feedback_delays");
+  o.algorithm = net.algorithm;
+  o.epochs = net.epochs;
+  o.max_fail = net.max_fail;
+  o.restarts = net.restarts;
+  o.seed = net.seed;
+  o.skip_s = skip_s;
+  o.closed_loop_epochs = net.closed_loop_epochs;
+  o.closed_loop_window_s = net.closed_loop_window_s;
+  o.Validate();
+  return o;
+}
 
 void ReproduceOptions::Validate() const {
   Require(!out_dir.empty(), "--out", "must name a folder");

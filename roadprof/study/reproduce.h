@@ -14,6 +14,7 @@
 // estimation never reads the test run's road_* columns.
 #include <string>
 
+#include "roadprof/nn/narx_trainer.h"
 #include "roadprof/study/definition.h"
 #include "roadprof/study/results.h"
 
@@ -27,6 +28,9 @@ struct ReproduceOptions {
   static constexpr int kMaxThreads = 256;
   void Validate() const;
 };
+
+// The trainer options of a network spec (skip_s: start-up dropped per sequence).
+nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s);
 
 // Runs the study and writes every output into options.out_dir: roads/,
 // runs/, models/, estimates/ (CSV and JSON), table3.csv, table3.json,

@@ -18,7 +18,8 @@ namespace roadprof::study {
 namespace {
 
 bool IsResultsFolder(const fs::path& p) {
-  return fs::exists(p / "table3.csv") && fs::exists(p / "study.toml");
+  return (fs::exists(p / "table3.csv") || fs::exists(p / "field_table.csv")) &&
+         fs::exists(p / "study.toml");
 }
 
 }  // namespace

@@ -74,7 +74,9 @@ TEST(FieldModelTest, OneNetworkEstimatesARoadItNeverSawAtASpeedBetweenItsTrainin
   // The survey of the estimate: one class and one IRI per 100 m and track.
   SurveyOptions so;
   const auto segs = SurveyRunEstimate(test.x_m, e.road_m, 0.1, so);
-  EXPECT_EQ(segs.size(), 8u);  // 4 whole segments in 497.7 m, 2 tracks
+  // Segments at round chainages: 100-200, 200-300, 300-400 inside x = 2.3..500 m, 2 tracks.
+  EXPECT_EQ(segs.size(), 6u);
+  EXPECT_EQ(segs.front().start_m, 100);
   for (const auto& s : segs) EXPECT_GT(s.iri_m_per_km, 0);
 }
 

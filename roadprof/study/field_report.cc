@@ -1,0 +1,237 @@
+#include "roadprof/study/field_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "roadprof/common/format.h"
+#include "roadprof/io/atomic_file.h"
+#include "roadprof/io/json_file.h"
+#include "roadprof/plot/figure.h"
+
+namespace roadprof::study {
+namespace {
+
+std::string Cell(double v, int digits = 4) {
+  return std::isfinite(v) ? FormatNumber(v, digits) : std::string();
+}
+
+// Issue 12's targets for a row; empty when the row has none.
+struct Target {
+  double min_r = NAN;        // in-band r at least
+  double max_iri_pct = NAN;  // mean |IRI error| at most
+};
+
+Target TargetOf(const FieldRow& row) {
+  if (row.group == "speed" || row.group == "speed profile") return {0.90, 10};
+  if (row.group == "measured") return {NAN, 10};
+  if (row.group == "payload") return {NAN, 15};
+  return {};
+}
+
+std::string Verdict(const FieldScore& s, const Target& t) {
+  if (std::isnan(t.min_r) && std::isnan(t.max_iri_pct)) return "";
+  const bool r_ok = std::isnan(t.min_r) || s.in_band_r >= t.min_r;
+  const bool iri_ok = std::isnan(t.max_iri_pct) || s.iri_error_pct <= t.max_iri_pct;
+  return r_ok && iri_ok ? "met" : "missed";
+}
+
+nlohmann::json ScoreJson(const FieldScore& s) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  return {{"in_band_r", num(s.in_band_r)},
+          {"psd_level_error_db", num(s.psd_level_error_db)},
+          {"iri_true_m_per_km", num(s.iri_true_m_per_km)},
+          {"iri_estimate_m_per_km", num(s.iri_estimate_m_per_km)},
+          {"iri_error_pct", num(s.iri_error_pct)},
+          {"segments", s.segments},
+          {"class_right_share", num(s.class_right_share)},
+          {"true_class", s.true_class},
+          {"estimate_class", s.estimate_class}};
+}
+
+}  // namespace
+
+std::string FieldTableCsv(const FieldStudyResult& r) {
+  std::ostringstream o;
+  o << "row,label,group,class,speed_min_m_per_s,speed_max_m_per_s,noise_rms_m_per_s2,"
+       "payload_fraction,estimator,in_band_r,psd_level_error_db,iri_true_m_per_km,"
+       "iri_estimate_m_per_km,iri_error_pct,class_right_share,estimate_class,target\n";
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    const FieldRowResult& x = r.rows[i];
+    const Target t = TargetOf(x.row);
+    auto line = [&](const char* est, const FieldScore& s, bool with_verdict) {
+      o << i + 1 << ",\"" << x.row.label << "\"," << x.row.group << "," << x.row.iso_class << ","
+        << Cell(x.speed_min_m_per_s) << "," << Cell(x.speed_max_m_per_s) << ","
+        << Cell(x.row.noise_rms_m_per_s2) << "," << Cell(x.row.payload_fraction) << "," << est
+        << "," << Cell(s.in_band_r) << "," << Cell(s.psd_level_error_db, 3) << ","
+        << Cell(s.iri_true_m_per_km) << "," << Cell(s.iri_estimate_m_per_km) << ","
+        << Cell(s.iri_error_pct, 3) << "," << Cell(s.class_right_share, 3) << ","
+        << s.estimate_class << "," << (with_verdict ? Verdict(s, t) : "") << "\n";
+    };
+    line("field_network", x.network, true);
+    if (r.study.kalman_rows) line("kalman", x.kalman, true);
+    line("null_baseline", x.null_baseline, false);
+  }
+  return o.str();
+}
+
+namespace {
+
+std::string ReportMarkdown(const FieldStudyResult& r) {
+  const FieldStudyDefinition& s = r.study;
+  std::ostringstream o;
+  o << "# Field study: " << s.name << "\n\n"
+    << "One field network (field/field_model.h: distance domain, physics features, speed as an "
+       "input) trained on "
+    << s.corpus.runs << " broadband roads (classes";
+  for (const auto& c : s.corpus.classes) o << " " << c;
+  o << ", " << FormatNumber(s.corpus.length_m) << " m each, speeds "
+    << FormatNumber(r.trained_speed_min, 3) << ".." << FormatNumber(r.trained_speed_max, 3)
+    << " m/s, every " << s.corpus.varying_every << "th run changing speed, sensor noise";
+  for (double n : s.corpus.noise_rms_m_per_s2) o << " " << FormatNumber(n);
+  o << " m/s^2), then tested on roads it never saw, in closed loop from the accelerations and "
+       "speed alone. The Kalman smoother (no training; prior = the corpus's mean roughness) runs "
+       "on the same runs. Target band "
+    << FormatNumber(s.band.band_min_cycle_per_m) << ".."
+    << FormatNumber(s.band.band_max_cycle_per_m) << " cycle/m (wavelengths "
+    << FormatNumber(1 / s.band.band_max_cycle_per_m) << ".."
+    << FormatNumber(1 / s.band.band_min_cycle_per_m) << " m; IRI's 1.3-30 m inside). IRI per "
+    << FormatNumber(s.iri_segment_m) << " m segment of the estimate against the true road's IRI; "
+    << FormatNumber(s.skip_m) << " m dropped at each end.\n\n"
+    << "Training: " << r.train_samples << " grid samples, " << r.training.epochs << " epochs, "
+    << r.training.message << (r.healthy ? "" : " -- COLLAPSED") << ".\n\n"
+    << "| row | speed m/s | noise | network r | dB | IRI err % | class ok | Kalman r | dB | IRI "
+       "err % | class ok | null IRI err % | IRI true | target |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& x : r.rows) {
+    const Target t = TargetOf(x.row);
+    std::string verdict = Verdict(x.network, t);
+    if (!verdict.empty() && s.kalman_rows)
+      verdict = "network " + verdict + ", Kalman " + Verdict(x.kalman, t);
+    o << "| " << x.row.label << " | " << FormatNumber(x.speed_min_m_per_s, 3) << ".."
+      << FormatNumber(x.speed_max_m_per_s, 3) << " | " << FormatNumber(x.row.noise_rms_m_per_s2)
+      << " | " << Cell(x.network.in_band_r, 3) << " | " << Cell(x.network.psd_level_error_db, 2)
+      << " | " << Cell(x.network.iri_error_pct, 3) << " | " << Cell(x.network.class_right_share, 2)
+      << " | " << Cell(x.kalman.in_band_r, 3) << " | " << Cell(x.kalman.psd_level_error_db, 2)
+      << " | " << Cell(x.kalman.iri_error_pct, 3) << " | " << Cell(x.kalman.class_right_share, 2)
+      << " | " << Cell(x.null_baseline.iri_error_pct, 3) << " | "
+      << Cell(x.network.iri_true_m_per_km, 3) << " | " << verdict << " |\n";
+    if (!x.warning.empty()) o << "\n> " << x.row.label << ": " << x.warning << "\n\n";
+  }
+  o << "\nr: in-band correlation, mean of the four wheels. dB: PSD level error over third-octave "
+       "bands in the target band. IRI err: mean |estimated - true| / true per segment and track. "
+       "class ok: share of segments whose ISO 8608 class (fitted in 0.1-1 cycle/m) is right. "
+       "null: an independent synthetic road of the truth's fitted class, as if it were the "
+       "estimate. Targets (issue 12): r >= 0.90 and IRI within 10 % on classes B-E at every "
+       "speed; the measured profile within 10 %; payload +-15 % (not in training) within 15 %.\n\n"
+       "Files: models/field.json (`roadprof estimate --model models/field.json --data "
+       "runs/test1.csv --out est.csv --iri-out iri.csv`), runs/ (the test runs, with their "
+       "truth), field_table.csv/json, figures/.\n";
+  return o.str();
+}
+
+void Figures(const FieldStudyResult& r, const std::string& dir) {
+  plot::Figure iri;
+  iri.title = "IRI per segment: estimated vs true";
+  plot::Axes ax;
+  ax.x_label = "true IRI (m/km)";
+  ax.y_label = "estimated IRI (m/km)";
+  ax.legend = "top left";
+  std::vector<double> tn, en, tk, ek;
+  double top = 0;
+  for (const auto& x : r.rows) {
+    for (long i = 0; i < x.iri_true.size(); ++i) {
+      tn.push_back(x.iri_true(i));
+      en.push_back(x.iri_network(i));
+      top = std::max({top, x.iri_true(i), x.iri_network(i)});
+      if (i < x.iri_kalman.size()) {
+        tk.push_back(x.iri_true(i));
+        ek.push_back(x.iri_kalman(i));
+      }
+    }
+  }
+  auto vec = [](const std::vector<double>& v) { return Eigen::Map<const Vec>(v.data(), v.size()); };
+  Vec line(2);
+  line << 0, top;
+  ax.Add(line, line, "equal", "lines").color = "#444444";
+  ax.Add(line, 1.1 * line, "+-10 %", "lines").dash = 2;
+  ax.Add(line, 0.9 * line, "", "lines").dash = 2;
+  auto& sn = ax.Add(vec(tn), vec(en), "field network", "points");
+  sn.color = "#1f77b4";
+  if (!tk.empty()) ax.Add(vec(tk), vec(ek), "Kalman smoother", "points").color = "#d62728";
+  iri.panels.push_back(ax);
+  plot::SaveFigure(iri, dir + "/figures/field_iri.png");
+  plot::SaveFigure(iri, dir + "/figures/field_iri.svg");
+
+  plot::Figure prof;
+  prof.title = "Left-front profile in the target band, 60 m from the middle of each run";
+  prof.columns = 2;
+  prof.height_px = 900;
+  for (const auto& x : r.rows) {
+    if (x.row.label.rfind("C ", 0) != 0 && x.row.group != "measured") continue;
+    if (x.row.group == "noise" || x.row.group == "payload") continue;
+    plot::Axes p;
+    p.title = x.row.label;
+    p.x_label = "x (m)";
+    p.y_label = "height (mm)";
+    const long n = x.x_m.size(), len = std::min<long>(n, static_cast<long>(600)), a = (n - len) / 2;
+    p.Add(x.x_m.segment(a, len), 1e3 * x.truth_m.segment(a, len), "true", "lines").color =
+        "#000000";
+    p.Add(x.x_m.segment(a, len), 1e3 * x.network_m.segment(a, len), "field network", "lines")
+        .color = "#1f77b4";
+    if (x.kalman_m.size() == n)
+      p.Add(x.x_m.segment(a, len), 1e3 * x.kalman_m.segment(a, len), "Kalman", "lines").color =
+          "#d62728";
+    prof.panels.push_back(p);
+  }
+  if (!prof.panels.empty()) {
+    plot::SaveFigure(prof, dir + "/figures/field_profiles.png");
+    plot::SaveFigure(prof, dir + "/figures/field_profiles.svg");
+  }
+}
+
+}  // namespace
+
+void WriteFieldResults(const FieldStudyResult& r, const field::FieldModel& model,
+                       const std::vector<std::string>& run_names,
+                       const std::vector<vehicle::Run>& test_runs, const std::string& dir,
+                       bool figures) {
+  io::MakeDirectories(dir + "/models");
+  io::MakeDirectories(dir + "/runs");
+  field::FieldModel m = model;
+  m.network.training = nlohmann::json::object();  // times would differ between runs
+  field::SaveField(dir + "/models/field.json", m);
+  for (size_t i = 0; i < test_runs.size(); ++i)
+    vehicle::WriteRunCsv(dir + "/runs/" + run_names[i] + ".csv", test_runs[i],
+                         {"roadprof field study " + r.study.name + ": test row " +
+                          std::to_string(i + 1) + " (" + r.rows[i].row.label + ")"});
+  io::WriteFileAtomic(dir + "/field_table.csv", FieldTableCsv(r));
+  nlohmann::json j = {{"study", r.study.name}, {"rows", nlohmann::json::array()}};
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    const FieldRowResult& x = r.rows[i];
+    j["rows"].push_back({{"label", x.row.label},
+                         {"group", x.row.group},
+                         {"run", "runs/" + run_names[i] + ".csv"},
+                         {"speed_min_m_per_s", x.speed_min_m_per_s},
+                         {"speed_max_m_per_s", x.speed_max_m_per_s},
+                         {"noise_rms_m_per_s2", x.row.noise_rms_m_per_s2},
+                         {"payload_fraction", x.row.payload_fraction},
+                         {"field_network", ScoreJson(x.network)},
+                         {"kalman", ScoreJson(x.kalman)},
+                         {"null_baseline", ScoreJson(x.null_baseline)},
+                         {"warning", x.warning}});
+  }
+  io::WriteJsonFile(dir + "/field_table.json", j);
+  io::WriteFileAtomic(dir + "/report.md", ReportMarkdown(r));
+  io::WriteFileAtomic(dir + "/study.toml", FieldStudyToToml(r.study));
+  io::WriteJsonFile(dir + "/timings.json", {{"corpus_s", r.corpus_time_s},
+                                            {"train_s", r.train_time_s},
+                                            {"test_s", r.test_time_s},
+                                            {"total_s", r.total_time_s}});
+  if (figures) {
+    io::MakeDirectories(dir + "/figures");
+    Figures(r, dir);
+  }
+}
+
+}  // namespace roadprof::study

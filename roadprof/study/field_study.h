@@ -1,0 +1,150 @@
+#pragma once
+// The field study (issue 12): one speed-aware model (field/field_model.h)
+// trained on a corpus of roads, speeds and sensor noise levels, then tested
+// on roads it never saw -- other speeds, a changing speed, a vehicle loaded
+// differently from the one it was trained on, the measured profile
+// data/profile_1.txt -- beside the Kalman smoother on the same runs and a
+// null baseline.
+//
+// Corpus (training). Run i of `corpus.runs`: class classes[i % nc]; sensor
+// noise noise_rms[(i / nc) % nn]; every `varying_every`-th run drives a
+// speed profile that changes within the run (three knots drawn uniformly in
+// [speed_min, speed_max], linear between), the others constant speeds
+// spread evenly over [speed_min, speed_max], both ends included (a model
+// must not extrapolate at the range's ends); the road is broadband (0.01-10 cycle/m, random
+// amplitudes), seed corpus.seed + i. Test roads take seeds from test.seed on; Validate() refuses
+// overlapping seed ranges, so no test road is a training road.
+//
+// Scores per test row and estimator, in distance (0.1 m grid, `skip_m`
+// dropped at each end): the in-band r (truth and estimate band-passed to
+// the target band, zero phase, mean of the four wheels); the PSD level
+// error (dB, third-octave bands in the target band); IRI per segment
+// (segment_m, at round chainages) of the estimate against the TRUE road's
+// IRI (unfiltered), mean |error| in %; the ISO class per segment (fitted
+// in 0.1-1 cycle/m), share right. The null baseline: an independent
+// synthetic road of the truth's fitted class, scored by the same IRI
+// comparison (what "the right class" alone is worth).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "roadprof/common/types.h"
+#include "roadprof/field/field_model.h"
+#include "roadprof/study/definition.h"
+#include "roadprof/study/reproduce.h"
+#include "roadprof/train/trainer.h"
+
+namespace roadprof::study {
+
+// The field network: one hidden layer of 8 tanh, feature delays -10:5:10
+// grid samples (+-1 m), no feedback, LM, 300 epochs.
+NetworkSpec FieldNetwork();
+
+struct CorpusSpec {
+  std::vector<std::string> classes = {"B", "C", "D", "E"};
+  double speed_min_m_per_s = 8, speed_max_m_per_s = 30;
+  int varying_every = 4;  // every 4th run changes speed within the run; 0: none
+  std::vector<double> noise_rms_m_per_s2 = {0.1, 0.5, 2.0};
+  int runs = 24;
+  double length_m = 500;
+  std::uint64_t seed = 1000;
+};
+
+struct MeasuredRoadSpec {
+  std::string file = "data/profile_1.txt";  // two-column text x z (m); relative: to the study file
+  double speed_m_per_s = 20;
+  double right_shift_m = 137;  // the right track = the left one this far ahead
+};
+
+struct FieldTestSpec {
+  std::vector<std::string> classes = {"B", "C", "D", "E"};
+  std::vector<double> speeds_m_per_s = {8, 15, 22, 30};
+  // Speed profiles: knot speeds (m/s) spread evenly over the run, linear between.
+  std::vector<std::vector<double>> speed_profiles = {{8, 25, 12}};
+  double noise_rms_m_per_s2 = 0.1;  // on every row but the noise rows
+  // Rows on class C at 20 m/s: these noise levels, and these payloads (a
+  // fraction of the sprung mass, at its centre of gravity; the estimators
+  // keep the nominal vehicle: a mis-known load).
+  std::vector<double> noise_rows_m_per_s2 = {0.1, 0.5, 2.0};
+  std::vector<double> payload_fractions = {-0.15, 0.15};
+  std::vector<MeasuredRoadSpec> measured = {MeasuredRoadSpec{}};
+  double length_m = 500;
+  std::uint64_t seed = 5000;
+};
+
+struct FieldStudyDefinition {
+  std::string name = "field";
+  std::string source_dir;    // folder of the study file (relative paths), empty: cwd
+  std::string vehicle_file;  // empty: the built-in jeep
+  double rate_hz = 200;
+  field::TargetBand band;
+  CorpusSpec corpus;
+  NetworkSpec network = FieldNetwork();
+  double skip_m = 40;
+  double iri_segment_m = 100;
+  bool kalman_rows = true;
+  double kalman_noise_floor_m_per_s2 = 1.0;  // model-error floor, added in quadrature
+  FieldTestSpec test;
+  void Validate() const;
+};
+
+FieldStudyDefinition DefaultFieldStudy();
+// Fewer and shorter roads, fewer epochs: for tests and smoke runs.
+FieldStudyDefinition QuickFieldStudy();
+// True when the TOML file's top-level `kind` is "field" (peeks; false on any error).
+bool IsFieldStudyFile(const std::string& path);
+FieldStudyDefinition ReadFieldStudyToml(const std::string& path);
+std::string FieldStudyToToml(const FieldStudyDefinition& study);
+
+// One test row, expanded from FieldTestSpec.
+struct FieldRow {
+  std::string label;      // e.g. "C 15 m/s", "payload +15 %", "measured profile_1"
+  std::string group;      // "speed", "speed profile", "noise", "payload", "measured"
+  std::string iso_class;  // empty for a measured road
+  std::vector<double> speed_knots_m_per_s;  // one value: constant
+  double noise_rms_m_per_s2 = 0;
+  double payload_fraction = 0;
+  std::string measured_file;
+  double right_shift_m = 0;
+  std::uint64_t seed = 0;
+};
+std::vector<FieldRow> ExpandTests(const FieldStudyDefinition& study);
+
+struct FieldScore {
+  double in_band_r = NAN;  // mean of the four wheels
+  double psd_level_error_db = NAN;
+  double iri_true_m_per_km = NAN, iri_estimate_m_per_km = NAN;  // means over segments
+  double iri_error_pct = NAN;  // mean |est - true| / true per segment and track
+  int segments = 0;
+  double class_right_share = NAN;          // segments whose estimated class is the true one
+  std::string true_class, estimate_class;  // of the whole scored run
+};
+
+struct FieldRowResult {
+  FieldRow row;
+  double speed_min_m_per_s = 0, speed_max_m_per_s = 0;
+  FieldScore network, kalman, null_baseline;
+  std::string warning;  // the field model's out-of-range warning
+  // For the figures: the left-front track in the target band on the grid.
+  Vec x_m, truth_m, network_m, kalman_m;
+  // Per segment (left then right track): true and estimated IRI.
+  Vec iri_true, iri_network, iri_kalman;
+};
+
+struct FieldStudyResult {
+  FieldStudyDefinition study;
+  train::TrainSummary training;
+  nn::NetworkHealth health;
+  bool healthy = true;
+  int train_samples = 0;
+  double trained_speed_min = 0, trained_speed_max = 0;
+  std::vector<FieldRowResult> rows;
+  double corpus_time_s = 0, train_time_s = 0, test_time_s = 0, total_time_s = 0;
+};
+
+// Writes into options.out_dir (whole at the end, results_folder.h):
+// models/field.json, runs/, estimates/, field_table.csv, field_table.json,
+// report.md, figures/, study.toml, timings.json.
+FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const ReproduceOptions& options);
+
+}  // namespace roadprof::study

@@ -1,0 +1,92 @@
+// The field study: its definition (TOML in and out, refusals), the rows it
+// expands to, and a quick study end to end through the library and the
+// binary (reproduce, then estimate with the written field model).
+#include "roadprof/study/field_study.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
+#include "roadprof/io/csv.h"
+#include "roadprof/testing/cli.h"
+
+namespace roadprof::study {
+namespace {
+
+using roadprof::testing::RunCli;
+using roadprof::testing::Slurp;
+using roadprof::testing::TempDir;
+
+TEST(FieldStudyTest, DefaultExpandsToTheIssueRowsAndValidates) {
+  const FieldStudyDefinition s = DefaultFieldStudy();
+  EXPECT_NO_THROW(s.Validate());
+  const std::vector<FieldRow> rows = ExpandTests(s);
+  // 4 classes x (4 speeds + 1 speed profile) + 3 noise + 2 payload + 1 measured.
+  ASSERT_EQ(rows.size(), 26u);
+  EXPECT_EQ(rows.front().label, "B 8 m/s");
+  EXPECT_EQ(rows[4].group, "speed profile");
+  EXPECT_EQ(rows.back().group, "measured");
+  // Test seeds never among the corpus's.
+  for (const auto& r : rows) EXPECT_GE(r.seed, s.corpus.seed + s.corpus.runs);
+}
+
+TEST(FieldStudyTest, TomlRoundTripsAndBadValuesNameTheirKey) {
+  TempDir dir;
+  FieldStudyDefinition s = DefaultFieldStudy();
+  s.corpus.runs = 12;
+  s.test.speed_profiles = {{10, 20}, {30, 8, 30}};
+  const std::string path = dir.Write("f.toml", FieldStudyToToml(s));
+  EXPECT_TRUE(IsFieldStudyFile(path));
+  const FieldStudyDefinition back = ReadFieldStudyToml(path);
+  EXPECT_EQ(FieldStudyToToml(back), FieldStudyToToml(s));
+  EXPECT_EQ(back.corpus.runs, 12);
+  ASSERT_EQ(back.test.speed_profiles.size(), 2u);
+  EXPECT_EQ(back.test.speed_profiles[1], (std::vector<double>{30, 8, 30}));
+
+  auto refused = [&](const std::string& text, const std::string& field) {
+    try {
+      ReadFieldStudyToml(dir.Write("bad.toml", text));
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused("kind = \"field\"\n[corpus]\nrunz = 3\n", "corpus.runz"));
+  EXPECT_TRUE(refused("kind = \"field\"\n[corpus]\nspeed_min_m_per_s = 0.1\n", "speed_min"));
+  EXPECT_TRUE(refused("kind = \"field\"\n[test]\nspeed_profiles = [\"8,x\"]\n", "speed_profiles"));
+  EXPECT_TRUE(refused("kind = \"field\"\n[test]\nseed = 1010\n", "test.seed"));  // overlaps 1000..1023
+  EXPECT_FALSE(IsFieldStudyFile(dir.Write("paper.toml", "name = \"p\"\n")));
+}
+
+TEST(FieldStudyTest, QuickStudyScoresEveryRowForBothEstimators) {
+  TempDir dir;
+  FieldStudyDefinition s = QuickFieldStudy();
+  s.test.measured.front().file = std::string(ROADPROF_DATA_DIR) + "/profile_1.txt";
+  ReproduceOptions o;
+  o.out_dir = dir.File("out");
+  o.progress = false;
+  o.write_figures = false;
+  const FieldStudyResult r = RunFieldStudy(s, o);
+  ASSERT_EQ(r.rows.size(), 9u);
+  EXPECT_TRUE(r.healthy);
+  for (const auto& x : r.rows) {
+    EXPECT_TRUE(std::isfinite(x.network.in_band_r)) << x.row.label;
+    EXPECT_TRUE(std::isfinite(x.kalman.in_band_r)) << x.row.label;
+    EXPECT_GT(x.network.segments, 0) << x.row.label;
+    EXPECT_TRUE(std::isfinite(x.null_baseline.iri_error_pct)) << x.row.label;
+    // A model trained 30 epochs on 8 short roads still follows the road in
+    // band; measured r over the quick rows: FILLED IN BELOW.
+    EXPECT_GT(x.network.in_band_r, 0.5) << x.row.label;
+    EXPECT_GT(x.kalman.in_band_r, 0.5) << x.row.label;
+  }
+  for (const char* f : {"field_table.csv", "field_table.json", "report.md", "study.toml",
+                        "models/field.json", "runs/test1.csv", "timings.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir.File("out/") + f)) << f;
+}
+
+}  // namespace
+}  // namespace roadprof::study
