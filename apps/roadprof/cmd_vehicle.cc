@@ -178,7 +178,8 @@ void RunVehicle(const VehicleArgs& args) {
                    {"tyre",
                     {{"stiffness_N_per_m", p.tyre.stiffness_N_per_m},
                      {"damping_N_s_per_m", p.tyre.damping_N_s_per_m},
-                     {"lift_off", p.tyre.lift_off}}},
+                     {"lift_off", p.tyre.lift_off},
+                     {"contact_length_m", p.tyre.contact_length_m}}},
                    {"stops",
                     {{"bump_stiffness_N_per_m", p.stops.bump_stiffness_N_per_m},
                      {"rebound_stiffness_N_per_m", p.stops.rebound_stiffness_N_per_m}}}};

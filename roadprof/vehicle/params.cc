@@ -128,6 +128,7 @@ void VehicleParams::Validate() const {
   RequireRange(yaw_inertia_kg_m2, 0, 1e6, "body.yaw_inertia_kg_m2", "kg m^2");
   RequireRange(tyre.stiffness_N_per_m, 0, 1e8, "tyre.stiffness_N_per_m", "N/m");
   RequireRange(tyre.damping_N_s_per_m, 0, 1e6, "tyre.damping_N_s_per_m", "N s/m", false);
+  RequireRange(tyre.contact_length_m, 0, 1, "tyre.contact_length_m", "m (0: point contact)", false);
   RequireRange(stops.bump_stiffness_N_per_m, 0, 1e8, "stops.bump_stiffness_N_per_m", "N/m", false);
   RequireRange(stops.rebound_stiffness_N_per_m, 0, 1e8, "stops.rebound_stiffness_N_per_m", "N/m",
                false);
@@ -277,6 +278,7 @@ VehicleParams ParseVehicleToml(const std::string& text, const std::string& sourc
   p.tyre.damping_N_s_per_m = tyre.Number("damping_N_s_per_m");
   if (!tyre.Has("lift_off")) tyre.Fail("", "missing required key 'lift_off'");
   p.tyre.lift_off = tyre.Bool("lift_off", true);
+  p.tyre.contact_length_m = tyre.Number("contact_length_m", 0);  // optional
   tyre.RejectUnknown();
   io::TomlSection stops = RequireTable(top, "stops");
   p.stops.bump_stiffness_N_per_m = stops.Number("bump_stiffness_N_per_m");

@@ -50,6 +50,9 @@ struct TyreParams {
   double stiffness_N_per_m = 0;  // vertical, per tyre
   double damping_N_s_per_m = 0;  // vertical, per tyre
   bool lift_off = true;          // force clipped at zero (no pulling); false: linear
+  // Contact patch length for the basic enveloping model (tyre_contact.h):
+  // the tyre sees the road's moving average over it. 0: point contact.
+  double contact_length_m = 0;
   bool operator==(const TyreParams&) const = default;
 };
 
@@ -113,7 +116,8 @@ VehicleParams DefaultJeep();
 // lift-off). Its static state equals that of `p`.
 VehicleParams Linearised(const VehicleParams& p);
 
-// Reads a vehicle TOML file (every key required; see data/vehicles/jeep.toml).
+// Reads a vehicle TOML file (every key required but the optional
+// tyre.contact_length_m, default 0; see data/vehicles/jeep.toml).
 // Unknown keys and out-of-range values are refused with an InputError naming
 // file, line and key.
 VehicleParams ReadVehicleToml(const std::string& path);

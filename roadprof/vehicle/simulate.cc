@@ -10,6 +10,7 @@
 #include "roadprof/common/rng.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/signal/filter.h"
+#include "roadprof/vehicle/tyre_contact.h"
 
 namespace roadprof::vehicle {
 namespace {
@@ -254,12 +255,15 @@ DrivePlan PlanDrive(const VehicleParams& params, const road::RoadProfile& road,
   return plan;
 }
 
-// The integration loop: RK4 with located events; at every output instant the
-// time, position, speed, road and diagnostics go into `run`, and the window
+// The integration loop: RK4 with located events on the road the tyres see
+// (`wheels`); at every output instant the time, position, speed, true road
+// (`truth`, the same object without a contact filter) and diagnostics go
+// into `run`, and the window
 // means of the accelerations into the filter's padded buffer `raw`. All
 // storage is allocated by the caller: the loop allocates nothing.
-long Integrate(const RideModel& model, const RoadUnderWheels& wheels, const DrivePlan& plan,
-               double rate_hz, Eigen::Index pad, signal::FilterRows& raw, Run& run) {
+long Integrate(const RideModel& model, const RoadUnderWheels& wheels, const RoadUnderWheels& truth,
+               const DrivePlan& plan, double rate_hz, Eigen::Index pad, signal::FilterRows& raw,
+               Run& run) {
   const int p = plan.p, k = plan.k;
   const double h = plan.h, window_s = 2 * p * h;
   const Eigen::Index n_out = plan.n_out, n_int = (n_out - 1) * k + 1;
@@ -287,12 +291,13 @@ long Integrate(const RideModel& model, const RoadUnderWheels& wheels, const Driv
     if (i % k == 0) {
       const Eigen::Index j = i / k;
       const RoadInput r = wheels.At(t);
+      const RoadInput true_road = &truth == &wheels ? r : truth.At(t);
       run.t_s[j] = static_cast<double>(j) / rate_hz;
       plan.drive.At(run.t_s[j], run.x_m[j], run.speed_m_per_s[j]);
       const auto tf = model.TyreForces(x, r);
       const auto d = model.Deflections(x);
       for (int c = 0; c < 4; ++c) {
-        run.road(j, c) = r.z_m[c];
+        run.road(j, c) = true_road.z_m[c];
         run.tyre_force_N(j, c) = tf[c];
         run.deflection_m(j, c) = d[c];
       }
@@ -343,10 +348,19 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
   options.Validate();
   const RideModel model(params);
   CheckRoad(road);
-  const DrivePlan plan = PlanDrive(params, road, options);
-  const RoadUnderWheels wheels{road.left_m.data(), road.right_m.data(),  road.size(),
-                               road.x0_m,          1.0 / road.spacing_m, &plan.drive,
-                               params.wheelbase_m};
+  // The road the tyres see: the road itself (point contact) or its moving
+  // average over the contact length (tyre_contact.h).
+  road::RoadProfile enveloped;
+  if (params.tyre.contact_length_m > 0)
+    enveloped = ContactFiltered(road, params.tyre.contact_length_m);
+  const road::RoadProfile& seen = params.tyre.contact_length_m > 0 ? enveloped : road;
+  const DrivePlan plan = PlanDrive(params, seen, options);
+  auto under_wheels = [&](const road::RoadProfile& r) {
+    return RoadUnderWheels{r.left_m.data(),   r.right_m.data(), r.size(),          r.x0_m,
+                           1.0 / r.spacing_m, &plan.drive,      params.wheelbase_m};
+  };
+  const RoadUnderWheels wheels = under_wheels(seen);
+  const RoadUnderWheels truth = under_wheels(road);
   const Eigen::Index n_out = plan.n_out;
   // Window averages at twice the output rate, i.e. every 2p internal steps.
   const Eigen::Index n_win = 2 * (n_out - 1) + 1;
@@ -362,7 +376,8 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
   run.road.resize(n_out, 4);
   run.tyre_force_N.resize(n_out, 4);
   run.deflection_m.resize(n_out, 4);
-  run.located_events = Integrate(model, wheels, plan, options.rate_hz, pad, raw, run);
+  run.located_events = Integrate(model, wheels, &seen == &road ? wheels : truth, plan,
+                                 options.rate_hz, pad, raw, run);
   FilterAndDecimate(aa, pad, n_win, raw, run);
   // Never write a non-finite number (issue 9.6): say what caused it.
   if (!run.acc.allFinite())

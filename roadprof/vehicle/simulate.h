@@ -39,7 +39,14 @@
 // response, low-pass filtered with a zero-phase Butterworth filter
 // (signal::FiltFiltPaddedRows, order 4, cut-off 0.8 x the output Nyquist
 // frequency) at 2 rate_hz and decimated to rate_hz. The road columns are
-// the true heights under each wheel at the output instants. Optional sensor
+// the true heights under each wheel (its contact centre) at the output
+// instants.
+//
+// Tyre contact. With tyre.contact_length_m > 0 the tyres are driven by the
+// road's moving average over the contact length (tyre_contact.h, the basic
+// enveloping model); the road the run needs is then that average's range,
+// L/2 shorter at each end. 0 (the default) is point contact, the same
+// numbers as before the option existed. Optional sensor
 // noise is white Gaussian, added after sampling, seeded.
 #include <cstdint>
 #include <optional>
