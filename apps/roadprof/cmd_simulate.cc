@@ -102,8 +102,8 @@ void RunSimulate(const SimulateArgs& args) {
           g(options.anti_alias_cutoff_fraction * 0.5 * options.rate_hz) + " Hz",
       "noise_rms_m_per_s2 " + g(options.noise_rms_m_per_s2) + ", noise_rms_rad_per_s2 " +
           g(angular) + ", seed " + std::to_string(options.seed),
-      "x_m is the front axle position; the rear wheels are at x_m - " + g(params.wheelbase_m) +
-          " m"};
+      "x_m is the front axle position, speed_m_per_s its speed; the rear wheels are at x_m - " +
+          g(params.wheelbase_m) + " m"};
   vehicle::WriteRunCsv(args.out, run, comments);
   std::fprintf(stderr, "roadprof simulate: %lld samples (%.3f s) at %g Hz -> %s\n",
                static_cast<long long>(run.t_s.size()),
