@@ -91,7 +91,8 @@ struct OnGrid {
 OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string& source) {
   if (run.x_m.size() != run.t_s.size())
     throw InputError({source, 0, std::string(kDistanceColumn)},
-                     "the field model works in distance: the run needs x_m");
+                     "the field model works in distance: the run needs x_m (and speed_m_per_s, or "
+                     "speed from x_m)");
   OnGrid g;
   const Vec v = RunSpeed(run, source);
   g.grid = GridInside(run.x_m, band.spacing_m);

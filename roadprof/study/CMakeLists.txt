@@ -6,5 +6,5 @@ roadprof_module(study
        nlohmann_json::nlohmann_json)
 roadprof_test(study_test
   SOURCES test/definition_test.cc test/metrics_test.cc test/reproduce_test.cc test/evaluate_cli_test.cc
-          test/field_study_test.cc
+          test/field_study_test.cc test/field_cli_test.cc
   DEPS roadprof::study)

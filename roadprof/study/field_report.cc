@@ -54,7 +54,8 @@ nlohmann::json ScoreJson(const FieldScore& s) {
 std::string FieldTableCsv(const FieldStudyResult& r) {
   std::ostringstream o;
   o << "row,label,group,class,speed_min_m_per_s,speed_max_m_per_s,noise_rms_m_per_s2,"
-       "payload_fraction,estimator,in_band_r,psd_level_error_db,iri_true_m_per_km,"
+       "payload_fraction,airborne_fraction,estimator,in_band_r,psd_level_error_db,iri_true_m_per_"
+       "km,"
        "iri_estimate_m_per_km,iri_error_pct,class_right_share,estimate_class,target\n";
   for (size_t i = 0; i < r.rows.size(); ++i) {
     const FieldRowResult& x = r.rows[i];
@@ -62,11 +63,12 @@ std::string FieldTableCsv(const FieldStudyResult& r) {
     auto line = [&](const char* est, const FieldScore& s, bool with_verdict) {
       o << i + 1 << ",\"" << x.row.label << "\"," << x.row.group << "," << x.row.iso_class << ","
         << Cell(x.speed_min_m_per_s) << "," << Cell(x.speed_max_m_per_s) << ","
-        << Cell(x.row.noise_rms_m_per_s2) << "," << Cell(x.row.payload_fraction) << "," << est
-        << "," << Cell(s.in_band_r) << "," << Cell(s.psd_level_error_db, 3) << ","
-        << Cell(s.iri_true_m_per_km) << "," << Cell(s.iri_estimate_m_per_km) << ","
-        << Cell(s.iri_error_pct, 3) << "," << Cell(s.class_right_share, 3) << ","
-        << s.estimate_class << "," << (with_verdict ? Verdict(s, t) : "") << "\n";
+        << Cell(x.row.noise_rms_m_per_s2) << "," << Cell(x.row.payload_fraction) << ","
+        << Cell(x.airborne_fraction) << "," << est << "," << Cell(s.in_band_r) << ","
+        << Cell(s.psd_level_error_db, 3) << "," << Cell(s.iri_true_m_per_km) << ","
+        << Cell(s.iri_estimate_m_per_km) << "," << Cell(s.iri_error_pct, 3) << ","
+        << Cell(s.class_right_share, 3) << "," << s.estimate_class << ","
+        << (with_verdict ? Verdict(s, t) : "") << "\n";
     };
     line("field_network", x.network, true);
     if (r.study.kalman_rows) line("kalman", x.kalman, true);
@@ -100,9 +102,10 @@ std::string ReportMarkdown(const FieldStudyResult& r) {
     << FormatNumber(s.skip_m) << " m dropped at each end.\n\n"
     << "Training: " << r.train_samples << " grid samples, " << r.training.epochs << " epochs, "
     << r.training.message << (r.healthy ? "" : " -- COLLAPSED") << ".\n\n"
-    << "| row | speed m/s | noise | network r | dB | IRI err % | class ok | Kalman r | dB | IRI "
+    << "| row | speed m/s | noise | airborne | network r | dB | IRI err % | class ok | Kalman r | "
+       "dB | IRI "
        "err % | class ok | null IRI err % | IRI true | target |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& x : r.rows) {
     const Target t = TargetOf(x.row);
     std::string verdict = Verdict(x.network, t);
@@ -110,17 +113,20 @@ std::string ReportMarkdown(const FieldStudyResult& r) {
       verdict = "network " + verdict + ", Kalman " + Verdict(x.kalman, t);
     o << "| " << x.row.label << " | " << FormatNumber(x.speed_min_m_per_s, 3) << ".."
       << FormatNumber(x.speed_max_m_per_s, 3) << " | " << FormatNumber(x.row.noise_rms_m_per_s2)
-      << " | " << Cell(x.network.in_band_r, 3) << " | " << Cell(x.network.psd_level_error_db, 2)
-      << " | " << Cell(x.network.iri_error_pct, 3) << " | " << Cell(x.network.class_right_share, 2)
-      << " | " << Cell(x.kalman.in_band_r, 3) << " | " << Cell(x.kalman.psd_level_error_db, 2)
-      << " | " << Cell(x.kalman.iri_error_pct, 3) << " | " << Cell(x.kalman.class_right_share, 2)
-      << " | " << Cell(x.null_baseline.iri_error_pct, 3) << " | "
-      << Cell(x.network.iri_true_m_per_km, 3) << " | " << verdict << " |\n";
+      << " | " << FormatNumber(100 * x.airborne_fraction, 2) << " % | "
+      << Cell(x.network.in_band_r, 3) << " | " << Cell(x.network.psd_level_error_db, 2) << " | "
+      << Cell(x.network.iri_error_pct, 3) << " | " << Cell(x.network.class_right_share, 2) << " | "
+      << Cell(x.kalman.in_band_r, 3) << " | " << Cell(x.kalman.psd_level_error_db, 2) << " | "
+      << Cell(x.kalman.iri_error_pct, 3) << " | " << Cell(x.kalman.class_right_share, 2) << " | "
+      << Cell(x.null_baseline.iri_error_pct, 3) << " | " << Cell(x.network.iri_true_m_per_km, 3)
+      << " | " << verdict << " |\n";
     if (!x.warning.empty()) o << "\n> " << x.row.label << ": " << x.warning << "\n\n";
   }
   o << "\nr: in-band correlation, mean of the four wheels. dB: PSD level error over third-octave "
        "bands in the target band. IRI err: mean |estimated - true| / true per segment and track. "
-       "class ok: share of segments whose ISO 8608 class (fitted in 0.1-1 cycle/m) is right. "
+       "airborne: share of samples with a tyre off the road (the linear Kalman model and the "
+       "network's physics features both assume contact). class ok: share of segments whose ISO "
+       "8608 class (fitted in 0.1-1 cycle/m) is right. "
        "null: an independent synthetic road of the truth's fitted class, as if it were the "
        "estimate. Targets (issue 12): r >= 0.90 and IRI within 10 % on classes B-E at every "
        "speed; the measured profile within 10 %; payload +-15 % (not in training) within 15 %.\n\n"
@@ -137,13 +143,15 @@ void Figures(const FieldStudyResult& r, const std::string& dir) {
   ax.x_label = "true IRI (m/km)";
   ax.y_label = "estimated IRI (m/km)";
   ax.legend = "top left";
+  ax.x_scale = ax.y_scale = plot::Scale::kLog;
   std::vector<double> tn, en, tk, ek;
-  double top = 0;
+  double top = 0, bottom = 1e300;
   for (const auto& x : r.rows) {
     for (long i = 0; i < x.iri_true.size(); ++i) {
       tn.push_back(x.iri_true(i));
       en.push_back(x.iri_network(i));
       top = std::max({top, x.iri_true(i), x.iri_network(i)});
+      bottom = std::min({bottom, x.iri_true(i), x.iri_network(i)});
       if (i < x.iri_kalman.size()) {
         tk.push_back(x.iri_true(i));
         ek.push_back(x.iri_kalman(i));
@@ -151,11 +159,16 @@ void Figures(const FieldStudyResult& r, const std::string& dir) {
     }
   }
   auto vec = [](const std::vector<double>& v) { return Eigen::Map<const Vec>(v.data(), v.size()); };
+  if (tn.empty()) return;
   Vec line(2);
-  line << 0, top;
+  line << 0.8 * bottom, 1.25 * top;
+  ax.x_range = ax.y_range = std::make_pair(line(0), line(1));
   ax.Add(line, line, "equal", "lines").color = "#444444";
-  ax.Add(line, 1.1 * line, "+-10 %", "lines").dash = 2;
-  ax.Add(line, 0.9 * line, "", "lines").dash = 2;
+  for (double f : {1.1, 0.9}) {
+    auto& b = ax.Add(line, f * line, f > 1 ? "+-10 %" : "", "lines");
+    b.color = "#888888";
+    b.dash = 2;
+  }
   auto& sn = ax.Add(vec(tn), vec(en), "field network", "points");
   sn.color = "#1f77b4";
   if (!tk.empty()) ax.Add(vec(tk), vec(ek), "Kalman smoother", "points").color = "#d62728";
@@ -164,17 +177,19 @@ void Figures(const FieldStudyResult& r, const std::string& dir) {
   plot::SaveFigure(iri, dir + "/figures/field_iri.svg");
 
   plot::Figure prof;
-  prof.title = "Left-front profile in the target band, 60 m from the middle of each run";
+  prof.title = "Left-front profile in the target band, 60 m mid-run";
   prof.columns = 2;
   prof.height_px = 900;
   for (const auto& x : r.rows) {
     if (x.row.label.rfind("C ", 0) != 0 && x.row.group != "measured") continue;
     if (x.row.group == "noise" || x.row.group == "payload") continue;
     plot::Axes p;
-    p.title = x.row.label;
+    p.title = plot::Literal(x.row.label);
+    p.legend = prof.panels.empty() ? "bottom right" : "off";
     p.x_label = "x (m)";
     p.y_label = "height (mm)";
     const long n = x.x_m.size(), len = std::min<long>(n, static_cast<long>(600)), a = (n - len) / 2;
+    p.x_range = std::make_pair(x.x_m(a), x.x_m(a + len - 1));
     p.Add(x.x_m.segment(a, len), 1e3 * x.truth_m.segment(a, len), "true", "lines").color =
         "#000000";
     p.Add(x.x_m.segment(a, len), 1e3 * x.network_m.segment(a, len), "field network", "lines")
@@ -216,6 +231,7 @@ void WriteFieldResults(const FieldStudyResult& r, const field::FieldModel& model
                          {"speed_max_m_per_s", x.speed_max_m_per_s},
                          {"noise_rms_m_per_s2", x.row.noise_rms_m_per_s2},
                          {"payload_fraction", x.row.payload_fraction},
+                         {"airborne_fraction", x.airborne_fraction},
                          {"field_network", ScoreJson(x.network)},
                          {"kalman", ScoreJson(x.kalman)},
                          {"null_baseline", ScoreJson(x.null_baseline)},

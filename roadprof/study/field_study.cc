@@ -314,6 +314,10 @@ FieldRowResult TestRow(const FieldStudyDefinition& s, const vehicle::VehiclePara
   r.row = row;
   r.speed_min_m_per_s = run.speed_m_per_s.minCoeff();
   r.speed_max_m_per_s = run.speed_m_per_s.maxCoeff();
+  if (run.tyre_force_N.rows() > 0)
+    r.airborne_fraction =
+        static_cast<double>((run.tyre_force_N.rowwise().minCoeff().array() <= 0).count()) /
+        static_cast<double>(run.tyre_force_N.rows());
   const field::FieldEstimate fe = field::EstimateField(model, run, row.label);
   r.warning = fe.warning;
   const GridPair gn = OnGrid(s, run, fe.road_m);

@@ -123,6 +123,7 @@ struct FieldScore {
 struct FieldRowResult {
   FieldRow row;
   double speed_min_m_per_s = 0, speed_max_m_per_s = 0;
+  double airborne_fraction = 0;  // of samples with any tyre force <= 0
   FieldScore network, kalman, null_baseline;
   std::string warning;  // the field model's out-of-range warning
   // For the figures: the left-front track in the target band on the grid.

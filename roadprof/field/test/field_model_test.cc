@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "roadprof/common/error.h"
@@ -13,6 +14,13 @@
 
 namespace roadprof::field {
 namespace {
+
+// Seed offset for the trained thresholds (as nn/test/test_util.h):
+//   for k in 0 1 2 3; do ROADPROF_TEST_SEED_OFFSET=$k build/roadprof/field/field_test; done
+std::uint64_t SeedOffset() {
+  const char* s = std::getenv("ROADPROF_TEST_SEED_OFFSET");
+  return s ? std::strtoull(s, nullptr, 10) : 0;
+}
 
 vehicle::Run Drive(const char* road_class, std::uint64_t seed, double speed, double length_m) {
   road::SynthesisOptions s;
@@ -46,6 +54,7 @@ TEST(FieldModelTest, OneNetworkEstimatesARoadItNeverSawAtASpeedBetweenItsTrainin
   o.narx.input_delays = {-10, -5, 0, 5, 10};
   o.narx.feedback_delays = {};
   o.narx.epochs = 40;
+  o.narx.seed = 1 + SeedOffset();
   const FieldTrainResult r = TrainField({&a, &b}, {"a", "b"}, o);
   EXPECT_TRUE(r.network.healthy);
   EXPECT_NEAR(r.model.speed_min_m_per_s, 12, 0.01);
@@ -55,7 +64,8 @@ TEST(FieldModelTest, OneNetworkEstimatesARoadItNeverSawAtASpeedBetweenItsTrainin
   double mean = 0;
   for (long w = 0; w < 4; ++w) mean += InBandCorrelation(e, test, o.band, w) / 4;
   std::printf("in-band r %.3f\n", mean);
-  EXPECT_GT(mean, 0.8);
+  // Measured over ROADPROF_TEST_SEED_OFFSET 0..3: 0.982-0.986.
+  EXPECT_GT(mean, 0.9);
   ASSERT_EQ(e.road_m.rows(), test.t_s.size());
 
   // Outside the trained speeds: a warning.

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "roadprof/common/error.h"
@@ -58,7 +60,8 @@ TEST(FieldStudyTest, TomlRoundTripsAndBadValuesNameTheirKey) {
   EXPECT_TRUE(refused("kind = \"field\"\n[corpus]\nrunz = 3\n", "corpus.runz"));
   EXPECT_TRUE(refused("kind = \"field\"\n[corpus]\nspeed_min_m_per_s = 0.1\n", "speed_min"));
   EXPECT_TRUE(refused("kind = \"field\"\n[test]\nspeed_profiles = [\"8,x\"]\n", "speed_profiles"));
-  EXPECT_TRUE(refused("kind = \"field\"\n[test]\nseed = 1010\n", "test.seed"));  // overlaps 1000..1023
+  EXPECT_TRUE(
+      refused("kind = \"field\"\n[test]\nseed = 1010\n", "test.seed"));  // overlaps 1000..1023
   EXPECT_FALSE(IsFieldStudyFile(dir.Write("paper.toml", "name = \"p\"\n")));
 }
 
@@ -70,19 +73,34 @@ TEST(FieldStudyTest, QuickStudyScoresEveryRowForBothEstimators) {
   o.out_dir = dir.File("out");
   o.progress = false;
   o.write_figures = false;
+  const char* offset = std::getenv("ROADPROF_TEST_SEED_OFFSET");
+  s.network.seed += offset ? std::strtoull(offset, nullptr, 10) : 0;
   const FieldStudyResult r = RunFieldStudy(s, o);
   ASSERT_EQ(r.rows.size(), 9u);
   EXPECT_TRUE(r.healthy);
   for (const auto& x : r.rows) {
+    std::printf("%-28s network r %.3f IRI %.1f %%, Kalman r %.3f IRI %.1f %%\n",
+                x.row.label.c_str(), x.network.in_band_r, x.network.iri_error_pct,
+                x.kalman.in_band_r, x.kalman.iri_error_pct);
     EXPECT_TRUE(std::isfinite(x.network.in_band_r)) << x.row.label;
     EXPECT_TRUE(std::isfinite(x.kalman.in_band_r)) << x.row.label;
     EXPECT_GT(x.network.segments, 0) << x.row.label;
     EXPECT_TRUE(std::isfinite(x.null_baseline.iri_error_pct)) << x.row.label;
     // A model trained 30 epochs on 8 short roads still follows the road in
-    // band; measured r over the quick rows: FILLED IN BELOW.
-    EXPECT_GT(x.network.in_band_r, 0.5) << x.row.label;
-    EXPECT_GT(x.kalman.in_band_r, 0.5) << x.row.label;
+    // band. Measured over ROADPROF_TEST_SEED_OFFSET 0..3: network r
+    // 0.851-0.988 (the lowest: 2 m/s^2 noise), IRI error 0.3-18.7 % (the
+    // highest: E at 25 m/s, tyres airborne); Kalman (no training, the same
+    // for every seed) r 0.893-0.983, IRI 0.9-5.6 %.
+    EXPECT_GT(x.network.in_band_r, 0.80) << x.row.label;
+    EXPECT_LT(x.network.iri_error_pct, 30) << x.row.label;
+    EXPECT_GT(x.kalman.in_band_r, 0.85) << x.row.label;
+    EXPECT_LT(x.kalman.iri_error_pct, 10) << x.row.label;
   }
+  // On the measured road, both estimators beat a guess of its class by far
+  // (null 28 %; network 1.0-2.3 %, Kalman 3.3 %).
+  const FieldRowResult& measured = r.rows.back();
+  EXPECT_LT(measured.network.iri_error_pct, measured.null_baseline.iri_error_pct / 3);
+  EXPECT_LT(measured.kalman.iri_error_pct, measured.null_baseline.iri_error_pct / 3);
   for (const char* f : {"field_table.csv", "field_table.json", "report.md", "study.toml",
                         "models/field.json", "runs/test1.csv", "timings.json"})
     EXPECT_TRUE(std::filesystem::exists(dir.File("out/") + f)) << f;
