@@ -40,7 +40,9 @@ Setup MakeSetup(long n) {
 
 void BM_NormalEquations(benchmark::State& state) {
   Setup s = MakeSetup(6000);
-  NarxProblem p(s.model.shape, s.data, static_cast<int>(state.range(0)));
+  NarxProblem p(s.model.shape, s.data,
+                NarxProblemOptions{.chunk = static_cast<int>(state.range(0)),
+                                   .threads = static_cast<int>(state.range(1))});
   Mat JtJ;
   Vec Jtr;
   for (auto _ : state) {
@@ -49,7 +51,13 @@ void BM_NormalEquations(benchmark::State& state) {
   state.counters["p"] = p.num_parameters();
   state.counters["m"] = p.num_residuals();
 }
-BENCHMARK(BM_NormalEquations)->Arg(64)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
+// Args: chunk, threads. Wall time (several threads).
+BENCHMARK(BM_NormalEquations)
+    ->ArgsProduct({{64, 128, 256, 512}, {1}})
+    ->Args({128, 2})
+    ->Args({256, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_DenseJacobianNormalEquations(benchmark::State& state) {
   Setup s = MakeSetup(6000);
@@ -77,7 +85,8 @@ BENCHMARK(BM_Gradient)->Unit(benchmark::kMillisecond);
 
 void BM_LmEpochs(benchmark::State& state) {
   Setup s = MakeSetup(6000);
-  NarxProblem p(s.model.shape, s.data);
+  NarxProblem p(s.model.shape, s.data,
+                NarxProblemOptions{.chunk = 128, .threads = static_cast<int>(state.range(0))});
   int epochs = 0;
   for (auto _ : state) {
     Vec w = s.model.weights;
@@ -89,7 +98,8 @@ void BM_LmEpochs(benchmark::State& state) {
   }
   state.SetItemsProcessed(epochs);
 }
-BENCHMARK(BM_LmEpochs)->Unit(benchmark::kMillisecond);
+// Arg: threads. items_per_second = LM epochs per second of wall time.
+BENCHMARK(BM_LmEpochs)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // Closed-loop fine-tuning: RTRL Jacobian (dense) and J^T J, 6000 samples in
 // 5 s windows of 1000 samples (200 Hz).

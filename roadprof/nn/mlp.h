@@ -94,11 +94,17 @@ class MlpShape {
 };
 
 // Applies the activation in place to an array expression.
+//
+// tanh as 1 - 2 / (exp(2x) + 1): Eigen vectorises exp for double but not
+// tanh (std::tanh, one call per value, was 16 % of an LM epoch). Its error
+// is a few ulp of 1 in absolute terms (relative accuracy is lost only for
+// |x| << 1, where the value is itself negligible next to the O(1) network
+// signals); exp(2x) = inf gives 1, exp(2x) = 0 gives -1, NaN stays NaN.
 template <typename Derived>
 void Activate(Activation a, Eigen::ArrayBase<Derived>& x) {
   switch (a) {
     case Activation::kTanh:
-      x = x.tanh();
+      x = 1.0 - 2.0 / ((2.0 * x).exp() + 1.0);
       break;
     case Activation::kLogistic:
       x = 1.0 / (1.0 + (-x).exp());

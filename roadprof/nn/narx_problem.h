@@ -28,8 +28,25 @@
 // per block: the sum over outputs collapses into P before the expensive
 // product, and on diagonal blocks both P and abar abar^T are symmetric, so
 // only unordered pairs are formed (21 x 465 instead of 180 x 180 for the
-// first layer). That is about 1.5e8 multiply-adds for the paper's network,
-// done by Eigen's blocked GEMM on chunks of samples that stay in cache.
+// first layer). That is about 1.5e8 multiply-adds for the paper's network.
+//
+// Kernels, memory and threads (issue 14). The samples are processed in
+// chunks (NarxProblemOptions::chunk rows); Q is formed a panel of
+// kQPanelColumns columns at a time so that it stays in cache even for a
+// network with hundreds of inputs (the look-ahead network's first block has
+// 11 026 input pairs), and each G += P^T Q panel is one GEMM: OpenBLAS's
+// dgemm when the build found it (ROADPROF_HAVE_OPENBLAS; its kernels are
+// chosen at run time for the CPU, AVX-512 here, where Eigen is limited to the
+// compile-time instruction set, SSE2 by default), Eigen's blocked GEMM
+// otherwise. Nothing of size N x p is formed: memory is O(p^2 + chunk p) per
+// thread plus the regressors.
+//
+// The chunks are grouped into kNarxSlabs contiguous slabs whatever the
+// thread count; each slab's partial sums (E, J^T r or the gradient, the G
+// blocks) start from zero, the threads take slabs in turn, and the partials
+// are added in slab order. The result is therefore bit-identical for any
+// number of threads (and differs from a single sequential sum only by
+// round-off). Up to kNarxSlabs threads are useful.
 #include <vector>
 
 #include "roadprof/common/types.h"
@@ -55,14 +72,32 @@ int NumUsableSamples(const NarxModel& model, long n);
 void AppendRegressors(const NarxModel& model, const Mat& u, const Mat& y, train::Range range,
                       NarxRegressors* out);
 
+inline constexpr int kNarxSlabs = 16;
+inline constexpr int kQPanelColumns = 256;
+inline constexpr int kMaxTrainThreads = 256;
+
+// Worker threads for `requested` (0: one per hardware thread), at least 1.
+int ResolveThreads(int requested);
+
+struct NarxProblemOptions {
+  int chunk = 128;  // samples processed together (cache blocking), in [1, 1e6]
+  // Worker threads of Residuals, Gradient and NormalEquations; 0: one per
+  // hardware thread; in [0, kMaxTrainThreads]. More than kNarxSlabs are not used.
+  int threads = 1;
+  void Validate() const;
+};
+
 class NarxProblem : public train::LeastSquaresProblem {
  public:
-  // `chunk`: samples processed together (cache blocking).
+  // `chunk`: samples processed together (cache blocking); one thread.
   NarxProblem(const MlpShape& shape, NarxRegressors data, int chunk = 128);
+  NarxProblem(const MlpShape& shape, NarxRegressors data, const NarxProblemOptions& options);
+  ~NarxProblem() override;
 
   int num_parameters() const override { return shape_.num_parameters(); }
   int num_residuals() const override { return m_ * ny_; }
   int num_samples() const { return m_; }
+  int threads() const { return threads_; }
 
   double Residuals(const Vec& w, Vec* r) override;
   void Jacobian(const Vec& w, Mat* J) override;
@@ -76,20 +111,38 @@ class NarxProblem : public train::LeastSquaresProblem {
     int l, m;
     std::vector<std::pair<int, int>> p_pairs;  // (i, k) neuron pairs
     std::vector<std::pair<int, int>> q_pairs;  // (j, q) input pairs
-    Mat P, Q, G;
   };
-  void Forward(const double* w, long begin, int c);
-  void Backward(const double* w, int c);
-  double ChunkError(long begin, int c, double* r);
+  // One thread's buffers (chunk rows).
+  struct Workspace {
+    std::vector<Mat> abar;                // [L+1] chunk x (width + 1), last column = 1
+    std::vector<Mat> deriv;               // [L] chunk x S_l
+    std::vector<std::vector<Mat>> delta;  // [L][ny] chunk x S_l
+    Mat e;                                // chunk x ny
+    std::vector<Mat> s;                   // [L] chunk x S_l, error-weighted sensitivities
+    Mat P;                                // chunk x max p_pairs
+    Mat Q;                                // chunk x min(max q_pairs, kQPanelColumns)
+  };
+  // One slab's partial sums.
+  struct Partial {
+    double err = 0.0;
+    Vec v;               // [p] J^T r or gradient
+    std::vector<Mat> G;  // [blocks] p_pairs x q_pairs
+  };
+  void Forward(Workspace& ws, const double* w, long begin, int c) const;
+  void Backward(Workspace& ws, const double* w, int c) const;
+  double ChunkError(Workspace& ws, long begin, int c, double* r) const;
+  void AccumulateNormalEquations(Workspace& ws, const double* w, long begin, int c,
+                                 Partial& part) const;
+  // Calls f(slab, workspace) for every slab, on up to threads_ threads.
+  template <typename F>
+  void ForEachSlab(F&& f);
+  long SlabBegin(int s) const;  // first sample of slab s (s = num_slabs_: m_)
 
   MlpShape shape_;
-  int L_, ny_, m_, chunk_;
+  int L_, ny_, m_, chunk_, threads_, num_slabs_;
   NarxRegressors data_;
-  std::vector<Mat> abar_;                // [L+1] chunk x (width + 1), last column = 1
-  std::vector<Mat> deriv_;               // [L] chunk x S_l
-  std::vector<std::vector<Mat>> delta_;  // [L][ny] chunk x S_l
-  Mat e_;                                // chunk x ny
-  std::vector<Mat> s_;                   // [L] chunk x S_l, error-weighted sensitivities
+  std::vector<Workspace> workspaces_;  // [threads_]
+  std::vector<Partial> partials_;      // [num_slabs_]
   std::vector<Block> blocks_;
   Vec r_;
 };

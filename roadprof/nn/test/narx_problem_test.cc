@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "roadprof/common/error.h"
 #include "roadprof/nn/test/test_util.h"
 
 namespace roadprof::nn {
@@ -77,6 +78,58 @@ TEST_P(JacobianTest, EqualsFiniteDifferencesOnRandomNetworksWithDelays) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RandomNetworks, JacobianTest, ::testing::Range(0, 4));
+
+// Threads (issue 14): the slabs' partial sums are added in a fixed order, so
+// E, J^T J, J^T r and the gradient are bit-identical for any thread count,
+// and they match the dense J to round-off. 25 network inputs give 351 input
+// pairs on the first block, more than one Q panel (kQPanelColumns).
+TEST(NarxProblemTest, NormalEquationsAreIdenticalForAnyThreadCount) {
+  Case c = MakeCase({-3, -2, -1, 0, 1, 2, 3}, {1, 2}, {5, 4}, Activation::kTanh, 7, 3000);
+  ASSERT_EQ(c.model.shape.num_inputs(), 25);
+  ASSERT_GT((c.model.shape.num_inputs() + 1) * (c.model.shape.num_inputs() + 2) / 2,
+            kQPanelColumns);
+  Mat JtJ1, J;
+  Vec Jtr1, g1, r1;
+  NarxProblem one(c.model.shape, c.data, NarxProblemOptions{.chunk = 37, .threads = 1});
+  ASSERT_GT(one.num_samples(), kNarxSlabs * 37);  // every slab has chunks
+  const double e1 = one.NormalEquations(c.model.weights, &JtJ1, &Jtr1);
+  const double eg1 = one.Gradient(c.model.weights, &g1);
+  const double er1 = one.Residuals(c.model.weights, &r1);
+  for (int threads : {2, 3, 5}) {
+    NarxProblem p(c.model.shape, c.data, NarxProblemOptions{.chunk = 37, .threads = threads});
+    EXPECT_EQ(p.threads(), threads);
+    Mat JtJ;
+    Vec Jtr, g, r;
+    EXPECT_EQ(p.NormalEquations(c.model.weights, &JtJ, &Jtr), e1) << threads;
+    EXPECT_TRUE(JtJ == JtJ1) << threads;
+    EXPECT_TRUE(Jtr == Jtr1) << threads;
+    EXPECT_EQ(p.Gradient(c.model.weights, &g), eg1) << threads;
+    EXPECT_TRUE(g == g1) << threads;
+    EXPECT_EQ(p.Residuals(c.model.weights, &r), er1) << threads;
+    EXPECT_TRUE(r == r1) << threads;
+  }
+  one.Jacobian(c.model.weights, &J);
+  const Mat ref = J.transpose() * J;
+  EXPECT_LT((JtJ1 - ref).norm(), 1e-12 * ref.norm());
+  EXPECT_LT((Jtr1 - J.transpose() * r1).norm(), 1e-12 * (J.transpose() * r1).norm());
+  EXPECT_NEAR(e1, r1.squaredNorm(), 1e-12 * e1);
+  // 0 threads: one per hardware thread, at least 1, at most one per slab.
+  NarxProblem all(c.model.shape, c.data, NarxProblemOptions{.threads = 0});
+  EXPECT_GE(all.threads(), 1);
+  EXPECT_LE(all.threads(), kNarxSlabs);
+}
+
+TEST(NarxProblemTest, OptionsAreValidated) {
+  Case c = MakeCase({0, 1}, {1}, {3}, Activation::kTanh, 9, 40);
+  EXPECT_THROW(NarxProblem(c.model.shape, c.data, NarxProblemOptions{.threads = -1}), InputError);
+  EXPECT_THROW(
+      NarxProblem(c.model.shape, c.data, NarxProblemOptions{.threads = kMaxTrainThreads + 1}),
+      InputError);
+  EXPECT_THROW(NarxProblem(c.model.shape, c.data, NarxProblemOptions{.chunk = 0}), InputError);
+  // A tiny problem uses no more threads than it has slabs.
+  NarxProblem p(c.model.shape, c.data, NarxProblemOptions{.chunk = 128, .threads = 8});
+  EXPECT_EQ(p.threads(), 1);
+}
 
 TEST(NarxProblemTest, RegressorsFollowTheDelayLayout) {
   NarxModel m = testutil::RandomModel(2, 1, {-1, 0, 2}, {1, 3}, {3}, 5);
