@@ -57,6 +57,7 @@ struct TrainArgs {
   int closed_loop_epochs = 0;
   double closed_loop_window_s = 5.0;
   double train_ratio = 0.70, validation_ratio = 0.15, test_ratio = 0.15;
+  int threads = 0;
   std::string out;
   bool quiet = false;
 };
@@ -75,6 +76,7 @@ void Run(const TrainArgs& a) {
   o.skip_s = a.skip_s;
   o.closed_loop_epochs = a.closed_loop_epochs;
   o.closed_loop_window_s = a.closed_loop_window_s;
+  o.threads = a.threads;
   o.division.train_ratio = a.train_ratio;
   o.division.validation_ratio = a.validation_ratio;
   o.division.test_ratio = a.test_ratio;
@@ -192,6 +194,10 @@ void Setup(CLI::App& app) {
   app.add_option("--validation-ratio", a->validation_ratio, "Validation block fraction")
       ->capture_default_str();
   app.add_option("--test-ratio", a->test_ratio, "Test block fraction")->capture_default_str();
+  app.add_option("--threads", a->threads,
+                 "Worker threads of the training (the samples' J^T J in slabs; results are "
+                 "identical for any count); 0: one per hardware thread")
+      ->capture_default_str();
   app.add_option("--out", a->out, "Model file to write (JSON)")->required();
   app.add_flag("--quiet", a->quiet, "No per-epoch progress lines on stderr");
   app.callback([a] { Run(*a); });

@@ -36,6 +36,8 @@ void NarxOptions::Validate() const {
   Require(max_fail >= 1, "max_fail", "must be >= 1");
   Require(restarts >= 1 && restarts <= 1000, "restarts", "must be in [1, 1000]");
   Require(closed_loop_epochs >= 0, "closed_loop_epochs", "must be >= 0");
+  Require(threads >= 0 && threads <= kMaxTrainThreads, "threads",
+          "must be in [0, " + std::to_string(kMaxTrainThreads) + "] (0: one per hardware thread)");
   // Both become sample counts by lround: bounded so that the conversion cannot overflow.
   Require(std::isfinite(closed_loop_window_s) && closed_loop_window_s <= 1e6,
           "closed_loop_window_s", "must be a number <= 1e6 s");
@@ -261,9 +263,10 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
   result.train_samples = tr.rows();
   result.validation_samples = va.rows();
   result.test_samples = te.rows();
-  NarxProblem problem(model.shape, std::move(tr));
-  NarxProblem validation(model.shape, std::move(va));
-  NarxProblem test(model.shape, std::move(te));
+  const NarxProblemOptions popt{.threads = options.threads};
+  NarxProblem problem(model.shape, std::move(tr), popt);
+  NarxProblem validation(model.shape, std::move(va), popt);
+  NarxProblem test(model.shape, std::move(te), popt);
   train::ValidationFunction vfun;
   if (validation.num_samples() > 0)
     vfun = [&](const Vec& w) { return validation.MeanSquaredError(w); };

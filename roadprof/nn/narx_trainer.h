@@ -71,6 +71,11 @@ struct NarxOptions {
   // the true past outputs (bounds the growth of recurrent sensitivities in
   // a network that is unstable in closed loop); <= 0: whole blocks.
   double closed_loop_window_s = 5.0;
+  // Worker threads of each least-squares evaluation (NarxProblemOptions:
+  // slabs of samples; the results are identical for any count); 0: one per
+  // hardware thread; in [0, kMaxTrainThreads]. 1 by default, since callers
+  // such as the study train several networks at once.
+  int threads = 1;
   train::DivisionOptions division;  // 0.70 / 0.15 / 0.15
   // Trainer settings other than epochs and max_fail (which the fields above set).
   train::LmOptions lm;

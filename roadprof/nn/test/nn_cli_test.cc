@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <functional>
 
 #include "roadprof/common/channels.h"
@@ -286,15 +287,28 @@ TEST_F(NnCliTest, RefusesToWriteACollapsedNetwork) {
 // Issue 9.10: the same inputs give byte-identical model files (no wall-clock
 // time in them); the timing is reported on the terminal only.
 TEST_F(NnCliTest, ModelFilesAreByteIdenticalForTheSameInputs) {
-  const std::string a = dir_.File("a.json"), b = dir_.File("b.json");
-  for (const auto& out : {a, b}) {
-    const auto r = RunCli(
-        {"train", "--data", run_, "--hidden", "3", "--epochs", "4", "--quiet", "--out", out});
+  // Also across thread counts: the slabs' sums are added in a fixed order.
+  const std::string a = dir_.File("a.json"), b = dir_.File("b.json"), c = dir_.File("c.json");
+  const std::vector<std::pair<std::string, std::string>> runs = {{a, "1"}, {b, "1"}, {c, "3"}};
+  for (const auto& [out, threads] : runs) {
+    const auto r = RunCli({"train", "--data", run_, "--hidden", "3", "--epochs", "4", "--quiet",
+                           "--threads", threads, "--out", out});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   const std::string text = roadprof::testing::Slurp(a);
   EXPECT_EQ(text, roadprof::testing::Slurp(b));
+  EXPECT_EQ(text, roadprof::testing::Slurp(c)) << "--threads 3 differs from --threads 1";
   EXPECT_FALSE(Has(text, "time_s")) << "wall-clock time in the model file";
+}
+
+TEST_F(NnCliTest, ThreadsAreDocumentedAndValidated) {
+  const auto help = RunCli({"train", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_TRUE(Has(help.out, "--threads")) << help.out;
+  const auto r = RunCli({"train", "--data", run_, "--threads", "-1", "--out", dir_.File("x.json")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(Has(r.err, "--threads")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("x.json")));
 }
 
 }  // namespace
