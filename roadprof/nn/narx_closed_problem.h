@@ -22,16 +22,11 @@
 #include <vector>
 
 #include "roadprof/nn/narx.h"
+#include "roadprof/nn/narx_problem.h"  // NarxBlock
 #include "roadprof/train/division.h"
 #include "roadprof/train/problem.h"
 
 namespace roadprof::nn {
-
-struct NarxBlock {
-  std::shared_ptr<const Mat> us;  // [n x nu] scaled inputs of the whole sequence, shared
-  std::shared_ptr<const Mat> ys;  // [n x ny] scaled targets of the whole sequence, shared
-  train::Range range;             // usable-sample indices (t = history + i)
-};
 
 class NarxClosedLoopProblem : public train::LeastSquaresProblem {
  public:

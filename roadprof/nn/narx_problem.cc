@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <mutex>
 #include <system_error>
 #include <thread>
@@ -88,9 +89,42 @@ NarxProblem::NarxProblem(const MlpShape& shape, NarxRegressors data,
       m_(data.rows()),
       chunk_(options.chunk),
       data_(std::move(data)) {
-  options.Validate();
   Require(data_.z.cols() == shape_.num_inputs(), "regressors", "width does not match the network");
   Require(data_.t.cols() == ny_ && data_.t.rows() == m_, "targets", "size does not match");
+  Init(options);
+}
+
+NarxProblem::NarxProblem(const NarxModel& model, std::vector<NarxBlock> blocks,
+                         const NarxProblemOptions& options)
+    : shape_(model.shape),
+      L_(model.shape.num_layers()),
+      ny_(model.shape.num_outputs()),
+      m_(0),
+      chunk_(options.chunk),
+      sources_(std::move(blocks)),
+      input_delays_(model.input_delays),
+      feedback_delays_(model.feedback_delays),
+      history_(model.history()) {
+  const int nu = model.num_inputs();
+  long m = 0;
+  source_start_.push_back(0);
+  for (const NarxBlock& b : sources_) {
+    Require(
+        b.us && b.ys && b.us->cols() == nu && b.ys->cols() == ny_ && b.us->rows() == b.ys->rows(),
+        "blocks", "sequence sizes do not match the network");
+    Require(b.range.begin >= 0 && b.range.size() >= 0 &&
+                history_ + static_cast<long>(b.range.end) + model.lookahead() <= b.us->rows(),
+            "blocks", "range outside the sequence's usable samples");
+    m += b.range.size();
+    source_start_.push_back(m);
+  }
+  Require(m <= std::numeric_limits<int>::max() / std::max(1, ny_), "blocks", "too many samples");
+  m_ = static_cast<int>(m);
+  Init(options);
+}
+
+void NarxProblem::Init(const NarxProblemOptions& options) {
+  options.Validate();
   const long chunks = (static_cast<long>(m_) + chunk_ - 1) / chunk_;
   num_slabs_ = static_cast<int>(std::min<long>(kNarxSlabs, chunks));
   threads_ = std::max(1, std::min(ResolveThreads(options.threads), num_slabs_));
@@ -119,6 +153,7 @@ NarxProblem::NarxProblem(const MlpShape& shape, NarxRegressors data,
       ws.delta.emplace_back(ny_, Mat::Zero(C, shape_.size(l)));
     }
     ws.e = Mat::Zero(C, ny_);
+    ws.t = Mat::Zero(C, ny_);
   }
   partials_.resize(num_slabs_);
 }
@@ -153,9 +188,60 @@ void NarxProblem::ForEachSlab(F&& f) {
   for (auto& th : pool) th.join();
 }
 
-void NarxProblem::Forward(Workspace& ws, const double* w, long begin, int c) const {
+void NarxProblem::Gather(long begin, int c, Mat* z, Mat* t) const {
   const int nz = shape_.num_inputs();
-  ws.abar[0].topLeftCorner(c, nz) = data_.z.middleRows(begin, c);
+  if (sources_.empty()) {
+    z->topLeftCorner(c, nz) = data_.z.middleRows(begin, c);
+    t->topRows(c) = data_.t.middleRows(begin, c);
+    return;
+  }
+  // Column segments: a regressor column over consecutive samples of one
+  // block is a contiguous segment of a sequence column.
+  size_t b =
+      static_cast<size_t>(std::upper_bound(source_start_.begin(), source_start_.end(), begin) -
+                          source_start_.begin() - 1);
+  long row = 0;
+  while (row < c) {
+    const NarxBlock& blk = sources_[b];
+    const long i0 = begin + row - source_start_[b];
+    const long len = std::min<long>(c - row, source_start_[b + 1] - source_start_[b] - i0);
+    if (len <= 0) {  // an empty block
+      ++b;
+      continue;
+    }
+    const long t0 = history_ + blk.range.begin + i0;
+    const long nu = blk.us->cols();
+    const long nd = static_cast<long>(input_delays_.size());
+    for (long a = 0; a < nd; ++a)
+      for (long ch = 0; ch < nu; ++ch)
+        z->col(a * nu + ch).segment(row, len) = blk.us->col(ch).segment(t0 - input_delays_[a], len);
+    for (size_t k = 0; k < feedback_delays_.size(); ++k)
+      for (int o = 0; o < ny_; ++o)
+        z->col(nd * nu + static_cast<long>(k) * ny_ + o).segment(row, len) =
+            blk.ys->col(o).segment(t0 - feedback_delays_[k], len);
+    t->topRows(c).middleRows(row, len) = blk.ys->middleRows(t0, len);
+    row += len;
+    ++b;
+  }
+}
+
+NarxRegressors NarxProblem::SampleRows(int rows) const {
+  const int k = std::max(1, m_ / std::max(1, rows));
+  const int n = (m_ + k - 1) / k;
+  NarxRegressors s;
+  s.z.resize(n, shape_.num_inputs());
+  s.t.resize(n, ny_);
+  Mat z(1, shape_.num_inputs()), t(1, ny_);
+  for (int i = 0; i < n; ++i) {
+    Gather(static_cast<long>(i) * k, 1, &z, &t);
+    s.z.row(i) = z.row(0);
+    s.t.row(i) = t.row(0);
+  }
+  return s;
+}
+
+void NarxProblem::Forward(Workspace& ws, const double* w, long begin, int c) const {
+  Gather(begin, c, &ws.abar[0], &ws.t);
   for (int l = 0; l < L_; ++l) {
     const auto wb = shape_.Layer(w, l);
     const int S = shape_.size(l);
@@ -170,7 +256,7 @@ void NarxProblem::Forward(Workspace& ws, const double* w, long begin, int c) con
 
 double NarxProblem::ChunkError(Workspace& ws, long begin, int c, double* r) const {
   auto e = ws.e.topRows(c);
-  e = ws.abar[L_].topLeftCorner(c, ny_) - data_.t.middleRows(begin, c);
+  e = ws.abar[L_].topLeftCorner(c, ny_) - ws.t.topRows(c);
   if (r) {
     for (int i = 0; i < c; ++i)
       for (int o = 0; o < ny_; ++o) r[(begin + i) * ny_ + o] = e(i, o);

@@ -47,6 +47,7 @@
 // are added in slab order. The result is therefore bit-identical for any
 // number of threads (and differs from a single sequential sum only by
 // round-off). Up to kNarxSlabs threads are useful.
+#include <memory>
 #include <vector>
 
 #include "roadprof/common/types.h"
@@ -62,6 +63,15 @@ struct NarxRegressors {
   Mat z;  // [m x shape.num_inputs()]
   Mat t;  // [m x ny]
   int rows() const { return static_cast<int>(z.rows()); }
+};
+
+// A contiguous range of usable samples of one sequence, over the sequence's
+// scaled data (shared, not copied): the regressor rows of open-loop training
+// are gathered from it a chunk at a time, and closed-loop training runs it.
+struct NarxBlock {
+  std::shared_ptr<const Mat> us;  // [n x nu] scaled inputs of the whole sequence, shared
+  std::shared_ptr<const Mat> ys;  // [n x ny] scaled targets of the whole sequence, shared
+  train::Range range;             // usable-sample indices (t = history + i)
 };
 
 // Samples of a sequence of n samples that have a full true history and
@@ -92,6 +102,13 @@ class NarxProblem : public train::LeastSquaresProblem {
   // `chunk`: samples processed together (cache blocking); one thread.
   NarxProblem(const MlpShape& shape, NarxRegressors data, int chunk = 128);
   NarxProblem(const MlpShape& shape, NarxRegressors data, const NarxProblemOptions& options);
+  // Regressors gathered a chunk at a time from the blocks' scaled sequences
+  // (delays and shape from `model`, its weights unused): memory O(n (nu +
+  // ny)) for the data instead of O(n nz) (147 regressors a sample for the
+  // look-ahead network, 11 values a sample in the sequences). The same rows
+  // in the same order as AppendRegressors over the blocks, so the same sums.
+  NarxProblem(const NarxModel& model, std::vector<NarxBlock> blocks,
+              const NarxProblemOptions& options);
   ~NarxProblem() override;
 
   int num_parameters() const override { return shape_.num_parameters(); }
@@ -105,6 +122,8 @@ class NarxProblem : public train::LeastSquaresProblem {
   double Gradient(const Vec& w, Vec* g) override;
   // E(w) / num_residuals (0 for an empty problem).
   double MeanSquaredError(const Vec& w);
+  // Every k-th regressor row, k = max(1, m / rows): at most about `rows` of them.
+  NarxRegressors SampleRows(int rows) const;
 
  private:
   struct Block {
@@ -118,6 +137,7 @@ class NarxProblem : public train::LeastSquaresProblem {
     std::vector<Mat> deriv;               // [L] chunk x S_l
     std::vector<std::vector<Mat>> delta;  // [L][ny] chunk x S_l
     Mat e;                                // chunk x ny
+    Mat t;                                // chunk x ny targets
     std::vector<Mat> s;                   // [L] chunk x S_l, error-weighted sensitivities
     Mat P;                                // chunk x max p_pairs
     Mat Q;                                // chunk x min(max q_pairs, kQPanelColumns)
@@ -128,11 +148,15 @@ class NarxProblem : public train::LeastSquaresProblem {
     Vec v;               // [p] J^T r or gradient
     std::vector<Mat> G;  // [blocks] p_pairs x q_pairs
   };
+  // Regressor rows [begin, begin + c) into z (rows 0..c-1, first nz
+  // columns) and their targets into t.
+  void Gather(long begin, int c, Mat* z, Mat* t) const;
   void Forward(Workspace& ws, const double* w, long begin, int c) const;
   void Backward(Workspace& ws, const double* w, int c) const;
   double ChunkError(Workspace& ws, long begin, int c, double* r) const;
   void AccumulateNormalEquations(Workspace& ws, const double* w, long begin, int c,
                                  Partial& part) const;
+  void Init(const NarxProblemOptions& options);
   // Calls f(slab, workspace) for every slab, on up to threads_ threads.
   template <typename F>
   void ForEachSlab(F&& f);
@@ -140,7 +164,11 @@ class NarxProblem : public train::LeastSquaresProblem {
 
   MlpShape shape_;
   int L_, ny_, m_, chunk_, threads_, num_slabs_;
-  NarxRegressors data_;
+  NarxRegressors data_;             // materialised rows, or empty when gathering from blocks
+  std::vector<NarxBlock> sources_;  // gathered rows (the second constructor)
+  std::vector<long> source_start_;  // [sources + 1] first row of each block
+  std::vector<int> input_delays_, feedback_delays_;
+  int history_ = 0;
   std::vector<Workspace> workspaces_;  // [threads_]
   std::vector<Partial> partials_;      // [num_slabs_]
   std::vector<Block> blocks_;

@@ -68,21 +68,6 @@ nlohmann::json SummaryJson(const train::TrainSummary& s) {
           {"history", h}};
 }
 
-// Every k-th row of a regressor set, at most `rows` of them: enough to
-// judge the health of a network cheaply.
-NarxRegressors Sample(const NarxRegressors& d, int rows) {
-  const int k = std::max(1, d.rows() / std::max(1, rows));
-  NarxRegressors s;
-  const int n = (d.rows() + k - 1) / k;
-  s.z.resize(n, d.z.cols());
-  s.t.resize(n, d.t.cols());
-  for (int i = 0; i < n; ++i) {
-    s.z.row(i) = d.z.row(i * k);
-    s.t.row(i) = d.t.row(i * k);
-  }
-  return s;
-}
-
 }  // namespace
 
 void FitOutputLayer(const MlpShape& shape, const NarxRegressors& rows, Vec* w) {
@@ -218,22 +203,22 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
   model.output_scaling = MinMaxScaling::Fit(py);
   model.weights = Vec::Zero(model.shape.num_parameters());
 
-  // 3. Division per sequence.
-  std::vector<NarxBlock> cl_train, cl_validation;
-  NarxRegressors tr, va, te;
-  tr.z.resize(0, model.shape.num_inputs());
-  va.z = te.z = tr.z;
-  tr.t.resize(0, ny);
-  va.t = te.t = tr.t;
+  // 3. Division per sequence. The open-loop problems gather their regressor
+  // rows from the scaled sequences a chunk at a time (narx_problem.h): no
+  // samples x regressors matrix, whose 147 columns for the look-ahead
+  // network would be 13 times the data.
+  std::vector<NarxBlock> cl_train, cl_validation, ol_train, ol_validation, ol_test;
   for (size_t i = 0; i < us.size(); ++i) {
     const int n = NumUsableSamples(model, us[i].rows());
     const train::SequenceDivision d = train::DivideBlocks(n, options.division);
-    AppendRegressors(model, us[i], ys[i], d.train, &tr);
-    AppendRegressors(model, us[i], ys[i], d.validation, &va);
-    AppendRegressors(model, us[i], ys[i], d.test, &te);
+    const auto su = std::make_shared<const Mat>(model.input_scaling.ApplyColumns(us[i]));
+    const auto sy = std::make_shared<const Mat>(model.output_scaling.ApplyColumns(ys[i]));
+    us[i] = Mat();  // the scaled copies are all that is used from here on
+    ys[i] = Mat();
+    ol_train.push_back({su, sy, d.train});
+    ol_validation.push_back({su, sy, d.validation});
+    ol_test.push_back({su, sy, d.test});
     if (options.closed_loop_epochs > 0) {
-      const auto su = std::make_shared<const Mat>(model.input_scaling.ApplyColumns(us[i]));
-      const auto sy = std::make_shared<const Mat>(model.output_scaling.ApplyColumns(ys[i]));
       const long win =
           options.closed_loop_window_s > 0
               ? std::max(1L, std::lround(options.closed_loop_window_s * sample_rate_hz))
@@ -247,26 +232,26 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
                {static_cast<int>(b), static_cast<int>(std::min<long>(range.end, b + win))}});
     }
   }
-  Require(tr.rows() > 0, "data", "no training samples after division");
-  const long values = static_cast<long>(tr.rows()) * ny;
+  const NarxProblemOptions popt{.threads = options.threads};
+  NarxProblem problem(model, std::move(ol_train), popt);
+  NarxProblem validation(model, std::move(ol_validation), popt);
+  NarxProblem test(model, std::move(ol_test), popt);
+  Require(problem.num_samples() > 0, "data", "no training samples after division");
+  const long values = static_cast<long>(problem.num_samples()) * ny;
   if (values < static_cast<long>(kMinValuesPerWeight) * model.shape.num_parameters())
     throw InputError(
         {sequences.size() == 1 ? sequences[0].name : std::string(), 0, "data"},
-        std::to_string(tr.rows()) + " training samples" +
+        std::to_string(problem.num_samples()) + " training samples" +
             (skip ? " (after skipping " + std::to_string(skip) + " per file)" : std::string()) +
             " x " + std::to_string(ny) + " outputs = " + std::to_string(values) +
             " values are too few for a network of " + std::to_string(model.shape.num_parameters()) +
             " weights (need at least " + std::to_string(kMinValuesPerWeight) +
             " per weight): use longer runs, a smaller --skip-s, or fewer delays or neurons");
-  const NarxRegressors health_rows = Sample(tr, 2000);
+  const NarxRegressors health_rows = problem.SampleRows(2000);
   NarxTrainResult result;
-  result.train_samples = tr.rows();
-  result.validation_samples = va.rows();
-  result.test_samples = te.rows();
-  const NarxProblemOptions popt{.threads = options.threads};
-  NarxProblem problem(model.shape, std::move(tr), popt);
-  NarxProblem validation(model.shape, std::move(va), popt);
-  NarxProblem test(model.shape, std::move(te), popt);
+  result.train_samples = problem.num_samples();
+  result.validation_samples = validation.num_samples();
+  result.test_samples = test.num_samples();
   train::ValidationFunction vfun;
   if (validation.num_samples() > 0)
     vfun = [&](const Vec& w) { return validation.MeanSquaredError(w); };

@@ -119,6 +119,49 @@ TEST(NarxProblemTest, NormalEquationsAreIdenticalForAnyThreadCount) {
   EXPECT_LE(all.threads(), kNarxSlabs);
 }
 
+// Rows gathered a chunk at a time from the scaled sequences are the rows
+// AppendRegressors materialises, in the same order, so every sum is the same.
+TEST(NarxProblemTest, RowsGatheredFromBlocksEqualMaterialisedRows) {
+  const NarxModel m =
+      testutil::RandomModel(3, 2, {-2, 0, 1}, {1, 3}, {4, 3}, 21, Activation::kTanh, 1.1);
+  const Mat u1 = testutil::RandomInput(700, 3, 22), y1 = testutil::RandomInput(700, 2, 23);
+  const Mat u2 = testutil::RandomInput(300, 3, 24), y2 = testutil::RandomInput(300, 2, 25);
+  const auto su1 = std::make_shared<const Mat>(m.input_scaling.ApplyColumns(u1));
+  const auto sy1 = std::make_shared<const Mat>(m.output_scaling.ApplyColumns(y1));
+  const auto su2 = std::make_shared<const Mat>(m.input_scaling.ApplyColumns(u2));
+  const auto sy2 = std::make_shared<const Mat>(m.output_scaling.ApplyColumns(y2));
+  const int n2 = NumUsableSamples(m, 300);
+  // Chunks of 29 straddle the blocks; one block is empty.
+  const std::vector<NarxBlock> blocks = {
+      {su1, sy1, {0, 410}}, {su1, sy1, {500, 500}}, {su1, sy1, {520, 600}}, {su2, sy2, {0, n2}}};
+  NarxRegressors rows;
+  AppendRegressors(m, u1, y1, {0, 410}, &rows);
+  AppendRegressors(m, u1, y1, {520, 600}, &rows);
+  AppendRegressors(m, u2, y2, {0, n2}, &rows);
+  for (int threads : {1, 2}) {
+    const NarxProblemOptions o{.chunk = 29, .threads = threads};
+    NarxProblem gathered(m, blocks, o), materialised(m.shape, rows, o);
+    ASSERT_EQ(gathered.num_samples(), rows.rows());
+    Mat A, B;
+    Vec a, b, ra, rb;
+    EXPECT_EQ(gathered.NormalEquations(m.weights, &A, &a),
+              materialised.NormalEquations(m.weights, &B, &b));
+    EXPECT_TRUE(A == B);
+    EXPECT_TRUE(a == b);
+    EXPECT_EQ(gathered.Residuals(m.weights, &ra), materialised.Residuals(m.weights, &rb));
+    EXPECT_TRUE(ra == rb);
+    const NarxRegressors s = gathered.SampleRows(100);
+    const int k = rows.rows() / 100;
+    ASSERT_EQ(s.rows(), (rows.rows() + k - 1) / k);
+    for (int i = 0; i < s.rows(); ++i) {
+      EXPECT_TRUE(s.z.row(i) == rows.z.row(i * k)) << i;
+      EXPECT_TRUE(s.t.row(i) == rows.t.row(i * k)) << i;
+    }
+  }
+  // A range past the sequence's usable samples is refused.
+  EXPECT_THROW(NarxProblem(m, {{su2, sy2, {0, n2 + 1}}}, NarxProblemOptions{}), InputError);
+}
+
 TEST(NarxProblemTest, OptionsAreValidated) {
   Case c = MakeCase({0, 1}, {1}, {3}, Activation::kTanh, 9, 40);
   EXPECT_THROW(NarxProblem(c.model.shape, c.data, NarxProblemOptions{.threads = -1}), InputError);
