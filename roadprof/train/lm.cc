@@ -22,10 +22,60 @@
 #include "roadprof/train/epoch_monitor.h"
 #include "roadprof/train/trainer.h"
 
+#ifdef ROADPROF_HAVE_OPENBLAS
+// LAPACK of OpenBLAS (no LAPACKE header needed): Cholesky factor and solve.
+extern "C" void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+extern "C" void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a,
+                        const int* lda, double* b, const int* ldb, int* info);
+extern "C" void openblas_set_num_threads(int num_threads);
+#include <mutex>
+#endif
+
 namespace roadprof::train {
 namespace {
 
 constexpr double kMinMu = 1e-20;
+
+// Solves (J^T J + mu I) dw = J^T r by Cholesky into dw; false if J^T J + mu I is not numerically
+// positive definite. OpenBLAS's dpotrf when the build found it (its kernels are chosen for the CPU
+// at run time; Eigen's LLT is SSE2 in a default build and was 1.9 ms of a 250-weight epoch),
+// Eigen's LLT otherwise.
+class DampedSolver {
+ public:
+#ifdef ROADPROF_HAVE_OPENBLAS
+  explicit DampedSolver(int p) : damped_(p, p) {
+    // One thread: trainings run in parallel (the study) or on our own threads.
+    static std::once_flag once;
+    std::call_once(once, [] { openblas_set_num_threads(1); });
+  }
+#else
+  explicit DampedSolver(int p) : damped_(p, p), llt_(p) {}
+#endif
+  bool Solve(const Mat& jtj, double mu, const Vec& jtr, Vec* dw) {
+    damped_ = jtj;
+    damped_.diagonal().array() += mu;
+#ifdef ROADPROF_HAVE_OPENBLAS
+    const int n = static_cast<int>(jtj.rows()), one = 1;
+    int info = 0;
+    dpotrf_("L", &n, damped_.data(), &n, &info);
+    if (info != 0) return false;
+    *dw = jtr;
+    dpotrs_("L", &n, &one, damped_.data(), &n, dw->data(), &n, &info);
+    return info == 0 && dw->allFinite();
+#else
+    llt_.compute(damped_);
+    if (llt_.info() != Eigen::Success) return false;
+    *dw = llt_.solve(jtr);
+    return true;
+#endif
+  }
+
+ private:
+  Mat damped_;  // [p x p] J^T J + mu I, then its factor
+#ifndef ROADPROF_HAVE_OPENBLAS
+  Eigen::LLT<Mat> llt_;
+#endif
+};
 
 }  // namespace
 
@@ -39,13 +89,12 @@ TrainSummary TrainLevenbergMarquardt(LeastSquaresProblem& problem, Vec* w, const
           "start weights must have num_parameters() = " + std::to_string(p) + " entries");
 
   // Workspace, sized once: the epochs below do not allocate.
-  Mat jtj(p, p);     // [p x p] J^T J at w
-  Mat damped(p, p);  // [p x p] J^T J + mu I
-  Vec jtr(p);        // [p] J^T r at w
-  Vec dw(p);         // [p] step, w_new = w - dw
-  Vec w_trial(p);    // [p]
-  Vec r(m);          // [m] residuals at the trial
-  Eigen::LLT<Mat> llt(p);
+  Mat jtj(p, p);  // [p x p] J^T J at w
+  DampedSolver solver(p);
+  Vec jtr(p);      // [p] J^T r at w
+  Vec dw(p);       // [p] step, w_new = w - dw
+  Vec w_trial(p);  // [p]
+  Vec r(m);        // [m] residuals at the trial
   // ||dE/dw||_2 / m with dE/dw = 2 J^T r.
   const auto gradient_norm = [&] { return 2.0 * jtr.norm() / std::max(m, 1); };
 
@@ -56,11 +105,7 @@ TrainSummary TrainLevenbergMarquardt(LeastSquaresProblem& problem, Vec* w, const
     while (true) {
       bool accepted = false;
       while (mu <= options.mu_max) {
-        damped = jtj;
-        damped.diagonal().array() += mu;
-        llt.compute(damped);
-        if (llt.info() == Eigen::Success) {
-          dw = llt.solve(jtr);
+        if (solver.Solve(jtj, mu, jtr, &dw)) {
           w_trial = *w - dw;
           const double sse_trial = problem.Residuals(w_trial, &r);
           if (std::isfinite(sse_trial) && sse_trial < sse) {
