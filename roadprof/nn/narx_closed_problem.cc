@@ -1,5 +1,7 @@
 #include "roadprof/nn/narx_closed_problem.h"
 
+#include <algorithm>
+
 namespace roadprof::nn {
 
 NarxClosedLoopProblem::NarxClosedLoopProblem(const NarxModel& model, std::vector<NarxBlock> blocks)
@@ -7,7 +9,7 @@ NarxClosedLoopProblem::NarxClosedLoopProblem(const NarxModel& model, std::vector
   for (const auto& b : blocks_) m_ += b.range.size();
 }
 
-double NarxClosedLoopProblem::Run(const Vec& w, Vec* r, Mat* J) {
+double NarxClosedLoopProblem::Run(const Vec& w, Vec* r, const BlockSink& sink) {
   const MlpShape& shape = model_.shape;
   const int L = shape.num_layers(), p = shape.num_parameters();
   const int nu = model_.num_inputs(), ny = ny_;
@@ -15,7 +17,11 @@ double NarxClosedLoopProblem::Run(const Vec& w, Vec* r, Mat* J) {
   const int nfb = static_cast<int>(model_.feedback_delays.size());
   const int h = model_.history();
   r->resize(num_residuals());
-  if (J) J->setZero(num_residuals(), p);
+  int max_len = 0;
+  for (const auto& blk : blocks_) max_len = std::max(max_len, blk.range.size());
+  Mat* J = sink ? &J_ : nullptr;  // this block's rows only
+  if (J && (J->rows() != static_cast<long>(max_len) * ny || J->cols() != p))
+    J->resize(static_cast<long>(max_len) * ny, p);
   std::vector<Vec> a(L), d(L);
   for (int l = 0; l < L; ++l) {
     a[l].resize(shape.size(l));
@@ -30,6 +36,8 @@ double NarxClosedLoopProblem::Run(const Vec& w, Vec* r, Mat* J) {
     const long t0 = h + blk.range.begin;
     const int len = blk.range.size();
     Mat yhat(ny, len);  // own outputs of this block (scaled)
+    const long row0 = row;
+    if (J) J->topRows(static_cast<long>(len) * ny).setZero();
     for (int i = 0; i < len; ++i, ++row) {
       const long t = t0 + i;
       for (int a_ = 0; a_ < ndin; ++a_)
@@ -65,7 +73,7 @@ double NarxClosedLoopProblem::Run(const Vec& w, Vec* r, Mat* J) {
           delta[l] =
               (shape.Layer(w.data(), l + 1).leftCols(shape.size(l)).transpose() * delta[l + 1])
                   .cwiseProduct(d[l]);
-        auto Jrow = J->row(row * ny + o);
+        auto Jrow = J->row(static_cast<long>(i) * ny + o);
         for (int l = 0; l < L; ++l) {
           const int S = shape.size(l), R = shape.fan_in(l), off = shape.offset(l);
           for (int j = 0; j <= R; ++j) {
@@ -80,31 +88,40 @@ double NarxClosedLoopProblem::Run(const Vec& w, Vec* r, Mat* J) {
       for (int b = 0; b < nfb; ++b) {
         const long tau = t - model_.feedback_delays[b];
         if (tau < t0) continue;
-        const long prow = row - (t - tau);
+        const long prow = i - (t - tau);
         const Mat A = dfdz.middleCols(ndin * nu + b * ny, ny);  // ny x ny
-        J->middleRows(row * ny, ny) += A * J->middleRows(prow * ny, ny);
+        J->middleRows(static_cast<long>(i) * ny, ny) += A * J->middleRows(prow * ny, ny);
       }
     }
+    if (J && len > 0) sink(row0 * ny, J->topRows(static_cast<long>(len) * ny));
   }
   return err;
 }
 
-double NarxClosedLoopProblem::Residuals(const Vec& w, Vec* r) { return Run(w, r, nullptr); }
+double NarxClosedLoopProblem::Residuals(const Vec& w, Vec* r) { return Run(w, r, {}); }
 
-void NarxClosedLoopProblem::Jacobian(const Vec& w, Mat* J) { Run(w, &r_, J); }
+void NarxClosedLoopProblem::Jacobian(const Vec& w, Mat* J) {
+  J->setZero(num_residuals(), num_parameters());
+  Run(w, &r_, [&](long row, const auto& rows) { J->middleRows(row, rows.rows()) = rows; });
+}
 
+// J^T J and J^T r accumulated block by block: J is never held whole.
 double NarxClosedLoopProblem::NormalEquations(const Vec& w, Mat* JtJ, Vec* Jtr) {
-  const double e = Run(w, &r_, &J_);
   JtJ->setZero(num_parameters(), num_parameters());
-  JtJ->selfadjointView<Eigen::Lower>().rankUpdate(J_.transpose());
+  Jtr->setZero(num_parameters());
+  const double e = Run(w, &r_, [&](long row, const auto& rows) {
+    JtJ->selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
+    Jtr->noalias() += rows.transpose() * r_.segment(row, rows.rows());
+  });
   *JtJ = JtJ->selfadjointView<Eigen::Lower>();
-  Jtr->noalias() = J_.transpose() * r_;
   return e;
 }
 
 double NarxClosedLoopProblem::Gradient(const Vec& w, Vec* g) {
-  const double e = Run(w, &r_, &J_);
-  g->noalias() = 2.0 * (J_.transpose() * r_);
+  g->setZero(num_parameters());
+  const double e = Run(w, &r_, [&](long row, const auto& rows) {
+    g->noalias() += 2.0 * (rows.transpose() * r_.segment(row, rows.rows()));
+  });
   return e;
 }
 

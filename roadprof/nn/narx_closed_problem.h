@@ -16,8 +16,10 @@
 //
 // the first term by backpropagation (the Kronecker rows of narx_problem.h),
 // the input Jacobians dF/dy(t-k) [ny x ny] by backpropagating through the
-// first layer. J is stored (m ny x p) and J^T J formed densely: this problem
-// is for a few fine-tuning epochs, not for the long open-loop run.
+// first layer. J^T J is formed densely, a block (window) at a time: only one
+// block's rows of J (window x ny x p) are held, not all m ny x p. This
+// problem is for a few fine-tuning epochs, not for the long open-loop run.
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -42,13 +44,16 @@ class NarxClosedLoopProblem : public train::LeastSquaresProblem {
   double MeanSquaredError(const Vec& w);
 
  private:
-  // Runs every block closed loop; fills r and, if J != nullptr, J.
-  double Run(const Vec& w, Vec* r, Mat* J);
+  // Jacobian rows [row, row + rows.rows()) of one block.
+  using BlockSink = std::function<void(long row, const Eigen::Block<Mat>& rows)>;
+  // Runs every block closed loop; fills r and, with a sink, hands it each
+  // block's Jacobian rows (J_ holds one block's rows at a time).
+  double Run(const Vec& w, Vec* r, const BlockSink& sink);
   NarxModel model_;
   std::vector<NarxBlock> blocks_;
   int ny_, m_;
   Vec r_;
-  Mat J_;
+  Mat J_;  // [longest block x ny, p]
 };
 
 }  // namespace roadprof::nn

@@ -231,6 +231,19 @@ TEST(NarxClosedLoopProblemTest, RecurrentJacobianEqualsFiniteDifferences) {
       Jfd.col(j) = (rp - rm) / (2 * h);
     }
     EXPECT_LT((J - Jfd).norm() / Jfd.norm(), 1e-6) << "case " << k;
+    // The normal equations and gradient, accumulated a block at a time
+    // (J never held whole), agree with the whole J.
+    {
+      Vec r0, Jtr, g;
+      const double e0 = p.Residuals(m.weights, &r0);
+      Mat JtJ;
+      EXPECT_NEAR(p.NormalEquations(m.weights, &JtJ, &Jtr), e0, 1e-12 * e0);
+      const Mat ref = J.transpose() * J;
+      EXPECT_LT((JtJ - ref).norm(), 1e-12 * ref.norm()) << "case " << k;
+      EXPECT_LT((Jtr - J.transpose() * r0).norm(), 1e-12 * (J.transpose() * r0).norm());
+      EXPECT_NEAR(p.Gradient(m.weights, &g), e0, 1e-12 * e0);
+      EXPECT_LT((g - 2.0 * J.transpose() * r0).norm(), 1e-12 * g.norm());
+    }
     // The closed-loop residuals of a block equal a closed-loop run started
     // from the true initial states: the first residual equals the open loop's.
     Vec r;
