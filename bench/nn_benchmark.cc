@@ -6,10 +6,11 @@
 //   build/bench/bench_nn --benchmark_min_time=1
 //
 // BM_NormalEquations: J^T J and J^T r by the Kronecker-structured products
-// (narx_problem.h). BM_DenseJacobianNormalEquations: the same by forming J
-// and one matrix product, for comparison. BM_LmEpochs: whole trainlm epochs
-// (normal equations, Cholesky solves, trial evaluations), items = epochs.
-// BM_ClosedLoop / BM_StreamingEstimator: estimation, items = samples.
+// (narx_problem.h), args chunk and threads; BM_LookAheadNormalEquations: the
+// same for the 958-weight look-ahead network. BM_DenseJacobianNormalEquations: the same by forming
+// J and one matrix product, for comparison. BM_LmEpochs: whole trainlm epochs (normal equations,
+// Cholesky solves, trial evaluations), items = epochs. BM_ClosedLoop / BM_StreamingEstimator:
+// estimation, items = samples.
 #include <benchmark/benchmark.h>
 
 #include "roadprof/nn/narx.h"
@@ -56,6 +57,34 @@ BENCHMARK(BM_NormalEquations)
     ->ArgsProduct({{64, 128, 256, 512}, {1}})
     ->Args({128, 2})
     ->Args({256, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The look-ahead network (the CLI's default): 7 inputs at delays -20:2:20,
+// no feedback, hidden 6,6: 147 network inputs, 958 weights; 20 000 samples
+// gathered from the sequences (as TrainNarx does). items = samples, so an LM
+// epoch on 10^6 samples takes about 10^6 / items_per_second (plus ~15 % for
+// the trial residuals). Args: threads.
+void BM_LookAheadNormalEquations(benchmark::State& state) {
+  const long n = 20000;
+  std::vector<int> din;
+  for (int d = -20; d <= 20; d += 2) din.push_back(d);
+  const NarxModel model = testutil::RandomModel(7, 4, din, {}, {6, 6}, 1);
+  const auto us =
+      std::make_shared<const Mat>(model.input_scaling.ApplyColumns(testutil::RandomInput(n, 7, 2)));
+  const auto ys = std::make_shared<const Mat>(
+      model.output_scaling.ApplyColumns(testutil::RandomInput(n, 4, 3, -0.1, 0.2)));
+  NarxProblem p(model, {{us, ys, {0, NumUsableSamples(model, n)}}},
+                NarxProblemOptions{.threads = static_cast<int>(state.range(0))});
+  Mat JtJ;
+  Vec Jtr;
+  for (auto _ : state) benchmark::DoNotOptimize(p.NormalEquations(model.weights, &JtJ, &Jtr));
+  state.SetItemsProcessed(state.iterations() * p.num_samples());
+  state.counters["p"] = p.num_parameters();
+}
+BENCHMARK(BM_LookAheadNormalEquations)
+    ->Arg(1)
+    ->Arg(2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
