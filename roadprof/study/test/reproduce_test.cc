@@ -208,10 +208,10 @@ TEST(ReproduceTest, OutFolderIsReplacedWholeLockedAndNeverAStrangerFolder) {
   EXPECT_EQ(Slurp(out + "/table3.csv"), table);
 
   // A run killed half-way leaves the folder as it was; the next run clears
-  // its temporary folder.
+  // its temporary folder. (The paper's full study, not the quick one, which
+  // can finish inside the second: it trains for over a minute of CPU.)
   const std::string cmd = std::string("timeout -s KILL 1 ") + ROADPROF_CLI +
-                          " reproduce --quick --quiet --no-figures --out " + out +
-                          " >/dev/null 2>&1";
+                          " reproduce --quiet --no-figures --out " + out + " >/dev/null 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
   EXPECT_EQ(Slurp(out + "/table3.csv"), table);
   r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
