@@ -296,6 +296,7 @@ field::FieldTrainResult TrainOnCorpus(const FieldStudyDefinition& s,
   t.wheelbase_m = wheelbase_m;
   t.skip_m = s.skip_m;
   t.narx = ToNarxOptions(s.network, 0);
+  t.narx.threads = Threads(o);  // one network: its JᵀJ over every core (same result for any count)
   auto last = std::chrono::steady_clock::now();
   return field::TrainField(ptrs, names, t, [&](int restart, const train::EpochReport& e) {
     if (o.progress && Seconds(last) > 5) {
