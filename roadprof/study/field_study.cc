@@ -230,10 +230,9 @@ FieldScore NullScore(const FieldStudyDefinition& s, const GridPair& g, std::uint
   const road::RoadProfile guess =
       Broadband("", gd, g.grid.spacing_m * static_cast<double>(g.grid.size), seed);
   GridPair n = g;
-  const Vec xg = Vec::LinSpaced(g.grid.size, g.grid.x0_m, g.grid.At(g.grid.size - 1));
-  for (long j = 0; j < g.grid.size; ++j) {
-    n.estimate(j, 0) = road::HeightAt(guess.left_m, g.grid.x0_m, guess.spacing_m, xg(j));
-    n.estimate(j, 1) = road::HeightAt(guess.right_m, g.grid.x0_m, guess.spacing_m, xg(j));
+  for (long j = 0; j < g.grid.size; ++j) {  // the guess road laid from the grid's start
+    n.estimate(j, 0) = road::HeightAt(guess.left_m, g.grid.x0_m, guess.spacing_m, g.grid.At(j));
+    n.estimate(j, 1) = road::HeightAt(guess.right_m, g.grid.x0_m, guess.spacing_m, g.grid.At(j));
   }
   FieldScore f;
   ScoreIri(ScoredSegments(s, g, g.truth.leftCols(2)), ScoredSegments(s, n, n.estimate.leftCols(2)),

@@ -55,7 +55,9 @@ enum class Termination {
   kTimeLimit,       // time_limit_s reached
   kUserStop,        // the epoch callback returned false
 };
-const char* TerminationName(Termination t);
+// Number of Termination values (they run 0 .. kTerminationCount - 1).
+inline constexpr int kTerminationCount = static_cast<int>(Termination::kUserStop) + 1;
+const char* TerminationName(Termination t);  // "unknown" for a value outside the enum
 
 // Options every trainer shares. Errors are mean squared residuals E(w)/m.
 struct CommonOptions {

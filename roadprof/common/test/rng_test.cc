@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 namespace roadprof {
 
@@ -36,9 +37,22 @@ TEST(RngTest, MomentsOfUniformAndNormal) {
 }
 
 TEST(RngTest, DerivedSeedsDiffer) {
-  EXPECT_NE(Rng::Derive(1, 0), Rng::Derive(1, 1));
-  EXPECT_NE(Rng::Derive(1, 0), Rng::Derive(2, 0));
+  // 100 seeds x 100 streams, neighbours included: 10 000 distinct seeds,
+  // none equal to the seed it came from.
+  std::set<std::uint64_t> seen;
+  for (std::uint64_t seed = 0; seed < 100; ++seed)
+    for (std::uint64_t stream = 0; stream < 100; ++stream) {
+      const std::uint64_t d = Rng::Derive(seed, stream);
+      EXPECT_TRUE(seen.insert(d).second) << seed << "/" << stream;
+      EXPECT_NE(d, seed);
+    }
+  EXPECT_EQ(seen.size(), 10000u);
+}
+
+TEST(RngTest, DerivedSeedsAreAFunctionOfTheirArguments) {
   EXPECT_EQ(Rng::Derive(5, 3), Rng::Derive(5, 3));
+  Rng a(Rng::Derive(5, 3)), b(Rng::Derive(5, 3));
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(a.NextU64(), b.NextU64());
 }
 
 }  // namespace roadprof

@@ -1,31 +1,10 @@
 // The trainers' epochs do not allocate once the first epoch is done
 // (MuJoCo's rule: no heap allocation in the stepping loop). Global
-// operator new is replaced in this test program to count allocations.
+// allocations are counted (roadprof/testing/allocation_counter.h).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "roadprof/testing/allocation_counter.h"
 #include "roadprof/train/trainer.h"
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-// malloc/free on both sides is consistent; GCC's -Wmismatched-new-delete
-// cannot see that once it inlines them (seen at -O2 -g), hence the pragma.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (counting) ++allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace roadprof::train {
 namespace {
@@ -69,7 +48,9 @@ class QuietProblem : public LeastSquaresProblem {
   }
   void Jacobian(const Vec& w, Mat* J) override {
     *J = a_;
-    J->rowwise() += 0.2 * w.transpose();
+    // Column by column: a rowwise broadcast would evaluate 0.2 w' into a
+    // heap temporary (and this problem must allocate nothing of its own).
+    for (Eigen::Index j = 0; j < J->cols(); ++j) J->col(j).array() += 0.2 * w(j);
   }
 
  private:
@@ -90,33 +71,32 @@ long AllocationsAfterEpoch2(Trainer train, bool override_all) {
   Options options;
   options.max_epochs = 30;
   options.min_grad = 0;
-  allocations = 0;
   long at_epoch2 = -1, at_last = -1;
-  counting = true;
+  roadprof::testing::AllocationCounter counter;
   const TrainSummary s = train(
       problem, &w, options, [](const Vec& x) { return x.squaredNorm(); },
       [&](const EpochReport& r) {
-        if (r.epoch == 2) at_epoch2 = allocations;
-        at_last = allocations;
+        if (r.epoch == 2) at_epoch2 = roadprof::testing::g_allocations;
+        at_last = roadprof::testing::g_allocations;
         return true;
       });
-  counting = false;
+  counter.Stop();
   EXPECT_GT(s.epochs, 3) << s.BriefReport();
   EXPECT_GT(at_epoch2, 0);  // the set-up allocates: the counter works
   return at_last - at_epoch2;
 }
 
-TEST(Allocation, LmEpochsDoNotAllocate) {
+TEST(AllocationTest, LmEpochsDoNotAllocate) {
   for (bool override_all : {true, false}) {
     EXPECT_EQ(AllocationsAfterEpoch2<LmOptions>(TrainLevenbergMarquardt, override_all), 0);
   }
 }
-TEST(Allocation, BfgsEpochsDoNotAllocate) {
+TEST(AllocationTest, BfgsEpochsDoNotAllocate) {
   for (bool override_all : {true, false}) {
     EXPECT_EQ(AllocationsAfterEpoch2<BfgsOptions>(TrainBfgs, override_all), 0);
   }
 }
-TEST(Allocation, ScgEpochsDoNotAllocate) {
+TEST(AllocationTest, ScgEpochsDoNotAllocate) {
   for (bool override_all : {true, false}) {
     EXPECT_EQ(AllocationsAfterEpoch2<ScgOptions>(TrainScg, override_all), 0);
   }

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <set>
 #include <string>
 
 #include "roadprof/common/error.h"
 #include "roadprof/train/division.h"
+#include "roadprof/train/test/test_problems.h"
 #include "roadprof/train/trainer.h"
 
 namespace roadprof::train {
@@ -25,7 +27,7 @@ void ExpectRefused(const std::string& field, const std::function<void(Options&)>
   }
 }
 
-TEST(Options, DefaultsAreMatlabs) {
+TEST(OptionsTest, DefaultsAreMatlabs) {
   LmOptions lm;
   EXPECT_EQ(lm.mu, 1e-3);
   EXPECT_EQ(lm.mu_dec, 0.1);
@@ -36,7 +38,7 @@ TEST(Options, DefaultsAreMatlabs) {
   EXPECT_EQ(lm.max_fail, 6);
 }
 
-TEST(Options, CommonFieldsAreCheckedByEveryTrainer) {
+TEST(OptionsTest, CommonFieldsAreCheckedByEveryTrainer) {
   ExpectRefused<LmOptions>("max_epochs", [](auto& o) { o.max_epochs = 0; });
   ExpectRefused<BfgsOptions>("max_fail", [](auto& o) { o.max_fail = 0; });
   ExpectRefused<ScgOptions>("min_grad", [](auto& o) { o.min_grad = -1; });
@@ -44,7 +46,7 @@ TEST(Options, CommonFieldsAreCheckedByEveryTrainer) {
   ExpectRefused<ScgOptions>("time_limit_s", [](auto& o) { o.time_limit_s = 0; });
 }
 
-TEST(Options, LmFields) {
+TEST(OptionsTest, LmFields) {
   ExpectRefused<LmOptions>("mu", [](auto& o) { o.mu = 0; });
   ExpectRefused<LmOptions>("mu_dec", [](auto& o) { o.mu_dec = 1.0; });
   ExpectRefused<LmOptions>("mu_dec", [](auto& o) { o.mu_dec = 0.0; });
@@ -52,7 +54,7 @@ TEST(Options, LmFields) {
   ExpectRefused<LmOptions>("mu_max", [](auto& o) { o.mu_max = 1e-4; });
 }
 
-TEST(Options, BfgsAndScgFields) {
+TEST(OptionsTest, BfgsAndScgFields) {
   ExpectRefused<BfgsOptions>("armijo_c1", [](auto& o) { o.armijo_c1 = 0; });
   ExpectRefused<BfgsOptions>("armijo_c1", [](auto& o) { o.armijo_c1 = 1; });
   ExpectRefused<BfgsOptions>("max_line_search", [](auto& o) { o.max_line_search = 0; });
@@ -62,7 +64,7 @@ TEST(Options, BfgsAndScgFields) {
   ExpectRefused<ScgOptions>("lambda", [](auto& o) { o.lambda = -1; });
 }
 
-TEST(Options, DivisionFields) {
+TEST(OptionsTest, DivisionFields) {
   ExpectRefused<DivisionOptions>("train_ratio", [](auto& o) { o.train_ratio = 0; });
   ExpectRefused<DivisionOptions>("validation_ratio", [](auto& o) { o.validation_ratio = -0.1; });
   ExpectRefused<DivisionOptions>("test_ratio", [](auto& o) { o.test_ratio = -0.1; });
@@ -70,19 +72,47 @@ TEST(Options, DivisionFields) {
   ExpectRefused<DivisionOptions>("train_ratio", [](auto& o) { o.train_ratio = 0.6; });
 }
 
-TEST(Options, TrainersValidateTheirOptions) {
-  // A trainer refuses bad options before touching the problem.
-  LmOptions o;
-  o.mu_inc = 0.5;
-  EXPECT_THROW(o.Validate(), InputError);
+TEST(OptionsTest, TrainersRefuseBadOptionsBeforeTouchingTheProblem) {
+  // Each trainer, given options its Validate() refuses, throws InputError
+  // without evaluating the problem once and leaves the weights as they were.
+  auto check = [](const char* name, auto train) {
+    testing::CurveFitProblem problem = testing::Misra1a();
+    Vec w = testing::ToVec(testing::Misra1aInfo().start1);
+    const Vec w0 = w;
+    EXPECT_THROW(train(problem, &w), InputError) << name;
+    EXPECT_EQ(problem.residual_calls, 0) << name;
+    EXPECT_EQ(w, w0) << name;
+  };
+  LmOptions lm;
+  lm.mu_inc = 0.5;
+  check("lm", [&](LeastSquaresProblem& p, Vec* w) { TrainLevenbergMarquardt(p, w, lm); });
+  BfgsOptions bfgs;
+  bfgs.wolfe_c2 = 1.0;
+  check("bfgs", [&](LeastSquaresProblem& p, Vec* w) { TrainBfgs(p, w, bfgs); });
+  ScgOptions scg;
+  scg.sigma = 0;
+  check("scg", [&](LeastSquaresProblem& p, Vec* w) { TrainScg(p, w, scg); });
+  // A shared field, refused by all three.
+  lm = LmOptions{};
+  bfgs = BfgsOptions{};
+  scg = ScgOptions{};
+  lm.max_epochs = bfgs.max_epochs = scg.max_epochs = 0;
+  check("lm max_epochs",
+        [&](LeastSquaresProblem& p, Vec* w) { TrainLevenbergMarquardt(p, w, lm); });
+  check("bfgs max_epochs", [&](LeastSquaresProblem& p, Vec* w) { TrainBfgs(p, w, bfgs); });
+  check("scg max_epochs", [&](LeastSquaresProblem& p, Vec* w) { TrainScg(p, w, scg); });
 }
 
-TEST(Termination, EveryReasonHasAName) {
-  for (Termination t : {Termination::kMinGradient, Termination::kGoal, Termination::kMaxEpochs,
-                        Termination::kValidationStop, Termination::kMuMax, Termination::kNoProgress,
-                        Termination::kTimeLimit, Termination::kUserStop}) {
-    EXPECT_STRNE(TerminationName(t), "unknown");
+TEST(TerminationTest, EveryReasonHasItsOwnName) {
+  // Every value below kTerminationCount has a distinct name; the first value
+  // past it has none, so the count cannot fall behind the enum unnoticed.
+  std::set<std::string> names;
+  for (int i = 0; i < kTerminationCount; ++i) {
+    const std::string n = TerminationName(static_cast<Termination>(i));
+    EXPECT_NE(n, "unknown") << i;
+    EXPECT_TRUE(names.insert(n).second) << "repeated name " << n;
   }
+  EXPECT_STREQ(TerminationName(static_cast<Termination>(kTerminationCount)), "unknown");
   EXPECT_STREQ(TerminationName(Termination::kValidationStop), "validation stop");
 }
 

@@ -1,32 +1,10 @@
-// No heap allocation inside the stepping loop: the number of operator-new
-// calls of a simulation does not grow with its length. (Counts C++ operator
-// new, which std::vector and std::function use; the loop holds no dynamic
-// Eigen types either, which would show up as longer runs costing more.)
+// No heap allocation inside the stepping loop: the number of allocations of
+// a simulation does not grow with its length (roadprof/testing/
+// allocation_counter.h: operator new, and malloc outside sanitizer builds).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "roadprof/testing/allocation_counter.h"
 #include "roadprof/vehicle/simulate.h"
-
-namespace {
-std::atomic<long> g_news{0};
-}  // namespace
-
-// The replacement pair allocates with malloc and frees with free, which is
-// consistent; GCC's -Wmismatched-new-delete cannot see that once it inlines
-// them (seen at -O2 -g), hence the pragma.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace roadprof::vehicle {
 namespace {
@@ -48,10 +26,11 @@ long NewsForRun(double length_m, bool field = false) {
     prof.speed_m_per_s = Vec::LinSpaced(5, 10.0, 30.0);
     o.speed_profile = prof;
   }
-  const long before = g_news.load();
+  roadprof::testing::AllocationCounter counter;
   const vehicle::Run run = Simulate(p, road, o);
+  const long count = counter.Stop();
   EXPECT_GT(run.t_s.size(), 100);
-  return g_news.load() - before;
+  return count;
 }
 
 TEST(AllocationTest, SimulationAllocationsDoNotGrowWithRunLength) {
