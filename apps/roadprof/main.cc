@@ -1,5 +1,6 @@
 // roadprof: road profile estimation from vehicle accelerations.
-// Exit codes: 0 success, 1 failure while running, 2 bad input or usage.
+// Exit codes: 0 success, 1 failure while running, 2 bad input or usage, 3 an
+// internal error (a failed ROADPROF_CHECK: a bug in roadprof).
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -53,6 +54,12 @@ int main(int argc, char** argv) {
   } catch (const roadprof::InputError& e) {
     std::fprintf(stderr, "roadprof: error: %s\n", e.what());
     return 2;
+  } catch (const roadprof::InternalError& e) {
+    std::fprintf(stderr,
+                 "roadprof: internal error (a bug in roadprof, not in your input; please report "
+                 "it with the command line): %s\n",
+                 e.what());
+    return 3;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "roadprof: failed: out of memory\n");
     return 1;

@@ -64,4 +64,24 @@ std::string FormatInputError(const InputLocation& where, std::string_view what) 
 InputError::InputError(InputLocation where, std::string_view what)
     : std::runtime_error(FormatInputError(where, what)), where_(std::move(where)), bare_(what) {}
 
+namespace {
+std::string CheckMessage(std::string_view condition, std::string_view message, const char* file,
+                         int line) {
+  // The path from roadprof/ on (the build's absolute prefix says nothing).
+  std::string_view f(file);
+  const size_t at = f.rfind("roadprof/");
+  if (at != std::string_view::npos) f.remove_prefix(at);
+  return std::string(message) + " [" + std::string(f) + ":" + std::to_string(line) + ": check " +
+         std::string(condition) + " failed]";
+}
+}  // namespace
+
+InternalError::InternalError(std::string_view condition, std::string_view message, const char* file,
+                             int line)
+    : std::logic_error(CheckMessage(condition, message, file, line)), file_(file), line_(line) {}
+
+void FailCheck(const char* condition, std::string_view message, const char* file, int line) {
+  throw InternalError(condition, message, file, line);
+}
+
 }  // namespace roadprof

@@ -2,6 +2,9 @@
 // Errors. roadprof throws exceptions only for bad input (Drake's rule):
 // a file, an option or a parameter that cannot be used. Expected outcomes of
 // algorithms (iteration limits, early stops) are results, not exceptions.
+// A broken invariant of roadprof's own code (a bug, not bad input) is
+// ROADPROF_CHECK's InternalError: the CLI says "internal error", where, and
+// exits 3, so that a bug is never reported as the user's bad input (exit 2).
 //
 // InputError carries where the problem is (file, line, field) so that the CLI
 // can print one precise line:
@@ -53,4 +56,27 @@ inline void Require(bool condition, std::string_view field, std::string_view mes
   if (!condition) throw InputError(InputLocation{"", 0, std::string(field)}, message);
 }
 
+// A failed ROADPROF_CHECK: what failed and where in roadprof's source.
+class InternalError : public std::logic_error {
+ public:
+  InternalError(std::string_view condition, std::string_view message, const char* file, int line);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+
+ private:
+  std::string file_;
+  int line_;
+};
+
+[[noreturn]] void FailCheck(const char* condition, std::string_view message, const char* file,
+                            int line);
+
 }  // namespace roadprof
+
+// Checks an invariant of roadprof's own code (sizes a caller inside
+// roadprof must get right, states an algorithm guarantees). Never for what
+// a user gave: that is InputError.
+#define ROADPROF_CHECK(condition, message)                                            \
+  do {                                                                                \
+    if (!(condition)) ::roadprof::FailCheck(#condition, message, __FILE__, __LINE__); \
+  } while (0)

@@ -35,7 +35,8 @@ double IntegralTo(const Vec& x_m, const Vec& cum, const Eigen::Ref<const Vec>& s
 
 Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid) {
   const long n = x_m.size();
-  if (columns.rows() != n || n < 2) throw InputError({"", 0, "x_m"}, "too few samples to resample");
+  ROADPROF_CHECK(columns.rows() == n, "one position per row");
+  if (n < 2) throw InputError({"", 0, "x_m"}, "too few samples to resample");
   for (long k = 1; k < n; ++k)
     if (!(x_m(k) > x_m(k - 1)))
       throw InputError({"", 0, "x_m"}, "distance must increase (speed > 0) to resample in x");
@@ -76,8 +77,8 @@ Mat ToRunPositions(const DistanceGrid& grid, const Mat& columns, const Vec& x_m)
 }
 
 Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min, double n_max, int power) {
-  if (!(n_min > 0 && n_max > n_min && spacing_m > 0) || (power != 0 && power != 2))
-    throw InputError({"", 0, "band"}, "BandIntegrate needs 0 < n_min < n_max and power 0 or 2");
+  ROADPROF_CHECK(n_min > 0 && n_max > n_min && spacing_m > 0 && (power == 0 || power == 2),
+                 "BandIntegrate needs 0 < n_min < n_max and power 0 or 2");
   const long n = columns.rows();
   long m = n + 2 * static_cast<long>(std::ceil(1.0 / (n_min * spacing_m)));
   while (!signal::IsSmoothLength(m)) ++m;

@@ -129,7 +129,7 @@ std::string FindGnuplot() {
 
 std::string GnuplotScript(const Figure& fig, const std::string& output_path,
                           const std::string& format) {
-  if (fig.panels.empty()) throw InputError({"", 0, "figure"}, "the figure has no panel");
+  ROADPROF_CHECK(!fig.panels.empty(), "a figure needs a panel");
   std::string s;
   s.reserve(1 << 16);
   s += "set encoding utf8\n";
@@ -148,10 +148,9 @@ std::string GnuplotScript(const Figure& fig, const std::string& output_path,
     const Axes& ax = fig.panels[p];
     for (size_t i = 0; i < ax.series.size(); ++i) {
       const Series& sr = ax.series[i];
-      if (sr.x.size() != sr.y.size())
-        throw InputError({"", 0, "series"}, "series '" + sr.label + "' has " +
-                                                std::to_string(sr.x.size()) + " x and " +
-                                                std::to_string(sr.y.size()) + " y values");
+      ROADPROF_CHECK(sr.x.size() == sr.y.size(), "series '" + sr.label + "' has " +
+                                                     std::to_string(sr.x.size()) + " x and " +
+                                                     std::to_string(sr.y.size()) + " y values");
       s += "$d" + std::to_string(p) + "_" + std::to_string(i) + " << EOD\n";
       for (Eigen::Index k = 0; k < sr.x.size(); ++k) {
         if (!Usable(sr.x[k], ax.x_scale) || !Usable(sr.y[k], ax.y_scale)) {

@@ -11,7 +11,7 @@ namespace roadprof::plot {
 
 void AddIsoClassBands(Axes& ax, const IsoBandOptions& o) {
   if (ax.x_scale != Scale::kLog || ax.y_scale != Scale::kLog)
-    throw InputError({"", 0, "plot"}, "ISO 8608 bands need log-log axes");
+    ROADPROF_CHECK(false, "ISO 8608 bands need log-log axes");
   if (!ax.x_range) ax.x_range = ax.DataRangeX();
   if (!ax.y_range && ax.x_range) {
     auto r = ax.DataRangeY();

@@ -16,6 +16,29 @@ TEST(InputErrorTest, LeavesOutMissingParts) {
   EXPECT_STREQ(InputError({"a.toml", 0, ""}, "empty").what(), "a.toml: empty");
 }
 
+TEST(InternalErrorTest, CheckThrowsOnlyWhenFalseAndSaysWhere) {
+  EXPECT_NO_THROW(ROADPROF_CHECK(1 + 1 == 2, "arithmetic"));
+  try {
+    ROADPROF_CHECK(1 + 1 == 3, "sizes must match");
+    ADD_FAILURE() << "expected an internal error";
+  } catch (const InternalError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("sizes must match"), std::string::npos) << m;
+    EXPECT_NE(m.find("roadprof/common/test/error_test.cc:"), std::string::npos) << m;
+    EXPECT_NE(m.find("check 1 + 1 == 3 failed"), std::string::npos) << m;
+    EXPECT_GT(e.line(), 0);
+  }
+  // Not an InputError: the CLI must not call a bug the user's bad input.
+  bool input_error = false;
+  try {
+    ROADPROF_CHECK(false, "x");
+  } catch (const InputError&) {
+    input_error = true;
+  } catch (const InternalError&) {
+  }
+  EXPECT_FALSE(input_error);
+}
+
 TEST(InputErrorTest, RequireThrowsOnlyWhenFalse) {
   EXPECT_NO_THROW(Require(true, "x", "fine"));
   EXPECT_THROW(Require(false, "x", "bad"), InputError);

@@ -61,7 +61,9 @@ TEST(FigureTest, FailuresLeaveNothing) {
   TempDir dir;
   Figure fig = PsdFigure();
   EXPECT_THROW(SaveFigure(fig, dir.File("f.pdf")), InputError);
-  EXPECT_THROW(SaveFigure(Figure{}, dir.File("f.png")), InputError);
+  // A figure without panels or with a series of unequal x and y is roadprof's
+  // own bug, not the user's input: an internal error.
+  EXPECT_THROW(SaveFigure(Figure{}, dir.File("f.png")), InternalError);
   fig.panels[1].series[0].style = "no-such-style";
   try {
     SaveFigure(fig, dir.File("g.png"));
@@ -71,7 +73,7 @@ TEST(FigureTest, FailuresLeaveNothing) {
   }
   Figure bad = PsdFigure();
   bad.panels[1].series[0].y = Vec::Zero(3);
-  EXPECT_THROW(SaveFigure(bad, dir.File("h.png")), InputError);
+  EXPECT_THROW(SaveFigure(bad, dir.File("h.png")), InternalError);
   EXPECT_TRUE(dir.List().empty());
 }
 
@@ -96,7 +98,7 @@ TEST(FigureTest, MissingGnuplotIsAClearError) {
 TEST(FigureTest, BandsNeedLogAxes) {
   Axes ax;
   ax.Add(Vec::LinSpaced(3, 1, 3), Vec::LinSpaced(3, 1, 3));
-  EXPECT_THROW(AddIsoClassBands(ax), InputError);
+  EXPECT_THROW(AddIsoClassBands(ax), InternalError);  // roadprof composes its figures
 }
 
 }  // namespace
