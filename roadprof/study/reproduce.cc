@@ -1,12 +1,18 @@
 #include "roadprof/study/reproduce.h"
 
+#include <fcntl.h>  // renameat2
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -19,8 +25,10 @@
 #include "roadprof/common/format.h"
 #include "roadprof/common/progress.h"
 #include "roadprof/common/rng.h"
+#include "roadprof/common/version.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/io/json_file.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/nn/delays.h"
 #include "roadprof/nn/model_file.h"
@@ -193,6 +201,673 @@ void SaveModel(const std::string& path, nn::NarxModel model) {
   nn::SaveNarx(path, model);
 }
 
+// ---------------------------------------------------------------------------
+// Step 1: the vehicles, read before any work so that a bad file is refused
+// first.
+
+struct Vehicles {
+  vehicle::VehicleParams main;
+  std::string name;         // "jeep" or the vehicle file's stem
+  std::string description;  // for the report
+  // The sensitivity vehicle, if its file exists, and its combination.
+  std::optional<vehicle::VehicleParams> other;
+  const Combination* sensitivity = nullptr;
+  std::string sensitivity_note;  // why there is no sensitivity row (a missing file)
+};
+
+Vehicles ReadVehicles(const StudyDefinition& study) {
+  Vehicles v;
+  const bool jeep = study.vehicle_file.empty();
+  v.main = jeep ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(study.vehicle_file);
+  v.name = jeep ? std::string("jeep") : FileStem(study.vehicle_file);
+  v.description = jeep ? "the built-in jeep (data/vehicles/jeep.toml)" : study.vehicle_file;
+  if (study.sensitivity_vehicle_file.empty()) return v;
+  if (!std::filesystem::exists(study.sensitivity_vehicle_file)) {
+    v.sensitivity_note = "skipped: the vehicle file " + study.sensitivity_vehicle_file +
+                         " does not exist (paths are relative to the working folder; "
+                         "run from the repository folder)";
+    return v;
+  }
+  v.other = vehicle::ReadVehicleToml(study.sensitivity_vehicle_file);
+  for (const auto& k : study.combinations)
+    if (k.id == study.sensitivity_combination) v.sensitivity = &k;
+  return v;
+}
+
+// ---------------------------------------------------------------------------
+// Step 2: roads and runs. With `out`, each is written into out/roads and
+// out/runs and summarised into *result; a training job writes nothing.
+
+struct Simulation {
+  std::map<std::string, road::RoadProfile> roads;
+  std::map<std::string, vehicle::Run> runs;        // the study's vehicle
+  std::map<std::string, vehicle::Run> other_runs;  // the sensitivity combination's roads
+};
+
+void SimulateRoads(const StudyDefinition& study, const Vehicles& v, const std::string& out,
+                   bool progress, Simulation* sim, StudyResult* result) {
+  Progress bar("roads and runs", progress);
+  double t_roads = 0, t_sim = 0;
+  for (size_t i = 0; i < study.roads.size(); ++i) {
+    const RoadSpec& spec = study.roads[i];
+    auto t0 = std::chrono::steady_clock::now();
+    road::RoadProfile road = SynthesizeSpec(spec);
+    if (!out.empty())
+      road::WriteRoadCsv(out + "/roads/" + spec.name + ".csv", road,
+                         {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
+                          "', ISO 8608 class " + (spec.iso_class.empty() ? "C" : spec.iso_class) +
+                          ", seed " + std::to_string(spec.seed)});
+    t_roads += Seconds(t0);
+    t0 = std::chrono::steady_clock::now();
+    vehicle::Run run = Drive(study, v.main, road, i);
+    if (!out.empty())
+      vehicle::WriteRunCsv(out + "/runs/" + spec.name + ".csv", run,
+                           {"roadprof reproduce: the vehicle over road '" + spec.name + "' at " +
+                            std::to_string(study.speed_m_per_s) + " m/s"});
+    t_sim += Seconds(t0);
+    if (result != nullptr) result->roads.push_back(Summarise(spec.name, road, run));
+    sim->runs.emplace(spec.name, std::move(run));
+    sim->roads.emplace(spec.name, std::move(road));
+    bar.Update(static_cast<double>(i + 1) / study.roads.size(), spec.name);
+  }
+  if (result != nullptr) {
+    result->roads_time_s = t_roads;
+    result->simulate_time_s = t_sim;
+  }
+}
+
+// The sensitivity runs: the combination's roads driven by the other vehicle.
+void SimulateSensitivity(const StudyDefinition& study, const Vehicles& v, const std::string& out,
+                         Simulation* sim, StudyResult* result) {
+  if (!v.other || v.sensitivity == nullptr) return;
+  std::vector<std::string> names = v.sensitivity->train_roads;
+  names.push_back(v.sensitivity->test_road);
+  for (const auto& name : names) {
+    size_t index = 0;
+    while (study.roads[index].name != name) ++index;
+    vehicle::Run run = Drive(study, *v.other, sim->roads.at(name), index);
+    if (!out.empty())
+      vehicle::WriteRunCsv(out + "/runs/sensitivity/" + name + ".csv", run,
+                           {"roadprof reproduce: vehicle " + study.sensitivity_vehicle_file +
+                            " over road '" + name + "' (sensitivity row)"});
+    if (result != nullptr)
+      result->sensitivity_roads.push_back(Summarise(name, sim->roads.at(name), run));
+    sim->other_runs.emplace(name, std::move(run));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Step 3: null baselines, one per test road: an independent road of its
+// class and length driven by the same vehicle; its road_* columns are scored
+// against the test run's truth exactly as an estimate is.
+
+struct Null {
+  std::uint64_t seed = 0;
+  vehicle::Run run, other_run;  // with the study's vehicle, and the sensitivity one
+};
+using Nulls = std::map<std::string, Null>;
+
+Nulls MakeNulls(const StudyDefinition& study, const Vehicles& v, const std::string& out) {
+  Nulls nulls;
+  for (const auto& c : study.combinations) {
+    if (nulls.count(c.test_road)) continue;
+    RoadSpec spec = study.Road(c.test_road);
+    Null n;
+    n.seed = spec.seed = NullSeed(study, spec);
+    const road::RoadProfile road = SynthesizeSpec(spec);
+    road::WriteRoadCsv(out + "/roads/null_baseline/" + c.test_road + ".csv", road,
+                       {"roadprof reproduce: null baseline of road '" + c.test_road +
+                        "': an independent road of its class and length, seed " +
+                        std::to_string(n.seed) + ", used nowhere else"});
+    StudyDefinition quiet = study;
+    quiet.noise_rms_m_per_s2 = 0;  // only the road_* columns are used
+    n.run = Drive(quiet, v.main, road, 0);
+    if (v.other && v.sensitivity != nullptr && v.sensitivity->test_road == c.test_road)
+      n.other_run = Drive(quiet, *v.other, road, 0);
+    nulls.emplace(c.test_road, std::move(n));
+  }
+  return nulls;
+}
+
+WheelScores NullScores(const StudyDefinition& study, const Nulls& nulls, const vehicle::Run& test,
+                       const Combination& c, bool other) {
+  const Null& n = nulls.at(c.test_road);
+  const Mat& null_road = other ? n.other_run.road : n.run.road;
+  const RoadSpec& road = study.Road(c.test_road);
+  ScoreOptions so;
+  so.band_min_cycle_per_m = road.band_min_cycle_per_m;
+  so.band_max_cycle_per_m = road.band_max_cycle_per_m;
+  const Eigen::Index rows = std::min(test.road.rows(), null_road.rows());
+  return ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
+                     study.skip_m, so);
+}
+
+// ---------------------------------------------------------------------------
+// Step 4: the training jobs, every network the study trains.
+
+enum class JobKind { kPaperNetwork, kDefault, kSensitivity, kVariant };
+
+struct Job {
+  std::string name, description;
+  JobKind kind = JobKind::kDefault;
+  NetworkSpec net;
+  Combination train_on;               // whose training roads it trains on
+  std::vector<size_t> scored;         // kPaperNetwork, kDefault: the combinations it estimates
+  size_t variant = 0;                 // kVariant: its row among the comparison variants
+  std::string label;                  // kVariant: the row's label
+  bool open_loop_diagnostic = false;  // kVariant: also scored open loop (true profiles fed back)
+};
+
+const Combination* FindCombination(const StudyDefinition& study, int id) {
+  for (const auto& k : study.combinations)
+    if (k.id == id) return &k;
+  return nullptr;
+}
+
+// Combinations that train on the same roads share one network (Table 2's 2
+// and 3 train on road 2; 4 and 5 on roads 1 and 2): one job per distinct
+// training set, which then estimates each of its test roads.
+std::vector<std::vector<size_t>> TrainingGroups(const StudyDefinition& study) {
+  std::vector<std::vector<size_t>> groups;
+  for (size_t i = 0; i < study.combinations.size(); ++i) {
+    bool placed = false;
+    for (auto& g : groups)
+      if (study.combinations[g.front()].train_roads == study.combinations[i].train_roads) {
+        g.push_back(i);
+        placed = true;
+      }
+    if (!placed) groups.push_back({i});
+  }
+  return groups;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+void AddGroupJobs(const StudyDefinition& study, JobKind kind, const std::string& prefix,
+                  const NetworkSpec& net, const std::string& what, std::vector<Job>* jobs) {
+  for (const auto& g : TrainingGroups(study)) {
+    Job j;
+    j.kind = kind;
+    j.net = net;
+    j.train_on = study.combinations[g.front()];
+    j.scored = g;
+    j.name = prefix;
+    std::vector<std::string> ids;
+    for (size_t i : g) {
+      j.name += "_" + std::to_string(study.combinations[i].id);
+      ids.push_back(std::to_string(study.combinations[i].id));
+    }
+    j.description = what + " on " + Join(j.train_on.train_roads) + " (combination" +
+                    (g.size() > 1 ? "s " : " ") + Join(ids) + ")";
+    jobs->push_back(std::move(j));
+  }
+}
+
+// The trainer-comparison variants on one combination (other trainers; the
+// paper's own NARX trained open loop only).
+void AddVariantJobs(const StudyDefinition& study, std::vector<Job>* jobs) {
+  const Combination* compare = FindCombination(study, study.compare_combination);
+  if (compare == nullptr) return;
+  size_t row = 0;
+  auto add = [&](const std::string& name, const std::string& label, const NetworkSpec& net,
+                 bool diagnostic) {
+    Job j;
+    j.kind = JobKind::kVariant;
+    j.name = name;  // unique even when an algorithm is listed twice
+    for (int k = 2;
+         std::any_of(jobs->begin(), jobs->end(), [&](const Job& o) { return o.name == j.name; });
+         ++k)
+      j.name = name + "_" + std::to_string(k);
+    j.label = label;
+    j.net = net;
+    j.train_on = *compare;
+    j.variant = row++;
+    j.open_loop_diagnostic = diagnostic;
+    j.description =
+        "trainer comparison: " + label + " on combination " + std::to_string(compare->id);
+    jobs->push_back(std::move(j));
+  };
+  for (const std::string& alg : study.compare_algorithms) {
+    if (alg == study.network.algorithm) continue;  // the combination's own run
+    NetworkSpec net = study.network;
+    net.algorithm = alg;
+    add("compare_" + alg, alg, net, false);
+  }
+  if (study.compare_paper_network) {
+    NetworkSpec net = study.network;
+    net.input_delays = "0:2";
+    net.feedback_delays = "1:2";
+    net.closed_loop_epochs = 0;
+    add("compare_paper_narx",
+        "paper's NARX (" + net.algorithm + ", inputs 0:2, feedback 1:2, open loop only)", net,
+        true);
+  }
+}
+
+std::vector<Job> MakeJobs(const StudyDefinition& study, const Vehicles& v) {
+  std::vector<Job> jobs;
+  // The paper's network (open then closed loop) takes longest: first.
+  if (study.paper_network_rows)
+    AddGroupJobs(study, JobKind::kPaperNetwork, "paper_narx", study.paper_network,
+                 "the paper's network", &jobs);
+  AddGroupJobs(study, JobKind::kDefault, "default", study.network, "the default network", &jobs);
+  if (v.other && v.sensitivity != nullptr) {
+    Job j;
+    j.kind = JobKind::kSensitivity;
+    j.net = study.network;
+    j.train_on = *v.sensitivity;
+    j.name = "sensitivity_" + std::to_string(v.sensitivity->id);
+    j.description = "the default network on the runs of vehicle " + study.sensitivity_vehicle_file +
+                    " (combination " + std::to_string(v.sensitivity->id) + ")";
+    jobs.push_back(std::move(j));
+  }
+  AddVariantJobs(study, &jobs);
+  return jobs;
+}
+
+Trained TrainJob(const StudyDefinition& study, const Simulation& sim, const Job& job) {
+  return TrainOn(study, job.kind == JobKind::kSensitivity ? sim.other_runs : sim.runs, job.train_on,
+                 job.net);
+}
+
+// ---------------------------------------------------------------------------
+// Step 5: a job's output, OUT.jobs/NAME/: model.json (nn/model_file.h, read
+// back bit-exactly), job.json (this record), study.toml (for the record).
+
+constexpr const char* kJobFormat = "roadprof.reproduce_job";
+constexpr int kJobFormatVersion = 1;
+
+// Doubles as JSON numbers (nlohmann writes the shortest text that reads
+// back to the same bits), the non-finite ones, which JSON lacks, as text.
+nlohmann::json Number(double v) {
+  if (std::isfinite(v)) return v;
+  return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+}
+
+double NumberFrom(const nlohmann::json& j) {
+  if (j.is_string()) {
+    const std::string s = j.get<std::string>();
+    if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
+    if (s == "inf" || s == "-inf")
+      return (s[0] == '-' ? -1 : 1) * std::numeric_limits<double>::infinity();
+  }
+  return j.get<double>();  // throws nlohmann::json::type_error otherwise
+}
+
+nlohmann::json SummaryToJson(const train::TrainSummary& s) {
+  nlohmann::json h = nlohmann::json::array();
+  for (const auto& r : s.history)
+    h.push_back({r.epoch, Number(r.train_error), Number(r.validation_error),
+                 Number(r.gradient_norm), Number(r.mu)});
+  return {{"algorithm", s.algorithm},
+          {"termination", train::TerminationName(s.termination)},
+          {"message", s.message},
+          {"epochs", s.epochs},
+          {"best_epoch", s.best_epoch},
+          {"initial_train_error", Number(s.initial_train_error)},
+          {"final_train_error", Number(s.final_train_error)},
+          {"best_validation_error", Number(s.best_validation_error)},
+          {"time_s", Number(s.time_s)},
+          {"history_columns", {"epoch", "train_error", "validation_error", "gradient_norm", "mu"}},
+          {"history", h}};
+}
+
+train::TrainSummary SummaryFromJson(const nlohmann::json& j) {
+  train::TrainSummary s;
+  s.algorithm = j.at("algorithm").get<std::string>();
+  const std::string termination = j.at("termination").get<std::string>();
+  bool known = false;
+  for (int k = 0; k <= static_cast<int>(train::Termination::kUserStop) && !known; ++k) {
+    s.termination = static_cast<train::Termination>(k);
+    known = termination == train::TerminationName(s.termination);
+  }
+  if (!known) throw InputError({"", 0, "termination"}, "unknown: " + QuoteForMessage(termination));
+  s.message = j.at("message").get<std::string>();
+  s.epochs = j.at("epochs").get<int>();
+  s.best_epoch = j.at("best_epoch").get<int>();
+  s.initial_train_error = NumberFrom(j.at("initial_train_error"));
+  s.final_train_error = NumberFrom(j.at("final_train_error"));
+  s.best_validation_error = NumberFrom(j.at("best_validation_error"));
+  s.time_s = NumberFrom(j.at("time_s"));
+  for (const auto& r : j.at("history")) {
+    train::EpochReport e;
+    e.epoch = r.at(0).get<int>();
+    e.train_error = NumberFrom(r.at(1));
+    e.validation_error = NumberFrom(r.at(2));
+    e.gradient_norm = NumberFrom(r.at(3));
+    e.mu = NumberFrom(r.at(4));
+    s.history.push_back(e);
+  }
+  return s;
+}
+
+nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Trained& t) {
+  return {{"format", kJobFormat},
+          {"format_version", kJobFormatVersion},
+          {"job", job.name},
+          {"description", job.description},
+          {"study", study.name},
+          {"study_identity", StudyIdentity(study)},
+          {"roadprof_version", kVersion},
+          {"healthy", t.result.healthy},
+          {"train_time_s", Number(t.time_s)},
+          {"training", SummaryToJson(t.result.summary)},
+          {"closed_loop_training", SummaryToJson(t.result.closed_loop_summary)}};
+}
+
+// A file-name-safe host name, so that jobs on several machines sharing the
+// jobs folder never pick the same temporary folder.
+std::string HostName() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) return "host";
+  std::string h;
+  for (const char* c = host; *c != '\0' && h.size() < 64; ++c)
+    h += std::isalnum(static_cast<unsigned char>(*c)) || *c == '-' ? *c : '_';
+  return h.empty() ? "host" : h;
+}
+
+// Writes jobs_dir/NAME/ whole or not at all: into a hidden temporary folder
+// beside it, renamed (swapped, if an older output exists) at the end.
+void WriteJobFolder(const std::string& jobs_dir, const StudyDefinition& study, const Job& job,
+                    const Trained& t) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(jobs_dir) / job.name;
+  const std::string stale = "." + job.name + ".tmp.";
+  std::error_code ec;
+  // Left by a killed run of this job (one job is not run twice at once).
+  for (const auto& e : fs::directory_iterator(jobs_dir))
+    if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove_all(e.path(), ec);
+  const fs::path tmp = fs::path(jobs_dir) / (stale + HostName() + "." + std::to_string(::getpid()));
+  fs::create_directory(tmp);
+  try {
+    nn::SaveNarx((tmp / "model.json").string(), t.result.model);
+    io::WriteFileAtomic((tmp / "study.toml").string(), StudyToToml(study));
+    io::WriteJsonFile((tmp / "job.json").string(), JobRecord(study, job, t));
+    if (!fs::exists(fs::symlink_status(dir))) {
+      fs::rename(tmp, dir);
+    } else if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) == 0) {
+      fs::remove_all(tmp, ec);  // now the older output
+    } else {
+      const fs::path old = tmp.string() + ".old";
+      fs::rename(dir, old);
+      fs::rename(tmp, dir);
+      fs::remove_all(old, ec);
+    }
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+// The trained network of a job's output; InputError naming the file if it
+// is not a whole job output.
+Trained ReadJobFolder(const std::string& folder, int combination_id) {
+  const std::string path = folder + "/job.json";
+  const nlohmann::json j = io::ReadJsonFile(path);
+  Trained t;
+  try {
+    t.result.healthy = j.at("healthy").get<bool>();
+    t.time_s = NumberFrom(j.at("train_time_s"));
+    t.result.summary = SummaryFromJson(j.at("training"));
+    t.result.closed_loop_summary = SummaryFromJson(j.at("closed_loop_training"));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError({path, 0, ""}, std::string("not a whole job record: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError({path, 0, e.where().field}, e.bare_message());
+  }
+  t.result.model = nn::LoadNarx(folder + "/model.json");
+  if (!t.result.healthy)
+    std::fprintf(stderr,
+                 "roadprof reproduce: warning: the network of combination %d collapsed (%s)\n",
+                 combination_id, folder.c_str());
+  return t;
+}
+
+// Every job's trained network, or InputError naming --merge and every job
+// whose output is missing or was made from another study definition.
+std::map<std::string, Trained> LoadJobs(const StudyDefinition& study, const std::vector<Job>& jobs,
+                                        const std::string& jobs_dir) {
+  const std::string identity = StudyIdentity(study);
+  std::vector<std::string> missing, foreign;
+  std::map<std::string, Trained> trained;
+  for (const Job& job : jobs) {
+    const std::string folder = jobs_dir + "/" + job.name;
+    std::error_code ec;
+    if (!std::filesystem::exists(folder + "/job.json", ec)) {
+      missing.push_back(job.name);
+      continue;
+    }
+    const nlohmann::json j = io::ReadJsonFile(folder + "/job.json");
+    io::RequireJsonFormat(j, folder + "/job.json", kJobFormat, kJobFormatVersion);
+    if (j.value("study_identity", "") != identity || j.value("job", "") != job.name) {
+      foreign.push_back(job.name);
+      continue;
+    }
+    trained.emplace(job.name, ReadJobFolder(folder, job.train_on.id));
+  }
+  if (missing.empty() && foreign.empty()) return trained;
+  std::string why;
+  if (!missing.empty())
+    why = "no output of job" + std::string(missing.size() > 1 ? "s " : " ") + Join(missing) +
+          " (run " + (missing.size() > 1 ? "their lines" : "its line") +
+          " of the plan, e.g. roadprof reproduce ... --only " + missing.front() + ")";
+  if (!foreign.empty())
+    why += (why.empty() ? "" : "; ") + std::string("job") + (foreign.size() > 1 ? "s " : " ") +
+           Join(foreign) + " made from a different study definition (" + identity +
+           " here; see their study.toml): run " + (foreign.size() > 1 ? "them" : "it") +
+           " again with this study";
+  throw InputError({"", 0, "--merge"},
+                   "cannot merge the jobs in " + jobs_dir + ": " + why + "; nothing written");
+}
+
+// ---------------------------------------------------------------------------
+// Step 6: estimating and scoring with the trained networks.
+
+// What the scoring steps share, and the progress lines (one per scored
+// combination and variant; several networks are scored at once).
+struct Context {
+  Context(const StudyDefinition& s, const ReproduceOptions& o, const Vehicles& v,
+          const Simulation& r, const Nulls& n, const std::string& folder)
+      : study(s), options(o), vehicles(v), sim(r), nulls(n), out(folder) {}
+  const StudyDefinition& study;
+  const ReproduceOptions& options;
+  const Vehicles& vehicles;
+  const Simulation& sim;
+  const Nulls& nulls;
+  const std::string& out;  // the results folder being written
+  std::mutex mutex;
+  int done = 0, total = 0;
+  std::chrono::steady_clock::time_point t_start = std::chrono::steady_clock::now();
+
+  void Report(const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (options.progress)
+      std::fprintf(stderr, "  [%d/%d %5.1fs] %s\n", done, total, Seconds(t_start), line.c_str());
+  }
+};
+
+// One combination's closed-loop estimate by a trained network (of a
+// kPaperNetwork, kDefault or kSensitivity job): scored, its model and
+// estimate written.
+CombinationResult ScoreNetwork(Context& x, const Job& job, const Trained& t, const Combination& c) {
+  const StudyDefinition& study = x.study;
+  const bool other = job.kind == JobKind::kSensitivity;
+  const bool paper = job.kind == JobKind::kPaperNetwork;
+  const std::string network = paper ? "paper_narx" : "default";
+  const std::string prefix = paper   ? "paper_narx_combination_"
+                             : other ? "sensitivity_combination_"
+                                     : "combination_";
+  const vehicle::Run& test = (other ? x.sim.other_runs : x.sim.runs).at(c.test_road);
+  const auto t0 = std::chrono::steady_clock::now();
+  // Closed loop, from the seven accelerations alone.
+  const Mat estimate = nn::EstimateClosedLoop(t.result.model, test.acc);
+  const double t_est = Seconds(t0);
+  CombinationResult r = Score(study, test, estimate, c);
+  r.network = network;
+  r.vehicle = other ? FileStem(study.sensitivity_vehicle_file) : x.vehicles.name;
+  r.null_baseline = NullScores(study, x.nulls, test, c, other);
+  r.null_seed = x.nulls.at(c.test_road).seed;
+  r.train_classes = ClassesOf(study, c.train_roads);
+  r.test_class = study.Road(c.test_road).iso_class;
+  r.algorithm = job.net.algorithm;
+  r.training = t.result.summary;
+  r.closed_loop_training = t.result.closed_loop_summary;
+  r.train_time_s = t.time_s;
+  r.estimate_time_s = t_est;
+  const std::string id = std::to_string(c.id);
+  SaveModel(x.out + "/models/" + prefix + id + ".json", t.result.model);
+  WriteEstimate(x.out + "/estimates/" + prefix + id + ".csv", test, estimate,
+                "closed-loop estimate of road '" + c.test_road + "' by the " + network +
+                    " network of combination " + id +
+                    (other ? " (vehicle " + study.sensitivity_vehicle_file + ")" : ""));
+  char line[300];
+  std::snprintf(line, sizeof line,
+                "%s%s network, combination %d: closed-loop r = %.3f (mean of 4 wheels), fl "
+                "%.3f; %s",
+                other ? "sensitivity: " : "", network.c_str(), c.id, r.mean_time_correlation,
+                r.wheels[0].time_correlation, r.training.BriefReport().c_str());
+  x.Report(line);
+  return r;
+}
+
+// A trainer-comparison variant's row.
+ComparisonRow ScoreVariant(Context& x, const Job& job, const Trained& t) {
+  const Combination& c = job.train_on;
+  const vehicle::Run& test = x.sim.runs.at(c.test_road);
+  const CombinationResult r =
+      Score(x.study, test, nn::EstimateClosedLoop(t.result.model, test.acc), c);
+  ComparisonRow row = MakeRow(job.label, job.net, r, t.result.summary);
+  if (job.open_loop_diagnostic) {
+    // Labelled diagnostic: the true past profiles fed back.
+    const CombinationResult o =
+        Score(x.study, test, nn::RunOpenLoop(t.result.model, test.acc, test.road), c);
+    row.open_loop_mean_time_correlation = o.mean_time_correlation;
+  }
+  char line[240];
+  std::snprintf(line, sizeof line, "variant %s on combination %d: closed-loop r = %.3f",
+                job.label.c_str(), c.id, r.mean_time_correlation);
+  x.Report(line);
+  return row;
+}
+
+// Scores a job's trained network into its slots of the results (distinct
+// for every job, so jobs can run at once).
+void ApplyJob(Context& x, const Job& job, const Trained& t, StudyResult* result,
+              std::vector<ComparisonRow>* variant_rows) {
+  switch (job.kind) {
+    case JobKind::kPaperNetwork:
+      for (size_t i : job.scored)
+        result->paper_network[i] = ScoreNetwork(x, job, t, x.study.combinations[i]);
+      break;
+    case JobKind::kDefault:
+      for (size_t i : job.scored)
+        result->combinations[i] = ScoreNetwork(x, job, t, x.study.combinations[i]);
+      break;
+    case JobKind::kSensitivity:
+      result->sensitivity[0] = ScoreNetwork(x, job, t, job.train_on);
+      break;
+    case JobKind::kVariant:
+      (*variant_rows)[job.variant] = ScoreVariant(x, job, t);
+      break;
+  }
+}
+
+// The Kalman smoother: no training, one estimate per combination, its road
+// prior from the training roads (what a network would have learnt from).
+CombinationResult RunKalman(Context& x, const Combination& c) {
+  const StudyDefinition& study = x.study;
+  const vehicle::Run& test = x.sim.runs.at(c.test_road);
+  kalman::RoadSmootherOptions ko;
+  ko.noise_rms_m_per_s2 = study.kalman_noise_rms_m_per_s2;
+  double log_gd = 0;
+  for (const auto& name : c.train_roads) {
+    const RoadSpec& spec = study.Road(name);
+    log_gd += std::log(spec.gd_n0_m3 > 0 ? spec.gd_n0_m3
+                                         : road::IsoClassOf(spec.iso_class).geometric_mean);
+  }
+  ko.gd_n0_m3 = std::exp(log_gd / static_cast<double>(c.train_roads.size()));
+  const auto t0 = std::chrono::steady_clock::now();
+  const kalman::RoadEstimate e = kalman::EstimateRoad(
+      x.vehicles.main, test.acc, Vec::Constant(test.t_s.size(), study.speed_m_per_s), test.x_m,
+      study.rate_hz, ko);
+  CombinationResult r = Score(study, test, e.road_m, c);
+  r.network = "kalman";
+  r.vehicle = x.vehicles.name;
+  r.null_baseline = NullScores(study, x.nulls, test, c, false);
+  r.null_seed = x.nulls.at(c.test_road).seed;
+  r.train_classes = ClassesOf(study, c.train_roads);
+  r.test_class = study.Road(c.test_road).iso_class;
+  r.algorithm = "kalman";
+  r.estimate_time_s = Seconds(t0);
+  r.kalman_mean_nis = e.summary.mean_nis;
+  WriteEstimate(
+      x.out + "/estimates/kalman_combination_" + std::to_string(c.id) + ".csv", test, e.road_m,
+      "estimate of road '" + c.test_road + "' by the Kalman smoother (prior " +
+          FormatNumber(ko.gd_n0_m3) + " m^3 from the training roads); " + e.summary.BriefReport());
+  char line[300];
+  std::snprintf(line, sizeof line,
+                "kalman smoother, combination %d: r = %.3f (mean of 4 wheels), fl %.3f; %s", c.id,
+                r.mean_time_correlation, r.wheels[0].time_correlation,
+                e.summary.BriefReport().c_str());
+  x.Report(line);
+  return r;
+}
+
+// Trains (or, merging, takes from the jobs) every network and scores it,
+// runs the Kalman smoother, and fills the comparison table.
+void RunNetworks(Context& x, const std::vector<Job>& jobs,
+                 const std::map<std::string, Trained>* merged, StudyResult* result) {
+  const StudyDefinition& study = x.study;
+  const size_t n = study.combinations.size();
+  result->combinations.resize(n);
+  if (study.paper_network_rows) result->paper_network.resize(n);
+  if (study.kalman_rows) result->kalman.resize(n);
+  size_t variants = 0;
+  for (const Job& job : jobs) {
+    variants += job.kind == JobKind::kVariant;
+    if (job.kind == JobKind::kSensitivity) result->sensitivity.resize(1);
+  }
+  std::vector<ComparisonRow> variant_rows(variants);
+  x.total =
+      static_cast<int>(n * (1 + (study.paper_network_rows ? 1 : 0) + (study.kalman_rows ? 1 : 0)) +
+                       variants + result->sensitivity.size());
+  const int networks = static_cast<int>(jobs.size());
+  const int hardware = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = std::min(x.options.threads > 0 ? x.options.threads : hardware, networks);
+  if (x.options.progress)
+    std::fprintf(stderr, "%s %d networks on %d thread(s)...\n",
+                 merged != nullptr ? "scoring (trained by the jobs)" : "training", networks,
+                 threads);
+  x.t_start = std::chrono::steady_clock::now();
+  std::vector<std::function<void()>> tasks;
+  for (const Job& job : jobs)
+    tasks.push_back([&x, &job, merged, result, &variant_rows] {
+      if (merged != nullptr)
+        ApplyJob(x, job, merged->at(job.name), result, &variant_rows);
+      else
+        ApplyJob(x, job, TrainJob(x.study, x.sim, job), result, &variant_rows);
+    });
+  if (study.kalman_rows)
+    for (size_t i = 0; i < n; ++i)
+      tasks.push_back(
+          [&x, i, result] { result->kalman[i] = RunKalman(x, x.study.combinations[i]); });
+  RunParallel(tasks, threads);
+
+  // The comparison table: the main trainer's own result first, then variants.
+  if (const Combination* compare = FindCombination(study, study.compare_combination)) {
+    for (const CombinationResult& r : result->combinations)
+      if (r.combination.id == compare->id)
+        result->comparison.push_back(
+            MakeRow(study.network.algorithm, study.network, r, r.training));
+    for (auto& row : variant_rows) result->comparison.push_back(std::move(row));
+  }
+}
+
 }  // namespace
 
 nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s) {
@@ -218,39 +893,95 @@ void ReproduceOptions::Validate() const {
           "must be in 0.." + std::to_string(kMaxThreads) + " (0: one per core)");
 }
 
+std::string BesideOut(const std::string& out_dir, const std::string& suffix) {
+  std::filesystem::path t = std::filesystem::path(out_dir).lexically_normal();
+  if (t.filename().empty()) t = t.parent_path();  // "out/" -> "out"
+  const std::string name = t.filename().string();
+  Require(!name.empty() && name != "." && name != "..", "--out",
+          "'" + out_dir + "' must name a folder by its own name (not . or ..)");
+  return t.string() + suffix;
+}
+
+std::string ReproduceOptions::JobsDir() const {
+  return jobs_dir.empty() ? BesideOut(out_dir, ".jobs") : jobs_dir;
+}
+
+std::string StudyIdentity(const StudyDefinition& study) {
+  std::string text = StudyToToml(study);
+  for (const std::string* file : {&study.vehicle_file, &study.sensitivity_vehicle_file}) {
+    if (file->empty()) continue;
+    std::error_code ec;
+    text += "\n# vehicle file " + *file + "\n";
+    text += std::filesystem::exists(*file, ec) ? io::ReadFile(*file) : std::string("absent\n");
+  }
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
+  for (const unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;  // FNV-1a 64 prime
+  }
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "fnv1a64 %016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+std::vector<TrainingJob> PlanTrainingJobs(const StudyDefinition& study) {
+  study.Validate();
+  std::vector<TrainingJob> out;
+  for (const Job& j : MakeJobs(study, ReadVehicles(study))) out.push_back({j.name, j.description});
+  return out;
+}
+
+TrainingJobSummary RunTrainingJob(const StudyDefinition& study, const std::string& name,
+                                  const ReproduceOptions& options) {
+  study.Validate();
+  options.Validate();
+  const Vehicles vehicles = ReadVehicles(study);
+  const std::vector<Job> jobs = MakeJobs(study, vehicles);
+  const auto job =
+      std::find_if(jobs.begin(), jobs.end(), [&](const Job& j) { return j.name == name; });
+  if (job == jobs.end()) {
+    std::vector<std::string> names;
+    for (const Job& j : jobs) names.push_back(j.name);
+    throw InputError({"", 0, "--only"}, QuoteForMessage(name) +
+                                            " is not a training job of study '" + study.name +
+                                            "'; its jobs: " + Join(names));
+  }
+  // Fail before the training, not after it, when the folder cannot be made.
+  const std::string dir = options.JobsDir();
+  io::MakeDirectories(dir);
+  Simulation sim;
+  SimulateRoads(study, vehicles, "", false, &sim, nullptr);
+  SimulateSensitivity(study, vehicles, "", &sim, nullptr);
+  if (options.progress)
+    std::fprintf(stderr, "training job %s: %s...\n", job->name.c_str(), job->description.c_str());
+  const Trained t = TrainJob(study, sim, *job);
+  WriteJobFolder(dir, study, *job, t);
+  TrainingJobSummary s;
+  s.name = job->name;
+  s.folder = dir + "/" + job->name;
+  s.training = t.result.summary;
+  s.healthy = t.result.healthy;
+  s.train_time_s = t.time_s;
+  return s;
+}
+
 StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& options) {
   study.Validate();
   options.Validate();
   const auto t_start = std::chrono::steady_clock::now();
   // Fail before the work, not after it, when the figures cannot be drawn.
   if (options.write_figures) plot::FindGnuplot();
-  const vehicle::VehicleParams vehicle = study.vehicle_file.empty()
-                                             ? vehicle::DefaultJeep()
-                                             : vehicle::ReadVehicleToml(study.vehicle_file);
-  const std::string vehicle_name =
-      study.vehicle_file.empty() ? std::string("jeep") : FileStem(study.vehicle_file);
+  const Vehicles vehicles = ReadVehicles(study);
   StudyResult result;
   result.study = study;
-  result.vehicle_description = study.vehicle_file.empty()
-                                   ? "the built-in jeep (data/vehicles/jeep.toml)"
-                                   : study.vehicle_file;
-  // The sensitivity vehicle, read now so that a bad file is refused before
-  // any work; a missing one skips the row with a note.
-  std::optional<vehicle::VehicleParams> other_vehicle;
-  const Combination* sens_combination = nullptr;
-  if (!study.sensitivity_vehicle_file.empty()) {
-    if (!std::filesystem::exists(study.sensitivity_vehicle_file)) {
-      result.sensitivity_note = "skipped: the vehicle file " + study.sensitivity_vehicle_file +
-                                " does not exist (paths are relative to the working folder; "
-                                "run from the repository folder)";
-      if (options.progress)
-        std::fprintf(stderr, "sensitivity row %s\n", result.sensitivity_note.c_str());
-    } else {
-      other_vehicle = vehicle::ReadVehicleToml(study.sensitivity_vehicle_file);
-      for (const auto& k : study.combinations)
-        if (k.id == study.sensitivity_combination) sens_combination = &k;
-    }
-  }
+  result.vehicle_description = vehicles.description;
+  result.sensitivity_note = vehicles.sensitivity_note;
+  if (!result.sensitivity_note.empty() && options.progress)
+    std::fprintf(stderr, "sensitivity row %s\n", result.sensitivity_note.c_str());
+  const std::vector<Job> jobs = MakeJobs(study, vehicles);
+  // A merge checks every job's output before it writes anything.
+  std::map<std::string, Trained> merged;
+  if (options.merge) merged = LoadJobs(study, jobs, options.JobsDir());
 
   // Everything is written into a fresh folder beside --out, swapped in at the end.
   ResultsFolder folder(options.out_dir, "--out");
@@ -258,297 +989,13 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
   for (const char* sub :
        {"/roads", "/roads/null_baseline", "/runs", "/models", "/estimates", "/figures"})
     io::MakeDirectories(out + sub);
-  if (other_vehicle) io::MakeDirectories(out + "/runs/sensitivity");
-
-  // Roads and runs.
-  std::map<std::string, road::RoadProfile> roads;
-  std::map<std::string, vehicle::Run> runs;
-  {
-    Progress bar("roads and runs", options.progress);
-    double t_roads = 0, t_sim = 0;
-    for (size_t i = 0; i < study.roads.size(); ++i) {
-      const RoadSpec& spec = study.roads[i];
-      auto t0 = std::chrono::steady_clock::now();
-      road::RoadProfile road = SynthesizeSpec(spec);
-      road::WriteRoadCsv(out + "/roads/" + spec.name + ".csv", road,
-                         {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
-                          "', ISO 8608 class " + (spec.iso_class.empty() ? "C" : spec.iso_class) +
-                          ", seed " + std::to_string(spec.seed)});
-      t_roads += Seconds(t0);
-      t0 = std::chrono::steady_clock::now();
-      vehicle::Run run = Drive(study, vehicle, road, i);
-      vehicle::WriteRunCsv(out + "/runs/" + spec.name + ".csv", run,
-                           {"roadprof reproduce: the vehicle over road '" + spec.name + "' at " +
-                            std::to_string(study.speed_m_per_s) + " m/s"});
-      t_sim += Seconds(t0);
-      result.roads.push_back(Summarise(spec.name, road, run));
-      runs.emplace(spec.name, std::move(run));
-      roads.emplace(spec.name, std::move(road));
-      bar.Update(static_cast<double>(i + 1) / study.roads.size(), spec.name);
-    }
-    result.roads_time_s = t_roads;
-    result.simulate_time_s = t_sim;
-  }
-
-  // Null baselines, one per test road: an independent road of its class and
-  // length driven by the same vehicle; its road_* columns are scored against
-  // the test run's truth exactly as an estimate is.
-  struct Null {
-    std::uint64_t seed = 0;
-    vehicle::Run run, other_run;  // with the study's vehicle, and the sensitivity one
-  };
-  std::map<std::string, Null> nulls;
-  for (const auto& c : study.combinations) {
-    if (nulls.count(c.test_road)) continue;
-    RoadSpec spec = study.Road(c.test_road);
-    Null n;
-    n.seed = spec.seed = NullSeed(study, spec);
-    const road::RoadProfile road = SynthesizeSpec(spec);
-    road::WriteRoadCsv(out + "/roads/null_baseline/" + c.test_road + ".csv", road,
-                       {"roadprof reproduce: null baseline of road '" + c.test_road +
-                        "': an independent road of its class and length, seed " +
-                        std::to_string(n.seed) + ", used nowhere else"});
-    StudyDefinition quiet = study;
-    quiet.noise_rms_m_per_s2 = 0;  // only the road_* columns are used
-    n.run = Drive(quiet, vehicle, road, 0);
-    if (other_vehicle && sens_combination != nullptr && sens_combination->test_road == c.test_road)
-      n.other_run = Drive(quiet, *other_vehicle, road, 0);
-    nulls.emplace(c.test_road, std::move(n));
-  }
-  auto null_scores = [&](const vehicle::Run& test, const Combination& c, bool other) {
-    const Null& n = nulls.at(c.test_road);
-    const Mat& null_road = other ? n.other_run.road : n.run.road;
-    const RoadSpec& road = study.Road(c.test_road);
-    ScoreOptions so;
-    so.band_min_cycle_per_m = road.band_min_cycle_per_m;
-    so.band_max_cycle_per_m = road.band_max_cycle_per_m;
-    const Eigen::Index rows = std::min(test.road.rows(), null_road.rows());
-    return ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
-                       study.skip_m, so);
-  };
-
-  // The sensitivity runs: the combination's roads driven by the other vehicle.
-  std::map<std::string, vehicle::Run> other_runs;
-  if (other_vehicle && sens_combination != nullptr) {
-    std::vector<std::string> names = sens_combination->train_roads;
-    names.push_back(sens_combination->test_road);
-    for (const auto& name : names) {
-      size_t index = 0;
-      while (study.roads[index].name != name) ++index;
-      vehicle::Run run = Drive(study, *other_vehicle, roads.at(name), index);
-      vehicle::WriteRunCsv(out + "/runs/sensitivity/" + name + ".csv", run,
-                           {"roadprof reproduce: vehicle " + study.sensitivity_vehicle_file +
-                            " over road '" + name + "' (sensitivity row)"});
-      result.sensitivity_roads.push_back(Summarise(name, roads.at(name), run));
-      other_runs.emplace(name, std::move(run));
-    }
-  }
-
-  // Networks. Comparison variants on one combination (other trainers; the
-  // paper's own NARX trained open loop only).
-  struct Variant {
-    std::string label;
-    NetworkSpec net;
-    bool open_loop_diagnostic = false;
-  };
-  std::vector<Variant> variants;
-  const Combination* compare = nullptr;
-  for (const auto& k : study.combinations)
-    if (k.id == study.compare_combination) compare = &k;
-  if (compare != nullptr) {
-    for (const std::string& alg : study.compare_algorithms) {
-      if (alg == study.network.algorithm) continue;  // the combination's own run
-      NetworkSpec net = study.network;
-      net.algorithm = alg;
-      variants.push_back({alg, net, false});
-    }
-    if (study.compare_paper_network) {
-      NetworkSpec net = study.network;
-      net.input_delays = "0:2";
-      net.feedback_delays = "1:2";
-      net.closed_loop_epochs = 0;
-      variants.push_back(
-          {"paper's NARX (" + net.algorithm + ", inputs 0:2, feedback 1:2, open loop only)", net,
-           true});
-    }
-  }
-  result.combinations.resize(study.combinations.size());
-  if (study.paper_network_rows) result.paper_network.resize(study.combinations.size());
-  std::vector<ComparisonRow> variant_rows(variants.size());
-  // Combinations that train on the same roads share one network (Table 2's
-  // 2 and 3 train on road 2; 4 and 5 on roads 1 and 2): one task per
-  // distinct training set, which then estimates each of its test roads.
-  std::vector<std::vector<size_t>> groups;
-  for (size_t i = 0; i < study.combinations.size(); ++i) {
-    bool placed = false;
-    for (auto& g : groups)
-      if (study.combinations[g.front()].train_roads == study.combinations[i].train_roads) {
-        g.push_back(i);
-        placed = true;
-      }
-    if (!placed) groups.push_back({i});
-  }
-  // Progress: one line per finished network (several train at once).
-  std::mutex report_mutex;
-  int done = 0;
-  // One progress line per scored combination and variant.
-  const int total =
-      static_cast<int>(study.combinations.size() *
-                           (1 + (study.paper_network_rows ? 1 : 0) + (study.kalman_rows ? 1 : 0)) +
-                       variants.size() + (other_runs.empty() ? 0 : 1));
-  const int networks = static_cast<int>(groups.size() * (study.paper_network_rows ? 2 : 1) +
-                                        variants.size() + (other_runs.empty() ? 0 : 1));
-  const int hardware = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int threads = std::min(options.threads > 0 ? options.threads : hardware, networks);
-  const auto t_train = std::chrono::steady_clock::now();
-  if (options.progress)
-    std::fprintf(stderr, "training %d networks on %d thread(s)...\n", networks, threads);
-  auto report = [&](const std::string& line) {
-    std::lock_guard<std::mutex> lock(report_mutex);
-    ++done;
-    if (options.progress)
-      std::fprintf(stderr, "  [%d/%d %5.1fs] %s\n", done, total, Seconds(t_train), line.c_str());
-  };
-  // One combination's estimate from a trained network: scored, its model and
-  // estimate written under `prefix`.
-  auto finish = [&](const Trained& t, const Combination& c, const vehicle::Run& test,
-                    const NetworkSpec& net, const std::string& network,
-                    const std::string& vehicle_label, bool other, const std::string& prefix) {
-    const auto t0 = std::chrono::steady_clock::now();
-    // Closed loop, from the seven accelerations alone.
-    const Mat estimate = nn::EstimateClosedLoop(t.result.model, test.acc);
-    const double t_est = Seconds(t0);
-    CombinationResult r = Score(study, test, estimate, c);
-    r.network = network;
-    r.vehicle = vehicle_label;
-    r.null_baseline = null_scores(test, c, other);
-    r.null_seed = nulls.at(c.test_road).seed;
-    r.train_classes = ClassesOf(study, c.train_roads);
-    r.test_class = study.Road(c.test_road).iso_class;
-    r.algorithm = net.algorithm;
-    r.training = t.result.summary;
-    r.closed_loop_training = t.result.closed_loop_summary;
-    r.train_time_s = t.time_s;
-    r.estimate_time_s = t_est;
-    const std::string id = std::to_string(c.id);
-    SaveModel(out + "/models/" + prefix + id + ".json", t.result.model);
-    WriteEstimate(out + "/estimates/" + prefix + id + ".csv", test, estimate,
-                  "closed-loop estimate of road '" + c.test_road + "' by the " + network +
-                      " network of combination " + id +
-                      (other ? " (vehicle " + study.sensitivity_vehicle_file + ")" : ""));
-    char line[300];
-    std::snprintf(line, sizeof line,
-                  "%s%s network, combination %d: closed-loop r = %.3f (mean of 4 wheels), fl "
-                  "%.3f; %s",
-                  other ? "sensitivity: " : "", network.c_str(), c.id, r.mean_time_correlation,
-                  r.wheels[0].time_correlation, r.training.BriefReport().c_str());
-    report(line);
-    return r;
-  };
-  std::vector<std::function<void()>> tasks;
-  // The paper's network (open then closed loop) takes longest: first.
-  if (study.paper_network_rows)
-    for (const auto& group : groups)
-      tasks.push_back([&, group] {
-        const Trained t =
-            TrainOn(study, runs, study.combinations[group.front()], study.paper_network);
-        for (size_t i : group)
-          result.paper_network[i] = finish(
-              t, study.combinations[i], runs.at(study.combinations[i].test_road),
-              study.paper_network, "paper_narx", vehicle_name, false, "paper_narx_combination_");
-      });
-  for (const auto& group : groups)
-    tasks.push_back([&, group] {
-      const Trained t = TrainOn(study, runs, study.combinations[group.front()], study.network);
-      for (size_t i : group)
-        result.combinations[i] =
-            finish(t, study.combinations[i], runs.at(study.combinations[i].test_road),
-                   study.network, "default", vehicle_name, false, "combination_");
-    });
-  if (!other_runs.empty()) {
-    result.sensitivity.resize(1);
-    tasks.push_back([&] {
-      const Trained t = TrainOn(study, other_runs, *sens_combination, study.network);
-      result.sensitivity[0] = finish(
-          t, *sens_combination, other_runs.at(sens_combination->test_road), study.network,
-          "default", FileStem(study.sensitivity_vehicle_file), true, "sensitivity_combination_");
-    });
-  }
-  for (size_t v = 0; v < variants.size(); ++v) {
-    tasks.push_back([&, v] {
-      const Variant& var = variants[v];
-      const Trained t = TrainOn(study, runs, *compare, var.net);
-      const vehicle::Run& test = runs.at(compare->test_road);
-      const CombinationResult r =
-          Score(study, test, nn::EstimateClosedLoop(t.result.model, test.acc), *compare);
-      ComparisonRow& row = variant_rows[v];
-      row = MakeRow(var.label, var.net, r, t.result.summary);
-      if (var.open_loop_diagnostic) {
-        // Labelled diagnostic: the true past profiles fed back.
-        const CombinationResult o =
-            Score(study, test, nn::RunOpenLoop(t.result.model, test.acc, test.road), *compare);
-        row.open_loop_mean_time_correlation = o.mean_time_correlation;
-      }
-      char line[240];
-      std::snprintf(line, sizeof line, "variant %s on combination %d: closed-loop r = %.3f",
-                    var.label.c_str(), compare->id, r.mean_time_correlation);
-      report(line);
-    });
-  }
-  // The Kalman smoother: no training, one estimate per combination, its road
-  // prior from the training roads (what a network would have learnt from).
-  if (study.kalman_rows) {
-    result.kalman.resize(study.combinations.size());
-    for (size_t i = 0; i < study.combinations.size(); ++i)
-      tasks.push_back([&, i] {
-        const Combination& c = study.combinations[i];
-        const vehicle::Run& test = runs.at(c.test_road);
-        kalman::RoadSmootherOptions ko;
-        ko.noise_rms_m_per_s2 = study.kalman_noise_rms_m_per_s2;
-        double log_gd = 0;
-        for (const auto& name : c.train_roads) {
-          const RoadSpec& spec = study.Road(name);
-          log_gd += std::log(spec.gd_n0_m3 > 0 ? spec.gd_n0_m3
-                                               : road::IsoClassOf(spec.iso_class).geometric_mean);
-        }
-        ko.gd_n0_m3 = std::exp(log_gd / static_cast<double>(c.train_roads.size()));
-        const auto t0 = std::chrono::steady_clock::now();
-        const kalman::RoadEstimate e = kalman::EstimateRoad(
-            vehicle, test.acc, Vec::Constant(test.t_s.size(), study.speed_m_per_s), test.x_m,
-            study.rate_hz, ko);
-        CombinationResult r = Score(study, test, e.road_m, c);
-        r.network = "kalman";
-        r.vehicle = vehicle_name;
-        r.null_baseline = null_scores(test, c, false);
-        r.null_seed = nulls.at(c.test_road).seed;
-        r.train_classes = ClassesOf(study, c.train_roads);
-        r.test_class = study.Road(c.test_road).iso_class;
-        r.algorithm = "kalman";
-        r.estimate_time_s = Seconds(t0);
-        r.kalman_mean_nis = e.summary.mean_nis;
-        WriteEstimate(out + "/estimates/kalman_combination_" + std::to_string(c.id) + ".csv", test,
-                      e.road_m,
-                      "estimate of road '" + c.test_road + "' by the Kalman smoother (prior " +
-                          FormatNumber(ko.gd_n0_m3) + " m^3 from the training roads); " +
-                          e.summary.BriefReport());
-        char line[300];
-        std::snprintf(line, sizeof line,
-                      "kalman smoother, combination %d: r = %.3f (mean of 4 wheels), fl %.3f; %s",
-                      c.id, r.mean_time_correlation, r.wheels[0].time_correlation,
-                      e.summary.BriefReport().c_str());
-        report(line);
-        result.kalman[i] = std::move(r);
-      });
-  }
-  RunParallel(tasks, threads);
-
-  // The comparison table: the main trainer's own result first, then variants.
-  if (compare != nullptr) {
-    for (const CombinationResult& r : result.combinations)
-      if (r.combination.id == compare->id)
-        result.comparison.push_back(MakeRow(study.network.algorithm, study.network, r, r.training));
-    for (auto& row : variant_rows) result.comparison.push_back(std::move(row));
-  }
+  if (vehicles.other) io::MakeDirectories(out + "/runs/sensitivity");
+  Simulation sim;
+  SimulateRoads(study, vehicles, out, options.progress, &sim, &result);
+  const Nulls nulls = MakeNulls(study, vehicles, out);
+  SimulateSensitivity(study, vehicles, out, &sim, &result);
+  Context context(study, options, vehicles, sim, nulls, out);
+  RunNetworks(context, jobs, options.merge ? &merged : nullptr, &result);
 
   io::WriteFileAtomic(out + "/study.toml", StudyToToml(study));
   WriteTable3(result, out);

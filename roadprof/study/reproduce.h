@@ -10,9 +10,21 @@
 //                         the start-up transient;
 //   trainer comparison:   the chosen combination again with LM, BFGS, SCG.
 //
+// Every network the study trains is a training job (PlanTrainingJobs): one
+// per distinct training set and network (paper_narx_*, default_*), the
+// sensitivity row and each trainer-comparison variant. A job can run alone,
+// in its own process (RunTrainingJob: a Slurm array task, a GNU parallel
+// line), and a merge (ReproduceOptions::merge) then runs the study taking
+// each trained network from the jobs folder instead of training it. A job's
+// training is the same computation as in the single-process run (the same
+// simulated runs, options and seeds; training is single-threaded), and a
+// model file reads back bit-exactly, so the merged results are byte-identical
+// to the single-process ones (timings.json aside).
+//
 // The test road is never part of training (StudyDefinition::Validate()), and
 // estimation never reads the test run's road_* columns.
 #include <string>
+#include <vector>
 
 #include "roadprof/nn/narx_trainer.h"
 #include "roadprof/study/definition.h"
@@ -26,8 +38,56 @@ struct ReproduceOptions {
   bool write_figures = true;
   int threads = 0;  // networks trained at once; 0: one per core; <= kMaxThreads
   static constexpr int kMaxThreads = 256;
+  // Training jobs (RunTrainingJob, merge): the folder each job writes its
+  // trained network into, one subfolder per job; empty: out_dir + ".jobs",
+  // beside the results folder (which is replaced whole at the end, so it
+  // cannot hold them).
+  std::string jobs_dir;
+  // Take every trained network from jobs_dir instead of training it;
+  // refused before any output if a job's output is missing or was made from
+  // another study definition (StudyIdentity).
+  bool merge = false;
+  std::string JobsDir() const;  // jobs_dir, or its default
   void Validate() const;
 };
+
+// out_dir with `suffix` appended to its own name: ("results/", ".plan") ->
+// "results.plan". InputError naming --out if out_dir does not name a folder
+// by its own name (".", "..").
+std::string BesideOut(const std::string& out_dir, const std::string& suffix);
+
+// One network a study trains, runnable on its own.
+struct TrainingJob {
+  std::string name;         // [a-z0-9_]+: "default_1", "paper_narx_2_3", "compare_scg", ...
+  std::string description;  // one line, e.g. "the default network on road2 (combinations 2, 3)"
+};
+
+// The study's training jobs, in the order Reproduce starts them. Reads the
+// vehicle files (a missing sensitivity vehicle means no sensitivity job).
+std::vector<TrainingJob> PlanTrainingJobs(const StudyDefinition& study);
+
+// The identity a job records and a merge checks: "fnv1a64 " and 16 hex
+// digits of FNV-1a 64 over StudyToToml(study) followed by the bytes of each
+// vehicle file the study names (or "absent"), since a job trains on runs
+// simulated with them.
+std::string StudyIdentity(const StudyDefinition& study);
+
+struct TrainingJobSummary {
+  std::string name;
+  std::string folder;            // JobsDir()/name: model.json, job.json, study.toml
+  train::TrainSummary training;  // open loop (closed-loop fine-tuning, if any, in job.json)
+  bool healthy = true;  // false: every restart collapsed (still written, as the study does)
+  double train_time_s = 0;
+};
+
+// Simulates the roads the job needs and trains its network exactly as
+// Reproduce does, and writes options.JobsDir()/NAME/ whole or not at all
+// (built in a hidden temporary folder beside it and renamed; a killed job
+// leaves only that hidden folder, removed by the job's next run). An
+// existing output of the job is replaced. Throws InputError naming --only
+// for a name that is not one of PlanTrainingJobs(study).
+TrainingJobSummary RunTrainingJob(const StudyDefinition& study, const std::string& job,
+                                  const ReproduceOptions& options);
 
 // The trainer options of a network spec (skip_s: start-up dropped per sequence).
 nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s);
