@@ -1,8 +1,13 @@
 // roadprof reproduce: the paper's study end to end (study/reproduce.h).
+#include <cctype>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/study/definition.h"
 #include "roadprof/study/field_study.h"
 #include "roadprof/study/reproduce.h"
@@ -18,6 +23,10 @@ struct ReproduceArgs {
   bool no_figures = false;
   bool print_study = false;
   int threads = 0;
+  // Training jobs (study/reproduce.h, docs/study.md).
+  bool plan = false;
+  std::string only;
+  bool merge = false;
 };
 
 // A field study (study/field_study.h): one speed-aware model, robustness table.
@@ -44,27 +53,58 @@ void RunField(const ReproduceArgs& a) {
       a.out.c_str(), a.no_figures ? "" : ", figures/", r.total_time_s);
 }
 
-void Run(const ReproduceArgs& a) {
-  if (!a.study_file.empty() && study::IsFieldStudyFile(a.study_file)) {
-    if (a.quick) throw InputError({"", 0, "--quick"}, "cannot be combined with --study");
-    return RunField(a);
-  }
-  if (a.quick && !a.study_file.empty())
-    throw InputError({"", 0, "--quick"}, "cannot be combined with --study");
-  const study::StudyDefinition def = !a.study_file.empty() ? study::ReadStudyToml(a.study_file)
-                                     : a.quick             ? study::QuickStudy()
-                                                           : study::PaperStudy();
-  if (a.print_study) {
-    def.Validate();
-    std::fputs(study::StudyToToml(def).c_str(), stdout);
-    return;
-  }
-  study::ReproduceOptions o;
-  o.out_dir = a.out;
-  o.progress = !a.quiet;
-  o.write_figures = !a.no_figures;
-  o.threads = a.threads;
-  const study::StudyResult r = study::Reproduce(def, o);
+// A word for a POSIX shell command line, quoted only when it must be.
+std::string ShellWord(const std::string& s) {
+  bool plain = !s.empty();
+  for (const char c : s)
+    plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_-./=:,+@%", c));
+  if (plain) return s;
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The study arguments a job's command line repeats (the same definition).
+std::string StudyArgs(const ReproduceArgs& a) {
+  if (a.quick) return " --quick";
+  if (a.study_file.empty()) return "";
+  return " --study " +
+         ShellWord(std::filesystem::absolute(a.study_file).lexically_normal().string());
+}
+
+// OUT.plan: one line per training job, each a complete shell command (run
+// from the working folder, where the study's relative vehicle paths hold).
+void WritePlan(const ReproduceArgs& a, const study::StudyDefinition& def) {
+  const std::vector<study::TrainingJob> jobs = study::PlanTrainingJobs(def);
+  const std::string plan = study::BesideOut(a.out, ".plan");
+  std::error_code ec;
+  std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (ec || exe.empty()) exe = "roadprof";
+  const std::string out = std::filesystem::absolute(study::BesideOut(a.out, "")).string();
+  const std::string prefix = "cd " + ShellWord(std::filesystem::current_path().string()) + " && " +
+                             ShellWord(exe) + " reproduce" + StudyArgs(a);
+  std::string text;
+  for (const auto& job : jobs)
+    text += prefix + " --only " + job.name + " --out " + ShellWord(out) +
+            (a.quiet ? " --quiet" : "") + "\n";
+  io::WriteFileAtomic(plan, text);
+  for (const auto& job : jobs) std::printf("%-24s %s\n", job.name.c_str(), job.description.c_str());
+  std::printf(
+      "wrote %s: %zu training jobs, one shell command a line, to run in any order on machines "
+      "sharing this folder, e.g.\n  xargs -d '\\n' -P 2 -n 1 sh -c < %s\nthen merge them:\n  "
+      "roadprof reproduce%s --merge --out %s\n",
+      plan.c_str(), jobs.size(), ShellWord(plan).c_str(), StudyArgs(a).c_str(),
+      ShellWord(a.out).c_str());
+}
+
+void RunJob(const ReproduceArgs& a, const study::StudyDefinition& def,
+            const study::ReproduceOptions& o) {
+  const study::TrainingJobSummary s = study::RunTrainingJob(def, a.only, o);
+  std::printf("job %s: %s%s\nwrote %s/ (model.json, job.json, study.toml)\n", s.name.c_str(),
+              s.training.BriefReport().c_str(), s.healthy ? "" : " (COLLAPSED)", s.folder.c_str());
+}
+
+void PrintResults(const ReproduceArgs& a, const study::StudyResult& r) {
   std::printf("comb  train   test  paper_r  r_mean   r_fl  paper_psd  psd_log  psd_lin  class\n");
   for (const auto& c : r.combinations) {
     std::printf("%4d  %-6s  %-4s  %7.2f  %6.3f  %5.3f  %9.2f  %7.3f  %7.3f  %c->%c\n",
@@ -100,6 +140,40 @@ void Run(const ReproduceArgs& a) {
       a.out.c_str(), a.no_figures ? "" : ", figures/", r.total_time_s);
 }
 
+void Run(const ReproduceArgs& a) {
+  if (!a.study_file.empty() && study::IsFieldStudyFile(a.study_file)) {
+    if (a.quick) throw InputError({"", 0, "--quick"}, "cannot be combined with --study");
+    if (a.plan || a.merge || !a.only.empty())
+      throw InputError({"", 0,
+                        a.plan    ? "--plan"
+                        : a.merge ? "--merge"
+                                  : "--only"},
+                       "is for the paper-style study; " + a.study_file +
+                           " is a field study (kind = \"field\"), which trains one network: run "
+                           "it without --plan, --only and --merge");
+    return RunField(a);
+  }
+  if (a.quick && !a.study_file.empty())
+    throw InputError({"", 0, "--quick"}, "cannot be combined with --study");
+  const study::StudyDefinition def = !a.study_file.empty() ? study::ReadStudyToml(a.study_file)
+                                     : a.quick             ? study::QuickStudy()
+                                                           : study::PaperStudy();
+  if (a.print_study) {
+    def.Validate();
+    std::fputs(study::StudyToToml(def).c_str(), stdout);
+    return;
+  }
+  study::ReproduceOptions o;
+  o.out_dir = a.out;
+  o.progress = !a.quiet;
+  o.write_figures = !a.no_figures;
+  o.threads = a.threads;
+  o.merge = a.merge;
+  if (a.plan) return WritePlan(a, def);
+  if (!a.only.empty()) return RunJob(a, def, o);
+  PrintResults(a, study::Reproduce(def, o));
+}
+
 void Setup(CLI::App& app) {
   auto a = std::make_shared<ReproduceArgs>();
   app.add_option("--study", a->study_file,
@@ -124,6 +198,25 @@ void Setup(CLI::App& app) {
                      "depend on it")
       ->capture_default_str();
   app.add_flag("--quiet", a->quiet, "No progress lines on stderr");
+  auto* plan = app.add_flag(
+      "--plan", a->plan,
+      "Write OUT.plan and exit: one line per training job (each network of the study), each a "
+      "complete shell command 'roadprof reproduce ... --only JOB --out OUT' for GNU parallel, "
+      "xargs -P or a Slurm array job (examples/, docs/study.md)");
+  auto* only =
+      app.add_option(
+             "--only", a->only,
+             "Train only the job JOB of the plan (same study options as the plan) and write it to "
+             "OUT.jobs/JOB/ (model.json, job.json, study.toml), whole or not at all")
+          ->type_name("JOB");
+  auto* merge = app.add_flag(
+      "--merge", a->merge,
+      "Run the study taking every trained network from OUT.jobs/ instead of training it; "
+      "refused, writing nothing, if a job's output is missing or was made from another study "
+      "definition. The results are those of the single-process run");
+  plan->excludes(only)->excludes(merge);
+  only->excludes(merge);
+  for (auto* o : {plan, only, merge}) o->excludes("--print-study");
   app.callback([a] { Run(*a); });
 }
 

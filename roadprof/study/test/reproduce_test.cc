@@ -377,3 +377,135 @@ TEST(CliHelpTest, EveryCommandShowsDefaultsAndUnits) {
 
 }  // namespace
 }  // namespace roadprof::study
+
+namespace roadprof::study {
+namespace {
+
+using roadprof::testing::Exists;
+using roadprof::testing::RunCli;
+using roadprof::testing::ShellQuote;
+using roadprof::testing::Slurp;
+using roadprof::testing::TempDir;
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> ListFolder(const std::string& path) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(path))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// Issue 14.3: the study's trainings as independent jobs on an existing
+// engine (here xargs -P 2 running each line with sh -c, as GNU parallel or a
+// Slurm array task does), merged into the same results as the single run.
+TEST(ReproduceJobsTest, QuickPlanThroughXargsMergesToTheSingleProcessResults) {
+  TempDir dir;
+  const std::string out = dir.File("jobs"), single = dir.File("single");
+  const auto p = RunCli({"reproduce", "--quick", "--quiet", "--plan", "--out", out});
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  // One line per training: the paper's and the default network on each of
+  // the two training sets, and the two comparison variants (SCG, the
+  // paper's NARX open loop).
+  const std::vector<std::string> lines = Lines(Slurp(out + ".plan"));
+  const std::vector<std::string> jobs = {"paper_narx_1", "paper_narx_2", "default_1",
+                                         "default_2",    "compare_scg",  "compare_paper_narx"};
+  ASSERT_EQ(lines.size(), jobs.size()) << Slurp(out + ".plan");
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    EXPECT_NE(lines[i].find(" reproduce --quick --only " + jobs[i] + " --out " + out),
+              std::string::npos)
+        << lines[i];
+  }
+  EXPECT_NE(p.out.find("--merge"), std::string::npos) << p.out;
+  EXPECT_FALSE(Exists(out)) << "a plan trains and writes no results";
+
+  const std::string cmd =
+      "xargs -d '\\n' -P 2 -n 1 sh -c < " + ShellQuote(out + ".plan") + " >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::vector<std::string> sorted = jobs;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(ListFolder(out + ".jobs"), sorted) << "one folder per job, no temporary left";
+  for (const char* f : {"model.json", "job.json", "study.toml"})
+    EXPECT_TRUE(Exists(out + ".jobs/default_1/" + f)) << f;
+
+  const auto m =
+      RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--merge", "--out", out});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const auto s = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", single});
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  ASSERT_FALSE(Slurp(out + "/table3.csv").empty());
+  for (const char* f : {"table3.csv", "table3.json", "report.md", "models/combination_1.json",
+                        "models/paper_narx_combination_2.json", "estimates/combination_2.csv",
+                        "estimates/kalman_combination_1.csv"})
+    EXPECT_EQ(Slurp(out + "/" + f), Slurp(single + "/" + f)) << f;
+
+  // A job made from another study definition (the same jobs, another study
+  // name) is refused by name, and the merged results stay as they were.
+  std::string text = StudyToToml(QuickStudy());
+  text.replace(text.find("name = \"quick\""), 14, "name = \"other\"");
+  const auto o = RunCli({"reproduce", "--study", dir.Write("other.toml", text), "--quiet", "--only",
+                         "compare_scg", "--out", out});
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const std::string table = Slurp(out + "/table3.csv");
+  const auto f =
+      RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--merge", "--out", out});
+  EXPECT_EQ(f.exit_code, 2);
+  EXPECT_NE(f.err.find("job compare_scg made from a different study definition"), std::string::npos)
+      << f.err;
+  EXPECT_EQ(Slurp(out + "/table3.csv"), table);
+}
+
+TEST(ReproduceJobsTest, MergeWithAMissingJobIsRefusedNamingItAndWritesNothing) {
+  TempDir dir;
+  const std::string out = dir.File("out");
+  // One job, twice: the second run replaces the first's output whole.
+  for (int k = 0; k < 2; ++k) {
+    const auto j =
+        RunCli({"reproduce", "--quick", "--quiet", "--only", "default_1", "--out", out + "/"});
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+  }
+  EXPECT_EQ(ListFolder(out + ".jobs"), std::vector<std::string>{"default_1"});
+  const auto m = RunCli({"reproduce", "--quick", "--quiet", "--merge", "--out", out});
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_NE(m.err.find("no output of jobs paper_narx_1, paper_narx_2, default_2, compare_scg, "
+                       "compare_paper_narx"),
+            std::string::npos)
+      << m.err;
+  EXPECT_NE(m.err.find("--only paper_narx_1"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("nothing written"), std::string::npos) << m.err;
+  EXPECT_EQ(dir.List(), std::vector<std::string>{"out.jobs"}) << "no results, lock or temporary";
+
+  // A job killed while it trains leaves no output of it (the paper's full
+  // study: its paper_narx_1 trains for several seconds).
+  const std::string cmd = std::string("timeout -s KILL 1 ") + ROADPROF_CLI +
+                          " reproduce --quiet --only paper_narx_1 --out " +
+                          ShellQuote(dir.File("full")) + " >/dev/null 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  EXPECT_FALSE(Exists(dir.File("full.jobs/paper_narx_1")));
+}
+
+TEST(ReproduceJobsTest, JobFlagsRefuseAFieldStudyAnUnknownJobAndEachOther) {
+  TempDir dir;
+  const std::string field = std::string(ROADPROF_DATA_DIR) + "/studies/field.toml";
+  for (const char* flag : {"--plan", "--merge"}) {
+    const auto r = RunCli({"reproduce", "--study", field, flag, "--out", dir.File("out")});
+    EXPECT_EQ(r.exit_code, 2) << flag;
+    EXPECT_NE(r.err.find("is a field study"), std::string::npos) << r.err;
+  }
+  const auto u = RunCli({"reproduce", "--quick", "--only", "nonsense", "--out", dir.File("out")});
+  EXPECT_EQ(u.exit_code, 2);
+  EXPECT_NE(u.err.find("--only"), std::string::npos) << u.err;
+  EXPECT_NE(u.err.find("default_1, default_2"), std::string::npos) << u.err;
+  const auto both = RunCli({"reproduce", "--quick", "--plan", "--merge", "--out", dir.File("out")});
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_TRUE(dir.List().empty());
+}
+
+}  // namespace
+}  // namespace roadprof::study
