@@ -951,7 +951,7 @@ TrainingJobSummary RunTrainingJob(const StudyDefinition& study, const std::strin
   io::MakeDirectories(dir);
   Simulation sim;
   SimulateRoads(study, vehicles, "", false, &sim, nullptr);
-  SimulateSensitivity(study, vehicles, "", &sim, nullptr);
+  if (job->kind == JobKind::kSensitivity) SimulateSensitivity(study, vehicles, "", &sim, nullptr);
   if (options.progress)
     std::fprintf(stderr, "training job %s: %s...\n", job->name.c_str(), job->description.c_str());
   const Trained t = TrainJob(study, sim, *job);
