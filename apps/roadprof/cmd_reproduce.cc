@@ -29,6 +29,15 @@ struct ReproduceArgs {
   bool merge = false;
 };
 
+study::ReproduceOptions OptionsOf(const ReproduceArgs& a) {
+  study::ReproduceOptions o;
+  o.out_dir = a.out;
+  o.progress = !a.quiet;
+  o.write_figures = !a.no_figures;
+  o.threads = a.threads;
+  return o;
+}
+
 // A field study (study/field_study.h): one speed-aware model, robustness table.
 void RunField(const ReproduceArgs& a) {
   const study::FieldStudyDefinition def = study::ReadFieldStudyToml(a.study_file);
@@ -36,12 +45,7 @@ void RunField(const ReproduceArgs& a) {
     std::fputs(study::FieldStudyToToml(def).c_str(), stdout);
     return;
   }
-  study::ReproduceOptions o;
-  o.out_dir = a.out;
-  o.progress = !a.quiet;
-  o.write_figures = !a.no_figures;
-  o.threads = a.threads;
-  const study::FieldStudyResult r = study::RunFieldStudy(def, o);
+  const study::FieldStudyResult r = study::RunFieldStudy(def, OptionsOf(a));
   std::printf("%-34s %9s %9s %9s %9s %9s\n", "row", "net_r", "net_iri%", "kal_r", "kal_iri%",
               "null_iri%");
   for (const auto& x : r.rows)
@@ -163,11 +167,7 @@ void Run(const ReproduceArgs& a) {
     std::fputs(study::StudyToToml(def).c_str(), stdout);
     return;
   }
-  study::ReproduceOptions o;
-  o.out_dir = a.out;
-  o.progress = !a.quiet;
-  o.write_figures = !a.no_figures;
-  o.threads = a.threads;
+  study::ReproduceOptions o = OptionsOf(a);
   o.merge = a.merge;
   if (a.plan) return WritePlan(a, def);
   if (!a.only.empty()) return RunJob(a, def, o);
