@@ -8,9 +8,11 @@
 //   zw_*  the wheel accelerations divided by v^2 (~ d^2 z_wheel / dx^2),
 //         integrated twice in x over the target band: the wheel's own
 //         height, which follows the road below the wheel-hop mode;
-//   cw_*  a_wheel / v^2 band-passed: the local curvature, from which the
-//         tyre deflection (road minus wheel) follows;
-//   zb_*, cb_* the same for bounce, pitch and roll;
+//   aw_*  the wheel accelerations band-passed: the tyre deflection (road
+//         minus wheel) follows from m_u a_u / k_t, linear in them at every
+//         speed (a / v^2 instead made the network form v^2 products, and
+//         its short waves came out 4-7 dB low: docs/field.md);
+//   zb_*, ab_* the same for bounce, pitch and roll;
 //   speed the speed, so that one network covers the speed range (the
 //         wheel-hop and body modes sit at fixed frequencies, i.e. at
 //         wavelengths that scale with v).
@@ -39,7 +41,7 @@
 // cycle/m, the upper limit below the simulate anti-alias cut-off of 80 Hz
 // at 30 m/s and 200 Hz). IRI's band (about 1.3-30 m) is inside. Training
 // targets are the true profiles band-passed to it, and scores are taken in
-// it (study/field.h).
+// it (study/field_study.h).
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
