@@ -2,7 +2,10 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <map>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -85,6 +88,13 @@ class ModelCache {
 
 MatN Symmetric(const MatN& p) { return 0.5 * (p + p.transpose()); }
 
+// Converged: every element changed by at most 1e-7 of its scale
+// sqrt(b_ii b_jj) (scale-free: the states span metres to rad/s).
+bool Converged(const MatN& a, const MatN& b) {
+  const VecN d = b.diagonal().cwiseAbs().cwiseSqrt();
+  return ((a - b).cwiseAbs().array() <= 1e-7 * (d * d.transpose()).array()).all();
+}
+
 // Stationary covariance of the model at its first speed: the start needs a
 // prior that knows how rough the road is and how the vehicle moves on it.
 MatN StationaryCovariance(const SpeedModel& m) {
@@ -98,6 +108,92 @@ MatN StationaryCovariance(const SpeedModel& m) {
     if (f.cwiseAbs().maxCoeff() < 1e-14) break;
   }
   return p;
+}
+
+// Samples where a wheel seems airborne: bit w set where wheel w's
+// acceleration is below the threshold, widened by airborne_margin_samples
+// on each side.
+std::vector<std::uint8_t> AirborneMask(const Mat& acc, const RoadSmootherOptions& o) {
+  const long n = acc.rows();
+  std::vector<std::uint8_t> mask(n, 0);
+  const long m = o.airborne_margin_samples;
+  for (int w = 0; w < 4; ++w)
+    for (long k = 0; k < n; ++k)
+      if (acc(k, w) < o.airborne_acc_m_per_s2)
+        for (long j = std::max(0L, k - m); j <= std::min(n - 1, k + m); ++j) mask[j] |= 1 << w;
+  return mask;
+}
+
+// The forward (filter) pass and the innovation statistics the noise
+// estimate needs.
+struct Forward {
+  std::vector<VecN> xf;                  // [n] filtered means
+  std::vector<int> p_index;              // [n] filtered covariance of sample k: pf[p_index[k]]
+  std::deque<MatN> pf;                   // distinct filtered covariances (no copies on growth)
+  std::vector<const SpeedModel*> model;  // [n]
+  Vec nis;                               // [n]
+  VecY nu2 = VecY::Zero();               // sum over samples of e_c^2 (channel not inflated)
+  VecY s_cc = VecY::Zero();              // sum over the same samples of S_cc
+  Eigen::Matrix<long, kY, 1> count;      // samples in that sum
+};
+
+// Forward pass. At a steady speed and contact pattern the covariance
+// converges within a few hundred samples; from then on it is kept (not
+// recomputed), which makes the pass matrix-vector work and stores one
+// covariance for the stretch.
+void RunForward(ModelCache& models, const Mat& acc, const Vec& speed, const VecY& r_diag,
+                const std::vector<std::uint8_t>& airborne, double factor, Forward& f) {
+  const long n = acc.rows();
+  f.xf.resize(n);
+  f.p_index.resize(n);
+  f.pf.clear();
+  f.model.resize(n);
+  f.nis.resize(n);
+  f.nu2.setZero();
+  f.s_cc.setZero();
+  f.count.setZero();
+  VecN x = VecN::Zero();
+  MatN P = StationaryCovariance(models.At(speed(0)));
+  const MatN I = MatN::Identity();
+  MatNY K;
+  MatY R = MatY::Zero();
+  VecY s_diag = VecY::Zero();
+  Eigen::LLT<MatY> llt;
+  bool steady = false;
+  for (long k = 0; k < n; ++k) {
+    const SpeedModel& m = models.At(speed(k));
+    f.model[k] = &m;
+    const bool same = k > 0 && f.model[k - 1] == &m && airborne[k - 1] == airborne[k];
+    steady = steady && same;
+    if (k > 0) x = m.F * x;
+    if (!steady) {
+      R.diagonal() = r_diag;
+      for (int w = 0; w < 4; ++w)
+        if (airborne[k] & (1 << w)) R(w, w) *= factor * factor;
+      MatN pp = P;
+      if (k > 0) pp = Symmetric(m.F * P * m.F.transpose() + m.Q);
+      const MatY S = m.H * pp * m.H.transpose() + R;
+      s_diag = S.diagonal();
+      llt.compute(S);
+      K = llt.solve(m.H * pp).transpose();  // P H^T S^-1 (S, P symmetric)
+      const MatN ikh = I - K * m.H;
+      const MatN pn = Symmetric(ikh * pp * ikh.transpose() + K * R * K.transpose());
+      steady = same && Converged(pn, P);
+      P = pn;
+      if (!steady) f.pf.push_back(P);
+    }
+    const VecY e = acc.row(k).transpose() - m.H * x;
+    x += K * e;
+    f.nis(k) = e.dot(llt.solve(e));
+    for (int c = 0; c < kY; ++c)
+      if (c >= 4 || !(airborne[k] & (1 << c))) {
+        f.nu2(c) += e(c) * e(c);
+        f.s_cc(c) += s_diag(c);
+        ++f.count(c);
+      }
+    f.xf[k] = x;
+    f.p_index[k] = static_cast<int>(f.pf.size()) - 1;
+  }
 }
 
 // Front/rear tie: each track's front estimate and rear estimate of the same
@@ -158,11 +254,30 @@ void RoadSmootherOptions::Validate() const {
           "noise_rms_rad_per_s2", "must be positive (or negative: same as the linear value)");
   Require(positive(speed_step_m_per_s) && speed_step_m_per_s <= 1, "speed_step_m_per_s",
           "must be in (0, 1] m/s");
+  Require(noise_iterations >= 1 && noise_iterations <= 1000, "noise_iterations",
+          "must be in 1..1000");
+  Require(positive(noise_tolerance) && noise_tolerance < 1, "noise_tolerance", "must be in (0, 1)");
+  Require(std::isfinite(airborne_acc_m_per_s2) && airborne_acc_m_per_s2 < 0,
+          "airborne_acc_m_per_s2", "must be negative (m/s^2)");
+  Require(std::isfinite(airborne_noise_factor) && airborne_noise_factor >= 1 &&
+              airborne_noise_factor <= 1e6,
+          "airborne_noise_factor", "must be in 1..1e6");
+  Require(airborne_margin_samples >= 0 && airborne_margin_samples <= 1000,
+          "airborne_margin_samples", "must be in 0..1000");
 }
 
 std::string RoadSmootherSummary::BriefReport() const {
-  return "kalman: " + std::to_string(samples) + " samples, mean NIS " + FormatNumber(mean_nis) +
-         " (7 if consistent), " + std::to_string(speed_models) + " speed model(s)";
+  std::string s = "kalman: " + std::to_string(samples) + " samples, mean NIS " +
+                  FormatNumber(mean_nis) + " (7 if consistent), " + std::to_string(speed_models) +
+                  " speed model(s)";
+  if (noise_iterations > 0) {
+    s += ", noise RMS estimated in " + std::to_string(noise_iterations) + " passes:";
+    for (long c = 0; c < noise_rms.size(); ++c) s += " " + FormatNumber(noise_rms(c));
+  }
+  if (airborne_share > 0)
+    s += ", wheel noise inflated (flagged airborne) " + FormatNumber(100 * airborne_share) +
+         " % of the time";
+  return s;
 }
 
 DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& options,
@@ -190,52 +305,42 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
   ModelCache models(vehicle, o, 1.0 / rate_hz);
   const double ra = o.noise_rms_m_per_s2;
   const double rr = o.noise_rms_rad_per_s2 < 0 ? ra : o.noise_rms_rad_per_s2;
-  MatY R = MatY::Zero();
-  for (int c = 0; c < kY; ++c) R(c, c) = (c < 5 ? ra * ra : rr * rr);
+  VecY r_diag;
+  for (int c = 0; c < kY; ++c) r_diag(c) = (c < 5 ? ra * ra : rr * rr);
+  // Flagged airborne samples (all clear unless airborne_inflation).
+  const std::vector<std::uint8_t> airborne =
+      o.airborne_inflation ? AirborneMask(acc, o) : std::vector<std::uint8_t>(n, 0);
 
-  // Forward pass. At a steady speed the covariance converges within a few
-  // hundred samples; from then on it is kept (not recomputed), which makes
-  // the pass matrix-vector work and stores one covariance for the stretch.
-  // Converged: every element changed by at most 1e-7 of its scale
-  // sqrt(b_ii b_jj) (scale-free: the states span metres to rad/s).
-  auto converged = [](const MatN& a, const MatN& b) {
-    const VecN d = b.diagonal().cwiseAbs().cwiseSqrt();
-    return ((a - b).cwiseAbs().array() <= 1e-7 * (d * d.transpose()).array()).all();
-  };
-  std::vector<VecN> xf(n);
-  std::vector<int> p_index(n);  // filtered covariance of sample k: pf[p_index[k]]
-  std::deque<MatN> pf;          // distinct filtered covariances (no copies on growth)
-  std::vector<const SpeedModel*> model(n);
   RoadEstimate out;
-  out.nis.resize(n);
-  VecN x = VecN::Zero();
-  MatN P = StationaryCovariance(models.At(speed_m_per_s(0)));
-  const MatN I = MatN::Identity();
-  MatNY K;
-  Eigen::LLT<MatY> llt;
-  bool steady = false;
-  for (long k = 0; k < n; ++k) {
-    const SpeedModel& m = models.At(speed_m_per_s(k));
-    model[k] = &m;
-    steady = steady && k > 0 && model[k - 1] == &m;
-    if (k > 0) x = m.F * x;
-    if (!steady) {
-      MatN pp = P;
-      if (k > 0) pp = Symmetric(m.F * P * m.F.transpose() + m.Q);
-      llt.compute(m.H * pp * m.H.transpose() + R);
-      K = llt.solve(m.H * pp).transpose();  // P H^T S^-1 (S, P symmetric)
-      const MatN ikh = I - K * m.H;
-      const MatN pn = Symmetric(ikh * pp * ikh.transpose() + K * R * K.transpose());
-      steady = k > 0 && model[k - 1] == &m && converged(pn, P);
-      P = pn;
-      if (!steady) pf.push_back(P);
+  Forward f;
+  RunForward(models, acc, speed_m_per_s, r_diag, airborne, o.airborne_noise_factor, f);
+  int iterations = 0;
+  if (o.estimate_noise) {
+    // Innovation-based adaptive estimation (header): rescale each channel's
+    // variance by the ratio of its innovations' mean square to their
+    // predicted variance until the filter is consistent.
+    for (iterations = 1; iterations <= o.noise_iterations; ++iterations) {
+      double change = 0;
+      for (int c = 4; c < kY; ++c) {
+        if (f.count(c) == 0) continue;
+        // Covariance matching: R_cc + mean(e_c^2) - mean(S_cc), kept above
+        // 1e-6 of the innovations' mean square.
+        const double nu2 = f.nu2(c) / f.count(c);
+        const double r = std::max(r_diag(c) + nu2 - f.s_cc(c) / f.count(c), 1e-6 * nu2);
+        change = std::max(change, std::abs(std::sqrt(r / r_diag(c)) - 1));
+        r_diag(c) = r;
+      }
+      r_diag.head<4>().setConstant(r_diag(4));  // wheels: the bounce channel's value
+      RunForward(models, acc, speed_m_per_s, r_diag, airborne, o.airborne_noise_factor, f);
+      if (change < o.noise_tolerance) break;
     }
-    const VecY e = acc.row(k).transpose() - m.H * x;
-    x += K * e;
-    out.nis(k) = e.dot(llt.solve(e));
-    xf[k] = x;
-    p_index[k] = static_cast<int>(pf.size()) - 1;
+    iterations = std::min(iterations, o.noise_iterations);
   }
+  std::vector<VecN>& xf = f.xf;
+  std::vector<int>& p_index = f.p_index;
+  std::deque<MatN>& pf = f.pf;
+  std::vector<const SpeedModel*>& model = f.model;
+  out.nis = f.nis;
 
   // Backward pass (RTS). The gain J depends only on the filtered covariance
   // and the model, so it is reused while both stay the same; the smoothed
@@ -267,7 +372,7 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
     xs = xf[k] + J * (xs - m.F * xf[k]);
     if (!ps_steady) {
       const MatN pn = Symmetric(pf[p_index[k]] + J * (ps - pp) * J.transpose());
-      ps_steady = same && converged(pn, ps);
+      ps_steady = same && Converged(pn, ps);
       ps = pn;
     }
     record(k);
@@ -276,6 +381,12 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
   out.summary.samples = n;
   out.summary.mean_nis = out.nis.mean();
   out.summary.speed_models = models.size();
+  out.summary.noise_rms = r_diag.cwiseSqrt();
+  out.summary.noise_iterations = iterations;
+  long wheel_samples = 0;
+  for (std::uint8_t b : airborne) wheel_samples += std::popcount(b);
+  out.summary.airborne_share = static_cast<double>(wheel_samples) / (4.0 * static_cast<double>(n));
+  out.summary.airborne_inflated = o.airborne_inflation;
   if (o.tie_front_rear) TieFrontRear(x_m, vehicle.wheelbase_m, out);
   return out;
 }

@@ -53,10 +53,48 @@
 // weights from the smoothed covariances, and that one track is written under
 // both wheels.
 //
-// Airborne tyres (tyre force zero, as on the paper's F roads at 30 m/s) are
-// outside a linear model: the estimate there is the model's best fit, not
-// the road. The filter's consistency figure (mean NIS) reports how far off
-// the model is.
+// Estimated noise (estimate_noise). Innovation-based adaptive estimation
+// by covariance matching (R. K. Mehra, "On the identification of variances
+// and adaptive Kalman filtering", IEEE Trans. Autom. Control 15(2), 1970;
+// K. A. Myers, B. D. Tapley, "Adaptive sequential estimation with unknown
+// noise statistics", IEEE Trans. Autom. Control 21(4), 1976): with the
+// right model the innovations e_k = y_k - H x_k|k-1 have covariance
+// S_k = H P_k|k-1 H^T + R, so each pass of the filter updates
+//   R_cc <- R_cc + mean_k(e_c^2) - mean_k(S_cc)   (floored at 1e-6 mean(e_c^2))
+// and the filter is run again, until no channel's RMS moves by more than
+// noise_tolerance (3-4 passes from a start 2-20 x off). Only the body
+// channels (bounce, pitch, roll) are matched: white noise on a wheel channel
+// cannot be told from the road's high-frequency part, which reaches the
+// wheel accelerations almost unfiltered (matched per channel, the wheel
+// variances fall towards zero pass after pass while the road states take
+// the noise in). The wheel channels take the bounce channel's value (the
+// same kind of accelerometer). The estimate also takes in model error, as
+// the fixed floor does. The mean NIS is then 7 within its chi-square
+// bounds on data from the model itself; on ISO roads synthesised only up to
+// 1 cycle/m it stays near 3.8, because the prior's roughness up to its high
+// corner (4 cycle/m) predicts more wheel acceleration than such a road gives.
+//
+// Airborne tyres (tyre force zero, as on the paper's F roads at 30 m/s:
+// each wheel is off the ground about 45 % of the time) are outside a linear
+// model: the estimate there is the model's best fit, not the road, and the
+// mean NIS rises (11-12 there, against 2-10 where the tyres stay down).
+// airborne_inflation is the simple remedy that was tried and measured, and
+// it does NOT help, so it is off by default (kept to reproduce the finding):
+// where a wheel's acceleration is below airborne_acc_m_per_s2 (-0.8 g; a
+// wheel in the air falls at -g minus its spring force over its mass), that
+// wheel channel's noise RMS is multiplied by airborne_noise_factor (100).
+// On F roads at 30 m/s (fixed amplitudes, seeds 1-3) in-band r fell from
+// 0.710-0.732 to 0.649-0.672; the IRI error fell from 33.5-35.2 % to
+// 30.3-33.7 %. With the true contact state in place of the flag the result
+// is the same (r 0.650-0.674): the wheel channel is the one that sees the
+// wheel move, and without it the model's tyre spring (wrong in the air)
+// still ties road and wheel. The flag itself is poor too: wheel hop on the
+// ground gives accelerations below -0.8 g (to -7 g on class C at 20 m/s
+// with every tyre down, flagging 44-46 % of the samples; to -37 g on F).
+// Freeing the road states instead (their process noise RMS x 3 where
+// flagged) diverged (r near 0). The known cure is a model per contact
+// pattern (tyre force removed for an airborne wheel, its static load an
+// input) chosen by an interacting-multiple-model filter.
 //
 // References: the approach of M. Doumiati, A. Victorino, A. Charara,
 // D. Lechner, "Estimation of road profile for vehicle dynamics motion:
@@ -89,6 +127,19 @@ struct RoadSmootherOptions {
   double noise_rms_m_per_s2 = 1.0;
   double noise_rms_rad_per_s2 = -1;
   double speed_step_m_per_s = 0.05;  // speed rounding for the F, Q cache
+  // Estimate the noise variances from the data (adaptive, innovation based;
+  // see "Estimated noise" above): the noise_rms values are then the start.
+  bool estimate_noise = false;
+  int noise_iterations = 30;      // at most this many filter passes
+  double noise_tolerance = 0.01;  // stop when no channel's RMS moved by more (relative)
+  // Airborne wheels (see "Airborne tyres" above: measured not to help, so
+  // off): where a wheel's acceleration is below airborne_acc_m_per_s2, that
+  // wheel channel's noise RMS is multiplied by airborne_noise_factor, over
+  // the sample and airborne_margin_samples on each side.
+  bool airborne_inflation = false;
+  double airborne_acc_m_per_s2 = -0.8 * 9.80665;
+  double airborne_noise_factor = 100;
+  int airborne_margin_samples = 2;
   bool tie_front_rear = true;
   // Throws InputError naming the option.
   void Validate() const;
@@ -98,6 +149,14 @@ struct RoadSmootherSummary {
   long samples = 0;
   double mean_nis = 0;   // mean normalised innovation squared (7 if consistent)
   int speed_models = 0;  // distinct (F, Q) pairs computed
+  // Noise RMS used per channel (kAccChannels order; m/s^2, rad/s^2 for pitch
+  // and roll): the options' values, or the estimate with estimate_noise.
+  Vec noise_rms = Vec::Zero(7);
+  int noise_iterations = 0;  // filter passes of the noise estimate (0: not estimated)
+  // With airborne_inflation: the share of the wheel samples (4 n) whose
+  // noise was inflated (flagged airborne); 0 without.
+  double airborne_share = 0;
+  bool airborne_inflated = false;
   std::string BriefReport() const;
 };
 
