@@ -3,6 +3,7 @@
 // model-based Kalman filter + RTS smoother on the vehicle's ride model.
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,8 @@ struct EstimateArgs {
   std::string vehicle;  // empty: the built-in jeep
   std::string road_class;
   double gd_n0_m3 = 0;
-  double speed_m_per_s = 0;  // 0: from the run's speed_m_per_s or x_m
+  double speed_m_per_s = 0;     // 0: from the run's speed_m_per_s or x_m
+  std::string noise_rms = "1";  // m/s^2, or "auto"
   kalman::RoadSmootherOptions kalman;
 };
 
@@ -76,10 +78,25 @@ void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
 }
 
 void RunKalman(const EstimateArgs& a) {
+  // Options first, before any file is read (a bad option is not the file's fault).
+  kalman::RoadSmootherOptions o = a.kalman;
+  if (a.noise_rms == "auto") {
+    o.estimate_noise = true;  // from the default start
+  } else {
+    size_t used = 0;
+    double v = NAN;
+    try {
+      v = std::stod(a.noise_rms, &used);
+    } catch (const std::exception&) {
+    }
+    if (used != a.noise_rms.size() || !std::isfinite(v) || v <= 0 || v >= 1e3)
+      throw InputError({"", 0, "--noise-rms"},
+                       "must be a number in (0, 1000) m/s^2 or 'auto', not '" + a.noise_rms + "'");
+    o.noise_rms_m_per_s2 = v;
+  }
   const vehicle::VehicleParams p =
       a.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(a.vehicle);
   const vehicle::Run run = vehicle::ReadRunCsv(a.data);
-  kalman::RoadSmootherOptions o = a.kalman;
   if (a.gd_n0_m3 > 0)
     o.gd_n0_m3 = a.gd_n0_m3;
   else if (!a.road_class.empty())
@@ -204,9 +221,15 @@ void Setup(CLI::App& app) {
   k->add_option("--gd-n0", a->gd_n0_m3, "Road prior Gd(n0), m^3 (overrides --class)");
   k->add_option("--speed", a->speed_m_per_s,
                 "Constant speed, m/s (default: the run's speed_m_per_s, else from x_m)");
-  k->add_option("--noise-rms", a->kalman.noise_rms_m_per_s2,
-                "Sensor noise RMS, m/s^2 (and rad/s^2); also stands for model error")
+  k->add_option("--noise-rms", a->noise_rms,
+                "Sensor noise RMS, m/s^2 (and rad/s^2); also stands for model error. 'auto': "
+                "estimated from the data (innovation covariance matching on the bounce, pitch "
+                "and roll channels, the wheel channels taking the bounce value; printed)")
       ->capture_default_str();
+  k->add_flag("--airborne-inflate", a->kalman.airborne_inflation,
+              "Where a wheel's acceleration is below -0.8 g (airborne?), inflate its channel's "
+              "noise x 100. Measured NOT to help on F roads at 30 m/s (in-band r 0.71-0.73 -> "
+              "0.65-0.67; docs/kalman.md), so off by default");
   k->add_option("--low-cutoff", a->kalman.low_cutoff_cycle_per_m,
                 "Road prior's low corner, cycle/m (long waves the accelerations cannot see)")
       ->capture_default_str();
