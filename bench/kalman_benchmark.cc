@@ -1,5 +1,6 @@
 // Kalman filter + RTS smoother throughput (samples per second, one core).
-// Run: build/bench/bench_kalman
+// Run: build/bench/bench_kalman. Args: road length (m), noise estimated
+// (1: --noise-rms auto, its extra filter passes).
 #include <benchmark/benchmark.h>
 
 #include "roadprof/kalman/road_smoother.h"
@@ -19,12 +20,17 @@ void BM_KalmanSmoother(benchmark::State& state) {
   const vehicle::Run run = vehicle::Simulate(p, road::SynthesizeRoad(ro), {});
   const Vec v = Vec::Constant(run.t_s.size(), 30.0);
   kalman::RoadSmootherOptions o;
+  o.estimate_noise = state.range(1) != 0;
   for (auto _ : state) {
     const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, 200.0, o);
     benchmark::DoNotOptimize(e.road_m.data());
   }
   state.SetItemsProcessed(state.iterations() * run.t_s.size());
 }
-BENCHMARK(BM_KalmanSmoother)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KalmanSmoother)
+    ->Args({1000, 0})
+    ->Args({1000, 1})
+    ->ArgNames({"length_m", "auto"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -239,6 +239,63 @@ void TieFrontRear(const Vec& x_m, double wheelbase_m, RoadEstimate& r) {
   r.road_std_m = tied_std;
 }
 
+// The steady-state prediction covariance X = F X F^T - F X H^T (H X H^T +
+// R)^-1 H X F^T + Q, i.e. X = F X (I + G X)^-1 F^T + Q with G = H^T R^-1 H,
+// by the structured doubling algorithm (E. K.-W. Chu, H.-Y. Fan, W.-W. Lin,
+// Linear Algebra Appl. 396, 2005): A_0 = F^T, G_0 = G, X_0 = Q;
+// W = I + G_k X_k, A_k+1 = A_k W^-1 A_k, G_k+1 = G_k + A_k W^-1 G_k A_k^T,
+// X_k+1 = X_k + A_k^T X_k W^-1 A_k; quadratic convergence. False if it did
+// not converge in 60 doublings.
+bool SteadyPrediction(const SpeedModel& m, const VecY& r_diag, MatN* x) {
+  MatN a = m.F.transpose();
+  MatN g = m.H.transpose() * r_diag.cwiseInverse().asDiagonal() * m.H;
+  MatN h = m.Q;
+  for (int i = 0; i < 60; ++i) {
+    const Eigen::PartialPivLU<MatN> w(MatN::Identity() + g * h);
+    const MatN wa = w.solve(a), wg = w.solve(g);
+    const MatN h_next = Symmetric(h + a.transpose() * h * wa);
+    g = Symmetric(g + a * wg * a.transpose());
+    a = (a * wa).eval();
+    const bool done = (h_next - h).cwiseAbs().maxCoeff() <= 1e-13 * h_next.cwiseAbs().maxCoeff();
+    h = h_next;
+    if (!h.allFinite()) return false;
+    if (done) {
+      *x = h;
+      return true;
+    }
+  }
+  return false;
+}
+
+// A pass of the steady-state (constant-gain) filter for the noise estimate's
+// innovation statistics: one speed, no inflated channels. The first
+// `skip` samples (start-up from x = 0) are left out of the statistics.
+// False where the steady state was not found (then a full pass is used).
+bool SteadyStatistics(const SpeedModel& m, const Mat& acc, const VecY& r_diag, long skip,
+                      Forward& f) {
+  MatN xp;
+  if (!SteadyPrediction(m, r_diag, &xp)) return false;
+  MatY S = m.H * xp * m.H.transpose();
+  S.diagonal() += r_diag;
+  const Eigen::LLT<MatY> llt(S);
+  if (llt.info() != Eigen::Success) return false;
+  const MatNY K = llt.solve(m.H * xp).transpose();
+  f.nu2.setZero();
+  f.s_cc.setZero();
+  f.count.setZero();
+  VecN x = VecN::Zero();
+  for (long k = 0; k < acc.rows(); ++k) {
+    if (k > 0) x = m.F * x;
+    const VecY e = acc.row(k).transpose() - m.H * x;
+    x += K * e;
+    if (k < skip) continue;
+    f.nu2 += e.cwiseAbs2();
+    f.count.array() += 1;
+  }
+  f.s_cc = S.diagonal() * static_cast<double>(f.count(0));
+  return true;
+}
+
 }  // namespace
 
 void RoadSmootherOptions::Validate() const {
@@ -313,7 +370,20 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
 
   RoadEstimate out;
   Forward f;
-  RunForward(models, acc, speed_m_per_s, r_diag, airborne, o.airborne_noise_factor, f);
+  // Passes of the noise estimate before the last need only the innovation
+  // statistics: with one speed and no inflated channels the steady-state
+  // filter gives them at matrix-vector cost (its start-up, the first tenth
+  // of the run, left out).
+  bool steady_ok = o.estimate_noise && !o.airborne_inflation;
+  for (long k = 1; k < n && steady_ok; ++k)
+    steady_ok = std::lround(speed_m_per_s(k) / o.speed_step_m_per_s) ==
+                std::lround(speed_m_per_s(0) / o.speed_step_m_per_s);
+  auto pass = [&](bool last) {
+    if (last || !steady_ok ||
+        !SteadyStatistics(models.At(speed_m_per_s(0)), acc, r_diag, n / 10, f))
+      RunForward(models, acc, speed_m_per_s, r_diag, airborne, o.airborne_noise_factor, f);
+  };
+  pass(!o.estimate_noise);
   int iterations = 0;
   if (o.estimate_noise) {
     // Innovation-based adaptive estimation (header): rescale each channel's
@@ -331,8 +401,9 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
         r_diag(c) = r;
       }
       r_diag.head<4>().setConstant(r_diag(4));  // wheels: the bounce channel's value
-      RunForward(models, acc, speed_m_per_s, r_diag, airborne, o.airborne_noise_factor, f);
-      if (change < o.noise_tolerance) break;
+      const bool last = change < o.noise_tolerance || iterations == o.noise_iterations;
+      pass(last);
+      if (last) break;
     }
     iterations = std::min(iterations, o.noise_iterations);
   }

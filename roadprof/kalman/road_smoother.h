@@ -131,7 +131,7 @@ struct RoadSmootherOptions {
   // see "Estimated noise" above): the noise_rms values are then the start.
   bool estimate_noise = false;
   int noise_iterations = 30;      // at most this many filter passes
-  double noise_tolerance = 0.01;  // stop when no channel's RMS moved by more (relative)
+  double noise_tolerance = 0.03;  // stop when no channel's RMS moved by more (relative)
   // Airborne wheels (see "Airborne tyres" above: measured not to help, so
   // off): where a wheel's acceleration is below airborne_acc_m_per_s2, that
   // wheel channel's noise RMS is multiplied by airborne_noise_factor, over
