@@ -62,7 +62,11 @@
 // S_k = H P_k|k-1 H^T + R, so each pass of the filter updates
 //   R_cc <- R_cc + mean_k(e_c^2) - mean_k(S_cc)   (floored at 1e-6 mean(e_c^2))
 // and the filter is run again, until no channel's RMS moves by more than
-// noise_tolerance (3-4 passes from a start 2-20 x off). Only the body
+// noise_tolerance (2-5 passes from a start 2-20 x off). The passes before
+// the last need only the statistics; at one speed with no inflated channel
+// they use the steady-state (constant-gain) filter, its Riccati equation
+// solved by doubling (Chu, Fan, Lin 2005; see the .cc), so they cost
+// matrix-vector work; the last is the full filter and smoother. Only the body
 // channels (bounce, pitch, roll) are matched: white noise on a wheel channel
 // cannot be told from the road's high-frequency part, which reaches the
 // wheel accelerations almost unfiltered (matched per channel, the wheel

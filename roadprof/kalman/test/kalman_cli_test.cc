@@ -43,7 +43,7 @@ double MeanTimeCorrelation(const std::string& run, const std::string& est) {
 }
 
 // Sensor noise of 2 m/s^2 (rad/s^2) on the nonlinear jeep, class D at
-// 20 m/s: --noise-rms auto finds it (2.0-2.13 on every channel, seeds 3-5)
+// 20 m/s: --noise-rms auto finds it (2.01-2.13 on every channel, seeds 3-5)
 // and scores r_time 0.862-0.885 where the default 1 m/s^2 scores
 // 0.667-0.677 (thresholds: auto > 0.8 and 0.1 above the default).
 TEST(KalmanCliTest, NoiseRmsAutoEstimatesTheSensorNoise) {

@@ -128,8 +128,8 @@ TEST(RoadSmootherTest, InnovationsAreConsistentOnDataFromTheModel) {
 
 // The noise estimate on data from the filter's own model (noise 1 m/s^2):
 // started 10 x too high, it finds the noise and the filter ends consistent.
-// Measured over seeds 1-6: mean NIS 6.949-7.009 (bounds 6.86-7.14), noise
-// RMS 0.980-1.017 on every channel (threshold 1 +- 0.1), 5 passes.
+// Measured over seeds 1-6: mean NIS 6.929-7.004 (bounds 6.86-7.14), noise
+// RMS 0.981-1.023 on every channel (threshold 1 +- 0.1), 4-5 passes.
 TEST(RoadSmootherTest, EstimatedNoiseMakesTheFilterConsistent) {
   const vehicle::VehicleParams lin = vehicle::Linearised(Jeep());
   RoadSmootherOptions o;
@@ -152,7 +152,9 @@ TEST(RoadSmootherTest, EstimatedNoiseMakesTheFilterConsistent) {
 // constants follow the speed (one (F, Q) per speed step), the filter stays
 // consistent and the smoothed road follows the truth. Measured over seeds
 // 1-6: mean NIS 6.91-6.99 (bounds 6.86-7.14), in-band correlation
-// 0.951-0.994 of the smoothed heights with the truth (threshold 0.85).
+// 0.951-0.994 of the smoothed heights with the truth (threshold 0.85);
+// with the noise estimated (from 10 x), seeds 1-6: mean NIS 6.946-7.009,
+// bounce noise RMS 0.991-1.010 (threshold 1 +- 0.1).
 TEST(RoadSmootherTest, FollowsAChangingSpeed) {
   const vehicle::VehicleParams lin = vehicle::Linearised(Jeep());
   RoadSmootherOptions o;
@@ -172,6 +174,16 @@ TEST(RoadSmootherTest, FollowsAChangingSpeed) {
     std::printf("seed %d: %s\n", static_cast<int>(seed), e.summary.BriefReport().c_str());
     EXPECT_NEAR(e.summary.mean_nis, 7.0, bound) << "seed " << seed;
     EXPECT_GT(e.summary.speed_models, 50);
+    // The noise estimate at a changing speed (full filter passes): started
+    // 10 x too high it ends consistent too.
+    RoadSmootherOptions est = o;
+    est.noise_rms_m_per_s2 = 10;
+    est.estimate_noise = true;
+    const RoadEstimate a = EstimateRoad(lin, d.acc, v, Vec(), 200.0, est);
+    std::printf("seed %d, noise estimated: %s\n", static_cast<int>(seed),
+                a.summary.BriefReport().c_str());
+    EXPECT_NEAR(a.summary.mean_nis, 7.0, bound) << "seed " << seed;
+    EXPECT_NEAR(a.summary.noise_rms(4), 1.0, 0.1) << "seed " << seed;
     for (int w = 0; w < 4; ++w) {
       // Long waves (here below 1 Hz: 0.04-0.125 cycle/m) do not reach the
       // accelerations; score the band they see.
