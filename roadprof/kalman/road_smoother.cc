@@ -328,7 +328,7 @@ std::string RoadSmootherSummary::BriefReport() const {
                   FormatNumber(mean_nis) + " (7 if consistent), " + std::to_string(speed_models) +
                   " speed model(s)";
   if (noise_iterations > 0) {
-    s += ", noise RMS estimated in " + std::to_string(noise_iterations) + " passes:";
+    s += ", noise RMS estimated in " + std::to_string(noise_iterations) + " updates:";
     for (long c = 0; c < noise_rms.size(); ++c) s += " " + FormatNumber(noise_rms(c));
   }
   if (airborne_share > 0)
@@ -386,9 +386,8 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
   pass(!o.estimate_noise);
   int iterations = 0;
   if (o.estimate_noise) {
-    // Innovation-based adaptive estimation (header): rescale each channel's
-    // variance by the ratio of its innovations' mean square to their
-    // predicted variance until the filter is consistent.
+    // Innovation-based adaptive estimation by covariance matching (header):
+    // update R from the last pass's innovations, then pass again.
     for (iterations = 1; iterations <= o.noise_iterations; ++iterations) {
       double change = 0;
       for (int c = 4; c < kY; ++c) {

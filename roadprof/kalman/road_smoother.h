@@ -62,7 +62,7 @@
 // S_k = H P_k|k-1 H^T + R, so each pass of the filter updates
 //   R_cc <- R_cc + mean_k(e_c^2) - mean_k(S_cc)   (floored at 1e-6 mean(e_c^2))
 // and the filter is run again, until no channel's RMS moves by more than
-// noise_tolerance (2-5 passes from a start 2-20 x off). The passes before
+// noise_tolerance (2-5 updates from a start 2-20 x off). The passes before
 // the last need only the statistics; at one speed with no inflated channel
 // they use the steady-state (constant-gain) filter, its Riccati equation
 // solved by doubling (Chu, Fan, Lin 2005; see the .cc), so they cost
@@ -134,7 +134,7 @@ struct RoadSmootherOptions {
   // Estimate the noise variances from the data (adaptive, innovation based;
   // see "Estimated noise" above): the noise_rms values are then the start.
   bool estimate_noise = false;
-  int noise_iterations = 30;      // at most this many filter passes
+  int noise_iterations = 30;      // at most this many updates of R (each a filter pass)
   double noise_tolerance = 0.03;  // stop when no channel's RMS moved by more (relative)
   // Airborne wheels (see "Airborne tyres" above: measured not to help, so
   // off): where a wheel's acceleration is below airborne_acc_m_per_s2, that
@@ -156,7 +156,7 @@ struct RoadSmootherSummary {
   // Noise RMS used per channel (kAccChannels order; m/s^2, rad/s^2 for pitch
   // and roll): the options' values, or the estimate with estimate_noise.
   Vec noise_rms = Vec::Zero(7);
-  int noise_iterations = 0;  // filter passes of the noise estimate (0: not estimated)
+  int noise_iterations = 0;  // updates of R, each followed by a filter pass (0: not estimated)
   // With airborne_inflation: the share of the wheel samples (4 n) whose
   // noise was inflated (flagged airborne); 0 without.
   double airborne_share = 0;

@@ -129,7 +129,7 @@ TEST(RoadSmootherTest, InnovationsAreConsistentOnDataFromTheModel) {
 // The noise estimate on data from the filter's own model (noise 1 m/s^2):
 // started 10 x too high, it finds the noise and the filter ends consistent.
 // Measured over seeds 1-6: mean NIS 6.929-7.004 (bounds 6.86-7.14), noise
-// RMS 0.981-1.023 on every channel (threshold 1 +- 0.1), 4-5 passes.
+// RMS 0.981-1.023 on every channel (threshold 1 +- 0.1), 4-5 updates.
 TEST(RoadSmootherTest, EstimatedNoiseMakesTheFilterConsistent) {
   const vehicle::VehicleParams lin = vehicle::Linearised(Jeep());
   RoadSmootherOptions o;
