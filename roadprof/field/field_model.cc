@@ -85,7 +85,8 @@ namespace {
 struct OnGrid {
   DistanceGrid grid;
   Mat features;
-  Vec speed;
+  Vec speed;      // on the grid
+  Vec run_speed;  // at the run's rows
 };
 
 OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string& source) {
@@ -94,7 +95,8 @@ OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string
                      "the field model works in distance: the run needs x_m (and speed_m_per_s, or "
                      "speed from x_m)");
   OnGrid g;
-  const Vec v = RunSpeed(run, source);
+  g.run_speed = RunSpeed(run, source);
+  const Vec& v = g.run_speed;
   g.grid = GridInside(run.x_m, band.spacing_m);
   if (g.grid.size < 64)
     throw InputError(
@@ -223,9 +225,8 @@ FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run,
   e.speed_on_grid = g.speed;
   for (long j = 0; j < e.grid.size; ++j) e.road_on_grid_m.row(j) *= m.GainAt(g.speed(j));
   e.road_m = ToRunPositions(e.grid, e.road_on_grid_m, run.x_m);
-  const Vec v = RunSpeed(run, source);
-  e.speed_min_m_per_s = v.minCoeff();
-  e.speed_max_m_per_s = v.maxCoeff();
+  e.speed_min_m_per_s = g.run_speed.minCoeff();
+  e.speed_max_m_per_s = g.run_speed.maxCoeff();
   // 2 % grace: a speed profile's ends are rarely exactly the trained range's.
   if (e.speed_min_m_per_s < 0.98 * m.speed_min_m_per_s ||
       e.speed_max_m_per_s > 1.02 * m.speed_max_m_per_s) {

@@ -195,7 +195,10 @@ void ScoreIri(const std::vector<field::SurveySegment>& truth,
   f->class_right_share = right / n;
 }
 
-FieldScore Score(const FieldStudyDefinition& s, const GridPair& g, Vec* iri_true, Vec* iri_est) {
+// truth_segments: ScoredSegments of g.truth (the same for every estimator of a row).
+FieldScore Score(const FieldStudyDefinition& s, const GridPair& g,
+                 const std::vector<field::SurveySegment>& truth_segments, Vec* iri_true,
+                 Vec* iri_est) {
   FieldScore f;
   ScoreOptions so;
   so.band_min_cycle_per_m = s.band.band_min_cycle_per_m;
@@ -215,13 +218,13 @@ FieldScore Score(const FieldStudyDefinition& s, const GridPair& g, Vec* iri_true
   }
   f.in_band_r = r;
   f.psd_level_error_db = db;
-  ScoreIri(ScoredSegments(s, g, g.truth.leftCols(2)), ScoredSegments(s, g, g.estimate.leftCols(2)),
-           &f, iri_true, iri_est);
+  ScoreIri(truth_segments, ScoredSegments(s, g, g.estimate.leftCols(2)), &f, iri_true, iri_est);
   return f;
 }
 
 // The null baseline: an independent road of the truth's fitted class.
-FieldScore NullScore(const FieldStudyDefinition& s, const GridPair& g, std::uint64_t seed) {
+FieldScore NullScore(const FieldStudyDefinition& s, const GridPair& g,
+                     const std::vector<field::SurveySegment>& truth_segments, std::uint64_t seed) {
   const Vec z = g.truth.col(0).segment(g.first, g.count);
   signal::WelchOptions w;
   w.segment_length = signal::DefaultSegmentLength(z.size(), 1024);
@@ -235,8 +238,7 @@ FieldScore NullScore(const FieldStudyDefinition& s, const GridPair& g, std::uint
     n.estimate(j, 1) = road::HeightAt(guess.right_m, g.grid.x0_m, guess.spacing_m, g.grid.At(j));
   }
   FieldScore f;
-  ScoreIri(ScoredSegments(s, g, g.truth.leftCols(2)), ScoredSegments(s, n, n.estimate.leftCols(2)),
-           &f, nullptr, nullptr);
+  ScoreIri(truth_segments, ScoredSegments(s, n, n.estimate.leftCols(2)), &f, nullptr, nullptr);
   return f;
 }
 
@@ -321,14 +323,15 @@ FieldRowResult TestRow(const FieldStudyDefinition& s, const vehicle::VehiclePara
   const field::FieldEstimate fe = field::EstimateField(model, run, row.label);
   r.warning = fe.warning;
   const GridPair gn = OnGrid(s, run, fe.road_m);
-  r.network = Score(s, gn, &r.iri_true, &r.iri_network);
-  r.null_baseline = NullScore(s, gn, Rng::Derive(row.seed, 99));
+  const auto truth_segments = ScoredSegments(s, gn, gn.truth.leftCols(2));
+  r.network = Score(s, gn, truth_segments, &r.iri_true, &r.iri_network);
+  r.null_baseline = NullScore(s, gn, truth_segments, Rng::Derive(row.seed, 99));
   r.x_m = Vec::LinSpaced(gn.count, gn.grid.At(gn.first), gn.grid.At(gn.first + gn.count - 1));
   r.truth_m = gn.truth_band.col(0).segment(gn.first, gn.count);
   r.network_m = gn.estimate_band.col(0).segment(gn.first, gn.count);
   if (s.kalman_rows) {
     const GridPair gk = OnGrid(s, run, KalmanEstimate(s, p, run, row.noise_rms_m_per_s2, prior_gd));
-    r.kalman = Score(s, gk, nullptr, &r.iri_kalman);
+    r.kalman = Score(s, gk, truth_segments, nullptr, &r.iri_kalman);
     r.kalman_m = gk.estimate_band.col(0).segment(gk.first, gk.count);
   }
   return r;
