@@ -73,7 +73,8 @@ void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
                            FormatNumber(a.survey.segment_m) + " m segment of the estimate " +
                            a.out + " (front wheels, resampled to 0.1 m in distance)"});
-    std::printf("survey: %zu segments -> %s\n", segs.size(), a.iri_out.c_str());
+    std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
+                 segs.size(), a.iri_out.c_str());
   }
 }
 
@@ -115,8 +116,9 @@ void RunKalman(const EstimateArgs& a) {
                     std::to_string(o.gd_n0_m3) + " m^3",
                 e.summary.BriefReport()};
   WriteOutputs(a, f);
-  std::printf("%s\nestimated %ld samples (%s) -> %s\n", e.summary.BriefReport().c_str(),
-              static_cast<long>(run.t_s.size()), a.data.c_str(), a.out.c_str());
+  std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s\nestimated %ld samples (%s) -> %s\n",
+               e.summary.BriefReport().c_str(), static_cast<long>(run.t_s.size()), a.data.c_str(),
+               a.out.c_str());
 }
 
 // A field model (field/field_model.h): one network for every speed, in distance.
@@ -137,9 +139,10 @@ void RunField(const EstimateArgs& a) {
     std::fprintf(stderr, "roadprof estimate: %s\n", e.warning.c_str());
   }
   WriteOutputs(a, f);
-  std::printf("estimated %ld samples (%s, speed %.3g..%.3g m/s) -> %s\n",
-              static_cast<long>(run.t_s.size()), a.data.c_str(), e.speed_min_m_per_s,
-              e.speed_max_m_per_s, a.out.c_str());
+  std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
+               "estimated %ld samples (%s, speed %.3g..%.3g m/s) -> %s\n",
+               static_cast<long>(run.t_s.size()), a.data.c_str(), e.speed_min_m_per_s,
+               e.speed_max_m_per_s, a.out.c_str());
 }
 
 void Run(const EstimateArgs& a) {
@@ -172,6 +175,7 @@ void Run(const EstimateArgs& a) {
                             : nn::EstimateClosedLoop(model, d.inputs);
   study::EstimateFile f{d.t_s, d.x_m, model.output_channels,
                         y,     {},    IdentityOf(model.input_channels, d.inputs)};
+  f.open_loop = a.open_loop;
   f.comments = {
       "roadprof estimate: model " + a.model + ", data " + a.data,
       a.open_loop
@@ -184,9 +188,9 @@ void Run(const EstimateArgs& a) {
     f.comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
                          " samples: the last rows hold the final input");
   WriteOutputs(a, f);
-  std::printf("%s %ld samples (%s) -> %s\n",
-              a.open_loop ? "open-loop diagnostic over" : "estimated", d.rows(), a.data.c_str(),
-              a.out.c_str());
+  std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s %ld samples (%s) -> %s\n",
+               a.open_loop ? "open-loop diagnostic over" : "estimated", d.rows(), a.data.c_str(),
+               a.out.c_str());
 }
 
 void Setup(CLI::App& app) {

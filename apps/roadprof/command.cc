@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 
 namespace roadprof::cli {
 
@@ -16,6 +17,12 @@ std::vector<Command>& Commands() {
 bool RegisterCommand(Command command) {
   Commands().push_back(std::move(command));
   return true;
+}
+
+std::FILE* SummaryStream(std::initializer_list<std::string> data_paths) {
+  for (const std::string& p : data_paths)
+    if (!p.empty() && io::ResolveOutput(p).to_stdout) return stderr;
+  return stdout;
 }
 
 namespace {

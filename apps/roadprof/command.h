@@ -10,6 +10,7 @@
 // Errors in input are thrown as roadprof::InputError and reported by main.
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,6 +49,12 @@ std::uint64_t ParseSeed(const std::string& text, const std::string& field);
 // leading dashes ignored, so "--gd_n0", "gd-n0" and "segment_length" find
 // "--gd-n0" and "--segment"), or "" if none is close.
 std::string SuggestOption(const CLI::App& command, const std::string& arg);
+
+// Where a command prints its summary lines: stdout, unless one of its data
+// outputs (`--out -`, `--json -`, ...) goes there, then stderr, so that the
+// piped CSV or JSON stays clean. Empty paths (an output not asked for) are
+// ignored.
+std::FILE* SummaryStream(std::initializer_list<std::string> data_paths);
 
 // The CLI option for a library field name: "gd_n0" -> "--gd-n0".
 std::string OptionName(const std::string& field);

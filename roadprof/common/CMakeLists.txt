@@ -4,5 +4,5 @@ roadprof_module(common
   DEPS Eigen3::Eigen)
 target_include_directories(roadprof_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 roadprof_test(common_test
-  SOURCES test/error_test.cc test/rng_test.cc
+  SOURCES test/clock_test.cc test/error_test.cc test/rng_test.cc
   DEPS roadprof::common)

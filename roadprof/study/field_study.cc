@@ -8,6 +8,7 @@
 #include <functional>
 #include <thread>
 
+#include "roadprof/common/clock.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
 #include "roadprof/common/rng.h"
@@ -27,10 +28,6 @@
 
 namespace roadprof::study {
 namespace {
-
-double Seconds(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
 
 // What one run drives: a road, a speed (profile), noise, a vehicle.
 struct DriveSpec {
@@ -300,7 +297,7 @@ field::FieldTrainResult TrainOnCorpus(const FieldStudyDefinition& s,
   t.narx.threads = Threads(o);  // one network: its JᵀJ over every core (same result for any count)
   auto last = std::chrono::steady_clock::now();
   return field::TrainField(ptrs, names, t, [&](int restart, const train::EpochReport& e) {
-    if (o.progress && Seconds(last) > 5) {
+    if (o.progress && SecondsSince(last) > 5) {
       last = std::chrono::steady_clock::now();
       std::fprintf(stderr, "roadprof reproduce: field network restart %d epoch %d mse %.4g\n",
                    restart + 1, e.epoch, e.train_error);
@@ -354,12 +351,12 @@ FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const Reproduc
   const std::vector<DriveSpec> drives = CorpusDrives(study, p.wheelbase_m);
   Progress(options, "field study: driving " + std::to_string(drives.size()) + " training roads");
   const std::vector<vehicle::Run> runs = DriveAll(p, drives, study.rate_hz, threads);
-  res.corpus_time_s = Seconds(t0);
+  res.corpus_time_s = SecondsSince(t0);
   const auto t1 = std::chrono::steady_clock::now();
   Progress(options, "field study: training the field network");
   const field::FieldTrainResult trained =
       TrainOnCorpus(study, runs, drives, p.wheelbase_m, options);
-  res.train_time_s = Seconds(t1);
+  res.train_time_s = SecondsSince(t1);
   res.training = trained.network.summary;
   res.health = trained.network.health;
   res.healthy = trained.network.healthy;
@@ -381,8 +378,8 @@ FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const Reproduc
     tasks.push_back(
         [&, i] { res.rows[i] = TestRow(study, p, trained.model, rows[i], test_runs[i], prior); });
   RunParallel(tasks, threads);
-  res.test_time_s = Seconds(t2);
-  res.total_time_s = Seconds(t0);
+  res.test_time_s = SecondsSince(t2);
+  res.total_time_s = SecondsSince(t0);
   std::vector<std::string> names;
   for (const auto& t : tests) names.push_back(t.name);
   WriteFieldResults(res, trained.model, names, test_runs, dir, options.write_figures);

@@ -115,8 +115,15 @@ WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_
   return out;
 }
 
+namespace {
+
+nlohmann::json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+}  // namespace
+
 nlohmann::json ToJson(const WheelScore& s) {
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   return {{"samples", s.samples},
           {"time_correlation", s.time_correlation},
           {"psd_log_correlation", s.psd_log_correlation},
@@ -131,9 +138,20 @@ nlohmann::json ToJson(const WheelScore& s) {
           {"psd_level_error_mean_db", s.psd_level_error_mean_db},
           {"psd_level_error_max_db", s.psd_level_error_max_db},
           {"iri_segments", s.iri_segments},
-          {"iri_true_m_per_km", num(s.iri_true_m_per_km)},
-          {"iri_estimate_m_per_km", num(s.iri_estimate_m_per_km)},
-          {"iri_mean_abs_error_pct", num(s.iri_mean_abs_error_pct)}};
+          {"iri_true_m_per_km", JsonNumber(s.iri_true_m_per_km)},
+          {"iri_estimate_m_per_km", JsonNumber(s.iri_estimate_m_per_km)},
+          {"iri_mean_abs_error_pct", JsonNumber(s.iri_mean_abs_error_pct)}};
+}
+
+nlohmann::json MeansToJson(const WheelScores& s) {
+  return {{"time_correlation", s.mean_time_correlation},
+          {"psd_log_correlation", s.mean_psd_log_correlation},
+          {"psd_linear_correlation", s.mean_psd_linear_correlation},
+          {"psd_level_error_mean_db", s.mean_psd_level_error_mean_db},
+          {"psd_level_error_max_db", s.mean_psd_level_error_max_db},
+          {"iri_true_m_per_km", JsonNumber(s.mean_iri_true_m_per_km)},
+          {"iri_estimate_m_per_km", JsonNumber(s.mean_iri_estimate_m_per_km)},
+          {"iri_mean_abs_error_pct", JsonNumber(s.mean_iri_mean_abs_error_pct)}};
 }
 
 signal::WelchOptions ScoreWelchOptions(int n, const ScoreOptions& options) {

@@ -97,6 +97,9 @@ void FillMeans(WheelScores* scores);
 // The scores of one wheel as a JSON object (table3.json, evaluate --json);
 // scores not computed (NaN) are null.
 nlohmann::json ToJson(const WheelScore& score);
+// The means over the wheels (the mean_* of `scores`) as a JSON object
+// (table3.json, evaluate --json); NaN IRI means are null.
+nlohmann::json MeansToJson(const WheelScores& scores);
 
 // The Welch options ScoreProfile uses for a record of n samples.
 signal::WelchOptions ScoreWelchOptions(int n, const ScoreOptions& options);

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "roadprof/common/channels.h"
+#include "roadprof/common/clock.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
 #include "roadprof/common/progress.h"
@@ -49,10 +50,6 @@
 namespace roadprof::study {
 namespace {
 
-double Seconds(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
 struct Trained {
   nn::NarxTrainResult result;
   double time_s = 0;
@@ -71,7 +68,7 @@ Trained TrainOn(const StudyDefinition& s, const std::map<std::string, vehicle::R
   Trained t;
   t.result = nn::TrainNarx(seqs, s.rate_hz, nn::AccChannelNames(), nn::RoadChannelNames(),
                            ToNarxOptions(net, s.skip_m / s.speed_m_per_s));
-  t.time_s = Seconds(t0);
+  t.time_s = SecondsSince(t0);
   // Every restart collapsed (nn::NetworkHealth): the row is still scored --
   // a study reports what happened -- but never as a converged network.
   if (!t.result.healthy) {
@@ -257,14 +254,14 @@ void SimulateRoads(const StudyDefinition& study, const Vehicles& v, const std::s
                          {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
                           "', ISO 8608 class " + (spec.iso_class.empty() ? "C" : spec.iso_class) +
                           ", seed " + std::to_string(spec.seed)});
-    t_roads += Seconds(t0);
+    t_roads += SecondsSince(t0);
     t0 = std::chrono::steady_clock::now();
     vehicle::Run run = Drive(study, v.main, road, i);
     if (!out.empty())
       vehicle::WriteRunCsv(out + "/runs/" + spec.name + ".csv", run,
                            {"roadprof reproduce: the vehicle over road '" + spec.name + "' at " +
                             std::to_string(study.speed_m_per_s) + " m/s"});
-    t_sim += Seconds(t0);
+    t_sim += SecondsSince(t0);
     if (result != nullptr) result->roads.push_back(Summarise(spec.name, road, run));
     sim->runs.emplace(spec.name, std::move(run));
     sim->roads.emplace(spec.name, std::move(road));
@@ -687,7 +684,8 @@ struct Context {
     std::lock_guard<std::mutex> lock(mutex);
     ++done;
     if (options.progress)
-      std::fprintf(stderr, "  [%d/%d %5.1fs] %s\n", done, total, Seconds(t_start), line.c_str());
+      std::fprintf(stderr, "  [%d/%d %5.1fs] %s\n", done, total, SecondsSince(t_start),
+                   line.c_str());
   }
 };
 
@@ -706,7 +704,7 @@ CombinationResult ScoreNetwork(Context& x, const Job& job, const Trained& t, con
   const auto t0 = std::chrono::steady_clock::now();
   // Closed loop, from the seven accelerations alone.
   const Mat estimate = nn::EstimateClosedLoop(t.result.model, test.acc);
-  const double t_est = Seconds(t0);
+  const double t_est = SecondsSince(t0);
   CombinationResult r = Score(study, test, estimate, c);
   r.network = network;
   r.vehicle = other ? FileStem(study.sensitivity_vehicle_file) : x.vehicles.name;
@@ -803,7 +801,7 @@ CombinationResult RunKalman(Context& x, const Combination& c) {
   r.train_classes = ClassesOf(study, c.train_roads);
   r.test_class = study.Road(c.test_road).iso_class;
   r.algorithm = "kalman";
-  r.estimate_time_s = Seconds(t0);
+  r.estimate_time_s = SecondsSince(t0);
   r.kalman_mean_nis = e.summary.mean_nis;
   WriteEstimate(
       x.out + "/estimates/kalman_combination_" + std::to_string(c.id) + ".csv", test, e.road_m,
@@ -999,7 +997,7 @@ StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& opti
 
   io::WriteFileAtomic(out + "/study.toml", StudyToToml(study));
   WriteTable3(result, out);
-  result.total_time_s = Seconds(t_start);
+  result.total_time_s = SecondsSince(t_start);
   if (options.write_figures) WriteFigures(result, out);
   WriteReport(result, out);
   WriteTimings(result, out);

@@ -1,0 +1,27 @@
+#pragma once
+// Scoring an estimate file against a truth file (`roadprof evaluate`): the
+// true heights under the four wheels at the estimate's rows, from the run
+// file the estimate came from or from a road file.
+#include <string>
+#include <vector>
+
+#include "roadprof/common/types.h"
+#include "roadprof/study/estimate_file.h"
+
+namespace roadprof::study {
+
+struct Truth {
+  Mat road_m;                         // [n x 4] fl, fr, rl, rr at the estimate's rows
+  std::vector<std::string> warnings;  // what could not be checked (for stderr)
+};
+
+// The truth under the estimate's rows. `truth_path` is either
+//  - a run file (road_fl..road_rr on the same rows): it must have the
+//    estimate's rows, t_s and x_m, and the accelerations of the estimate's
+//    run identity (refused otherwise; a warning if it cannot be checked), or
+//  - a road file (x_m,left_m,right_m): the tracks interpolated at x for the
+//    front wheels and at x - wheelbase_m for the rear ones.
+// The estimate must have x_m for a road file.
+Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, double wheelbase_m);
+
+}  // namespace roadprof::study
