@@ -261,18 +261,20 @@ std::string Table3Cells(const CombinationResult& c) {
   return o.str();
 }
 
-}  // namespace
-
-void WriteReport(const StudyResult& r, const std::string& out_dir) {
+// The title and what every score below is.
+void WriteIntro(std::ostream& o, const StudyResult& r) {
   const StudyDefinition& s = r.study;
-  std::ostringstream o;
   o << "# roadprof reproduce — study '" << s.name << "'\n\n";
   o << "Yousefzadeh, Azadi and Soltani, *Road profile estimation using neural network "
        "algorithm*, J. Mech. Sci. Technol. 24(3), 2010, rebuilt with roadprof's own road, "
        "vehicle and network. Every score below is **closed loop on a test road the network "
        "never saw, from the seven accelerations alone**: the network's own past estimates are "
        "fed back, never the true profile.\n\n";
+}
 
+// The set-up table: each road and what the vehicle met on it.
+void WriteRoadsTable(std::ostream& o, const StudyResult& r) {
+  const StudyDefinition& s = r.study;
   o << "## Set-up\n\n";
   o << "| road | ISO class | length (m) | band (cycle/m) | seed | role | RMS height (mm) | "
        "tyres airborne | max wheel acc. (m/s²) |\n|---|---|---|---|---|---|---|---|---|\n";
@@ -291,6 +293,11 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
       o << " | | ";
     o << " |\n";
   }
+}
+
+// The set-up notes: vehicle, transient, networks, scores.
+void WriteSetupNotes(std::ostream& o, const StudyResult& r) {
+  const StudyDefinition& s = r.study;
   o << "\n- Vehicle: " << r.vehicle_description << "; " << FormatNumber(s.speed_m_per_s)
     << " m/s; accelerations sampled at " << FormatNumber(s.rate_hz) << " Hz (one sample every "
     << FormatNumber(s.speed_m_per_s / s.rate_hz)
@@ -325,7 +332,11 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
        "over the band, of log10 PSD (*log*) and of linear PSD (*lin*); ISO 8608 class from "
        "Gd(n0) fitted with w = 2 over the band; the PSD level error and IRI error and the null "
        "baseline (section *How honest is the PSD score?*).\n\n";
+}
 
+// Table 3 of the default network against the paper's, with a verdict per
+// combination.
+void WriteTable3Section(std::ostream& o, const StudyResult& r) {
   o << "## Table 3, paper and roadprof\n\n";
   o << "| comb. | train | test | paper r | roadprof r (mean of 4) | r left front | paper PSD r | "
        "PSD r log | PSD r lin | true class | est. class | rel. RMS error |\n";
@@ -360,195 +371,242 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     << beats << " of " << r.combinations.size()
     << " combinations meet or beat the paper in both the time and the PSD correlation.\n\n"
     << verdicts << "\n";
+}
 
-  if (!r.paper_network.empty()) {
-    o << "## Table 3, the paper's network (open loop, then closed loop)\n\n";
-    o << "The paper's NARX (inputs 0:2, feedback 1:2) trained as MATLAB users do: open loop, "
-         "then closed loop with dynamic derivatives; scored in closed loop like the rows "
-         "above.\n\n";
-    o << "| comb. | train | test | paper r | r (mean of 4) | r left front | paper PSD r | PSD r "
-         "log | "
-         "PSD r lin | true class | est. class | rel. RMS error | roadprof default r |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (size_t i = 0; i < r.paper_network.size(); ++i) {
-      const auto& c = r.paper_network[i];
-      o << Table3Cells(c) << " "
-        << (i < r.combinations.size() ? F(r.combinations[i].mean_time_correlation) : "–") << " |\n";
-    }
-    int beats = 0;
-    for (const auto& c : r.paper_network)
-      beats += c.mean_time_correlation >= c.combination.paper_time_correlation;
-    o << "\nIn closed loop the paper's network meets the paper's time-domain r in " << beats
-      << " of " << r.paper_network.size() << " combinations.\n\n";
+// Table 3 of the paper's network, trained the MATLAB way.
+void WritePaperNetworkTable(std::ostream& o, const StudyResult& r) {
+  if (r.paper_network.empty()) return;
+  o << "## Table 3, the paper's network (open loop, then closed loop)\n\n";
+  o << "The paper's NARX (inputs 0:2, feedback 1:2) trained as MATLAB users do: open loop, "
+       "then closed loop with dynamic derivatives; scored in closed loop like the rows "
+       "above.\n\n";
+  o << "| comb. | train | test | paper r | r (mean of 4) | r left front | paper PSD r | PSD r "
+       "log | "
+       "PSD r lin | true class | est. class | rel. RMS error | roadprof default r |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < r.paper_network.size(); ++i) {
+    const auto& c = r.paper_network[i];
+    o << Table3Cells(c) << " "
+      << (i < r.combinations.size() ? F(r.combinations[i].mean_time_correlation) : "–") << " |\n";
   }
+  int beats = 0;
+  for (const auto& c : r.paper_network)
+    beats += c.mean_time_correlation >= c.combination.paper_time_correlation;
+  o << "\nIn closed loop the paper's network meets the paper's time-domain r in " << beats << " of "
+    << r.paper_network.size() << " combinations.\n\n";
+}
 
-  if (!r.kalman.empty()) {
-    o << "## Table 3, the Kalman smoother (no training)\n\n";
-    o << "The model-based alternative to a network: a Kalman filter and a Rauch-Tung-Striebel "
-         "smoother on the vehicle's linearised ride model, the road under each wheel an ISO 8608 "
-         "shaping filter in distance (`roadprof estimate --method kalman`). Nothing is trained; "
-         "its road prior is the training roads' roughness, never the test road's. Where tyres "
-         "leave the road the linear model is wrong (the mean NIS, 7 for a consistent filter, "
-         "says how wrong): the estimate there is the linear model's best fit.\n\n";
-    o << "| comb. | train | test | r (mean of 4) | r left front | PSD r log | PSD r lin | true "
-         "class | est. class | rel. RMS error | mean NIS | roadprof default r |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    int wins = 0;
-    for (size_t i = 0; i < r.kalman.size(); ++i) {
-      const auto& c = r.kalman[i];
-      const double rel = MeanRelativeRmsError(c);
-      const bool have = i < r.combinations.size();
-      wins += have && c.mean_time_correlation > r.combinations[i].mean_time_correlation;
-      o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | **"
-        << F(c.mean_time_correlation) << "** | " << F(c.wheels[0].time_correlation) << " | "
-        << F(c.mean_psd_log_correlation) << " | " << F(c.mean_psd_linear_correlation) << " | "
-        << Classes(c, false) << " | " << Classes(c, true) << " | " << F(rel) << " | "
-        << F(c.kalman_mean_nis, 1) << " | "
-        << (have ? F(r.combinations[i].mean_time_correlation) : "–") << " |\n";
-    }
-    o << "\nThe smoother beats the default network's time-domain r in " << wins << " of "
-      << r.kalman.size()
-      << " combinations. The network was trained at this speed on this vehicle's own "
-         "accelerations; the smoother knows only the vehicle's parameters, so it holds at other "
-         "speeds too (docs/kalman.md).\n\n";
+// Table 3 of the Kalman smoother.
+void WriteKalmanTable(std::ostream& o, const StudyResult& r) {
+  if (r.kalman.empty()) return;
+  o << "## Table 3, the Kalman smoother (no training)\n\n";
+  o << "The model-based alternative to a network: a Kalman filter and a Rauch-Tung-Striebel "
+       "smoother on the vehicle's linearised ride model, the road under each wheel an ISO 8608 "
+       "shaping filter in distance (`roadprof estimate --method kalman`). Nothing is trained; "
+       "its road prior is the training roads' roughness, never the test road's. Where tyres "
+       "leave the road the linear model is wrong (the mean NIS, 7 for a consistent filter, "
+       "says how wrong): the estimate there is the linear model's best fit.\n\n";
+  o << "| comb. | train | test | r (mean of 4) | r left front | PSD r log | PSD r lin | true "
+       "class | est. class | rel. RMS error | mean NIS | roadprof default r |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int wins = 0;
+  for (size_t i = 0; i < r.kalman.size(); ++i) {
+    const auto& c = r.kalman[i];
+    const double rel = MeanRelativeRmsError(c);
+    const bool have = i < r.combinations.size();
+    wins += have && c.mean_time_correlation > r.combinations[i].mean_time_correlation;
+    o << "| " << c.combination.id << " | " << c.train_classes << " | " << c.test_class << " | **"
+      << F(c.mean_time_correlation) << "** | " << F(c.wheels[0].time_correlation) << " | "
+      << F(c.mean_psd_log_correlation) << " | " << F(c.mean_psd_linear_correlation) << " | "
+      << Classes(c, false) << " | " << Classes(c, true) << " | " << F(rel) << " | "
+      << F(c.kalman_mean_nis, 1) << " | "
+      << (have ? F(r.combinations[i].mean_time_correlation) : "–") << " |\n";
   }
+  o << "\nThe smoother beats the default network's time-domain r in " << wins << " of "
+    << r.kalman.size()
+    << " combinations. The network was trained at this speed on this vehicle's own "
+       "accelerations; the smoother knows only the vehicle's parameters, so it holds at other "
+       "speeds too (docs/kalman.md).\n\n";
+}
 
-  // The null baseline and the scores it does not fool.
-  {
-    o << "## How honest is the PSD score? The null baseline\n\n";
-    o << "The *null baseline* of a test road is an independent road of the same ISO class and "
-         "length (synthesised with another seed, used nowhere else; `roads/null_baseline/`), "
-         "scored against the test road exactly as an estimate is: a guess that knows the class "
-         "and nothing else. The *PSD level error* is |10 log10(G_est/G_true)| over the "
-         "third-octave bands inside the band (mean / max, dB). Means of the four wheels:\n\n";
-    o << "| network | comb. | test | r | null r | PSD r log | null | PSD r lin | null | PSD level "
-         "error dB (mean / max) | null | IRI true → est. (m/km) | IRI error | null IRI error |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    double null_log_min = 1, null_log_max = -1, null_lin_min = 1, null_lin_max = -1;
-    double null_r_max = 0, est_log_min = 1, est_log_max = -1;
-    std::vector<const CombinationResult*> rows;
-    for (const auto& c : r.combinations) rows.push_back(&c);
-    for (const auto& c : r.paper_network) rows.push_back(&c);
-    for (const auto& c : r.kalman) rows.push_back(&c);
-    for (const auto* cp : rows) {
-      const CombinationResult& c = *cp;
-      const WheelScores& e = c.scores;
-      const WheelScores& n = c.null_baseline;
-      o << "| "
-        << (c.network == "default"  ? "default"
-            : c.network == "kalman" ? "Kalman"
-                                    : "paper NARX")
-        << " | " << c.combination.id << " | " << c.test_class << " | " << F(e.mean_time_correlation)
-        << " | " << F(n.mean_time_correlation) << " | " << F(e.mean_psd_log_correlation) << " | "
-        << F(n.mean_psd_log_correlation) << " | " << F(e.mean_psd_linear_correlation) << " | "
-        << F(n.mean_psd_linear_correlation) << " | " << F(e.mean_psd_level_error_mean_db, 1)
-        << " / " << F(e.mean_psd_level_error_max_db, 1) << " | "
-        << F(n.mean_psd_level_error_mean_db, 1) << " / " << F(n.mean_psd_level_error_max_db, 1)
-        << " | " << F(e.mean_iri_true_m_per_km, 2) << " → " << F(e.mean_iri_estimate_m_per_km, 2)
-        << " | " << F(e.mean_iri_mean_abs_error_pct, 0) << " % | "
-        << F(n.mean_iri_mean_abs_error_pct, 0) << " % |\n";
-      null_log_min = std::min(null_log_min, n.mean_psd_log_correlation);
-      null_log_max = std::max(null_log_max, n.mean_psd_log_correlation);
-      null_lin_min = std::min(null_lin_min, n.mean_psd_linear_correlation);
-      null_lin_max = std::max(null_lin_max, n.mean_psd_linear_correlation);
-      null_r_max = std::max(null_r_max, std::abs(n.mean_time_correlation));
-      if (c.network == "default") {
-        est_log_min = std::min(est_log_min, e.mean_psd_log_correlation);
-        est_log_max = std::max(est_log_max, e.mean_psd_log_correlation);
-      }
+// The rows the null baseline is shown for: every network's Table 3 rows
+// but the sensitivity row.
+std::vector<const CombinationResult*> NullBaselineRows(const StudyResult& r) {
+  std::vector<const CombinationResult*> rows;
+  for (const auto& c : r.combinations) rows.push_back(&c);
+  for (const auto& c : r.paper_network) rows.push_back(&c);
+  for (const auto& c : r.kalman) rows.push_back(&c);
+  return rows;
+}
+
+// The null baseline's table: estimate and guess side by side.
+void WriteNullBaselineTable(std::ostream& o, const std::vector<const CombinationResult*>& rows) {
+  o << "## How honest is the PSD score? The null baseline\n\n";
+  o << "The *null baseline* of a test road is an independent road of the same ISO class and "
+       "length (synthesised with another seed, used nowhere else; `roads/null_baseline/`), "
+       "scored against the test road exactly as an estimate is: a guess that knows the class "
+       "and nothing else. The *PSD level error* is |10 log10(G_est/G_true)| over the "
+       "third-octave bands inside the band (mean / max, dB). Means of the four wheels:\n\n";
+  o << "| network | comb. | test | r | null r | PSD r log | null | PSD r lin | null | PSD level "
+       "error dB (mean / max) | null | IRI true → est. (m/km) | IRI error | null IRI error |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const CombinationResult* cp : rows) {
+    const CombinationResult& c = *cp;
+    const WheelScores& e = c.scores;
+    const WheelScores& n = c.null_baseline;
+    o << "| "
+      << (c.network == "default"  ? "default"
+          : c.network == "kalman" ? "Kalman"
+                                  : "paper NARX")
+      << " | " << c.combination.id << " | " << c.test_class << " | " << F(e.mean_time_correlation)
+      << " | " << F(n.mean_time_correlation) << " | " << F(e.mean_psd_log_correlation) << " | "
+      << F(n.mean_psd_log_correlation) << " | " << F(e.mean_psd_linear_correlation) << " | "
+      << F(n.mean_psd_linear_correlation) << " | " << F(e.mean_psd_level_error_mean_db, 1) << " / "
+      << F(e.mean_psd_level_error_max_db, 1) << " | " << F(n.mean_psd_level_error_mean_db, 1)
+      << " / " << F(n.mean_psd_level_error_max_db, 1) << " | " << F(e.mean_iri_true_m_per_km, 2)
+      << " → " << F(e.mean_iri_estimate_m_per_km, 2) << " | " << F(e.mean_iri_mean_abs_error_pct, 0)
+      << " % | " << F(n.mean_iri_mean_abs_error_pct, 0) << " % |\n";
+  }
+}
+
+// What the null baseline's rows show, in numbers: the ranges of its PSD r
+// and how often the guess scores as well as the estimate.
+struct NullBaselineSummary {
+  double null_log_min = 1, null_log_max = -1, null_lin_min = 1, null_lin_max = -1;
+  double null_r_max = 0, est_log_min = 1, est_log_max = -1;
+  int n_rows = 0, null_psd = 0, null_level = 0, null_iri = 0, null_beats_paper = 0;
+  double est_r_min = 1;
+};
+
+NullBaselineSummary SummarizeNullBaseline(const StudyResult& r,
+                                          const std::vector<const CombinationResult*>& rows) {
+  NullBaselineSummary x;
+  for (const CombinationResult* cp : rows) {
+    const CombinationResult& c = *cp;
+    const WheelScores& e = c.scores;
+    const WheelScores& n = c.null_baseline;
+    x.null_log_min = std::min(x.null_log_min, n.mean_psd_log_correlation);
+    x.null_log_max = std::max(x.null_log_max, n.mean_psd_log_correlation);
+    x.null_lin_min = std::min(x.null_lin_min, n.mean_psd_linear_correlation);
+    x.null_lin_max = std::max(x.null_lin_max, n.mean_psd_linear_correlation);
+    x.null_r_max = std::max(x.null_r_max, std::abs(n.mean_time_correlation));
+    if (c.network == "default") {
+      x.est_log_min = std::min(x.est_log_min, e.mean_psd_log_correlation);
+      x.est_log_max = std::max(x.est_log_max, e.mean_psd_log_correlation);
     }
-    // How often the guess does as well as the estimate, score by score.
-    int n_rows = 0, null_psd = 0, null_level = 0, null_iri = 0, null_beats_paper = 0;
-    double est_r_min = 1;
-    for (const auto* cp : rows) {
-      const WheelScores& e = cp->scores;
-      const WheelScores& n = cp->null_baseline;
-      ++n_rows;
-      null_psd += std::max(n.mean_psd_log_correlation, n.mean_psd_linear_correlation) >=
+  }
+  // How often the guess does as well as the estimate, score by score.
+  for (const auto* cp : rows) {
+    const WheelScores& e = cp->scores;
+    const WheelScores& n = cp->null_baseline;
+    ++x.n_rows;
+    x.null_psd += std::max(n.mean_psd_log_correlation, n.mean_psd_linear_correlation) >=
                   std::max(e.mean_psd_log_correlation, e.mean_psd_linear_correlation);
-      null_level += n.mean_psd_level_error_mean_db <= e.mean_psd_level_error_mean_db;
-      null_iri += n.mean_iri_mean_abs_error_pct <= e.mean_iri_mean_abs_error_pct;
-      est_r_min = std::min(est_r_min, e.mean_time_correlation);
-    }
-    for (const auto& c : r.combinations)
-      null_beats_paper += std::max(c.null_baseline.mean_psd_log_correlation,
+    x.null_level += n.mean_psd_level_error_mean_db <= e.mean_psd_level_error_mean_db;
+    x.null_iri += n.mean_iri_mean_abs_error_pct <= e.mean_iri_mean_abs_error_pct;
+    x.est_r_min = std::min(x.est_r_min, e.mean_time_correlation);
+  }
+  for (const auto& c : r.combinations)
+    x.null_beats_paper += std::max(c.null_baseline.mean_psd_log_correlation,
                                    c.null_baseline.mean_psd_linear_correlation) >=
                           c.combination.paper_psd_correlation;
-    o << "\n- **What the null baseline shows.** A road that is not the test road, only of its "
-         "class, scores PSD r "
-      << F(null_log_min) << "–" << F(null_log_max) << " (log) and " << F(null_lin_min) << "–"
-      << F(null_lin_max) << " (linear), against the estimates' " << F(est_log_min) << "–"
-      << F(est_log_max) << " (log, default network), and meets the "
-      << "paper's PSD r in " << null_beats_paper << " of " << r.combinations.size()
-      << " combinations. Of the " << n_rows << " rows above, the guess scores a PSD r as high as "
-      << "the estimate's in " << null_psd << ", a PSD level error as low in " << null_level
-      << " and an IRI error as low in " << null_iri
-      << ". The PSD correlation measures the spectrum's shape, which every road of a class "
-         "shares (and is blind to its level: the truth at half amplitude scores 1.000); the "
-         "level error and the segment IRI measure the level, which the class fixes too. All "
-         "three reward knowing the road's class, not the road. Only the time-domain r tells an "
-         "estimate from a guess: null |r| ≤ "
-      << F(null_r_max, 2) << ", estimates r ≥ " << F(est_r_min, 2)
-      << ". The paper's PSD r is kept because it is the paper's metric; read it beside the null "
-         "column.\n";
-    const double lo = s.roads.front().band_min_cycle_per_m,
-                 hi = s.roads.front().band_max_cycle_per_m;
-    o << "- **IRI** (ASTM E1926, per 100 m segment, mean absolute error in % of the true "
-         "segment IRI) is computed on the profiles in the study band, "
-      << FormatNumber(lo) << "–" << FormatNumber(hi) << " cycle/m (wavelengths "
-      << FormatNumber(1 / hi) << "–" << FormatNumber(1 / lo)
-      << " m). The golden car responds to wavelengths of about 1.2–30 m, most near 2.4 and 15 m, "
-         "so this IRI is that of the band-limited profile, not the road's: it omits the long "
-         "waves above "
-      << FormatNumber(1 / lo) << " m and the short ones below " << FormatNumber(1 / hi)
-      << " m, and is comparable only between profiles limited to the same band.\n\n";
-  }
+  return x;
+}
 
-  // The vehicle model's sensitivity: the other reading of the rear spring and dampers.
-  if (!s.sensitivity_vehicle_file.empty()) {
-    o << "## Sensitivity to the vehicle model\n\n";
-    if (r.sensitivity.empty()) {
-      o << "The sensitivity row was " << r.sensitivity_note << ".\n\n";
-    } else {
-      const CombinationResult& c = r.sensitivity.front();
-      const CombinationResult* base = nullptr;
-      for (const auto& b : r.combinations)
-        if (b.combination.id == c.combination.id) base = &b;
-      o << "Combination " << c.combination.id << " again, its training and test runs simulated "
-        << "with `" << s.sensitivity_vehicle_file
-        << "` (the other reading of the jeep's rear spring and dampers) instead of "
-        << r.vehicle_description << ", trained and scored the same way (default network):\n\n";
-      o << "| vehicle | r (mean of 4) | r left front | PSD r log | PSD r lin | PSD level error dB "
-           "(mean) | est. class | IRI error | tyres airborne (test road) |\n";
-      o << "|---|---|---|---|---|---|---|---|---|\n";
-      auto line = [&](const CombinationResult& x, const std::string& name, double air) {
-        o << "| " << name << " | " << F(x.mean_time_correlation) << " | "
-          << F(x.wheels[0].time_correlation) << " | " << F(x.mean_psd_log_correlation) << " | "
-          << F(x.mean_psd_linear_correlation) << " | "
-          << F(x.scores.mean_psd_level_error_mean_db, 1) << " | " << Classes(x, true) << " | "
-          << F(x.scores.mean_iri_mean_abs_error_pct, 0) << " % | " << F(100 * air, 1) << " % |\n";
-      };
-      auto airborne = [&](const std::vector<RoadRunSummary>& v) {
-        for (const auto& rs : v)
-          if (rs.name == c.combination.test_road) return rs.airborne_fraction;
-        return std::nan("");
-      };
-      if (base != nullptr) line(*base, base->vehicle + " (the study's)", airborne(r.roads));
-      line(c, c.vehicle, airborne(r.sensitivity_roads));
-      if (base != nullptr)
-        o << "\nThe other reading changes the closed-loop r of combination " << c.combination.id
-          << " by " << (c.mean_time_correlation >= base->mean_time_correlation ? "+" : "")
-          << F(c.mean_time_correlation - base->mean_time_correlation)
-          << ": the study's conclusions "
-          << (std::abs(c.mean_time_correlation - base->mean_time_correlation) < 0.05
-                  ? "do not hinge on the reading"
-                  : "depend on the reading; compare both")
-          << ".\n\n";
-    }
-  }
+// What the null baseline shows: the PSD scores reward knowing the class.
+void WriteNullBaselineFindings(std::ostream& o, const StudyResult& r,
+                               const NullBaselineSummary& x) {
+  o << "\n- **What the null baseline shows.** A road that is not the test road, only of its "
+       "class, scores PSD r "
+    << F(x.null_log_min) << "–" << F(x.null_log_max) << " (log) and " << F(x.null_lin_min) << "–"
+    << F(x.null_lin_max) << " (linear), against the estimates' " << F(x.est_log_min) << "–"
+    << F(x.est_log_max) << " (log, default network), and meets the "
+    << "paper's PSD r in " << x.null_beats_paper << " of " << r.combinations.size()
+    << " combinations. Of the " << x.n_rows << " rows above, the guess scores a PSD r as high as "
+    << "the estimate's in " << x.null_psd << ", a PSD level error as low in " << x.null_level
+    << " and an IRI error as low in " << x.null_iri
+    << ". The PSD correlation measures the spectrum's shape, which every road of a class "
+       "shares (and is blind to its level: the truth at half amplitude scores 1.000); the "
+       "level error and the segment IRI measure the level, which the class fixes too. All "
+       "three reward knowing the road's class, not the road. Only the time-domain r tells an "
+       "estimate from a guess: null |r| ≤ "
+    << F(x.null_r_max, 2) << ", estimates r ≥ " << F(x.est_r_min, 2)
+    << ". The paper's PSD r is kept because it is the paper's metric; read it beside the null "
+       "column.\n";
+}
 
-  // Why, from this run's own numbers.
-  o << "### Where roadprof misses, and why\n\n";
+// Why the study's IRI is that of the band-limited profile.
+void WriteBandLimitedIri(std::ostream& o, const StudyResult& r) {
+  const StudyDefinition& s = r.study;
+  const double lo = s.roads.front().band_min_cycle_per_m, hi = s.roads.front().band_max_cycle_per_m;
+  o << "- **IRI** (ASTM E1926, per 100 m segment, mean absolute error in % of the true "
+       "segment IRI) is computed on the profiles in the study band, "
+    << FormatNumber(lo) << "–" << FormatNumber(hi) << " cycle/m (wavelengths "
+    << FormatNumber(1 / hi) << "–" << FormatNumber(1 / lo)
+    << " m). The golden car responds to wavelengths of about 1.2–30 m, most near 2.4 and 15 m, "
+       "so this IRI is that of the band-limited profile, not the road's: it omits the long "
+       "waves above "
+    << FormatNumber(1 / lo) << " m and the short ones below " << FormatNumber(1 / hi)
+    << " m, and is comparable only between profiles limited to the same band.\n\n";
+}
+
+// The null baseline section: an independent road of the test road's class
+// scored as if it were the estimate, and the scores it does not fool.
+void WriteNullBaseline(std::ostream& o, const StudyResult& r) {
+  const std::vector<const CombinationResult*> rows = NullBaselineRows(r);
+  WriteNullBaselineTable(o, rows);
+  WriteNullBaselineFindings(o, r, SummarizeNullBaseline(r, rows));
+  WriteBandLimitedIri(o, r);
+}
+
+// The vehicle model's sensitivity: the other reading of the rear spring and
+// dampers.
+void WriteSensitivity(std::ostream& o, const StudyResult& r) {
+  const StudyDefinition& s = r.study;
+  if (s.sensitivity_vehicle_file.empty()) return;
+  o << "## Sensitivity to the vehicle model\n\n";
+  if (r.sensitivity.empty()) {
+    o << "The sensitivity row was " << r.sensitivity_note << ".\n\n";
+  } else {
+    const CombinationResult& c = r.sensitivity.front();
+    const CombinationResult* base = nullptr;
+    for (const auto& b : r.combinations)
+      if (b.combination.id == c.combination.id) base = &b;
+    o << "Combination " << c.combination.id << " again, its training and test runs simulated "
+      << "with `" << s.sensitivity_vehicle_file
+      << "` (the other reading of the jeep's rear spring and dampers) instead of "
+      << r.vehicle_description << ", trained and scored the same way (default network):\n\n";
+    o << "| vehicle | r (mean of 4) | r left front | PSD r log | PSD r lin | PSD level error dB "
+         "(mean) | est. class | IRI error | tyres airborne (test road) |\n";
+    o << "|---|---|---|---|---|---|---|---|---|\n";
+    auto line = [&](const CombinationResult& x, const std::string& name, double air) {
+      o << "| " << name << " | " << F(x.mean_time_correlation) << " | "
+        << F(x.wheels[0].time_correlation) << " | " << F(x.mean_psd_log_correlation) << " | "
+        << F(x.mean_psd_linear_correlation) << " | " << F(x.scores.mean_psd_level_error_mean_db, 1)
+        << " | " << Classes(x, true) << " | " << F(x.scores.mean_iri_mean_abs_error_pct, 0)
+        << " % | " << F(100 * air, 1) << " % |\n";
+    };
+    auto airborne = [&](const std::vector<RoadRunSummary>& v) {
+      for (const auto& rs : v)
+        if (rs.name == c.combination.test_road) return rs.airborne_fraction;
+      return std::nan("");
+    };
+    if (base != nullptr) line(*base, base->vehicle + " (the study's)", airborne(r.roads));
+    line(c, c.vehicle, airborne(r.sensitivity_roads));
+    if (base != nullptr)
+      o << "\nThe other reading changes the closed-loop r of combination " << c.combination.id
+        << " by " << (c.mean_time_correlation >= base->mean_time_correlation ? "+" : "")
+        << F(c.mean_time_correlation - base->mean_time_correlation) << ": the study's conclusions "
+        << (std::abs(c.mean_time_correlation - base->mean_time_correlation) < 0.05
+                ? "do not hinge on the reading"
+                : "depend on the reading; compare both")
+        << ".\n\n";
+  }
+}
+
+// Where roadprof misses: the wheels leave the road.
+void WriteAirborneMiss(std::ostream& o, const StudyResult& r) {
+  const StudyDefinition& s = r.study;
   double e_air = 0, f_air = 0;
   int ne = 0, nf = 0;
   for (size_t i = 0; i < s.roads.size() && i < r.roads.size(); ++i) {
@@ -576,6 +634,10 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
         << (rf / cf < re / ce ? " (the paper, too, scored F lower)" : "") << ".";
     o << "\n";
   }
+}
+
+// Where roadprof misses: closed loop against the paper's open-loop score.
+void WriteClosedLoopMiss(std::ostream& o, const StudyResult& r) {
   for (const auto& row : r.comparison) {
     if (row.open_loop_mean_time_correlation < -0.5) continue;
     double paper = -1;
@@ -596,6 +658,10 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     o << ". roadprof's headline numbers are all closed loop, with a network whose input "
          "window replaces the feedback.\n";
   }
+}
+
+// Where roadprof misses: the PSD correlation; and the ISO class recovered.
+void WritePsdMiss(std::ostream& o, const StudyResult& r) {
   // PSD misses, with the run's numbers.
   std::string psd_misses;
   int classes_ok = 0;
@@ -617,6 +683,11 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
          "it near the band's ends, where the road has least power relative to the error.";
   o << " The ISO class is recovered in " << classes_ok << " of " << r.combinations.size()
     << " combinations.\n";
+}
+
+// What saw the test roads (only their accelerations).
+void WriteWhatSawTheTestRoads(std::ostream& o, const StudyResult& r) {
+  const StudyDefinition& s = r.study;
   o << "- **What saw the test roads.** The weights and the early stop see only the training "
        "roads (their validation blocks stop training); the test roads enter only through their "
        "accelerations, in closed loop.";
@@ -625,7 +696,19 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
          "development on the default study's roads; `data/studies/paper_new_seeds.toml` reruns "
          "the study on four new roads to show the choice holds (README).";
   o << "\n\n";
+}
 
+// Why, from this run's own numbers.
+void WriteMisses(std::ostream& o, const StudyResult& r) {
+  o << "### Where roadprof misses, and why\n\n";
+  WriteAirborneMiss(o, r);
+  WriteClosedLoopMiss(o, r);
+  WritePsdMiss(o, r);
+  WriteWhatSawTheTestRoads(o, r);
+}
+
+// The figures of each combination and the training curves.
+void WriteFigureSection(std::ostream& o, const StudyResult& r) {
   o << "## Figures\n\n";
   for (const auto& c : r.combinations) {
     const std::string id = std::to_string(c.combination.id);
@@ -636,29 +719,36 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     o << "Training: " << BriefWithoutTime(c.training) << "\n\n";
   }
   o << "### Training curves\n\n![training curves](figures/training_curves.png)\n\n";
-  if (!r.comparison.empty()) {
-    o << "## Trainers and the paper's own network (combination " << r.comparison[0].combination
-      << ")\n\n";
-    o << "The paper tried three trainers and kept Levenberg–Marquardt; roadprof trains "
-         "combination "
-      << r.comparison[0].combination
-      << " with each. The last row is the paper's exact network (inputs 0:2, feedback 1:2), "
-         "trained the paper's way (open loop) and scored honestly in closed loop; its open-loop "
-         "score, with the *true* past profiles fed back, is shown only as a diagnostic: a "
-         "vehicle in use cannot run it.\n\n";
-    o << "| network | inputs | feedback | r closed loop (mean of 4) | r left front | PSD r log | "
-         "r open loop (diagnostic) | epochs | stop |\n";
-    o << "|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& row : r.comparison)
-      o << "| " << row.label << " | " << row.input_delays << " | " << row.feedback_delays << " | "
-        << F(row.mean_time_correlation) << " | " << F(row.left_front_time_correlation) << " | "
-        << F(row.mean_psd_log_correlation) << " | "
-        << (row.open_loop_mean_time_correlation >= -0.5 ? F(row.open_loop_mean_time_correlation)
-                                                        : std::string("–"))
-        << " | " << row.training.epochs << " | " << train::TerminationName(row.training.termination)
-        << " |\n";
-    o << "\n![trainer comparison](figures/trainer_comparison.png)\n\n";
-  }
+}
+
+// The trainers and the paper's own network on one combination.
+void WriteTrainerComparison(std::ostream& o, const StudyResult& r) {
+  if (r.comparison.empty()) return;
+  o << "## Trainers and the paper's own network (combination " << r.comparison[0].combination
+    << ")\n\n";
+  o << "The paper tried three trainers and kept Levenberg–Marquardt; roadprof trains "
+       "combination "
+    << r.comparison[0].combination
+    << " with each. The last row is the paper's exact network (inputs 0:2, feedback 1:2), "
+       "trained the paper's way (open loop) and scored honestly in closed loop; its open-loop "
+       "score, with the *true* past profiles fed back, is shown only as a diagnostic: a "
+       "vehicle in use cannot run it.\n\n";
+  o << "| network | inputs | feedback | r closed loop (mean of 4) | r left front | PSD r log | "
+       "r open loop (diagnostic) | epochs | stop |\n";
+  o << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& row : r.comparison)
+    o << "| " << row.label << " | " << row.input_delays << " | " << row.feedback_delays << " | "
+      << F(row.mean_time_correlation) << " | " << F(row.left_front_time_correlation) << " | "
+      << F(row.mean_psd_log_correlation) << " | "
+      << (row.open_loop_mean_time_correlation >= -0.5 ? F(row.open_loop_mean_time_correlation)
+                                                      : std::string("–"))
+      << " | " << row.training.epochs << " | " << train::TerminationName(row.training.termination)
+      << " |\n";
+  o << "\n![trainer comparison](figures/trainer_comparison.png)\n\n";
+}
+
+// Where the timings are, and the files of the results folder.
+void WriteTimingsAndFiles(std::ostream& o) {
   o << "## Timings\n\nWall-clock times are in `timings.json`, kept out of this report and "
        "of table3.csv / table3.json so that two runs of one study give identical files.\n\n";
   o << "## Files\n\n`table3.csv`, `table3.json` (scores), `roads/` (road CSVs), `runs/` "
@@ -666,6 +756,24 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
        "`estimates/` (closed-loop estimates; `paper_narx_*` by the paper's network, "
        "`sensitivity_*` with the other vehicle), `figures/` (PNG and SVG), `study.toml` (the study "
        "definition, to rerun with `roadprof reproduce --study study.toml`).\n";
+}
+
+}  // namespace
+
+void WriteReport(const StudyResult& r, const std::string& out_dir) {
+  std::ostringstream o;
+  WriteIntro(o, r);
+  WriteRoadsTable(o, r);
+  WriteSetupNotes(o, r);
+  WriteTable3Section(o, r);
+  WritePaperNetworkTable(o, r);
+  WriteKalmanTable(o, r);
+  WriteNullBaseline(o, r);
+  WriteSensitivity(o, r);
+  WriteMisses(o, r);
+  WriteFigureSection(o, r);
+  WriteTrainerComparison(o, r);
+  WriteTimingsAndFiles(o);
   io::WriteFileAtomic(out_dir + "/report.md", o.str());
 }
 
