@@ -47,14 +47,8 @@ std::string BriefWithoutTime(const train::TrainSummary& t) {
 // A number for table3.csv; a score not computed (NaN) is an empty cell.
 std::string Cell(double v) { return std::isfinite(v) ? FormatNumber(v) : std::string(); }
 
-nlohmann::json JsonNumber(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-}
-
-}  // namespace
-
-std::string Table3Csv(const StudyResult& r) {
-  std::ostringstream o;
+// The comment lines and the header of table3.csv.
+void WriteTable3CsvHeader(std::ostream& o) {
   o << "# roadprof reproduce: the paper's Table 3, closed-loop estimation of test roads the "
        "network never saw\n";
   o << "# network: default = roadprof's NARX (study [network]); paper_narx = the paper's NARX "
@@ -73,53 +67,118 @@ std::string Table3Csv(const StudyResult& r) {
        "iri_estimated_m_per_km,iri_mean_abs_error_pct,null_time_correlation,"
        "null_psd_log_correlation,null_psd_linear_correlation,null_psd_level_error_mean_db,"
        "null_seed,paper_time_correlation,paper_psd_correlation\n";
+}
+
+// One row of table3.csv: a wheel's (or the wheel mean's) scores and those of
+// the null baseline, with the true and estimated class letters.
+void WriteTable3CsvRow(std::ostream& o, const CombinationResult& c, const std::string& wheel,
+                       const WheelScore& w, const WheelScore& n, const std::string& tcl,
+                       const std::string& ecl) {
+  o << c.network << "," << c.vehicle << "," << c.combination.id << ","
+    << Join(c.combination.train_roads, "+") << "," << c.train_classes << ","
+    << c.combination.test_road << "," << c.test_class << "," << wheel << ","
+    << Cell(w.time_correlation) << "," << Cell(w.psd_log_correlation) << ","
+    << Cell(w.psd_linear_correlation) << "," << Cell(w.rms_error_m) << ","
+    << Cell(w.relative_rms_error) << "," << tcl << "," << Cell(w.truth_fit.gd_n0_m3) << "," << ecl
+    << "," << Cell(w.estimate_fit.gd_n0_m3) << "," << Cell(w.psd_level_error_mean_db) << ","
+    << Cell(w.psd_level_error_max_db) << "," << Cell(w.iri_true_m_per_km) << ","
+    << Cell(w.iri_estimate_m_per_km) << "," << Cell(w.iri_mean_abs_error_pct) << ","
+    << Cell(n.time_correlation) << "," << Cell(n.psd_log_correlation) << ","
+    << Cell(n.psd_linear_correlation) << "," << Cell(n.psd_level_error_mean_db) << ","
+    << c.null_seed << "," << Cell(c.combination.paper_time_correlation) << ","
+    << Cell(c.combination.paper_psd_correlation) << "\n";
+}
+
+// The wheel-mean row: means of every score; no class letters of its own.
+WheelScore MeanOf(const WheelScores& s) {
+  WheelScore m;
+  const double k = 1.0 / std::max<size_t>(1, s.wheels.size());
+  for (const auto& w : s.wheels) {
+    m.rms_error_m += k * w.rms_error_m;
+    m.relative_rms_error += k * w.relative_rms_error;
+    m.truth_fit.gd_n0_m3 += k * w.truth_fit.gd_n0_m3;
+    m.estimate_fit.gd_n0_m3 += k * w.estimate_fit.gd_n0_m3;
+  }
+  m.time_correlation = s.mean_time_correlation;
+  m.psd_log_correlation = s.mean_psd_log_correlation;
+  m.psd_linear_correlation = s.mean_psd_linear_correlation;
+  m.psd_level_error_mean_db = s.mean_psd_level_error_mean_db;
+  m.psd_level_error_max_db = s.mean_psd_level_error_max_db;
+  m.iri_true_m_per_km = s.mean_iri_true_m_per_km;
+  m.iri_estimate_m_per_km = s.mean_iri_estimate_m_per_km;
+  m.iri_mean_abs_error_pct = s.mean_iri_mean_abs_error_pct;
+  return m;
+}
+
+}  // namespace
+
+std::string Table3Csv(const StudyResult& r) {
+  std::ostringstream o;
+  WriteTable3CsvHeader(o);
   for (const CombinationResult* cp : AllRows(r)) {
     const CombinationResult& c = *cp;
-    auto row = [&](const std::string& wheel, const WheelScore& w, const WheelScore& n,
-                   const std::string& tcl, const std::string& ecl) {
-      o << c.network << "," << c.vehicle << "," << c.combination.id << ","
-        << Join(c.combination.train_roads, "+") << "," << c.train_classes << ","
-        << c.combination.test_road << "," << c.test_class << "," << wheel << ","
-        << Cell(w.time_correlation) << "," << Cell(w.psd_log_correlation) << ","
-        << Cell(w.psd_linear_correlation) << "," << Cell(w.rms_error_m) << ","
-        << Cell(w.relative_rms_error) << "," << tcl << "," << Cell(w.truth_fit.gd_n0_m3) << ","
-        << ecl << "," << Cell(w.estimate_fit.gd_n0_m3) << "," << Cell(w.psd_level_error_mean_db)
-        << "," << Cell(w.psd_level_error_max_db) << "," << Cell(w.iri_true_m_per_km) << ","
-        << Cell(w.iri_estimate_m_per_km) << "," << Cell(w.iri_mean_abs_error_pct) << ","
-        << Cell(n.time_correlation) << "," << Cell(n.psd_log_correlation) << ","
-        << Cell(n.psd_linear_correlation) << "," << Cell(n.psd_level_error_mean_db) << ","
-        << c.null_seed << "," << Cell(c.combination.paper_time_correlation) << ","
-        << Cell(c.combination.paper_psd_correlation) << "\n";
-    };
     for (size_t k = 0; k < c.wheels.size(); ++k) {
       const WheelScore& w = c.wheels[k];
-      row(w.wheel, w, c.null_baseline.wheels.at(k), std::string(1, w.truth_fit.road_class),
-          std::string(1, w.estimate_fit.road_class));
+      WriteTable3CsvRow(o, c, w.wheel, w, c.null_baseline.wheels.at(k),
+                        std::string(1, w.truth_fit.road_class),
+                        std::string(1, w.estimate_fit.road_class));
     }
-    // The wheel-mean row: means of every score; no class letters of its own.
-    auto mean_of = [](const WheelScores& s) {
-      WheelScore m;
-      const double k = 1.0 / std::max<size_t>(1, s.wheels.size());
-      for (const auto& w : s.wheels) {
-        m.rms_error_m += k * w.rms_error_m;
-        m.relative_rms_error += k * w.relative_rms_error;
-        m.truth_fit.gd_n0_m3 += k * w.truth_fit.gd_n0_m3;
-        m.estimate_fit.gd_n0_m3 += k * w.estimate_fit.gd_n0_m3;
-      }
-      m.time_correlation = s.mean_time_correlation;
-      m.psd_log_correlation = s.mean_psd_log_correlation;
-      m.psd_linear_correlation = s.mean_psd_linear_correlation;
-      m.psd_level_error_mean_db = s.mean_psd_level_error_mean_db;
-      m.psd_level_error_max_db = s.mean_psd_level_error_max_db;
-      m.iri_true_m_per_km = s.mean_iri_true_m_per_km;
-      m.iri_estimate_m_per_km = s.mean_iri_estimate_m_per_km;
-      m.iri_mean_abs_error_pct = s.mean_iri_mean_abs_error_pct;
-      return m;
-    };
-    row("mean", mean_of(c.scores), mean_of(c.null_baseline), "", "");
+    WriteTable3CsvRow(o, c, "mean", MeanOf(c.scores), MeanOf(c.null_baseline), "", "");
   }
   return o.str();
 }
+
+namespace {
+
+nlohmann::json TrainingJson(const train::TrainSummary& t) {
+  return nlohmann::json{{"summary", BriefWithoutTime(t)},
+                        {"termination", train::TerminationName(t.termination)},
+                        {"epochs", t.epochs},
+                        {"best_epoch", t.best_epoch},
+                        {"final_train_error", t.final_train_error},
+                        {"best_validation_error", t.best_validation_error},
+                        {"message", t.message}};
+}
+
+// One Table 3 row set of table3.json.
+nlohmann::json CombinationJson(const CombinationResult& c) {
+  nlohmann::json jc;
+  jc["network"] = c.network;
+  jc["vehicle"] = c.vehicle;
+  jc["combination"] = c.combination.id;
+  jc["train_roads"] = c.combination.train_roads;
+  jc["train_classes"] = c.train_classes;
+  jc["test_road"] = c.combination.test_road;
+  jc["test_class"] = c.test_class;
+  jc["algorithm"] = c.algorithm;
+  jc["paper"] = {{"time_correlation", c.combination.paper_time_correlation},
+                 {"psd_correlation", c.combination.paper_psd_correlation}};
+  jc["mean"] = MeansToJson(c.scores);
+  for (const auto& w : c.wheels) jc["wheels"][w.wheel] = ToJson(w);
+  jc["null_baseline"]["seed"] = c.null_seed;
+  jc["null_baseline"]["mean"] = MeansToJson(c.null_baseline);
+  for (const auto& w : c.null_baseline.wheels) jc["null_baseline"]["wheels"][w.wheel] = ToJson(w);
+  jc["training"] = TrainingJson(c.training);
+  if (c.closed_loop_training.epochs > 0)
+    jc["training"]["closed_loop"] = TrainingJson(c.closed_loop_training);
+  return jc;
+}
+
+nlohmann::json ComparisonJson(const ComparisonRow& row) {
+  return {{"label", row.label},
+          {"algorithm", row.algorithm},
+          {"input_delays", row.input_delays},
+          {"feedback_delays", row.feedback_delays},
+          {"open_loop_mean_time_correlation", row.open_loop_mean_time_correlation},
+          {"combination", row.combination},
+          {"mean_time_correlation", row.mean_time_correlation},
+          {"left_front_time_correlation", row.left_front_time_correlation},
+          {"mean_psd_log_correlation", row.mean_psd_log_correlation},
+          {"epochs", row.training.epochs},
+          {"termination", train::TerminationName(row.training.termination)}};
+}
+
+}  // namespace
 
 void WriteTable3(const StudyResult& r, const std::string& out_dir) {
   io::WriteFileAtomic(out_dir + "/table3.csv", Table3Csv(r));
@@ -137,69 +196,15 @@ void WriteTable3(const StudyResult& r, const std::string& out_dir) {
       "length scored as if it were the estimate. Wall-clock times are in timings.json.";
   j["band_cycle_per_m"] = {r.study.roads.front().band_min_cycle_per_m,
                            r.study.roads.front().band_max_cycle_per_m};
-  auto means = [](const WheelScores& s) {
-    return nlohmann::json{{"time_correlation", s.mean_time_correlation},
-                          {"psd_log_correlation", s.mean_psd_log_correlation},
-                          {"psd_linear_correlation", s.mean_psd_linear_correlation},
-                          {"psd_level_error_mean_db", s.mean_psd_level_error_mean_db},
-                          {"psd_level_error_max_db", s.mean_psd_level_error_max_db},
-                          {"iri_true_m_per_km", JsonNumber(s.mean_iri_true_m_per_km)},
-                          {"iri_estimate_m_per_km", JsonNumber(s.mean_iri_estimate_m_per_km)},
-                          {"iri_mean_abs_error_pct", JsonNumber(s.mean_iri_mean_abs_error_pct)}};
-  };
-  auto summary = [](const train::TrainSummary& t) {
-    return nlohmann::json{{"summary", BriefWithoutTime(t)},
-                          {"termination", train::TerminationName(t.termination)},
-                          {"epochs", t.epochs},
-                          {"best_epoch", t.best_epoch},
-                          {"final_train_error", t.final_train_error},
-                          {"best_validation_error", t.best_validation_error},
-                          {"message", t.message}};
-  };
-  auto combination = [&](const CombinationResult& c) {
-    nlohmann::json jc;
-    jc["network"] = c.network;
-    jc["vehicle"] = c.vehicle;
-    jc["combination"] = c.combination.id;
-    jc["train_roads"] = c.combination.train_roads;
-    jc["train_classes"] = c.train_classes;
-    jc["test_road"] = c.combination.test_road;
-    jc["test_class"] = c.test_class;
-    jc["algorithm"] = c.algorithm;
-    jc["paper"] = {{"time_correlation", c.combination.paper_time_correlation},
-                   {"psd_correlation", c.combination.paper_psd_correlation}};
-    jc["mean"] = means(c.scores);
-    for (const auto& w : c.wheels) jc["wheels"][w.wheel] = ToJson(w);
-    jc["null_baseline"]["seed"] = c.null_seed;
-    jc["null_baseline"]["mean"] = means(c.null_baseline);
-    for (const auto& w : c.null_baseline.wheels) jc["null_baseline"]["wheels"][w.wheel] = ToJson(w);
-    jc["training"] = summary(c.training);
-    if (c.closed_loop_training.epochs > 0)
-      jc["training"]["closed_loop"] = summary(c.closed_loop_training);
-    return jc;
-  };
-  for (const auto& c : r.combinations) j["combinations"].push_back(combination(c));
-  for (const auto& c : r.paper_network) j["paper_network"].push_back(combination(c));
+  for (const auto& c : r.combinations) j["combinations"].push_back(CombinationJson(c));
+  for (const auto& c : r.paper_network) j["paper_network"].push_back(CombinationJson(c));
   for (const auto& c : r.kalman) {
-    j["kalman"].push_back(combination(c));
+    j["kalman"].push_back(CombinationJson(c));
     j["kalman"].back()["mean_nis"] = c.kalman_mean_nis;
   }
-  for (const auto& c : r.sensitivity) j["sensitivity"].push_back(combination(c));
+  for (const auto& c : r.sensitivity) j["sensitivity"].push_back(CombinationJson(c));
   if (!r.sensitivity_note.empty()) j["sensitivity_note"] = r.sensitivity_note;
-  for (const auto& row : r.comparison) {
-    j["trainer_comparison"].push_back(
-        {{"label", row.label},
-         {"algorithm", row.algorithm},
-         {"input_delays", row.input_delays},
-         {"feedback_delays", row.feedback_delays},
-         {"open_loop_mean_time_correlation", row.open_loop_mean_time_correlation},
-         {"combination", row.combination},
-         {"mean_time_correlation", row.mean_time_correlation},
-         {"left_front_time_correlation", row.left_front_time_correlation},
-         {"mean_psd_log_correlation", row.mean_psd_log_correlation},
-         {"epochs", row.training.epochs},
-         {"termination", train::TerminationName(row.training.termination)}});
-  }
+  for (const auto& row : r.comparison) j["trainer_comparison"].push_back(ComparisonJson(row));
   io::WriteJsonFile(out_dir + "/table3.json", j);
 }
 
