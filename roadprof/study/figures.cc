@@ -43,6 +43,129 @@ void AddCurves(plot::Axes& ax, const train::TrainSummary& s, const std::string& 
 
 const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
 
+// Time trace: a 40 m window from the middle of the scored record, mm; the
+// paper's network beside the default one when `paper` is given.
+plot::Figure TimeTraceFigure(const CombinationResult& c, const CombinationResult* paper) {
+  const std::string id = std::to_string(c.combination.id);
+  const Eigen::Index n = c.x_m.size();
+  const Eigen::Index len = std::min<Eigen::Index>(n, static_cast<Eigen::Index>(40.0 / c.spacing_m));
+  const Eigen::Index start = (n - len) / 2;
+  plot::Figure fig;
+  char r_fl[32];
+  std::snprintf(r_fl, sizeof r_fl, "%.3f", c.wheels[0].time_correlation);
+  fig.title = "Combination " + id + ": trained on " + c.train_classes + ", tested on " +
+              c.test_class + " (closed loop, r_{fl} = " + r_fl + ")";
+  fig.columns = 1;
+  fig.height_px = 720;
+  for (int w : {0, 1}) {
+    plot::Axes& ax = fig.AddPanel();
+    ax.title = w == 0 ? "Left front wheel track" : "Right front wheel track";
+    ax.x_label = "Distance x (m)";
+    ax.y_label = "Road height (mm)";
+    const Vec x = c.x_m.segment(start, len);
+    auto& t = ax.Add(x, 1e3 * c.truth_m.col(w).segment(start, len), "true profile");
+    t.color = "#222222";
+    t.line_width = 2.0;
+    auto& e = ax.Add(x, 1e3 * c.estimate_m.col(w).segment(start, len),
+                     "estimated (default NARX, closed loop)");
+    e.color = "#d62728";
+    e.dash = 2;
+    e.line_width = 1.8;
+    if (paper != nullptr && paper->estimate_m.rows() == c.estimate_m.rows()) {
+      char r_p[32];
+      std::snprintf(r_p, sizeof r_p, "%.3f", paper->wheels[w].time_correlation);
+      auto& p = ax.Add(x, 1e3 * paper->estimate_m.col(w).segment(start, len),
+                       std::string("paper's NARX, closed loop (r = ") + r_p + ")");
+      p.color = "#1f77b4";
+      p.dash = 3;
+      p.line_width = 1.4;
+    }
+  }
+  return fig;
+}
+
+// PSDs of the left-front profile with the ISO 8608 bands.
+plot::Figure PsdFigure(const StudyResult& r, const CombinationResult& c,
+                       const CombinationResult* paper) {
+  const std::string id = std::to_string(c.combination.id);
+  signal::WelchOptions wo = ScoreWelchOptions(static_cast<int>(c.x_m.size()), ScoreOptions{});
+  const auto pt = signal::WelchPsd(c.truth_m.col(0), 1.0 / c.spacing_m, wo);
+  const auto pe = signal::WelchPsd(c.estimate_m.col(0), 1.0 / c.spacing_m, wo);
+  plot::Figure fig;
+  fig.width_px = 900;
+  fig.height_px = 680;
+  plot::Axes& ax = plot::AddPsdPanel(fig, "Combination " + id +
+                                              ": PSD of the left-front profile (test road, class " +
+                                              c.test_class + ")");
+  const auto& road = r.study.Road(c.combination.test_road);
+  // Show the band of the road with a factor of 2 of margin each side.
+  std::vector<int> keep;
+  for (Eigen::Index i = 1; i < pt.size(); ++i)
+    if (pt.frequency[i] >= road.band_min_cycle_per_m / 2 &&
+        pt.frequency[i] <= road.band_max_cycle_per_m * 2)
+      keep.push_back(static_cast<int>(i));
+  Vec f(keep.size()), gt(keep.size()), ge(keep.size());
+  for (size_t k = 0; k < keep.size(); ++k) {
+    f[k] = pt.frequency[keep[k]];
+    gt[k] = pt.density[keep[k]];
+    ge[k] = std::max(pe.density[keep[k]], 1e-16);
+  }
+  auto& a = ax.Add(f, gt, "true profile");
+  a.color = "#222222";
+  a.line_width = 2.0;
+  auto& b = ax.Add(f, ge, "estimated (default NARX, closed loop)");
+  b.color = "#d62728";
+  b.dash = 2;
+  if (paper != nullptr && paper->estimate_m.rows() == c.estimate_m.rows()) {
+    const auto pp = signal::WelchPsd(paper->estimate_m.col(0), 1.0 / c.spacing_m, wo);
+    Vec gp(keep.size());
+    for (size_t k = 0; k < keep.size(); ++k) gp[k] = std::max(pp.density[keep[k]], 1e-16);
+    auto& p = ax.Add(f, gp, "paper's NARX (closed loop)");
+    p.color = "#1f77b4";
+    p.dash = 3;
+  }
+  ax.x_range = std::make_pair(road.band_min_cycle_per_m / 2, road.band_max_cycle_per_m * 2);
+  ax.y_range = std::make_pair(1e-8, 1e-1);
+  plot::AddIsoClassBands(ax);
+  return fig;
+}
+
+// Training curves, one panel per combination.
+plot::Figure TrainingCurvesFigure(const StudyResult& r) {
+  plot::Figure fig;
+  fig.title = "Training curves (" + r.study.network.algorithm +
+              ", open-loop mean squared error in scaled units)";
+  fig.columns = 2;
+  fig.height_px = 300 * static_cast<int>((r.combinations.size() + 1) / 2);
+  fig.width_px = 1100;
+  for (const auto& c : r.combinations) {
+    plot::Axes& ax = fig.AddPanel();
+    ax.title =
+        "Combination " + std::to_string(c.combination.id) + " (trained on " + c.train_classes + ")";
+    ax.x_label = "Epoch";
+    ax.y_label = "MSE (scaled)";
+    ax.y_scale = plot::Scale::kLog;
+    AddCurves(ax, c.training, "", kPalette[0]);
+  }
+  return fig;
+}
+
+plot::Figure TrainerComparisonFigure(const StudyResult& r) {
+  plot::Figure fig;
+  fig.title = "Trainers and the paper's network on combination " +
+              std::to_string(r.comparison[0].combination);
+  fig.width_px = 900;
+  fig.height_px = 560;
+  plot::Axes& ax = fig.AddPanel();
+  ax.x_label = "Epoch";
+  ax.y_label = "MSE (scaled)";
+  ax.y_scale = plot::Scale::kLog;
+  int k = 0;
+  for (const auto& row : r.comparison)
+    AddCurves(ax, row.training, plot::Literal(row.label) + " ", kPalette[k++ % 6]);
+  return fig;
+}
+
 }  // namespace
 
 std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& out_dir) {
@@ -52,123 +175,12 @@ std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& o
     // The paper's network on the same combination, when the study trains it.
     const CombinationResult* paper = ci < r.paper_network.size() ? &r.paper_network[ci] : nullptr;
     const std::string id = std::to_string(c.combination.id);
-    // Time trace: a 40 m window from the middle of the scored record, mm.
-    {
-      const Eigen::Index n = c.x_m.size();
-      const Eigen::Index len =
-          std::min<Eigen::Index>(n, static_cast<Eigen::Index>(40.0 / c.spacing_m));
-      const Eigen::Index start = (n - len) / 2;
-      plot::Figure fig;
-      char r_fl[32];
-      std::snprintf(r_fl, sizeof r_fl, "%.3f", c.wheels[0].time_correlation);
-      fig.title = "Combination " + id + ": trained on " + c.train_classes + ", tested on " +
-                  c.test_class + " (closed loop, r_{fl} = " + r_fl + ")";
-      fig.columns = 1;
-      fig.height_px = 720;
-      for (int w : {0, 1}) {
-        plot::Axes& ax = fig.AddPanel();
-        ax.title = w == 0 ? "Left front wheel track" : "Right front wheel track";
-        ax.x_label = "Distance x (m)";
-        ax.y_label = "Road height (mm)";
-        const Vec x = c.x_m.segment(start, len);
-        auto& t = ax.Add(x, 1e3 * c.truth_m.col(w).segment(start, len), "true profile");
-        t.color = "#222222";
-        t.line_width = 2.0;
-        auto& e = ax.Add(x, 1e3 * c.estimate_m.col(w).segment(start, len),
-                         "estimated (default NARX, closed loop)");
-        e.color = "#d62728";
-        e.dash = 2;
-        e.line_width = 1.8;
-        if (paper != nullptr && paper->estimate_m.rows() == c.estimate_m.rows()) {
-          char r_p[32];
-          std::snprintf(r_p, sizeof r_p, "%.3f", paper->wheels[w].time_correlation);
-          auto& p = ax.Add(x, 1e3 * paper->estimate_m.col(w).segment(start, len),
-                           std::string("paper's NARX, closed loop (r = ") + r_p + ")");
-          p.color = "#1f77b4";
-          p.dash = 3;
-          p.line_width = 1.4;
-        }
-      }
-      Save(fig, out_dir, "combination_" + id + "_time", &stems);
-    }
-    // PSDs of the left-front profile with the ISO 8608 bands.
-    {
-      signal::WelchOptions wo = ScoreWelchOptions(static_cast<int>(c.x_m.size()), ScoreOptions{});
-      const auto pt = signal::WelchPsd(c.truth_m.col(0), 1.0 / c.spacing_m, wo);
-      const auto pe = signal::WelchPsd(c.estimate_m.col(0), 1.0 / c.spacing_m, wo);
-      plot::Figure fig;
-      fig.width_px = 900;
-      fig.height_px = 680;
-      plot::Axes& ax = plot::AddPsdPanel(
-          fig, "Combination " + id + ": PSD of the left-front profile (test road, class " +
-                   c.test_class + ")");
-      const auto& road = r.study.Road(c.combination.test_road);
-      // Show the band of the road with a factor of 2 of margin each side.
-      std::vector<int> keep;
-      for (Eigen::Index i = 1; i < pt.size(); ++i)
-        if (pt.frequency[i] >= road.band_min_cycle_per_m / 2 &&
-            pt.frequency[i] <= road.band_max_cycle_per_m * 2)
-          keep.push_back(static_cast<int>(i));
-      Vec f(keep.size()), gt(keep.size()), ge(keep.size());
-      for (size_t k = 0; k < keep.size(); ++k) {
-        f[k] = pt.frequency[keep[k]];
-        gt[k] = pt.density[keep[k]];
-        ge[k] = std::max(pe.density[keep[k]], 1e-16);
-      }
-      auto& a = ax.Add(f, gt, "true profile");
-      a.color = "#222222";
-      a.line_width = 2.0;
-      auto& b = ax.Add(f, ge, "estimated (default NARX, closed loop)");
-      b.color = "#d62728";
-      b.dash = 2;
-      if (paper != nullptr && paper->estimate_m.rows() == c.estimate_m.rows()) {
-        const auto pp = signal::WelchPsd(paper->estimate_m.col(0), 1.0 / c.spacing_m, wo);
-        Vec gp(keep.size());
-        for (size_t k = 0; k < keep.size(); ++k) gp[k] = std::max(pp.density[keep[k]], 1e-16);
-        auto& p = ax.Add(f, gp, "paper's NARX (closed loop)");
-        p.color = "#1f77b4";
-        p.dash = 3;
-      }
-      ax.x_range = std::make_pair(road.band_min_cycle_per_m / 2, road.band_max_cycle_per_m * 2);
-      ax.y_range = std::make_pair(1e-8, 1e-1);
-      plot::AddIsoClassBands(ax);
-      Save(fig, out_dir, "combination_" + id + "_psd", &stems);
-    }
+    Save(TimeTraceFigure(c, paper), out_dir, "combination_" + id + "_time", &stems);
+    Save(PsdFigure(r, c, paper), out_dir, "combination_" + id + "_psd", &stems);
   }
-  // Training curves, one panel per combination.
-  {
-    plot::Figure fig;
-    fig.title = "Training curves (" + r.study.network.algorithm +
-                ", open-loop mean squared error in scaled units)";
-    fig.columns = 2;
-    fig.height_px = 300 * static_cast<int>((r.combinations.size() + 1) / 2);
-    fig.width_px = 1100;
-    for (const auto& c : r.combinations) {
-      plot::Axes& ax = fig.AddPanel();
-      ax.title = "Combination " + std::to_string(c.combination.id) + " (trained on " +
-                 c.train_classes + ")";
-      ax.x_label = "Epoch";
-      ax.y_label = "MSE (scaled)";
-      ax.y_scale = plot::Scale::kLog;
-      AddCurves(ax, c.training, "", kPalette[0]);
-    }
-    Save(fig, out_dir, "training_curves", &stems);
-  }
-  if (!r.comparison.empty()) {
-    plot::Figure fig;
-    fig.title = "Trainers and the paper's network on combination " +
-                std::to_string(r.comparison[0].combination);
-    fig.width_px = 900;
-    fig.height_px = 560;
-    plot::Axes& ax = fig.AddPanel();
-    ax.x_label = "Epoch";
-    ax.y_label = "MSE (scaled)";
-    ax.y_scale = plot::Scale::kLog;
-    int k = 0;
-    for (const auto& row : r.comparison)
-      AddCurves(ax, row.training, plot::Literal(row.label) + " ", kPalette[k++ % 6]);
-    Save(fig, out_dir, "trainer_comparison", &stems);
-  }
+  Save(TrainingCurvesFigure(r), out_dir, "training_curves", &stems);
+  if (!r.comparison.empty())
+    Save(TrainerComparisonFigure(r), out_dir, "trainer_comparison", &stems);
   return stems;
 }
 
