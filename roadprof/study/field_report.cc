@@ -136,7 +136,9 @@ std::string ReportMarkdown(const FieldStudyResult& r) {
   return o.str();
 }
 
-void Figures(const FieldStudyResult& r, const std::string& dir) {
+// Estimated against true IRI per segment, both estimators; false (nothing
+// written) when the study scored no whole segment.
+bool WriteIriFigure(const FieldStudyResult& r, const std::string& dir) {
   plot::Figure iri;
   iri.title = "IRI per segment: estimated vs true";
   plot::Axes ax;
@@ -159,7 +161,7 @@ void Figures(const FieldStudyResult& r, const std::string& dir) {
     }
   }
   auto vec = [](const std::vector<double>& v) { return Eigen::Map<const Vec>(v.data(), v.size()); };
-  if (tn.empty()) return;
+  if (tn.empty()) return false;
   Vec line(2);
   line << 0.8 * bottom, 1.25 * top;
   ax.x_range = ax.y_range = std::make_pair(line(0), line(1));
@@ -175,7 +177,11 @@ void Figures(const FieldStudyResult& r, const std::string& dir) {
   iri.panels.push_back(ax);
   plot::SaveFigure(iri, dir + "/figures/field_iri.png");
   plot::SaveFigure(iri, dir + "/figures/field_iri.svg");
+  return true;
+}
 
+// The left-front profile of a few rows, mid-run.
+void WriteProfilesFigure(const FieldStudyResult& r, const std::string& dir) {
   plot::Figure prof;
   prof.title = "Left-front profile in the target band, 60 m mid-run";
   prof.columns = 2;
@@ -203,6 +209,10 @@ void Figures(const FieldStudyResult& r, const std::string& dir) {
     plot::SaveFigure(prof, dir + "/figures/field_profiles.png");
     plot::SaveFigure(prof, dir + "/figures/field_profiles.svg");
   }
+}
+
+void Figures(const FieldStudyResult& r, const std::string& dir) {
+  if (WriteIriFigure(r, dir)) WriteProfilesFigure(r, dir);
 }
 
 }  // namespace

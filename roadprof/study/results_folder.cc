@@ -22,6 +22,35 @@ bool IsResultsFolder(const fs::path& p) {
          fs::exists(p / "study.toml");
 }
 
+// Takes the exclusive lock of `lock_path` (created if absent) and returns
+// its descriptor; retries if the lock file was replaced between open and
+// flock (a finishing run unlinks it while holding the lock).
+int AcquireLock(const std::string& lock_path, const std::string& target, const std::string& field) {
+  auto fail = [&](const std::string& why) { throw InputError({"", 0, field}, why); };
+  int lock_fd = -1;
+  for (int attempt = 0; attempt < 100 && lock_fd < 0; ++attempt) {
+    const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) fail("cannot create the lock file " + lock_path + ": " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int e = errno;
+      ::close(fd);
+      if (e == EWOULDBLOCK)
+        fail("'" + target + "' is being written by another roadprof reproduce (it holds " +
+             lock_path + "); wait for it to finish or choose another folder");
+      fail("cannot lock " + lock_path + ": " + std::strerror(e));
+    }
+    struct stat a {
+    }, b{};
+    if (::fstat(fd, &a) == 0 && ::stat(lock_path.c_str(), &b) == 0 && a.st_ino == b.st_ino &&
+        a.st_dev == b.st_dev)
+      lock_fd = fd;
+    else
+      ::close(fd);
+  }
+  if (lock_fd < 0) fail("cannot lock " + lock_path);
+  return lock_fd;
+}
+
 }  // namespace
 
 ResultsFolder::ResultsFolder(std::string target, std::string field)
@@ -38,28 +67,7 @@ ResultsFolder::ResultsFolder(std::string target, std::string field)
   fs::create_directories(parent, ec);
   if (ec) fail("cannot create the folder " + parent.string() + ": " + ec.message());
   lock_path_ = (parent / ("." + name + ".lock")).string();
-  // Lock; retry if the lock file was replaced between open and flock (a
-  // finishing run unlinks it while holding the lock).
-  for (int attempt = 0; attempt < 100 && lock_fd_ < 0; ++attempt) {
-    const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) fail("cannot create the lock file " + lock_path_ + ": " + std::strerror(errno));
-    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      const int e = errno;
-      ::close(fd);
-      if (e == EWOULDBLOCK)
-        fail("'" + target_ + "' is being written by another roadprof reproduce (it holds " +
-             lock_path_ + "); wait for it to finish or choose another folder");
-      fail("cannot lock " + lock_path_ + ": " + std::strerror(e));
-    }
-    struct stat a {
-    }, b{};
-    if (::fstat(fd, &a) == 0 && ::stat(lock_path_.c_str(), &b) == 0 && a.st_ino == b.st_ino &&
-        a.st_dev == b.st_dev)
-      lock_fd_ = fd;
-    else
-      ::close(fd);
-  }
-  if (lock_fd_ < 0) fail("cannot lock " + lock_path_);
+  lock_fd_ = AcquireLock(lock_path_, target_, field_);
   target_ = t.string();
   try {
     if (fs::exists(fs::symlink_status(t))) {
