@@ -37,8 +37,7 @@ std::vector<std::string> SplitNames(const std::string& s) {
   return names;
 }
 
-void SetupPsd(CLI::App& app) {
-  auto a = std::make_shared<PsdArgs>();
+void AddPsdOptions(CLI::App& app, PsdArgs* a) {
   app.add_option("--in", a->in, "input: roadprof CSV, or headerless two-column text 'x z' (m)")
       ->required();
   app.add_option("--column", a->columns,
@@ -68,91 +67,128 @@ void SetupPsd(CLI::App& app) {
                  "frequency range NMIN,NMAX of the figure, cycle/m or Hz; default: all bins");
   app.add_option("--title", a->title,
                  "figure title (gnuplot enhanced text); default: the input file name");
-  app.callback([a] {
-    namespace rs = roadprof::signal;
-    const std::vector<std::string> columns = SplitNames(a->columns);
-    if (columns.empty()) throw roadprof::InputError({"", 0, "--column"}, "no column given");
-    std::vector<roadprof::road::Track> tracks;
-    for (const auto& c : columns) tracks.push_back(roadprof::road::ReadTrack(a->in, c, a->axis));
-    const auto& t0 = tracks.front();
-    rs::WelchOptions w;
-    w.overlap = a->overlap;
-    w.window = rs::ParseWindow(a->window, "--window");
-    w.detrend = rs::ParseDetrend(a->detrend, "--detrend");
-    w.segment_length = a->segment == 0 ? rs::DefaultSegmentLength(t0.values.size()) : a->segment;
-    std::vector<rs::Spectrum> spectra;
-    try {
-      for (const auto& t : tracks) spectra.push_back(rs::WelchPsd(t.values, 1.0 / t.spacing, w));
-    } catch (const roadprof::InputError& e) {
-      const std::string f = e.where().field;
-      throw roadprof::InputError({a->in, 0,
-                                  f == "segment_length" ? "--segment"
-                                  : f == "sample_rate"  ? t0.axis
-                                                        : roadprof::cli::OptionName(f)},
-                                 e.bare_message());
-    }
-    for (size_t i = 0; i < spectra.size(); ++i)
-      if (!spectra[i].density.allFinite())
-        throw roadprof::InputError({a->in, 0, tracks[i].column},
-                                   "the PSD overflowed: the column's values are too large");
-    const bool spatial = t0.spatial;
-    std::vector<std::string> names = {spatial ? "n_cpm" : "f_hz"};
-    roadprof::Mat m(spectra[0].size(), 1 + static_cast<long>(spectra.size()));
-    m.col(0) = spectra[0].frequency;
-    for (size_t i = 0; i < spectra.size(); ++i) {
-      names.push_back("psd_" + tracks[i].column);
-      m.col(1 + static_cast<long>(i)) = spectra[i].density;
-    }
-    char info[300];
-    std::snprintf(info, sizeof info,
-                  "roadprof psd of %s: Welch, %s window, segment %d samples (%g %s), overlap %g, "
-                  "detrend %s, %d segments; PSD in %s",
-                  a->in.c_str(), rs::WindowName(w.window).c_str(), w.segment_length,
-                  w.segment_length * t0.spacing, spatial ? "m" : "s", w.overlap,
-                  rs::DetrendName(w.detrend).c_str(), spectra[0].segments,
-                  spatial ? "m^3 for heights in m (u^2 per cycle/m)" : "u^2/Hz");
-    // Figure first: if it fails, no CSV is written either.
-    if (!a->plot.empty()) {
-      roadprof::plot::Figure fig;
-      fig.width_px = 1000;
-      fig.height_px = 700;
-      roadprof::plot::Axes* ax;
-      const std::string title = a->title.empty() ? roadprof::plot::Literal(a->in) : a->title;
-      if (spatial) {
-        ax = &roadprof::plot::AddPsdPanel(fig, title);
-      } else {
-        ax = &fig.AddPanel();
-        ax->title = title;
-        ax->x_label = "Frequency f (Hz)";
-        ax->y_label = "PSD (unit^2/Hz)";
-        ax->x_scale = ax->y_scale = roadprof::plot::Scale::kLog;
-      }
-      if (!a->plot_band.empty())
-        ax->x_range = roadprof::road::ParseBand(a->plot_band, "--plot-band");
-      for (size_t i = 0; i < spectra.size(); ++i) {
-        const long bins = spectra[i].size() - 1;  // drop DC (log axis)
-        ax->Add(spectra[i].frequency.tail(bins), spectra[i].density.tail(bins),
-                roadprof::plot::Literal(tracks[i].column));
-      }
-      if (spatial) roadprof::plot::AddIsoClassBands(*ax);
-      roadprof::plot::SaveFigure(fig, a->plot);
-    }
-    // Messages go to stderr when a result is on stdout.
-    const bool csv_stdout =
-        a->out.empty() ? a->plot.empty() : roadprof::io::ResolveOutput(a->out).to_stdout;
-    const bool plot_stdout = !a->plot.empty() && roadprof::io::ResolveOutput(a->plot).to_stdout;
-    std::FILE* log = csv_stdout || plot_stdout ? stderr : stdout;
-    if (!a->out.empty()) {
-      roadprof::io::WriteCsv(a->out, names, m, {info});
-      std::fprintf(log, "%s\nwrote %s (%lld bins)\n", info, a->out.c_str(),
-                   static_cast<long long>(m.rows()));
-    } else if (a->plot.empty()) {
-      roadprof::io::WriteCsv("-", names, m, {info});
-    } else {
-      std::fprintf(log, "%s\n", info);
-    }
-    if (!a->plot.empty()) std::fprintf(log, "wrote %s\n", a->plot.c_str());
-  });
+}
+
+namespace rs = roadprof::signal;
+
+rs::WelchOptions WelchOptionsOf(const PsdArgs& a, const roadprof::road::Track& t0) {
+  rs::WelchOptions w;
+  w.overlap = a.overlap;
+  w.window = rs::ParseWindow(a.window, "--window");
+  w.detrend = rs::ParseDetrend(a.detrend, "--detrend");
+  w.segment_length = a.segment == 0 ? rs::DefaultSegmentLength(t0.values.size()) : a.segment;
+  return w;
+}
+
+// The PSD of every track; a library field in an error becomes the option.
+std::vector<rs::Spectrum> Spectra(const PsdArgs& a,
+                                  const std::vector<roadprof::road::Track>& tracks,
+                                  const rs::WelchOptions& w) {
+  const auto& t0 = tracks.front();
+  std::vector<rs::Spectrum> spectra;
+  try {
+    for (const auto& t : tracks) spectra.push_back(rs::WelchPsd(t.values, 1.0 / t.spacing, w));
+  } catch (const roadprof::InputError& e) {
+    const std::string f = e.where().field;
+    throw roadprof::InputError({a.in, 0,
+                                f == "segment_length" ? "--segment"
+                                : f == "sample_rate"  ? t0.axis
+                                                      : roadprof::cli::OptionName(f)},
+                               e.bare_message());
+  }
+  for (size_t i = 0; i < spectra.size(); ++i)
+    if (!spectra[i].density.allFinite())
+      throw roadprof::InputError({a.in, 0, tracks[i].column},
+                                 "the PSD overflowed: the column's values are too large");
+  return spectra;
+}
+
+// The comment line of the CSV: how the PSD was estimated.
+std::string InfoLine(const PsdArgs& a, const roadprof::road::Track& t0, const rs::WelchOptions& w,
+                     const rs::Spectrum& s0) {
+  const bool spatial = t0.spatial;
+  char info[300];
+  std::snprintf(info, sizeof info,
+                "roadprof psd of %s: Welch, %s window, segment %d samples (%g %s), overlap %g, "
+                "detrend %s, %d segments; PSD in %s",
+                a.in.c_str(), rs::WindowName(w.window).c_str(), w.segment_length,
+                w.segment_length * t0.spacing, spatial ? "m" : "s", w.overlap,
+                rs::DetrendName(w.detrend).c_str(), s0.segments,
+                spatial ? "m^3 for heights in m (u^2 per cycle/m)" : "u^2/Hz");
+  return info;
+}
+
+// The log-log figure of every spectrum (ISO 8608 bands when spatial).
+void WritePsdFigure(const PsdArgs& a, const std::vector<roadprof::road::Track>& tracks,
+                    const std::vector<rs::Spectrum>& spectra) {
+  const bool spatial = tracks.front().spatial;
+  roadprof::plot::Figure fig;
+  fig.width_px = 1000;
+  fig.height_px = 700;
+  roadprof::plot::Axes* ax;
+  const std::string title = a.title.empty() ? roadprof::plot::Literal(a.in) : a.title;
+  if (spatial) {
+    ax = &roadprof::plot::AddPsdPanel(fig, title);
+  } else {
+    ax = &fig.AddPanel();
+    ax->title = title;
+    ax->x_label = "Frequency f (Hz)";
+    ax->y_label = "PSD (unit^2/Hz)";
+    ax->x_scale = ax->y_scale = roadprof::plot::Scale::kLog;
+  }
+  if (!a.plot_band.empty()) ax->x_range = roadprof::road::ParseBand(a.plot_band, "--plot-band");
+  for (size_t i = 0; i < spectra.size(); ++i) {
+    const long bins = spectra[i].size() - 1;  // drop DC (log axis)
+    ax->Add(spectra[i].frequency.tail(bins), spectra[i].density.tail(bins),
+            roadprof::plot::Literal(tracks[i].column));
+  }
+  if (spatial) roadprof::plot::AddIsoClassBands(*ax);
+  roadprof::plot::SaveFigure(fig, a.plot);
+}
+
+// The CSV (to --out, or to stdout when neither --out nor --plot is given)
+// and the messages, on stderr when a result is on stdout.
+void WritePsdCsv(const PsdArgs& a, const std::vector<std::string>& names, const roadprof::Mat& m,
+                 const std::string& info) {
+  const std::string csv = a.out.empty() && a.plot.empty() ? "-" : a.out;
+  std::FILE* log = roadprof::cli::SummaryStream({csv, a.plot});
+  if (!a.out.empty()) {
+    roadprof::io::WriteCsv(a.out, names, m, {info});
+    std::fprintf(log, "%s\nwrote %s (%lld bins)\n", info.c_str(), a.out.c_str(),
+                 static_cast<long long>(m.rows()));
+  } else if (a.plot.empty()) {
+    roadprof::io::WriteCsv("-", names, m, {info});
+  } else {
+    std::fprintf(log, "%s\n", info.c_str());
+  }
+  if (!a.plot.empty()) std::fprintf(log, "wrote %s\n", a.plot.c_str());
+}
+
+void RunPsd(const PsdArgs& a) {
+  const std::vector<std::string> columns = SplitNames(a.columns);
+  if (columns.empty()) throw roadprof::InputError({"", 0, "--column"}, "no column given");
+  std::vector<roadprof::road::Track> tracks;
+  for (const auto& c : columns) tracks.push_back(roadprof::road::ReadTrack(a.in, c, a.axis));
+  const auto& t0 = tracks.front();
+  const rs::WelchOptions w = WelchOptionsOf(a, t0);
+  const std::vector<rs::Spectrum> spectra = Spectra(a, tracks, w);
+  std::vector<std::string> names = {t0.spatial ? "n_cpm" : "f_hz"};
+  roadprof::Mat m(spectra[0].size(), 1 + static_cast<long>(spectra.size()));
+  m.col(0) = spectra[0].frequency;
+  for (size_t i = 0; i < spectra.size(); ++i) {
+    names.push_back("psd_" + tracks[i].column);
+    m.col(1 + static_cast<long>(i)) = spectra[i].density;
+  }
+  const std::string info = InfoLine(a, t0, w, spectra[0]);
+  // Figure first: if it fails, no CSV is written either.
+  if (!a.plot.empty()) WritePsdFigure(a, tracks, spectra);
+  WritePsdCsv(a, names, m, info);
+}
+
+void SetupPsd(CLI::App& app) {
+  auto a = std::make_shared<PsdArgs>();
+  AddPsdOptions(app, a.get());
+  app.callback([a] { RunPsd(*a); });
 }
 
 }  // namespace
