@@ -35,8 +35,7 @@ nlohmann::json FitJson(const roadprof::road::ClassFit& f) {
           {"rms_log10_residual", f.rms_log10_residual}};
 }
 
-void SetupClassify(CLI::App& app) {
-  auto a = std::make_shared<ClassifyArgs>();
+void AddClassifyOptions(CLI::App& app, ClassifyArgs* a) {
   app.add_option("--in", a->in, "input: road CSV (x_m,...) or two-column text 'x z' (m)")
       ->required();
   app.add_option("--column", a->column, "profile column, m (ignored for two-column text)")
@@ -56,72 +55,101 @@ void SetupClassify(CLI::App& app) {
   app.footer(
       "Input limits: a regular file of at most 256 MiB; heights within +-1e4 m; x within +-1e12 m, "
       "spacing 1e-6..1e4 m.");
-  app.callback([a] {
-    namespace rs = roadprof::signal;
-    namespace rr = roadprof::road;
-    const rr::Track t = rr::ReadTrack(a->in, a->column, "x_m");
-    rs::WelchOptions w;
-    w.overlap = a->overlap;
-    w.window = rs::ParseWindow(a->window, "--window");
-    w.segment_length = a->segment == 0 ? rs::DefaultSegmentLength(t.values.size()) : a->segment;
-    rr::ClassFitOptions fo;
-    std::tie(fo.n_min_cpm, fo.n_max_cpm) = rr::ParseBand(a->band, "--band");
-    roadprof::Require(fo.n_max_cpm <= 0.5 / t.spacing, "--band",
-                      "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
-                          std::to_string(0.5 / t.spacing) + " cycle/m");
-    fo.waviness = a->waviness;
-    rs::Spectrum psd;
-    rr::ClassFit fixed, free;
-    // With the JSON on stdout, the summary goes to stderr.
-    std::FILE* log =
-        !a->json.empty() && roadprof::io::ResolveOutput(a->json).to_stdout ? stderr : stdout;
-    try {
-      psd = rs::WelchPsd(t.values, 1.0 / t.spacing, w);
-      fixed = rr::FitIsoClass(psd, fo);
-      fo.fix_waviness = false;
-      free = rr::FitIsoClass(psd, fo);
-    } catch (const roadprof::InputError& e) {
-      const std::string f = e.where().field;
-      throw roadprof::InputError({a->in, 0,
-                                  f == "segment_length" ? "--segment"
-                                  : f == "sample_rate"  ? t.axis
-                                                        : roadprof::cli::OptionName(f)},
-                                 e.bare_message());
-    }
+}
+
+namespace rs = roadprof::signal;
+namespace rr = roadprof::road;
+
+// A profile's PSD and its two class fits (w fixed and w free).
+struct Classification {
+  rr::Track t;
+  rs::WelchOptions w;
+  rr::ClassFitOptions fo;
+  rs::Spectrum psd;
+  rr::ClassFit fixed, free;
+};
+
+// The Welch and fit options from the command line, checked against the
+// profile's spacing.
+void SetOptions(const ClassifyArgs& a, Classification* c) {
+  c->w.overlap = a.overlap;
+  c->w.window = rs::ParseWindow(a.window, "--window");
+  c->w.segment_length = a.segment == 0 ? rs::DefaultSegmentLength(c->t.values.size()) : a.segment;
+  std::tie(c->fo.n_min_cpm, c->fo.n_max_cpm) = rr::ParseBand(a.band, "--band");
+  roadprof::Require(c->fo.n_max_cpm <= 0.5 / c->t.spacing, "--band",
+                    "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
+                        std::to_string(0.5 / c->t.spacing) + " cycle/m");
+  c->fo.waviness = a.waviness;
+}
+
+// The PSD and both fits; a library field in an error becomes the option.
+void Fit(const ClassifyArgs& a, Classification* c) {
+  try {
+    c->psd = rs::WelchPsd(c->t.values, 1.0 / c->t.spacing, c->w);
+    c->fixed = rr::FitIsoClass(c->psd, c->fo);
+    c->fo.fix_waviness = false;
+    c->free = rr::FitIsoClass(c->psd, c->fo);
+  } catch (const roadprof::InputError& e) {
+    const std::string f = e.where().field;
+    throw roadprof::InputError({a.in, 0,
+                                f == "segment_length" ? "--segment"
+                                : f == "sample_rate"  ? c->t.axis
+                                                      : roadprof::cli::OptionName(f)},
+                               e.bare_message());
+  }
+}
+
+void PrintFits(std::FILE* log, const ClassifyArgs& a, const Classification& c) {
+  std::fprintf(log,
+               "%s, column %s: Welch %s, segment %d samples (%g m), %d segments, band %g..%g "
+               "cycle/m\n",
+               a.in.c_str(), c.t.column.c_str(), rs::WindowName(c.w.window).c_str(),
+               c.w.segment_length, c.w.segment_length * c.t.spacing, c.psd.segments, c.fo.n_min_cpm,
+               c.fo.n_max_cpm);
+  for (const auto& [label, fit] :
+       {std::pair<const char*, const rr::ClassFit&>{"w fixed:", c.fixed}, {"w free: ", c.free}})
     std::fprintf(log,
-                 "%s, column %s: Welch %s, segment %d samples (%g m), %d segments, band %g..%g "
-                 "cycle/m\n",
-                 a->in.c_str(), t.column.c_str(), rs::WindowName(w.window).c_str(),
-                 w.segment_length, w.segment_length * t.spacing, psd.segments, fo.n_min_cpm,
-                 fo.n_max_cpm);
-    std::fprintf(log,
-                 "w fixed: class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
+                 "%s class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
                  "residual %.3f)\n",
-                 fixed.road_class, fixed.gd_n0_m3 * 1e6, fixed.waviness, fixed.bins,
-                 fixed.rms_log10_residual);
-    std::fprintf(log,
-                 "w free:  class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
-                 "residual %.3f)\n",
-                 free.road_class, free.gd_n0_m3 * 1e6, free.waviness, free.bins,
-                 free.rms_log10_residual);
-    if (!a->json.empty()) {
-      nlohmann::json j = {{"format", "roadprof.classify"},
-                          {"format_version", 1},
-                          {"input", a->in},
-                          {"column", t.column},
-                          {"spacing_m", t.spacing},
-                          {"band_cpm", {fo.n_min_cpm, fo.n_max_cpm}},
-                          {"welch",
-                           {{"segment_length", w.segment_length},
-                            {"overlap", w.overlap},
-                            {"window", rs::WindowName(w.window)},
-                            {"segments", psd.segments}}},
-                          {"fixed_waviness", FitJson(fixed)},
-                          {"free_waviness", FitJson(free)}};
-      roadprof::io::WriteJsonFile(a->json, j);
-      std::fprintf(log, "wrote %s\n", a->json.c_str());
-    }
-  });
+                 label, fit.road_class, fit.gd_n0_m3 * 1e6, fit.waviness, fit.bins,
+                 fit.rms_log10_residual);
+}
+
+void WriteClassifyJson(const ClassifyArgs& a, const Classification& c) {
+  nlohmann::json j = {{"format", "roadprof.classify"},
+                      {"format_version", 1},
+                      {"input", a.in},
+                      {"column", c.t.column},
+                      {"spacing_m", c.t.spacing},
+                      {"band_cpm", {c.fo.n_min_cpm, c.fo.n_max_cpm}},
+                      {"welch",
+                       {{"segment_length", c.w.segment_length},
+                        {"overlap", c.w.overlap},
+                        {"window", rs::WindowName(c.w.window)},
+                        {"segments", c.psd.segments}}},
+                      {"fixed_waviness", FitJson(c.fixed)},
+                      {"free_waviness", FitJson(c.free)}};
+  roadprof::io::WriteJsonFile(a.json, j);
+}
+
+void RunClassify(const ClassifyArgs& a) {
+  Classification c;
+  c.t = rr::ReadTrack(a.in, a.column, "x_m");
+  SetOptions(a, &c);
+  // With the JSON on stdout, the summary goes to stderr.
+  std::FILE* log = roadprof::cli::SummaryStream({a.json});
+  Fit(a, &c);
+  PrintFits(log, a, c);
+  if (!a.json.empty()) {
+    WriteClassifyJson(a, c);
+    std::fprintf(log, "wrote %s\n", a.json.c_str());
+  }
+}
+
+void SetupClassify(CLI::App& app) {
+  auto a = std::make_shared<ClassifyArgs>();
+  AddClassifyOptions(app, a.get());
+  app.callback([a] { RunClassify(*a); });
 }
 
 }  // namespace

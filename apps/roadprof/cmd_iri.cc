@@ -25,8 +25,7 @@ struct IriArgs {
   std::string out;
 };
 
-void SetupIri(CLI::App& app) {
-  auto a = std::make_shared<IriArgs>();
+void AddIriOptions(CLI::App& app, IriArgs* a) {
   app.add_option("--in", a->in, "input: two-column text 'x z' (m) or road CSV (x_m,...)")
       ->required();
   app.add_option("--column", a->column, "profile column of a CSV, m (ignored for 'x z' text)")
@@ -47,83 +46,112 @@ void SetupIri(CLI::App& app) {
   app.footer(
       "Input limits: a regular file of at most 256 MiB; heights within +-1e4 m; x within +-1e12 m, "
       "spacing 1e-6..1e4 m.");
-  app.callback([a] {
-    namespace rr = roadprof::road;
-    if (a->method != "auto" && a->method != "astm" && a->method != "exact")
-      throw roadprof::InputError({"", 0, "--method"}, "expected auto, astm or exact, got " +
-                                                          roadprof::QuoteForMessage(a->method));
-    // An evenly spaced profile is read as before; a file that reader refuses
-    // is tried as an unevenly spaced one (x increasing), and if that fails
-    // too, the first reader's error is the one reported.
-    rr::Track t;
-    rr::ProfileSamples samples;
-    bool even = true;
+}
+
+namespace rr = roadprof::road;
+
+// The profile: evenly spaced (a Track) or, if that reader refuses the
+// file, unevenly spaced samples (x increasing); if both fail, the first
+// reader's error is the one reported.
+struct Profile {
+  rr::Track t;
+  rr::ProfileSamples samples;
+  bool even = true;
+};
+
+Profile ReadProfile(const IriArgs& a) {
+  Profile p;
+  try {
+    p.t = rr::ReadTrack(a.in, a.column, "x_m");
+  } catch (const roadprof::InputError& first) {
+    rr::MeasuredRoadOptions mo;
+    mo.columns = {a.column};
+    mo.columns_for_text = false;
     try {
-      t = rr::ReadTrack(a->in, a->column, "x_m");
-    } catch (const roadprof::InputError& first) {
-      rr::MeasuredRoadOptions mo;
-      mo.columns = {a->column};
-      mo.columns_for_text = false;
-      try {
-        samples = rr::ReadProfileSamples(a->in, mo);
-      } catch (const roadprof::InputError&) {
-        throw first;
-      }
-      if (a->method == "astm") throw first;
-      even = false;
-      t.source = a->in;
-      t.column = samples.left_name;
+      p.samples = rr::ReadProfileSamples(a.in, mo);
+    } catch (const roadprof::InputError&) {
+      throw first;
     }
-    rr::IriOptions o;
-    o.segment_m = a->segment_m;
-    o.start_m = a->start_m;
-    o.step_m = a->step_m;
-    const bool exact = !even || a->method == "exact";
-    std::vector<rr::IriSegment> segs;
-    try {
-      o.Validate();
-      if (!exact) {
-        segs = rr::ComputeIri(t.values, t.x0, t.spacing, o);
-      } else if (even) {
-        const roadprof::Vec x =
-            (roadprof::Vec::LinSpaced(t.values.size(), 0.0,
-                                      static_cast<double>(t.values.size() - 1)) *
-             t.spacing)
-                .array() +
-            t.x0;
-        segs = rr::ComputeIriUneven(x, t.values, o);
-      } else {
-        segs = rr::ComputeIriUneven(samples.x_m, samples.left_m, o);
-      }
-    } catch (const roadprof::InputError& e) {
-      const std::string& f = e.where().field;
-      throw roadprof::InputError(
-          {a->in, 0, f == "profile" || f == "spacing" ? t.column : roadprof::cli::OptionName(f)},
-          e.bare_message());
-    }
-    roadprof::Mat m(static_cast<long>(segs.size()), 3);
-    for (size_t i = 0; i < segs.size(); ++i)
-      m.row(static_cast<long>(i)) << segs[i].start_m, segs[i].end_m, segs[i].iri_m_per_km;
-    char info[400];
-    std::snprintf(
-        info, sizeof info,
-        "roadprof iri of %s (%s): ASTM E1926 golden car, 80 km/h, 250 mm moving "
-        "average, %g m segments%s%s",
-        a->in.c_str(), t.column.c_str(), o.segment_m,
-        std::isnan(o.step_m) ? "" : (" every " + roadprof::FormatNumber(o.step_m) + " m").c_str(),
-        !exact ? ", ASTM discrete steps"
-        : even ? ", exact piecewise-linear method"
+    if (a.method == "astm") throw first;
+    p.even = false;
+    p.t.source = a.in;
+    p.t.column = p.samples.left_name;
+  }
+  return p;
+}
+
+// IRI per segment: ASTM discrete steps, or the exact piecewise-linear
+// method; a library field in an error becomes the option or column.
+std::vector<rr::IriSegment> Segments(const IriArgs& a, const Profile& p, bool exact,
+                                     const rr::IriOptions& o) {
+  const rr::Track& t = p.t;
+  try {
+    o.Validate();
+    if (!exact) return rr::ComputeIri(t.values, t.x0, t.spacing, o);
+    if (!p.even) return rr::ComputeIriUneven(p.samples.x_m, p.samples.left_m, o);
+    const roadprof::Vec x =
+        (roadprof::Vec::LinSpaced(t.values.size(), 0.0, static_cast<double>(t.values.size() - 1)) *
+         t.spacing)
+            .array() +
+        t.x0;
+    return rr::ComputeIriUneven(x, t.values, o);
+  } catch (const roadprof::InputError& e) {
+    const std::string& f = e.where().field;
+    throw roadprof::InputError(
+        {a.in, 0, f == "profile" || f == "spacing" ? t.column : roadprof::cli::OptionName(f)},
+        e.bare_message());
+  }
+}
+
+std::string InfoLine(const IriArgs& a, const Profile& p, bool exact, const rr::IriOptions& o) {
+  char info[400];
+  std::snprintf(
+      info, sizeof info,
+      "roadprof iri of %s (%s): ASTM E1926 golden car, 80 km/h, 250 mm moving "
+      "average, %g m segments%s%s",
+      a.in.c_str(), p.t.column.c_str(), o.segment_m,
+      std::isnan(o.step_m) ? "" : (" every " + roadprof::FormatNumber(o.step_m) + " m").c_str(),
+      !exact   ? ", ASTM discrete steps"
+      : p.even ? ", exact piecewise-linear method"
                : ", unevenly spaced: exact piecewise-linear method (Sroubek et al. 2021)");
-    const std::vector<std::string> names = {"start_m", "end_m", "iri_m_per_km"};
-    if (a->out.empty() || roadprof::io::ResolveOutput(a->out).to_stdout) {
-      roadprof::io::WriteCsv("-", names, m, {info});
-    } else {
-      roadprof::io::WriteCsv(a->out, names, m, {info});
-      for (const auto& s : segs)
-        std::printf("%10.2f %10.2f  IRI %.3f m/km\n", s.start_m, s.end_m, s.iri_m_per_km);
-      std::printf("wrote %s\n", a->out.c_str());
-    }
-  });
+  return info;
+}
+
+// The CSV to stdout, or to --out with the segments printed.
+void WriteIriCsv(const IriArgs& a, const std::vector<rr::IriSegment>& segs,
+                 const std::string& info) {
+  roadprof::Mat m(static_cast<long>(segs.size()), 3);
+  for (size_t i = 0; i < segs.size(); ++i)
+    m.row(static_cast<long>(i)) << segs[i].start_m, segs[i].end_m, segs[i].iri_m_per_km;
+  const std::vector<std::string> names = {"start_m", "end_m", "iri_m_per_km"};
+  if (a.out.empty() || roadprof::io::ResolveOutput(a.out).to_stdout) {
+    roadprof::io::WriteCsv("-", names, m, {info});
+  } else {
+    roadprof::io::WriteCsv(a.out, names, m, {info});
+    for (const auto& s : segs)
+      std::printf("%10.2f %10.2f  IRI %.3f m/km\n", s.start_m, s.end_m, s.iri_m_per_km);
+    std::printf("wrote %s\n", a.out.c_str());
+  }
+}
+
+void RunIri(const IriArgs& a) {
+  if (a.method != "auto" && a.method != "astm" && a.method != "exact")
+    throw roadprof::InputError({"", 0, "--method"}, "expected auto, astm or exact, got " +
+                                                        roadprof::QuoteForMessage(a.method));
+  const Profile p = ReadProfile(a);
+  rr::IriOptions o;
+  o.segment_m = a.segment_m;
+  o.start_m = a.start_m;
+  o.step_m = a.step_m;
+  const bool exact = !p.even || a.method == "exact";
+  const std::vector<rr::IriSegment> segs = Segments(a, p, exact, o);
+  WriteIriCsv(a, segs, InfoLine(a, p, exact, o));
+}
+
+void SetupIri(CLI::App& app) {
+  auto a = std::make_shared<IriArgs>();
+  AddIriOptions(app, a.get());
+  app.callback([a] { RunIri(*a); });
 }
 
 }  // namespace
