@@ -41,16 +41,13 @@ bool ParseSpeed(const std::string& text, double& speed) {
   return true;
 }
 
-void RunSimulate(const SimulateArgs& args) {
-  vehicle::Variant variant;
-  const vehicle::VehicleParams params = ApplyVariantOptions(
-      args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle),
-      args.variant, &variant);
-  const road::RoadProfile road = road::ReadRoadCsv(args.road);
+// The simulation options from the command line: the speed a number or a
+// speed profile file (speed_file), checked with the options' names.
+vehicle::SimulationOptions OptionsOf(const SimulateArgs& args, bool* speed_file) {
   vehicle::SimulationOptions options = args.options;
   if (args.has_start) options.start_m = args.start_m;
-  const bool speed_file = !ParseSpeed(args.speed, options.speed_m_per_s);
-  if (speed_file) options.speed_profile = vehicle::ReadSpeedProfileCsv(args.speed);
+  *speed_file = !ParseSpeed(args.speed, options.speed_m_per_s);
+  if (*speed_file) options.speed_profile = vehicle::ReadSpeedProfileCsv(args.speed);
   try {
     options.Validate();
   } catch (const InputError& e) {
@@ -67,19 +64,29 @@ void RunSimulate(const SimulateArgs& args) {
       if (e.where().field == field) throw InputError({"", 0, option}, e.bare_message());
     throw;
   }
-  vehicle::Run run;
+  return options;
+}
+
+// The run; a road or speed profile too short is pointed at by its file
+// and last line.
+vehicle::Run SimulateRun(const SimulateArgs& args, const vehicle::VehicleParams& params,
+                         const road::RoadProfile& road, const vehicle::SimulationOptions& options) {
   try {
-    run = vehicle::Simulate(params, road, options);
+    return vehicle::Simulate(params, road, options);
   } catch (const InputError& e) {
     if (!e.where().file.empty()) throw;
-    // The road or the speed profile is too short: point at its file and
-    // last line.
-    const bool road = e.where().field == "x_m";
-    if (!road && e.where().field != "speed_profile") throw;
-    const std::string& file = road ? args.road : args.speed;
+    const bool is_road = e.where().field == "x_m";
+    if (!is_road && e.where().field != "speed_profile") throw;
+    const std::string& file = is_road ? args.road : args.speed;
     const io::CsvTable t = io::ReadCsv(file);
     throw InputError({file, t.LineOf(t.rows() - 1), "x_m"}, e.bare_message());
   }
+}
+
+// The run file's comment lines: what was simulated, and how.
+std::vector<std::string> RunComments(const SimulateArgs& args, const vehicle::VehicleParams& params,
+                                     const vehicle::SimulationOptions& options, bool speed_file,
+                                     const vehicle::Run& run) {
   auto g = [](double v) {
     std::ostringstream o;
     o << v;
@@ -104,6 +111,19 @@ void RunSimulate(const SimulateArgs& args) {
           g(angular) + ", seed " + std::to_string(options.seed),
       "x_m is the front axle position, speed_m_per_s its speed; the rear wheels are at x_m - " +
           g(params.wheelbase_m) + " m"};
+  return comments;
+}
+
+void RunSimulate(const SimulateArgs& args) {
+  vehicle::Variant variant;
+  const vehicle::VehicleParams params = ApplyVariantOptions(
+      args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle),
+      args.variant, &variant);
+  const road::RoadProfile road = road::ReadRoadCsv(args.road);
+  bool speed_file = false;
+  const vehicle::SimulationOptions options = OptionsOf(args, &speed_file);
+  const vehicle::Run run = SimulateRun(args, params, road, options);
+  const std::vector<std::string> comments = RunComments(args, params, options, speed_file, run);
   vehicle::WriteRunCsv(args.out, run, comments);
   std::fprintf(stderr, "roadprof simulate: %lld samples (%.3f s) at %g Hz -> %s\n",
                static_cast<long long>(run.t_s.size()),
