@@ -1,7 +1,6 @@
 // roadprof evaluate: the study's metrics for any estimate against any truth.
 #include <cmath>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
@@ -84,21 +83,6 @@ void PrintTable(std::FILE* out, const study::WheelScores& ws) {
                  s.iri_estimate_m_per_km, s.iri_mean_abs_error_pct);
 }
 
-nlohmann::json MetricsJson(const EvaluateArgs& a, const study::ScoreOptions& so,
-                           const study::WheelScores& ws) {
-  nlohmann::json j;
-  j["format"] = "roadprof.metrics";
-  j["format_version"] = 1;
-  j["truth"] = a.truth;
-  j["estimate"] = a.estimate;
-  j["band_cycle_per_m"] = {so.band_min_cycle_per_m, so.band_max_cycle_per_m};
-  j["skip_m"] = a.skip_m;
-  j["spacing_m"] = ws.spacing_m;
-  for (const auto& s : ws.wheels) j["wheels"][s.wheel] = study::ToJson(s);
-  j["mean"] = study::MeansToJson(ws);
-  return j;
-}
-
 void Run(const EvaluateArgs& a) {
   const study::ScoreOptions so = ScoreOptionsOf(a);
   const study::EstimateFile est = study::ReadEstimateFile(a.estimate, /*require_x_m=*/true);
@@ -112,7 +96,8 @@ void Run(const EvaluateArgs& a) {
          "accelerations alone");
   // The table is the summary; with --json - the JSON is the data on stdout.
   PrintTable(SummaryStream({a.json}), ws);
-  if (!a.json.empty()) io::WriteJsonFile(a.json, MetricsJson(a, so, ws));
+  if (!a.json.empty())
+    io::WriteJsonFile(a.json, study::MetricsJson(a.truth, a.estimate, so, a.skip_m, ws));
 }
 
 void Setup(CLI::App& app) {

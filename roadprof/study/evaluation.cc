@@ -111,4 +111,19 @@ Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, doubl
   return t;
 }
 
+nlohmann::json MetricsJson(const std::string& truth_path, const std::string& estimate_path,
+                           const ScoreOptions& so, double skip_m, const WheelScores& ws) {
+  nlohmann::json j;
+  j["format"] = "roadprof.metrics";
+  j["format_version"] = 1;
+  j["truth"] = truth_path;
+  j["estimate"] = estimate_path;
+  j["band_cycle_per_m"] = {so.band_min_cycle_per_m, so.band_max_cycle_per_m};
+  j["skip_m"] = skip_m;
+  j["spacing_m"] = ws.spacing_m;
+  for (const auto& s : ws.wheels) j["wheels"][s.wheel] = ToJson(s);
+  j["mean"] = MeansToJson(ws);
+  return j;
+}
+
 }  // namespace roadprof::study

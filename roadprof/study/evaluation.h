@@ -2,11 +2,13 @@
 // Scoring an estimate file against a truth file (`roadprof evaluate`): the
 // true heights under the four wheels at the estimate's rows, from the run
 // file the estimate came from or from a road file.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "roadprof/common/types.h"
 #include "roadprof/study/estimate_file.h"
+#include "roadprof/study/metrics.h"
 
 namespace roadprof::study {
 
@@ -23,5 +25,11 @@ struct Truth {
 //    front wheels and at x - wheelbase_m for the rear ones.
 // The estimate must have x_m for a road file.
 Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, double wheelbase_m);
+
+// The metrics file (`evaluate --json`, format "roadprof.metrics" version
+// 1): the files scored, the band, the skipped transient, the spacing, the
+// scores of each wheel and their means.
+nlohmann::json MetricsJson(const std::string& truth_path, const std::string& estimate_path,
+                           const ScoreOptions& options, double skip_m, const WheelScores& scores);
 
 }  // namespace roadprof::study

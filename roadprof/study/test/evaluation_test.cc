@@ -132,5 +132,24 @@ TEST(EvaluationTest, TruthFromARunFileMustBeTheEstimatesRun) {
   EXPECT_THROW(TruthAt(path, MakeEstimate(n - 1), 2.0), InputError);
 }
 
+TEST(EvaluationTest, MetricsJsonHoldsEveryWheelAndTheMeans) {
+  WheelScores ws;
+  ws.wheels.resize(2);
+  ws.wheels[0].wheel = "fl";
+  ws.wheels[1].wheel = "fr";
+  ws.mean_time_correlation = 0.75;
+  ws.spacing_m = 0.15;
+  ScoreOptions so;
+  so.band_min_cycle_per_m = 0.2;
+  const nlohmann::json j = MetricsJson("run.csv", "est.csv", so, 30, ws);
+  EXPECT_EQ(j["format"], "roadprof.metrics");
+  EXPECT_EQ(j["truth"], "run.csv");
+  EXPECT_EQ(j["band_cycle_per_m"][0], 0.2);
+  EXPECT_EQ(j["skip_m"], 30.0);
+  EXPECT_TRUE(j["wheels"].contains("fr"));
+  EXPECT_EQ(j["mean"]["time_correlation"], 0.75);
+  EXPECT_TRUE(j["mean"]["iri_true_m_per_km"].is_null());  // NaN: not computed
+}
+
 }  // namespace
 }  // namespace roadprof::study
