@@ -15,6 +15,16 @@
 
 namespace roadprof::nn {
 
+std::string DelaysText(const std::vector<int>& d) {
+  if (d.empty()) return "none";
+  const int step = d.size() >= 3 ? d[1] - d[0] : 0;
+  bool even = step > 1;
+  for (size_t i = 1; i < d.size(); ++i) even = even && d[i] - d[i - 1] == step;
+  if (even)
+    return std::to_string(d.front()) + ":" + std::to_string(step) + ":" + std::to_string(d.back());
+  return FormatDelays(d);
+}
+
 void NarxOptions::Validate() const {
   Require(!hidden.empty(), "hidden", "needs at least one hidden layer");
   for (int h : hidden) Require(h >= 1 && h <= 1000, "hidden", "layer sizes must be in [1, 1000]");
@@ -30,10 +40,16 @@ void NarxOptions::Validate() const {
   };
   Require(unique(input_delays), "input_delays", "repeats a delay");
   Require(unique(feedback_delays), "feedback_delays", "repeats a delay");
-  Require(algorithm == "lm" || algorithm == "bfgs" || algorithm == "scg", "algorithm",
-          "must be lm, bfgs or scg");
   Require(epochs >= 1, "epochs", "must be >= 1");
   Require(max_fail >= 1, "max_fail", "must be >= 1");
+  // epochs and max_fail are this struct's: a trainer's own would be ignored.
+  const train::CommonOptions stop;
+  for (const auto& [t, name] : {std::pair<const train::CommonOptions*, const char*>{&lm, "lm"},
+                                {&bfgs, "bfgs"},
+                                {&scg, "scg"}})
+    Require(t->max_epochs == stop.max_epochs && t->max_fail == stop.max_fail,
+            std::string(name) + ".max_epochs",
+            "is set by epochs (and max_fail by max_fail), not by the trainer's options");
   Require(restarts >= 1 && restarts <= 1000, "restarts", "must be in [1, 1000]");
   Require(closed_loop_epochs >= 0, "closed_loop_epochs", "must be >= 0");
   Require(threads >= 0 && threads <= kMaxTrainThreads, "threads",
@@ -150,30 +166,29 @@ NetworkHealth AssessHealth(const MlpShape& shape, const Vec& w, const Mat& z, co
   return h;
 }
 
-NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sample_rate_hz,
-                          const std::vector<std::string>& input_channels,
-                          const std::vector<std::string>& output_channels,
-                          const NarxOptions& options, const NarxEpochCallback& callback) {
-  options.Validate();
-  Require(!sequences.empty(), "data", "no training sequence");
-  Require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0, "sample_rate_hz",
-          "must be positive");
-  const int nu = static_cast<int>(input_channels.size());
-  const int ny = static_cast<int>(output_channels.size());
+namespace {
 
+// The model before training: channels, sorted delays, shape; zero weights.
+NarxModel MakeModel(double sample_rate_hz, const std::vector<std::string>& input_channels,
+                    const std::vector<std::string>& output_channels, const NarxOptions& options) {
   NarxModel model;
   model.input_channels = input_channels;
   model.output_channels = output_channels;
   model.sample_rate_hz = sample_rate_hz;
   model.input_delays = Sorted(options.input_delays);
   model.feedback_delays = Sorted(options.feedback_delays);
-  model.shape = NarxShape(nu, ny, model.input_delays, model.feedback_delays, options.hidden,
-                          options.hidden_activation);
+  model.shape = NarxShape(static_cast<int>(input_channels.size()),
+                          static_cast<int>(output_channels.size()), model.input_delays,
+                          model.feedback_delays, options.hidden, options.hidden_activation);
   RequireChannelNames(input_channels, output_channels);
+  return model;
+}
 
-  // 1. Skip the start-up transient; check sizes.
-  const long skip = std::lround(options.skip_s * sample_rate_hz);
-  std::vector<Mat> us, ys;
+// Step 1: each sequence without its first `skip` samples, its sizes checked.
+void DropTransients(const std::vector<NarxSequence>& sequences, const NarxModel& model, long skip,
+                    std::vector<Mat>* us, std::vector<Mat>* ys) {
+  const int nu = static_cast<int>(model.input_channels.size());
+  const int ny = static_cast<int>(model.output_channels.size());
   for (const auto& s : sequences) {
     if (s.u.cols() != nu || s.y.cols() != ny || s.u.rows() != s.y.rows())
       throw InputError({s.name, 0, ""}, "inputs must be n x " + std::to_string(nu) +
@@ -190,156 +205,195 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
                            std::to_string(model.history()) + ", look-ahead " +
                            std::to_string(model.lookahead()) + "): need at least " +
                            std::to_string(need + skip));
-    us.push_back(s.u.bottomRows(n));
-    ys.push_back(s.y.bottomRows(n));
+    us->push_back(s.u.bottomRows(n));
+    ys->push_back(s.y.bottomRows(n));
   }
-  // 2. Scaling from all the training data.
+}
+
+// Step 2: the [-1, 1] scaling from all the training data.
+void FitScaling(const std::vector<Mat>& us, const std::vector<Mat>& ys, NarxModel* model) {
   std::vector<const Mat*> pu, py;
   for (size_t i = 0; i < us.size(); ++i) {
     pu.push_back(&us[i]);
     py.push_back(&ys[i]);
   }
-  model.input_scaling = MinMaxScaling::Fit(pu);
-  model.output_scaling = MinMaxScaling::Fit(py);
-  model.weights = Vec::Zero(model.shape.num_parameters());
+  model->input_scaling = MinMaxScaling::Fit(pu);
+  model->output_scaling = MinMaxScaling::Fit(py);
+}
 
-  // 3. Division per sequence. The open-loop problems gather their regressor
-  // rows from the scaled sequences a chunk at a time (narx_problem.h): no
-  // samples x regressors matrix, whose 147 columns for the look-ahead
-  // network would be 13 times the data.
-  std::vector<NarxBlock> cl_train, cl_validation, ol_train, ol_validation, ol_test;
-  for (size_t i = 0; i < us.size(); ++i) {
-    const int n = NumUsableSamples(model, us[i].rows());
+struct Blocks {
+  std::vector<NarxBlock> train, validation, test;  // open loop
+  std::vector<NarxBlock> cl_train, cl_validation;  // closed-loop windows (closed_loop_epochs > 0)
+};
+
+// Step 3: the division of each scaled sequence into blocks. The open-loop
+// problems gather their regressor rows from the scaled sequences a chunk at
+// a time (narx_problem.h): no samples x regressors matrix, whose 147 columns
+// for the look-ahead network would be 13 times the data. Frees us and ys.
+Blocks DivideSequences(const NarxModel& model, const NarxOptions& options, double sample_rate_hz,
+                       std::vector<Mat>* us, std::vector<Mat>* ys) {
+  Blocks b;
+  const long win = options.closed_loop_window_s > 0
+                       ? std::max(1L, std::lround(options.closed_loop_window_s * sample_rate_hz))
+                       : std::numeric_limits<int>::max();
+  for (size_t i = 0; i < us->size(); ++i) {
+    const int n = NumUsableSamples(model, (*us)[i].rows());
     const train::SequenceDivision d = train::DivideBlocks(n, options.division);
-    const auto su = std::make_shared<const Mat>(model.input_scaling.ApplyColumns(us[i]));
-    const auto sy = std::make_shared<const Mat>(model.output_scaling.ApplyColumns(ys[i]));
-    us[i] = Mat();  // the scaled copies are all that is used from here on
-    ys[i] = Mat();
-    ol_train.push_back({su, sy, d.train});
-    ol_validation.push_back({su, sy, d.validation});
-    ol_test.push_back({su, sy, d.test});
-    if (options.closed_loop_epochs > 0) {
-      const long win =
-          options.closed_loop_window_s > 0
-              ? std::max(1L, std::lround(options.closed_loop_window_s * sample_rate_hz))
-              : std::numeric_limits<int>::max();
-      for (auto [range, out] :
-           {std::pair{d.train, &cl_train}, std::pair{d.validation, &cl_validation}})
-        for (long b = range.begin; b < range.end; b += win)
-          out->push_back(
-              {su,
-               sy,
-               {static_cast<int>(b), static_cast<int>(std::min<long>(range.end, b + win))}});
-    }
+    const auto su = std::make_shared<const Mat>(model.input_scaling.ApplyColumns((*us)[i]));
+    const auto sy = std::make_shared<const Mat>(model.output_scaling.ApplyColumns((*ys)[i]));
+    (*us)[i] = Mat();  // the scaled copies are all that is used from here on
+    (*ys)[i] = Mat();
+    b.train.push_back({su, sy, d.train});
+    b.validation.push_back({su, sy, d.validation});
+    b.test.push_back({su, sy, d.test});
+    if (options.closed_loop_epochs == 0) continue;
+    for (auto [range, out] :
+         {std::pair{d.train, &b.cl_train}, std::pair{d.validation, &b.cl_validation}})
+      for (long k = range.begin; k < range.end; k += win)
+        out->push_back(
+            {su, sy, {static_cast<int>(k), static_cast<int>(std::min<long>(range.end, k + win))}});
   }
-  const NarxProblemOptions popt{.threads = options.threads};
-  NarxProblem problem(model, std::move(ol_train), popt);
-  NarxProblem validation(model, std::move(ol_validation), popt);
-  NarxProblem test(model, std::move(ol_test), popt);
-  Require(problem.num_samples() > 0, "data", "no training samples after division");
-  const long values = static_cast<long>(problem.num_samples()) * ny;
-  if (values < static_cast<long>(kMinValuesPerWeight) * model.shape.num_parameters())
-    throw InputError(
-        {sequences.size() == 1 ? sequences[0].name : std::string(), 0, "data"},
-        std::to_string(problem.num_samples()) + " training samples" +
-            (skip ? " (after skipping " + std::to_string(skip) + " per file)" : std::string()) +
-            " x " + std::to_string(ny) + " outputs = " + std::to_string(values) +
-            " values are too few for a network of " + std::to_string(model.shape.num_parameters()) +
-            " weights (need at least " + std::to_string(kMinValuesPerWeight) +
-            " per weight): use longer runs, a smaller --skip-s, or fewer delays or neurons");
-  const NarxRegressors health_rows = problem.SampleRows(2000);
-  NarxTrainResult result;
-  result.train_samples = problem.num_samples();
-  result.validation_samples = validation.num_samples();
-  result.test_samples = test.num_samples();
-  train::ValidationFunction vfun;
-  if (validation.num_samples() > 0)
-    vfun = [&](const Vec& w) { return validation.MeanSquaredError(w); };
+  return b;
+}
 
-  const auto Train = [&](train::LeastSquaresProblem& prob, Vec* w,
-                         const train::ValidationFunction& val, const train::EpochCallback& cb,
-                         int epochs) {
-    if (options.algorithm == "lm") {
-      train::LmOptions o = options.lm;
-      o.max_epochs = epochs;
-      o.max_fail = options.max_fail;
-      return train::TrainLevenbergMarquardt(prob, w, o, val, cb);
-    }
-    if (options.algorithm == "bfgs") {
-      train::BfgsOptions o = options.bfgs;
-      o.max_epochs = epochs;
-      o.max_fail = options.max_fail;
-      return train::TrainBfgs(prob, w, o, val, cb);
-    }
-    train::ScgOptions o = options.scg;
+// The least-squares problems of one training and their validation functions.
+struct Problems {
+  Problems(const NarxModel& model, Blocks b, const NarxOptions& options)
+      : train(model, std::move(b.train), {.threads = options.threads}),
+        validation(model, std::move(b.validation), {.threads = options.threads}),
+        test(model, std::move(b.test), {.threads = options.threads}) {
+    if (validation.num_samples() > 0)
+      validate = [this](const Vec& w) { return validation.MeanSquaredError(w); };
+    if (options.closed_loop_epochs == 0) return;
+    cl_train.emplace(model, std::move(b.cl_train));
+    cl_validation.emplace(model, std::move(b.cl_validation));
+    if (cl_validation->num_residuals() > 0)
+      cl_validate = [this](const Vec& w) { return cl_validation->MeanSquaredError(w); };
+  }
+  // The score that picks the best restart: closed-loop validation when
+  // fine-tuned (open-loop validation cannot tell a network that drifts in
+  // closed loop from one that does not), else open-loop validation, else
+  // the train error.
+  double Score(const Vec& w) {
+    if (cl_train) return cl_validate ? cl_validate(w) : cl_train->MeanSquaredError(w);
+    return validate ? validate(w) : train.MeanSquaredError(w);
+  }
+  NarxProblem train, validation, test;
+  std::optional<NarxClosedLoopProblem> cl_train, cl_validation;
+  train::ValidationFunction validate, cl_validate;
+};
+
+void RequireEnoughValues(const NarxProblem& problem, const NarxModel& model,
+                         const std::vector<NarxSequence>& sequences, long skip) {
+  Require(problem.num_samples() > 0, "data", "no training samples after division");
+  const long ny = static_cast<long>(model.output_channels.size());
+  const long values = static_cast<long>(problem.num_samples()) * ny;
+  if (values >= static_cast<long>(kMinValuesPerWeight) * model.shape.num_parameters()) return;
+  throw InputError(
+      {sequences.size() == 1 ? sequences[0].name : std::string(), 0, "data"},
+      std::to_string(problem.num_samples()) + " training samples" +
+          (skip ? " (after skipping " + std::to_string(skip) + " per file)" : std::string()) +
+          " x " + std::to_string(ny) + " outputs = " + std::to_string(values) +
+          " values are too few for a network of " + std::to_string(model.shape.num_parameters()) +
+          " weights (need at least " + std::to_string(kMinValuesPerWeight) +
+          " per weight): use longer runs, a smaller --skip-s, or fewer delays or neurons");
+}
+
+// Runs the chosen trainer for at most `epochs` with the stopping rules of
+// `options` (NarxOptions owns epochs and max_fail).
+train::TrainSummary RunTrainer(const NarxOptions& options, train::LeastSquaresProblem& problem,
+                               Vec* w, const train::ValidationFunction& validation,
+                               const train::EpochCallback& cb, int epochs) {
+  const auto run = [&](auto o, auto trainer) {
     o.max_epochs = epochs;
     o.max_fail = options.max_fail;
-    return train::TrainScg(prob, w, o, val, cb);
+    return trainer(problem, w, o, validation, cb);
   };
-
-  // 5. (inside 4) Closed-loop fine-tuning of every restart; the best on
-  // closed-loop validation is kept, since open-loop validation cannot tell a
-  // network that drifts in closed loop from one that does not.
-  const bool closed = options.closed_loop_epochs > 0;
-  std::optional<NarxClosedLoopProblem> cl, clv;
-  train::ValidationFunction cv;
-  if (closed) {
-    cl.emplace(model, std::move(cl_train));
-    clv.emplace(model, std::move(cl_validation));
-    if (clv->num_residuals() > 0) cv = [&](const Vec& w) { return clv->MeanSquaredError(w); };
+  switch (options.algorithm) {
+    case train::Trainer::kLm:
+      return run(options.lm, train::TrainLevenbergMarquardt);
+    case train::Trainer::kBfgs:
+      return run(options.bfgs, train::TrainBfgs);
+    case train::Trainer::kScg:
+      return run(options.scg, train::TrainScg);
   }
-  // 4. Restarts; a collapsed network is replaced by one more restart.
+  FailCheck("options.algorithm", "not a trainer", __FILE__, __LINE__);
+}
+
+struct Restart {
+  Vec w;
+  train::TrainSummary summary, closed_loop_summary;
+  double score = 0;
+  NetworkHealth health;
+};
+
+// Step 4 (and 5) for restart r: Nguyen-Widrow from seed Derive(seed, r),
+// open-loop training, then the closed-loop fine-tuning if asked for.
+Restart TrainRestart(int r, const NarxModel& model, const NarxOptions& options, Problems& problems,
+                     const NarxRegressors& health_rows, const NarxEpochCallback& callback) {
+  Restart out;
+  Rng rng(Rng::Derive(options.seed, static_cast<std::uint64_t>(r)));
+  InitNguyenWidrow(model.shape, rng, &out.w);
+  if (options.fit_output_layer) FitOutputLayer(model.shape, health_rows, &out.w);
+  train::EpochCallback cb;
+  if (callback) cb = [&, r](const train::EpochReport& e) { return callback(r, e); };
+  out.summary = RunTrainer(options, problems.train, &out.w, problems.validate, cb, options.epochs);
+  if (problems.cl_train) {
+    train::EpochCallback ccb;
+    if (callback) ccb = [&](const train::EpochReport& e) { return callback(-1, e); };
+    out.closed_loop_summary = RunTrainer(options, *problems.cl_train, &out.w, problems.cl_validate,
+                                         ccb, options.closed_loop_epochs);
+  }
+  out.score = problems.Score(out.w);
+  out.health = AssessHealth(model.shape, out.w, health_rows.z, health_rows.t);
+  return out;
+}
+
+// Steps 4-5: restarts until `restarts` healthy ones (a collapsed network is
+// replaced by one more restart, at most kMaxDeadReplacements times); the
+// best healthy one by Problems::Score is kept, else the first collapsed one
+// (flagged). Fills the restarts, summaries and health of *result.
+Vec TrainRestarts(const NarxModel& model, const NarxOptions& options, Problems& problems,
+                  const NarxRegressors& health_rows, const NarxEpochCallback& callback,
+                  NarxTrainResult* result, std::vector<NetworkHealth>* healths) {
   double best = std::numeric_limits<double>::infinity();
   Vec best_w, fallback_w;
-  std::vector<NetworkHealth> healths;
   int healthy_runs = 0;
   for (int r = 0; healthy_runs < options.restarts &&
-                  r < options.restarts + std::min(kMaxDeadReplacements, result.dead_restarts);
+                  r < options.restarts + std::min(kMaxDeadReplacements, result->dead_restarts);
        ++r) {
-    Rng rng(Rng::Derive(options.seed, static_cast<std::uint64_t>(r)));
-    Vec w;
-    InitNguyenWidrow(model.shape, rng, &w);
-    if (options.fit_output_layer) FitOutputLayer(model.shape, health_rows, &w);
-    train::EpochCallback cb;
-    if (callback) cb = [&, r](const train::EpochReport& e) { return callback(r, e); };
-    const train::TrainSummary s = Train(problem, &w, vfun, cb, options.epochs);
-    train::TrainSummary cs;
-    if (closed) {
-      train::EpochCallback ccb;
-      if (callback) ccb = [&](const train::EpochReport& e) { return callback(-1, e); };
-      cs = Train(*cl, &w, cv, ccb, options.closed_loop_epochs);
-    }
-    const double score = closed ? (cv ? cv(w) : cl->MeanSquaredError(w))
-                         : vfun ? validation.MeanSquaredError(w)
-                                : problem.MeanSquaredError(w);
-    const NetworkHealth h = AssessHealth(model.shape, w, health_rows.z, health_rows.t);
-    result.restarts.push_back(s);
-    healths.push_back(h);
-    if (h.dead) {
-      ++result.dead_restarts;
-      if (fallback_w.size() == 0) fallback_w = w;
+    Restart run = TrainRestart(r, model, options, problems, health_rows, callback);
+    result->restarts.push_back(run.summary);
+    healths->push_back(run.health);
+    if (run.health.dead) {
+      ++result->dead_restarts;
+      if (fallback_w.size() == 0) fallback_w = run.w;
       continue;
     }
     ++healthy_runs;
-    if (std::isfinite(score) && (score < best || best_w.size() == 0)) {
-      best = score;
-      best_w = w;
-      result.best_restart = r;
-      result.summary = s;
-      result.closed_loop_summary = cs;
+    if (std::isfinite(run.score) && (run.score < best || best_w.size() == 0)) {
+      best = run.score;
+      best_w = std::move(run.w);
+      result->best_restart = r;
+      result->summary = run.summary;
+      result->closed_loop_summary = run.closed_loop_summary;
     }
   }
   if (best_w.size() == 0) {  // every restart dead or non-finite: keep one, flag it
-    result.healthy = false;
+    result->healthy = false;
     best_w = fallback_w.size() ? fallback_w : Vec::Zero(model.shape.num_parameters());
-    result.summary = result.restarts.front();
-    result.best_restart = 0;
+    result->summary = result->restarts.front();
+    result->best_restart = 0;
   }
-  result.health = AssessHealth(model.shape, best_w, health_rows.z, health_rows.t);
-  result.healthy = result.healthy && !result.health.dead;
-  model.weights = best_w;
-  result.test_error = test.num_samples() > 0 ? test.MeanSquaredError(best_w) : -1.0;
+  result->health = AssessHealth(model.shape, best_w, health_rows.z, health_rows.t);
+  result->healthy = result->healthy && !result->health.dead;
+  return best_w;
+}
 
+// The model file's record of the training.
+nlohmann::json TrainingJson(const NarxTrainResult& result,
+                            const std::vector<NetworkHealth>& healths, const NarxOptions& options,
+                            const std::vector<NarxSequence>& sequences) {
   nlohmann::json restarts = nlohmann::json::array();
   for (size_t i = 0; i < result.restarts.size(); ++i) {
     const auto& s = result.restarts[i];
@@ -349,30 +403,61 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
                         {"best_validation_error", s.best_validation_error},
                         {"health", HealthJson(healths[i])}});
   }
-  model.training = SummaryJson(result.summary);
-  model.training["error_units"] = "mean squared error of outputs scaled to [-1, 1]";
-  model.training["mode"] = "open loop (series-parallel)";
-  model.training["best_restart"] = result.best_restart;
-  model.training["restarts"] = restarts;
-  model.training["seed"] = options.seed;
-  model.training["health"] = HealthJson(result.health);
-  model.training["dead_restarts"] = result.dead_restarts;
-  model.training["skip_s"] = options.skip_s;
-  model.training["division"] = {{"train", options.division.train_ratio},
-                                {"validation", options.division.validation_ratio},
-                                {"test", options.division.test_ratio}};
-  model.training["samples"] = {{"train", result.train_samples},
-                               {"validation", result.validation_samples},
-                               {"test", result.test_samples}};
-  model.training["test_error"] = result.test_error;
+  nlohmann::json t = SummaryJson(result.summary);
+  t["error_units"] = "mean squared error of outputs scaled to [-1, 1]";
+  t["mode"] = "open loop (series-parallel)";
+  t["best_restart"] = result.best_restart;
+  t["restarts"] = restarts;
+  t["seed"] = options.seed;
+  t["health"] = HealthJson(result.health);
+  t["dead_restarts"] = result.dead_restarts;
+  t["skip_s"] = options.skip_s;
+  t["division"] = {{"train", options.division.train_ratio},
+                   {"validation", options.division.validation_ratio},
+                   {"test", options.division.test_ratio}};
+  t["samples"] = {{"train", result.train_samples},
+                  {"validation", result.validation_samples},
+                  {"test", result.test_samples}};
+  t["test_error"] = result.test_error;
   if (options.closed_loop_epochs > 0) {
-    model.training["closed_loop"] = SummaryJson(result.closed_loop_summary);
-    model.training["closed_loop"]["window_s"] = options.closed_loop_window_s;
-    model.training["closed_loop"]["mode"] = "closed loop (parallel) fine-tuning";
+    t["closed_loop"] = SummaryJson(result.closed_loop_summary);
+    t["closed_loop"]["window_s"] = options.closed_loop_window_s;
+    t["closed_loop"]["mode"] = "closed loop (parallel) fine-tuning";
   }
   nlohmann::json names = nlohmann::json::array();
   for (const auto& s : sequences) names.push_back(s.name);
-  model.training["sequences"] = names;
+  t["sequences"] = names;
+  return t;
+}
+
+}  // namespace
+
+NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sample_rate_hz,
+                          const std::vector<std::string>& input_channels,
+                          const std::vector<std::string>& output_channels,
+                          const NarxOptions& options, const NarxEpochCallback& callback) {
+  options.Validate();
+  Require(!sequences.empty(), "data", "no training sequence");
+  Require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0, "sample_rate_hz",
+          "must be positive");
+  NarxModel model = MakeModel(sample_rate_hz, input_channels, output_channels, options);
+  const long skip = std::lround(options.skip_s * sample_rate_hz);
+  std::vector<Mat> us, ys;
+  DropTransients(sequences, model, skip, &us, &ys);
+  FitScaling(us, ys, &model);
+  model.weights = Vec::Zero(model.shape.num_parameters());
+  Problems problems(model, DivideSequences(model, options, sample_rate_hz, &us, &ys), options);
+  RequireEnoughValues(problems.train, model, sequences, skip);
+  const NarxRegressors health_rows = problems.train.SampleRows(2000);
+  NarxTrainResult result;
+  result.train_samples = problems.train.num_samples();
+  result.validation_samples = problems.validation.num_samples();
+  result.test_samples = problems.test.num_samples();
+  std::vector<NetworkHealth> healths;
+  model.weights = TrainRestarts(model, options, problems, health_rows, callback, &result, &healths);
+  result.test_error =
+      result.test_samples > 0 ? problems.test.MeanSquaredError(model.weights) : -1.0;
+  model.training = TrainingJson(result, healths, options, sequences);
   result.model = std::move(model);
   return result;
 }

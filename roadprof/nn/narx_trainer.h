@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/io/fields.h"
+#include "roadprof/nn/delays.h"
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/narx_problem.h"
 #include "roadprof/train/division.h"
@@ -43,17 +45,34 @@ struct NarxSequence {
   Mat y;
 };
 
+// The text form of a delay list in study files and on the command line:
+// "none" for no delays, "first:last" or "first:step:last" for an even run,
+// else nn::FormatDelays's ("1,3,5"). ParseDelays reads each back.
+std::string DelaysText(const std::vector<int>& delays);
+
+// The one owner of the NARX training settings and their defaults
+// (roadprof's: look-ahead inputs -20:2:20, no feedback; study::PaperNetwork()
+// sets the paper's). `roadprof train` fills it from its flags and study files
+// from their [network] tables, both through VisitFields.
 struct NarxOptions {
-  std::vector<int> hidden = {6, 6};  // hidden layer sizes, each >= 1
+  std::vector<int> hidden = {6, 6};  // hidden layer sizes, each in [1, 1000]
   Activation hidden_activation = Activation::kTanh;
-  std::vector<int> input_delays = {0, 1, 2};  // may be negative (look-ahead)
-  std::vector<int> feedback_delays = {1, 2};  // each >= 1
-  std::string algorithm = "lm";               // "lm", "bfgs" or "scg"
-  int epochs = 1000;                          // >= 1, max epochs per restart
-  int max_fail = 6;                           // >= 1, validation rises before stopping
-  int restarts = 1;                           // >= 1
+  // The accelerations 0.1 s before and after each instant at 200 Hz (may be
+  // negative: look-ahead, offline only); no feedback, so that estimation
+  // from accelerations alone cannot drift (docs/train.md).
+  std::vector<int> input_delays = {-20, -18, -16, -14, -12, -10, -8, -6, -4, -2, 0,
+                                   2,   4,   6,   8,   10,  12,  14, 16, 18, 20};
+  std::vector<int> feedback_delays = {};  // each >= 1
+  train::Trainer algorithm = train::Trainer::kLm;
+  // The stopping rules epochs and max_fail are owned here (for whichever
+  // trainer runs); lm, bfgs and scg below own the others (min_grad, goal,
+  // time limit) and must leave their max_epochs and max_fail at the
+  // defaults (Validate refuses otherwise, rather than ignore them).
+  int epochs = 1000;  // >= 1, max epochs per restart (open loop)
+  int max_fail = 6;   // >= 1, validation rises in a row before stopping
+  int restarts = 1;   // in [1, 1000]
   std::uint64_t seed = 1;
-  double skip_s = 0.0;  // >= 0 s dropped at the start of each sequence
+  double skip_s = 0.0;  // in [0, 1e6] s dropped at the start of each sequence
   // After open-loop training, epochs of closed-loop (parallel) fine-tuning
   // with the same algorithm (narx_closed_problem.h); 0 = none (MATLAB's
   // default narxnet workflow). Validation then uses closed-loop runs of the
@@ -77,11 +96,61 @@ struct NarxOptions {
   // such as the study train several networks at once.
   int threads = 1;
   train::DivisionOptions division;  // 0.70 / 0.15 / 0.15
-  // Trainer settings other than epochs and max_fail (which the fields above set).
   train::LmOptions lm;
   train::BfgsOptions bfgs;
   train::ScgOptions scg;
+  // Throws InputError naming the field by its key (VisitFields).
   void Validate() const;
+
+  // Each field read from files or flags, once: key, help with unit, where.
+  // Study files hold the network's own settings; the run-file settings
+  // (skip, division, threads) and the activation are the command line's.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kOnCommandLine;
+    v(FieldInfo{"hidden", "Hidden layer sizes, comma separated", io::kEverywhere, 1, 1000000},
+      hidden);
+    v.Text(FieldInfo{"activation", "Hidden activation: tanh or logistic", kOnCommandLine},
+           hidden_activation, ParseActivation,
+           [](Activation a) { return std::string(ActivationName(a)); });
+    v.Text(FieldInfo{"input_delays",
+                     "Acceleration delays in samples (0:2, 1,3,5; negative = look-ahead, "
+                     "offline only)"},
+           input_delays, ParseDelays, DelaysText);
+    v.Text(FieldInfo{"feedback_delays", "Fed-back profile delays in samples, each >= 1, or 'none'"},
+           feedback_delays, ParseDelays, DelaysText);
+    v.Text(FieldInfo{"algorithm", "Trainer: lm, bfgs or scg"}, algorithm, train::ParseTrainer,
+           [](train::Trainer t) { return std::string(train::TrainerName(t)); });
+    v(FieldInfo{"epochs", "Maximum epochs per restart", io::kEverywhere, 1}, epochs);
+    v(FieldInfo{"max_fail", "Validation rises in a row before stopping", io::kEverywhere, 1},
+      max_fail);
+    v(FieldInfo{"restarts",
+                "Trainings from different seeds; best on validation kept (closed-loop "
+                "validation with --closed-loop-epochs); a collapsed one is replaced by one more",
+                io::kEverywhere, 1},
+      restarts);
+    v(FieldInfo{"seed", "Seed of the Nguyen-Widrow initialisation"}, seed);
+    v(FieldInfo{"skip_s", "Start-up transient dropped from each file, s", kOnCommandLine}, skip_s);
+    v(FieldInfo{"closed_loop_epochs",
+                "Epochs of closed-loop (own outputs fed back) fine-tuning of each restart after "
+                "its open-loop training; 0 = none",
+                io::kEverywhere, 0},
+      closed_loop_epochs);
+    v(FieldInfo{"closed_loop_window_s",
+                "Closed-loop fine-tuning runs windows of this length from true past profiles, s "
+                "(<= 0: whole blocks)"},
+      closed_loop_window_s);
+    v(FieldInfo{"train_ratio", "Train block fraction of each file", kOnCommandLine},
+      division.train_ratio);
+    v(FieldInfo{"validation_ratio", "Validation block fraction", kOnCommandLine},
+      division.validation_ratio);
+    v(FieldInfo{"test_ratio", "Test block fraction", kOnCommandLine}, division.test_ratio);
+    v(FieldInfo{"threads",
+                "Worker threads of the training (the samples' J^T J in slabs; results are "
+                "identical for any count); 0: one per hardware thread",
+                kOnCommandLine},
+      threads);
+  }
 };
 
 // Whether a trained network still responds to its inputs. A collapsed

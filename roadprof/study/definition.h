@@ -9,24 +9,58 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/io/fields.h"
 #include "roadprof/io/toml_file.h"
+#include "roadprof/nn/narx_trainer.h"
 #include "roadprof/road/iso8608.h"
 
 namespace roadprof::study {
 
+// The synthesis of a study road by default: roadprof's synthesis with the
+// paper's band 0.1-1 cycle/m and no class (a road gives "class" or
+// "gd_n0_m3").
+road::SynthesisOptions StudyRoadSynthesis();
+
 struct RoadSpec {
-  std::string name;          // unique, e.g. "road1"; a file name (io::IsSafeName)
-  std::string iso_class;     // "A".."H"; the class's geometric-mean Gd(n0)
-  double gd_n0_m3 = 0.0;     // > 0 overrides the class (m^3); 0: use the class
-  double length_m = 1000.0;  // > wheelbase
-  double spacing_m = 0.05;   // synthesis spacing
-  double band_min_cycle_per_m = 0.1;
-  double band_max_cycle_per_m = 1.0;
-  std::uint64_t seed = 1;
+  std::string name;  // unique, e.g. "road1"; a file name (io::IsSafeName)
+  // Two tracks. Random (Rayleigh) amplitudes by default, as `roadprof road`;
+  // the paper's study keeps fixed ones (road/iso8608.h) so that it stays
+  // reproducible.
+  road::SynthesisOptions synthesis = StudyRoadSynthesis();
   std::string role;  // "training" or "test" (Table 1), informative
-  // Random (Rayleigh) amplitudes by default, as `roadprof road`; the paper's
-  // study keeps fixed ones (road/iso8608.h) so that it stays reproducible.
-  road::Amplitudes amplitudes = road::Amplitudes::kRandom;
+
+  // The [[roads]] keys, in the order study files write them.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    v(FieldInfo{.key = "name", .help = "unique road name", .scope = kInFile, .required = true},
+      name);
+    v(FieldInfo{.key = "class",
+                .help = "ISO 8608 class A..H (its geometric-mean Gd(n0))",
+                .scope = kInFile,
+                .omit_empty = true},
+      synthesis.road_class);
+    v(FieldInfo{.key = "gd_n0_m3",
+                .help = "Gd(n0), m^3, > 0 overrides the class",
+                .scope = kInFile,
+                .omit_empty = true},
+      synthesis.gd_n0_m3);
+    v(FieldInfo{.key = "length_m", .help = "road length, m", .scope = kInFile}, synthesis.length_m);
+    v(FieldInfo{.key = "spacing_m", .help = "synthesis spacing, m", .scope = kInFile},
+      synthesis.spacing_m);
+    v(FieldInfo{.key = "band_min_cycle_per_m", .help = "band, cycle/m", .scope = kInFile},
+      synthesis.n_min_cpm);
+    v(FieldInfo{.key = "band_max_cycle_per_m", .help = "band, cycle/m", .scope = kInFile},
+      synthesis.n_max_cpm);
+    v(FieldInfo{.key = "seed", .help = "synthesis seed", .scope = kInFile}, synthesis.seed);
+    v.Text(FieldInfo{.key = "amplitudes", .help = "random or fixed", .scope = kInFile},
+           synthesis.amplitudes, road::ParseAmplitudes, road::AmplitudesName);
+    v(FieldInfo{.key = "role",
+                .help = "training or test (Table 1)",
+                .scope = kInFile,
+                .omit_empty = true},
+      role);
+  }
 };
 
 struct Combination {
@@ -37,28 +71,18 @@ struct Combination {
   double paper_psd_correlation = -1;
 };
 
-// The network and its trainer. roadprof's default differs from the paper's
-// in its delays only: the paper's NARX (inputs 0:2, feedback 1:2) is
-// trained open loop, and in closed loop -- the only honest way to use it on
-// a vehicle that knows no true profile -- its feedback turns into a near
-// double integrator and drifts (docs/nn.md). roadprof's default feeds back
-// nothing and instead looks at the accelerations 0.1 s either side of the
-// estimated instant (offline estimation can afford the look-ahead); the
-// paper's own configuration is still trained and scored, as a variant.
-struct NetworkSpec {
-  std::vector<int> hidden = {6, 6};
-  std::string input_delays = "-20:2:20";
-  std::string feedback_delays = "none";
-  std::string algorithm = "lm";  // lm | bfgs | scg
-  int epochs = 1000;
-  int max_fail = 6;
-  int restarts = 1;
-  std::uint64_t seed = 1;
-  // After open-loop training, epochs of closed-loop retraining with dynamic
-  // derivatives (MATLAB's closeloop + train; nn/narx_trainer.h); 0: none.
-  int closed_loop_epochs = 0;
-  double closed_loop_window_s = 5.0;  // closed-loop runs cut into windows this long
-};
+// The network and its trainer: nn::NarxOptions, the one owner of its
+// settings and defaults; a study file's [network] table holds the fields of
+// its io::kInFile scope. roadprof's default differs from the paper's in its
+// delays only: the paper's NARX (inputs 0:2, feedback 1:2) is trained open
+// loop, and in closed loop -- the only honest way to use it on a vehicle
+// that knows no true profile -- its feedback turns into a near double
+// integrator and drifts (docs/nn.md). roadprof's default feeds back nothing
+// and instead looks at the accelerations 0.1 s either side of the estimated
+// instant (offline estimation can afford the look-ahead); the paper's own
+// configuration is still trained and scored, as a variant. The study sets
+// skip_s (from skip_m) when it trains.
+using NetworkSpec = nn::NarxOptions;
 
 // Reads a [network]-like table into *n; keys left out keep *n's values;
 // unknown keys and bad values name file:line:key.
@@ -80,7 +104,8 @@ struct StudyDefinition {
   NetworkSpec network;
   std::vector<Combination> combinations;
   // Trainers compared on one combination, as the paper did (LM, BFGS, SCG).
-  std::vector<std::string> compare_algorithms = {"lm", "bfgs", "scg"};
+  std::vector<train::Trainer> compare_algorithms = {train::Trainer::kLm, train::Trainer::kBfgs,
+                                                    train::Trainer::kScg};
   int compare_combination = 1;  // 0: no comparison
   // Also train the paper's exact network (inputs 0:2, feedback 1:2) on that
   // combination and score it in closed loop (and, as a labelled diagnostic,
@@ -106,10 +131,15 @@ struct StudyDefinition {
   // Throws InputError naming the field (and the source, when from a file).
   void Validate() const;
   const RoadSpec& Road(const std::string& name) const;
-};
 
-// The synthesis options of a study road (two tracks).
-road::SynthesisOptions ToSynthesisOptions(const RoadSpec& spec);
+ private:
+  // The steps of Validate.
+  void ValidateRoads() const;
+  void ValidateRun() const;
+  void ValidateNetworks() const;
+  void ValidateCombinations() const;
+  void ValidateComparisons() const;
+};
 
 // The paper's study (Tables 1 and 2) with roadprof's defaults.
 StudyDefinition PaperStudy();

@@ -7,6 +7,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
 #include "roadprof/io/atomic_file.h"
+#include "roadprof/io/fields.h"
 #include "roadprof/io/toml_file.h"
 #include "roadprof/nn/delays.h"
 #include "roadprof/study/field_study.h"
@@ -16,8 +17,8 @@ namespace roadprof::study {
 NetworkSpec FieldNetwork() {
   NetworkSpec n;
   n.hidden = {8};
-  n.input_delays = "-10:5:10";
-  n.feedback_delays = "none";
+  n.input_delays = {-10, -5, 0, 5, 10};
+  n.feedback_delays = {};
   n.epochs = 300;
   n.restarts = 1;
   n.seed = 1;
@@ -244,12 +245,10 @@ std::string FieldStudyToToml(const FieldStudyDefinition& s) {
     << "\nvarying_every = " << c.varying_every
     << "\nnoise_rms_m_per_s2 = " << List(c.noise_rms_m_per_s2) << "\nruns = " << c.runs
     << "\nlength_m = " << FormatNumber(c.length_m, 17) << "\nseed = " << c.seed;
-  const NetworkSpec& n = s.network;
-  o << "\n\n[network]\nhidden = " << List(std::vector<double>(n.hidden.begin(), n.hidden.end()))
-    << "\ninput_delays = \"" << n.input_delays << "\"\nfeedback_delays = \"" << n.feedback_delays
-    << "\"\nalgorithm = \"" << n.algorithm << "\"\nepochs = " << n.epochs
-    << "\nmax_fail = " << n.max_fail << "\nrestarts = " << n.restarts << "\nseed = " << n.seed;
-  o << "\n\n[kalman]\nenabled = " << (s.kalman_rows ? "true" : "false")
+  // The field network has no closed loop: those keys are read, never written.
+  o << "\n\n[network]\n"
+    << io::WriteTomlFields(s.network, io::kInFile, {"closed_loop_epochs", "closed_loop_window_s"});
+  o << "\n[kalman]\nenabled = " << (s.kalman_rows ? "true" : "false")
     << "\nnoise_floor_m_per_s2 = " << FormatNumber(s.kalman_noise_floor_m_per_s2, 17);
   const FieldTestSpec& t = s.test;
   std::vector<std::string> profiles;

@@ -106,8 +106,8 @@ std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& o
       // Show the band of the road with a factor of 2 of margin each side.
       std::vector<int> keep;
       for (Eigen::Index i = 1; i < pt.size(); ++i)
-        if (pt.frequency[i] >= road.band_min_cycle_per_m / 2 &&
-            pt.frequency[i] <= road.band_max_cycle_per_m * 2)
+        if (pt.frequency[i] >= road.synthesis.n_min_cpm / 2 &&
+            pt.frequency[i] <= road.synthesis.n_max_cpm * 2)
           keep.push_back(static_cast<int>(i));
       Vec f(keep.size()), gt(keep.size()), ge(keep.size());
       for (size_t k = 0; k < keep.size(); ++k) {
@@ -129,7 +129,7 @@ std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& o
         p.color = "#1f77b4";
         p.dash = 3;
       }
-      ax.x_range = std::make_pair(road.band_min_cycle_per_m / 2, road.band_max_cycle_per_m * 2);
+      ax.x_range = std::make_pair(road.synthesis.n_min_cpm / 2, road.synthesis.n_max_cpm * 2);
       ax.y_range = std::make_pair(1e-8, 1e-1);
       plot::AddIsoClassBands(ax);
       Save(fig, out_dir, "combination_" + id + "_psd", &stems);
@@ -138,7 +138,7 @@ std::vector<std::string> WriteFigures(const StudyResult& r, const std::string& o
   // Training curves, one panel per combination.
   {
     plot::Figure fig;
-    fig.title = "Training curves (" + r.study.network.algorithm +
+    fig.title = "Training curves (" + std::string(train::TrainerName(r.study.network.algorithm)) +
                 ", open-loop mean squared error in scaled units)";
     fig.columns = 2;
     fig.height_px = 300 * static_cast<int>((r.combinations.size() + 1) / 2);

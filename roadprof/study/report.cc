@@ -135,8 +135,8 @@ void WriteTable3(const StudyResult& r, const std::string& out_dir) {
       "log10(G_est/G_true)| over third-octave bands; iri_*: IRI per 100 m segment of the "
       "band-limited profiles. null_baseline: an independent road of the test road's class and "
       "length scored as if it were the estimate. Wall-clock times are in timings.json.";
-  j["band_cycle_per_m"] = {r.study.roads.front().band_min_cycle_per_m,
-                           r.study.roads.front().band_max_cycle_per_m};
+  j["band_cycle_per_m"] = {r.study.roads.front().synthesis.n_min_cpm,
+                           r.study.roads.front().synthesis.n_max_cpm};
   auto means = [](const WheelScores& s) {
     return nlohmann::json{{"time_correlation", s.mean_time_correlation},
                           {"psd_log_correlation", s.mean_psd_log_correlation},
@@ -277,12 +277,11 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
   o << "| road | ISO class | length (m) | band (cycle/m) | seed | role | RMS height (mm) | "
        "tyres airborne | max wheel acc. (m/s²) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < s.roads.size(); ++i) {
-    const auto& road = s.roads[i];
-    o << "| " << road.name << " | "
-      << (road.gd_n0_m3 > 0 ? "Gd(n0) " + FormatNumber(road.gd_n0_m3) : road.iso_class) << " | "
-      << FormatNumber(road.length_m) << " | " << FormatNumber(road.band_min_cycle_per_m) << "–"
-      << FormatNumber(road.band_max_cycle_per_m) << " | " << road.seed << " | " << road.role
-      << " | ";
+    const auto& road = s.roads[i].synthesis;
+    o << "| " << s.roads[i].name << " | "
+      << (road.gd_n0_m3 > 0 ? "Gd(n0) " + FormatNumber(road.gd_n0_m3) : road.road_class) << " | "
+      << FormatNumber(road.length_m) << " | " << FormatNumber(road.n_min_cpm) << "–"
+      << FormatNumber(road.n_max_cpm) << " | " << road.seed << " | " << s.roads[i].role << " | ";
     if (i < r.roads.size())
       o << F(1e3 * r.roads[i].rms_left_m, 1) << " / " << F(1e3 * r.roads[i].rms_right_m, 1) << " | "
         << F(100 * r.roads[i].airborne_fraction, 1) << " % | "
@@ -303,19 +302,20 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
     << " m of every run, in training and in scoring.\n";
   o << "- Network: NARX, hidden layers ";
   for (size_t i = 0; i < s.network.hidden.size(); ++i) o << (i ? "-" : "") << s.network.hidden[i];
-  o << " tanh, linear output; input delays " << s.network.input_delays << ", feedback delays "
-    << (s.network.feedback_delays.empty() ? "none" : s.network.feedback_delays)
-    << "; trained open loop (series-parallel) by " << s.network.algorithm << ", at most "
-    << s.network.epochs << " epochs, early stop after " << s.network.max_fail
+  o << " tanh, linear output; input delays " << nn::DelaysText(s.network.input_delays)
+    << ", feedback delays " << nn::DelaysText(s.network.feedback_delays)
+    << "; trained open loop (series-parallel) by " << train::TrainerName(s.network.algorithm)
+    << ", at most " << s.network.epochs << " epochs, early stop after " << s.network.max_fail
     << " validation rises (contiguous 70/15/15 blocks per run), " << s.network.restarts
     << " restart(s), seed " << s.network.seed << ".\n";
   if (s.paper_network_rows) {
     const NetworkSpec& p = s.paper_network;
     o << "- The paper's network (rows *paper NARX*): hidden layers ";
     for (size_t i = 0; i < p.hidden.size(); ++i) o << (i ? "-" : "") << p.hidden[i];
-    o << " tanh, input delays " << p.input_delays << ", feedback delays " << p.feedback_delays
-      << ", " << p.algorithm << "; trained as MATLAB users train it: open loop (at most "
-      << p.epochs << " epochs, " << p.restarts << " restart(s), seed " << p.seed
+    o << " tanh, input delays " << nn::DelaysText(p.input_delays) << ", feedback delays "
+      << nn::DelaysText(p.feedback_delays) << ", " << train::TrainerName(p.algorithm)
+      << "; trained as MATLAB users train it: open loop (at most " << p.epochs << " epochs, "
+      << p.restarts << " restart(s), seed " << p.seed
       << "), then the loop closed and retrained with dynamic derivatives for "
       << p.closed_loop_epochs << " epochs (closed-loop runs of "
       << FormatNumber(p.closed_loop_window_s) << " s windows).\n";
@@ -491,8 +491,7 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
       << F(null_r_max, 2) << ", estimates r ≥ " << F(est_r_min, 2)
       << ". The paper's PSD r is kept because it is the paper's metric; read it beside the null "
          "column.\n";
-    const double lo = s.roads.front().band_min_cycle_per_m,
-                 hi = s.roads.front().band_max_cycle_per_m;
+    const double lo = s.roads.front().synthesis.n_min_cpm, hi = s.roads.front().synthesis.n_max_cpm;
     o << "- **IRI** (ASTM E1926, per 100 m segment, mean absolute error in % of the true "
          "segment IRI) is computed on the profiles in the study band, "
       << FormatNumber(lo) << "–" << FormatNumber(hi) << " cycle/m (wavelengths "
@@ -552,8 +551,8 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
   double e_air = 0, f_air = 0;
   int ne = 0, nf = 0;
   for (size_t i = 0; i < s.roads.size() && i < r.roads.size(); ++i) {
-    if (s.roads[i].iso_class == "E") e_air += r.roads[i].airborne_fraction, ++ne;
-    if (s.roads[i].iso_class == "F") f_air += r.roads[i].airborne_fraction, ++nf;
+    if (s.roads[i].synthesis.road_class == "E") e_air += r.roads[i].airborne_fraction, ++ne;
+    if (s.roads[i].synthesis.road_class == "F") f_air += r.roads[i].airborne_fraction, ++nf;
   }
   // Mean closed-loop r of the combinations testing on E and on F roads.
   double re = 0, rf = 0;
@@ -620,7 +619,7 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
   o << "- **What saw the test roads.** The weights and the early stop see only the training "
        "roads (their validation blocks stop training); the test roads enter only through their "
        "accelerations, in closed loop.";
-  if (s.network.input_delays == "-20:2:20" && s.network.feedback_delays == "none")
+  if (nn::DelaysText(s.network.input_delays) == "-20:2:20" && s.network.feedback_delays.empty())
     o << " roadprof's default input window (-20:2:20, no feedback) was chosen during "
          "development on the default study's roads; `data/studies/paper_new_seeds.toml` reruns "
          "the study on four new roads to show the choice holds (README).";

@@ -99,9 +99,9 @@ ComparisonRow MakeRow(const std::string& label, const NetworkSpec& net, const Co
                       const train::TrainSummary& training) {
   ComparisonRow row;
   row.label = label;
-  row.algorithm = net.algorithm;
-  row.input_delays = net.input_delays;
-  row.feedback_delays = net.feedback_delays;
+  row.algorithm = train::TrainerName(net.algorithm);
+  row.input_delays = nn::DelaysText(net.input_delays);
+  row.feedback_delays = nn::DelaysText(net.feedback_delays);
   row.combination = r.combination.id;
   row.mean_time_correlation = r.mean_time_correlation;
   row.left_front_time_correlation = r.wheels[0].time_correlation;
@@ -115,8 +115,8 @@ CombinationResult Score(const StudyDefinition& s, const vehicle::Run& test, cons
                         const Combination& c) {
   const RoadSpec& road = s.Road(c.test_road);
   ScoreOptions so;
-  so.band_min_cycle_per_m = road.band_min_cycle_per_m;
-  so.band_max_cycle_per_m = road.band_max_cycle_per_m;
+  so.band_min_cycle_per_m = road.synthesis.n_min_cpm;
+  so.band_max_cycle_per_m = road.synthesis.n_max_cpm;
   const WheelScores ws = ScoreWheels(test.road, estimate, test.x_m, s.skip_m, so);
   CombinationResult r;
   r.combination = c;
@@ -135,12 +135,13 @@ CombinationResult Score(const StudyDefinition& s, const vehicle::Run& test, cons
 
 std::string ClassesOf(const StudyDefinition& s, const std::vector<std::string>& roads) {
   std::string out;
-  for (const auto& name : roads) out += (out.empty() ? "" : " ") + s.Road(name).iso_class;
+  for (const auto& name : roads)
+    out += (out.empty() ? "" : " ") + s.Road(name).synthesis.road_class;
   return out;
 }
 
 road::RoadProfile SynthesizeSpec(const RoadSpec& spec) {
-  return road::SynthesizeRoad(ToSynthesisOptions(spec));
+  return road::SynthesizeRoad(spec.synthesis);
 }
 
 vehicle::Run Drive(const StudyDefinition& study, const vehicle::VehicleParams& v,
@@ -169,10 +170,10 @@ RoadRunSummary Summarise(const std::string& name, const road::RoadProfile& road,
 // The seed of the null-baseline road of a test road: derived from its seed,
 // and never one of the study's own road seeds.
 std::uint64_t NullSeed(const StudyDefinition& s, const RoadSpec& test) {
-  std::uint64_t seed = Rng::Derive(test.seed, 0x6e756c6cu);  // "null"
+  std::uint64_t seed = Rng::Derive(test.synthesis.seed, 0x6e756c6cu);  // "null"
   auto used = [&](std::uint64_t v) {
     for (const auto& r : s.roads)
-      if (r.seed == v) return true;
+      if (r.synthesis.seed == v) return true;
     return false;
   };
   while (used(seed)) ++seed;
@@ -255,8 +256,9 @@ void SimulateRoads(const StudyDefinition& study, const Vehicles& v, const std::s
     if (!out.empty())
       road::WriteRoadCsv(out + "/roads/" + spec.name + ".csv", road,
                          {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
-                          "', ISO 8608 class " + (spec.iso_class.empty() ? "C" : spec.iso_class) +
-                          ", seed " + std::to_string(spec.seed)});
+                          "', ISO 8608 class " +
+                          (spec.synthesis.road_class.empty() ? "C" : spec.synthesis.road_class) +
+                          ", seed " + std::to_string(spec.synthesis.seed)});
     t_roads += Seconds(t0);
     t0 = std::chrono::steady_clock::now();
     vehicle::Run run = Drive(study, v.main, road, i);
@@ -313,7 +315,7 @@ Nulls MakeNulls(const StudyDefinition& study, const Vehicles& v, const std::stri
     if (nulls.count(c.test_road)) continue;
     RoadSpec spec = study.Road(c.test_road);
     Null n;
-    n.seed = spec.seed = NullSeed(study, spec);
+    n.seed = spec.synthesis.seed = NullSeed(study, spec);
     const road::RoadProfile road = SynthesizeSpec(spec);
     road::WriteRoadCsv(out + "/roads/null_baseline/" + c.test_road + ".csv", road,
                        {"roadprof reproduce: null baseline of road '" + c.test_road +
@@ -335,8 +337,8 @@ WheelScores NullScores(const StudyDefinition& study, const Nulls& nulls, const v
   const Mat& null_road = other ? n.other_run.road : n.run.road;
   const RoadSpec& road = study.Road(c.test_road);
   ScoreOptions so;
-  so.band_min_cycle_per_m = road.band_min_cycle_per_m;
-  so.band_max_cycle_per_m = road.band_max_cycle_per_m;
+  so.band_min_cycle_per_m = road.synthesis.n_min_cpm;
+  so.band_max_cycle_per_m = road.synthesis.n_max_cpm;
   const Eigen::Index rows = std::min(test.road.rows(), null_road.rows());
   return ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
                      study.skip_m, so);
@@ -431,20 +433,22 @@ void AddVariantJobs(const StudyDefinition& study, std::vector<Job>* jobs) {
         "trainer comparison: " + label + " on combination " + std::to_string(compare->id);
     jobs->push_back(std::move(j));
   };
-  for (const std::string& alg : study.compare_algorithms) {
+  for (const train::Trainer alg : study.compare_algorithms) {
     if (alg == study.network.algorithm) continue;  // the combination's own run
     NetworkSpec net = study.network;
     net.algorithm = alg;
-    add("compare_" + alg, alg, net, false);
+    const std::string name = train::TrainerName(alg);
+    add("compare_" + name, name, net, false);
   }
   if (study.compare_paper_network) {
     NetworkSpec net = study.network;
-    net.input_delays = "0:2";
-    net.feedback_delays = "1:2";
+    net.input_delays = {0, 1, 2};
+    net.feedback_delays = {1, 2};
     net.closed_loop_epochs = 0;
     add("compare_paper_narx",
-        "paper's NARX (" + net.algorithm + ", inputs 0:2, feedback 1:2, open loop only)", net,
-        true);
+        "paper's NARX (" + std::string(train::TrainerName(net.algorithm)) +
+            ", inputs 0:2, feedback 1:2, open loop only)",
+        net, true);
   }
 }
 
@@ -713,8 +717,8 @@ CombinationResult ScoreNetwork(Context& x, const Job& job, const Trained& t, con
   r.null_baseline = NullScores(study, x.nulls, test, c, other);
   r.null_seed = x.nulls.at(c.test_road).seed;
   r.train_classes = ClassesOf(study, c.train_roads);
-  r.test_class = study.Road(c.test_road).iso_class;
-  r.algorithm = job.net.algorithm;
+  r.test_class = study.Road(c.test_road).synthesis.road_class;
+  r.algorithm = train::TrainerName(job.net.algorithm);
   r.training = t.result.summary;
   r.closed_loop_training = t.result.closed_loop_summary;
   r.train_time_s = t.time_s;
@@ -787,8 +791,7 @@ CombinationResult RunKalman(Context& x, const Combination& c) {
   double log_gd = 0;
   for (const auto& name : c.train_roads) {
     const RoadSpec& spec = study.Road(name);
-    log_gd += std::log(spec.gd_n0_m3 > 0 ? spec.gd_n0_m3
-                                         : road::IsoClassOf(spec.iso_class).geometric_mean);
+    log_gd += std::log(spec.synthesis.EffectiveGd());
   }
   ko.gd_n0_m3 = std::exp(log_gd / static_cast<double>(c.train_roads.size()));
   const auto t0 = std::chrono::steady_clock::now();
@@ -801,7 +804,7 @@ CombinationResult RunKalman(Context& x, const Combination& c) {
   r.null_baseline = NullScores(study, x.nulls, test, c, false);
   r.null_seed = x.nulls.at(c.test_road).seed;
   r.train_classes = ClassesOf(study, c.train_roads);
-  r.test_class = study.Road(c.test_road).iso_class;
+  r.test_class = study.Road(c.test_road).synthesis.road_class;
   r.algorithm = "kalman";
   r.estimate_time_s = Seconds(t0);
   r.kalman_mean_nis = e.summary.mean_nis;
@@ -863,7 +866,7 @@ void RunNetworks(Context& x, const std::vector<Job>& jobs,
     for (const CombinationResult& r : result->combinations)
       if (r.combination.id == compare->id)
         result->comparison.push_back(
-            MakeRow(study.network.algorithm, study.network, r, r.training));
+            MakeRow(train::TrainerName(study.network.algorithm), study.network, r, r.training));
     for (auto& row : variant_rows) result->comparison.push_back(std::move(row));
   }
 }
@@ -871,18 +874,8 @@ void RunNetworks(Context& x, const std::vector<Job>& jobs,
 }  // namespace
 
 nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s) {
-  nn::NarxOptions o;
-  o.hidden = net.hidden;
-  o.input_delays = nn::ParseDelays(net.input_delays, "network.input_delays");
-  o.feedback_delays = nn::ParseDelays(net.feedback_delays, "network.feedback_delays");
-  o.algorithm = net.algorithm;
-  o.epochs = net.epochs;
-  o.max_fail = net.max_fail;
-  o.restarts = net.restarts;
-  o.seed = net.seed;
+  nn::NarxOptions o = net;
   o.skip_s = skip_s;
-  o.closed_loop_epochs = net.closed_loop_epochs;
-  o.closed_loop_window_s = net.closed_loop_window_s;
   o.Validate();
   return o;
 }

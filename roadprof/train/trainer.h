@@ -39,11 +39,33 @@
 // assume); see bfgs.cc and scg.cc.
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "roadprof/common/error.h"
 #include "roadprof/train/problem.h"
 
 namespace roadprof::train {
+
+// The three trainers, by the names the CLI, study files and summaries use.
+enum class Trainer { kLm, kBfgs, kScg };
+inline const char* TrainerName(Trainer t) {
+  switch (t) {
+    case Trainer::kLm:
+      return "lm";
+    case Trainer::kBfgs:
+      return "bfgs";
+    case Trainer::kScg:
+      return "scg";
+  }
+  return "unknown";
+}
+// "lm", "bfgs" or "scg"; throws InputError naming `field` otherwise.
+inline Trainer ParseTrainer(std::string_view name, std::string_view field) {
+  for (Trainer t : {Trainer::kLm, Trainer::kBfgs, Trainer::kScg})
+    if (name == TrainerName(t)) return t;
+  throw InputError({"", 0, std::string(field)}, "must be lm, bfgs or scg");
+}
 
 enum class Termination {
   kMinGradient,     // ||gradient|| < min_grad

@@ -1,11 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <utility>
 
 #include "roadprof/common/error.h"
 #include "roadprof/nn/delays.h"
 #include "roadprof/nn/narx_trainer.h"
 #include "roadprof/nn/test/test_util.h"
+#include "roadprof/testing/cli.h"
 
 namespace roadprof::nn {
 namespace {
@@ -125,7 +129,7 @@ TEST(TrainNarxTest, BfgsAndScgTrainThroughTheSameProblem) {
   const NarxModel teacher = Teacher();
   NarxSequence q{"s", testutil::RandomInput(800, 3, 3 + 10 * testutil::SeedOffset()), {}};
   q.y = TeacherData(teacher, q.u, 0.005, 4 + 10 * testutil::SeedOffset());
-  for (const char* algorithm : {"bfgs", "scg"}) {
+  for (const train::Trainer algorithm : {train::Trainer::kBfgs, train::Trainer::kScg}) {
     NarxOptions o;
     o.hidden = {4};
     o.input_delays = {0, 1};
@@ -140,7 +144,7 @@ TEST(TrainNarxTest, BfgsAndScgTrainThroughTheSameProblem) {
                   [&](int, const train::EpochReport&) { return ++calls > 0; });
     std::printf("%s final/initial %.4g\n", r.summary.BriefReport().c_str(),
                 r.summary.final_train_error / r.summary.initial_train_error);
-    EXPECT_EQ(r.summary.algorithm, algorithm);
+    EXPECT_EQ(r.summary.algorithm, train::TrainerName(algorithm));
     EXPECT_GT(calls, 10);
     // Measured over seed offsets 0..9: final/initial 0.013..0.024 (both).
     EXPECT_LT(r.summary.final_train_error, 0.05 * r.summary.initial_train_error)
@@ -254,6 +258,8 @@ TEST(TrainNarxTest, ClosedLoopFineTuningStopsThePaperConfigurationFromDrifting) 
   o.hidden = {6};
   o.epochs = 200;
   o.skip_s = 1.0;
+  o.input_delays = {0, 1, 2};  // the paper's configuration
+  o.feedback_delays = {1, 2};
   o.restarts = 3;  // fine-tuning each, the best on closed-loop validation kept
   o.closed_loop_epochs = 0;
   const NarxTrainResult r0 = TrainNarx({train_seq}, fs, {"acc_body", "acc_wheel"}, {"road"}, o);
@@ -329,6 +335,8 @@ TEST(TrainNarxTest, FittingTheOutputLayerStartsTrainingBelowTheTargetVariance) {
   NarxSequence seq{"train", {}, {}};
   QuarterCar(1 + testutil::SeedOffset(), 40.0, fs, &seq.u, &seq.y);
   NarxOptions o;  // the paper's network: delays 0:2 / 1:2, hidden 6, 6
+  o.input_delays = {0, 1, 2};
+  o.feedback_delays = {1, 2};
   o.epochs = 1;
   const auto init = [&](bool fit, std::uint64_t seed) {
     o.fit_output_layer = fit;
@@ -371,6 +379,163 @@ TEST(TrainNarxTest, ANetworkThatOutputsAConstantIsNeverReportedHealthy) {
   EXPECT_TRUE(r.health.dead);
   EXPECT_EQ(r.dead_restarts, 1 + kMaxDeadReplacements);
   EXPECT_EQ(r.restarts.size(), 1u + kMaxDeadReplacements);
+}
+
+// Every field of NarxOptions set away from its default.
+NarxOptions EveryFieldChanged() {
+  NarxOptions o;
+  o.hidden = {5, 3};
+  o.hidden_activation = Activation::kLogistic;
+  o.input_delays = {0, 1, 2};
+  o.feedback_delays = {1, 3, 5};
+  o.algorithm = train::Trainer::kScg;
+  o.epochs = 77;
+  o.max_fail = 9;
+  o.restarts = 4;
+  o.seed = 123456789012345ull;
+  o.skip_s = 1.25;
+  o.closed_loop_epochs = 12;
+  o.closed_loop_window_s = 2.5;
+  o.division = {0.6, 0.3, 0.1};
+  o.threads = 3;
+  return o;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(NarxOptionsTest, EveryFieldRoundTripsThroughToml) {
+  const NarxOptions o = EveryFieldChanged();
+  const std::string text = io::WriteTomlFields(o, io::kEverywhere);
+  // Each field of the list is written, and each differs from its default:
+  // a field added to VisitFields but not to EveryFieldChanged fails here.
+  const std::vector<std::string> changed = Lines(text),
+                                 defaults =
+                                     Lines(io::WriteTomlFields(NarxOptions{}, io::kEverywhere));
+  ASSERT_EQ(changed.size(), defaults.size());
+  EXPECT_EQ(changed.size(), 16u) << text;
+  for (size_t i = 0; i < changed.size(); ++i) EXPECT_NE(changed[i], defaults[i]);
+  roadprof::testing::TempDir dir;
+  const std::string path = dir.Write("n.toml", text);
+  const toml::table table = io::ParseTomlFile(path);
+  io::TomlSection section(table, path);
+  NarxOptions back;
+  io::ReadTomlFields(section, &back, io::kEverywhere);
+  EXPECT_NO_THROW(section.RejectUnknown());
+  EXPECT_EQ(io::WriteTomlFields(back, io::kEverywhere), text);
+  EXPECT_EQ(back.hidden, o.hidden);
+  EXPECT_EQ(back.hidden_activation, o.hidden_activation);
+  EXPECT_EQ(back.input_delays, o.input_delays);
+  EXPECT_EQ(back.feedback_delays, o.feedback_delays);
+  EXPECT_EQ(back.algorithm, o.algorithm);
+  EXPECT_EQ(back.epochs, o.epochs);
+  EXPECT_EQ(back.seed, o.seed);
+  EXPECT_EQ(back.skip_s, o.skip_s);
+  EXPECT_EQ(back.division.test_ratio, o.division.test_ratio);
+  EXPECT_EQ(back.threads, o.threads);
+}
+
+TEST(NarxOptionsTest, DelayListsAreWrittenTheWayStudiesSpellThem) {
+  EXPECT_EQ(DelaysText(ParseDelays("-20:2:20", "d")), "-20:2:20");
+  EXPECT_EQ(DelaysText(ParseDelays("0:2", "d")), "0:2");
+  EXPECT_EQ(DelaysText(ParseDelays("1:2", "d")), "1:2");
+  EXPECT_EQ(DelaysText(ParseDelays("0,2", "d")), "0,2");
+  EXPECT_EQ(DelaysText(ParseDelays("1,3,4", "d")), "1,3,4");
+  EXPECT_EQ(DelaysText({}), "none");
+  // The default is roadprof's (look-ahead, no feedback), not the paper's.
+  EXPECT_EQ(DelaysText(NarxOptions{}.input_delays), "-20:2:20");
+  EXPECT_TRUE(NarxOptions{}.feedback_delays.empty());
+}
+
+TEST(NarxOptionsTest, ABadValueNamesFileLineAndKey) {
+  roadprof::testing::TempDir dir;
+  for (const auto& [text, key, line] :
+       {std::tuple{"epochs = 3\ninput_delays = \"0:x\"\n", "input_delays", 2},
+        {"algorithm = \"adam\"\n", "algorithm", 1},
+        {"seed = 1\n\nepochs = 0\n", "epochs", 3},
+        {"hidden = [6, 2.5]\n", "hidden", 1},
+        {"restarts = 2\nfeedback_delays = \"0:1\"\n", "feedback_delays", 2},
+        {"epochs = 3\nepoch = 4\n", "epoch", 2}}) {
+    const std::string path = dir.Write("bad.toml", text);
+    const toml::table table = io::ParseTomlFile(path);
+    io::TomlSection section(table, path);
+    NarxOptions o;
+    try {
+      io::ReadTomlFields(section, &o);
+      section.RejectUnknown();
+      o.Validate();  // feedback delay 0 is refused by Validate, not by the reader
+      FAIL() << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where().field, key) << e.what();
+      if (e.where().file.empty()) continue;  // Validate's: the study adds file and line
+      EXPECT_EQ(e.where().file, path) << e.what();
+      EXPECT_EQ(e.where().line, line) << e.what();
+    }
+  }
+}
+
+// epochs and max_fail have one owner: a trainer's own is refused, not ignored.
+TEST(NarxOptionsTest, ATrainersOwnEpochLimitIsRefusedNotIgnored) {
+  NarxOptions o;
+  EXPECT_NO_THROW(o.Validate());
+  o.bfgs.max_epochs = 5;
+  try {
+    o.Validate();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "bfgs.max_epochs");
+  }
+  o.bfgs.max_epochs = train::CommonOptions{}.max_epochs;
+  o.lm.max_fail = 2;
+  EXPECT_THROW(o.Validate(), InputError);
+}
+
+// The flags' defaults in `roadprof train --help` are NarxOptions's, but for
+// --threads, which the command line sets to every core.
+struct FlagDefaults {
+  std::vector<std::pair<std::string, std::string>> flags;  // "--max-fail", "6"
+  void Add(std::string_view key, std::string value) {
+    std::string flag = "--" + std::string(key);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    flags.emplace_back(flag, value);
+  }
+  template <class T>
+  void operator()(const io::FieldInfo& f, T& v) {
+    if ((f.scope & io::kOnCommandLine) == 0) return;
+    if constexpr (std::is_same_v<T, std::vector<int>>) {
+      std::string s;
+      for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + std::to_string(v[i]);
+      Add(f.key, s);
+    } else if constexpr (std::is_same_v<T, double>) {
+      Add(f.key, io::ShortestNumber(v));
+    } else {
+      Add(f.key, std::to_string(v));
+    }
+  }
+  template <class T, class P, class F>
+  void Text(const io::FieldInfo& f, T& v, P, F format) {
+    if ((f.scope & io::kOnCommandLine) != 0) Add(f.key, format(v));
+  }
+};
+
+TEST(NarxOptionsTest, TrainHelpShowsTheDefaultsOfNarxOptions) {
+  const auto r = roadprof::testing::RunCli({"train", "--help"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  NarxOptions o;
+  o.threads = 0;
+  FlagDefaults d;
+  o.VisitFields(d);
+  EXPECT_EQ(d.flags.size(), 16u);
+  for (const auto& [flag, value] : d.flags) {
+    const size_t at = r.out.find("  " + flag + " ");
+    ASSERT_NE(at, std::string::npos) << flag << "\n" << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(line.find("=" + value + " "), std::string::npos) << line;
+  }
 }
 
 }  // namespace

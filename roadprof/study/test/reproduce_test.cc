@@ -327,7 +327,7 @@ TEST(ReproduceTest, PaperStudyBeatsTable3InTimeAndRecoversTheClass) {
   roadprof::testing::TempDir dir;
   StudyDefinition study = PaperStudy();
   study.paper_network_rows = false;
-  study.compare_algorithms = {"lm"};
+  study.compare_algorithms = {train::Trainer::kLm};
   study.compare_paper_network = false;
   study.sensitivity_vehicle_file.clear();
   const auto run = roadprof::testing::RunCli(
