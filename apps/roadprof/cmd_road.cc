@@ -9,6 +9,7 @@
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/road/crg.h"
@@ -46,16 +47,13 @@ std::pair<double, double> ParseOffsets(const std::string& text) {
 }
 
 struct RoadArgs {
+  // The synthesis flags fill this directly, its defaults theirs; the class
+  // and Gd(n0) have none (one of them must be given).
+  roadprof::road::SynthesisOptions synthesis;
   std::string road_class;
   double gd_n0_micro = 0.0;
-  double waviness = 2.0;
-  double length_m = 1000.0;
-  double spacing_m = 0.05;
-  std::string band = "0.01,10";
-  int tracks = 2;
-  double coherence = 0.0;
-  std::string amplitudes = "random";
-  std::uint64_t seed = 1;
+  std::string band = BandText(synthesis);
+  std::string amplitudes = roadprof::road::AmplitudesName(synthesis.amplitudes);
   std::string out;
   std::string from;
   std::string offsets = "0.725,-0.725";
@@ -63,6 +61,10 @@ struct RoadArgs {
   std::string column;
   double right_shift_m = 0.0;
   std::string crg_format = "KDBI";
+
+  static std::string BandText(const roadprof::road::SynthesisOptions& o) {
+    return roadprof::FormatNumber(o.n_min_cpm) + "," + roadprof::FormatNumber(o.n_max_cpm);
+  }
 };
 
 // Writes the road as a CSV, or as OpenCRG if the path ends in .crg.
@@ -79,8 +81,93 @@ void WriteRoad(const RoadArgs& a, const roadprof::road::RoadProfile& r, const st
   }
 }
 
-void SetupRoad(CLI::App& app) {
-  auto a = std::make_shared<RoadArgs>();
+// With the road on stdout, the summary goes to stderr.
+std::FILE* LogStream(const RoadArgs& a) {
+  return roadprof::io::ResolveOutput(a.out).to_stdout ? stderr : stdout;
+}
+
+// --from: a measured road resampled and written.
+void ConvertMeasured(const RoadArgs& a, bool spacing_given) {
+  namespace rr = roadprof::road;
+  rr::MeasuredRoadOptions m;
+  if (spacing_given) m.spacing_m = a.synthesis.spacing_m;
+  std::tie(m.left_offset_m, m.right_offset_m) = ParseOffsets(a.offsets);
+  m.detrend = roadprof::signal::ParseDetrend(a.detrend, "--detrend");
+  m.right_shift_m = a.right_shift_m;
+  if (!a.column.empty()) {
+    const size_t comma = a.column.find(',');
+    m.columns.push_back(a.column.substr(0, comma));
+    if (comma != std::string::npos) m.columns.push_back(a.column.substr(comma + 1));
+  }
+  rr::MeasuredRoadInfo info;
+  rr::RoadProfile r;
+  try {
+    r = rr::ReadMeasuredRoad(a.from, m, &info);
+  } catch (const roadprof::InputError& e) {
+    if (!e.where().file.empty()) throw;
+    throw roadprof::InputError({"", 0, roadprof::cli::OptionName(e.where().field)},
+                               e.bare_message());
+  }
+  WriteRoad(a, r, info.description);
+  std::fprintf(LogStream(a), "%s\nwrote %s: %lld samples at %g m, x %.10g..%.10g m\n",
+               info.description.c_str(), a.out.c_str(), static_cast<long long>(r.size()),
+               r.spacing_m, r.x0_m, r.end_m());
+}
+
+// The synthesis options from the flags, validated under their flags' names.
+roadprof::road::SynthesisOptions SynthesisFromFlags(const RoadArgs& a) {
+  namespace rr = roadprof::road;
+  rr::SynthesisOptions o = a.synthesis;
+  if (a.gd_n0_micro != 0.0) {
+    if (!(a.gd_n0_micro > 0.0))
+      throw roadprof::InputError({"", 0, "--gd-n0"}, "must be positive (1e-6 m^3)");
+    if (!(a.gd_n0_micro >= rr::kMinGdN0_m3 / roadprof::kMicro &&
+          a.gd_n0_micro <= rr::kMaxGdN0_m3 / roadprof::kMicro))
+      throw roadprof::InputError(
+          {"", 0, "--gd-n0"},
+          "must be in the plausible range 1e-4..1e6 (1e-6 m^3): class H's geometric mean is "
+          "262144");
+    o.gd_n0_m3 = a.gd_n0_micro * roadprof::kMicro;
+  } else if (!a.road_class.empty()) {
+    o.road_class = a.road_class;
+  } else {
+    throw roadprof::InputError({"", 0, "--class"},
+                               "give --class A..H or --gd-n0 VALUE (or --from FILE)");
+  }
+  std::tie(o.n_min_cpm, o.n_max_cpm) = rr::ParseBand(a.band, "--band");
+  o.amplitudes = rr::ParseAmplitudes(a.amplitudes, "--amplitudes");
+  try {
+    o.Validate();
+  } catch (const roadprof::InputError& e) {
+    throw roadprof::InputError({"", 0, roadprof::cli::OptionName(e.where().field)},
+                               e.bare_message());
+  }
+  return o;
+}
+
+// An ISO 8608 road synthesised and written.
+void Synthesize(const RoadArgs& a) {
+  namespace rr = roadprof::road;
+  const rr::SynthesisOptions o = SynthesisFromFlags(a);
+  const rr::RoadProfile r = rr::SynthesizeRoad(o);
+  const double gd = o.EffectiveGd();
+  char info[320];
+  std::snprintf(info, sizeof info,
+                "ISO 8608 road: Gd(n0) = %.6g e-6 m^3 (class %c), w = %g, band %g..%g cycle/m, "
+                "length %g m, spacing %g m, %d track(s), coherence %g, %s amplitudes, seed %llu",
+                gd * 1e6, rr::ClassOfGd(gd), o.waviness, o.n_min_cpm, o.n_max_cpm, o.length_m,
+                o.spacing_m, o.tracks, o.coherence_n_cpm, rr::AmplitudesName(o.amplitudes).c_str(),
+                static_cast<unsigned long long>(o.seed));
+  WriteRoad(a, r, info);
+  std::fprintf(LogStream(a),
+               "%s\nwrote %s: %lld samples, rms left %.4g mm, right %.4g mm (target %.4g mm)\n",
+               info, a.out.c_str(), static_cast<long long>(r.size()),
+               1e3 * roadprof::signal::Rms(r.left_m), 1e3 * roadprof::signal::Rms(r.right_m),
+               1e3 * std::sqrt(rr::SynthesisVariance(o)));
+}
+
+// The synthesis flags; returns --spacing (shared with --from).
+CLI::Option* AddSynthesisFlags(CLI::App& app, RoadArgs* a) {
   auto* cls = app.add_option(
       "--class", a->road_class,
       "ISO 8608 class A..H (Gd(n0) = class geometric mean); no default: give --class or --gd-n0");
@@ -89,18 +176,19 @@ void SetupRoad(CLI::App& app) {
                      "Gd(n0) at n0 = 0.1 cycle/m, 1e-6 m^3 (instead of --class; no default)");
   cls->excludes(gd);
   gd->excludes(cls);
-  app.add_option("--waviness", a->waviness, "waviness w of Gd(n) = Gd(n0)(n/n0)^-w, 1")
+  roadprof::road::SynthesisOptions& o = a->synthesis;
+  app.add_option("--waviness", o.waviness, "waviness w of Gd(n) = Gd(n0)(n/n0)^-w, 1")
       ->capture_default_str();
-  app.add_option("--length", a->length_m, "road length, m")->capture_default_str();
+  app.add_option("--length", o.length_m, "road length, m")->capture_default_str();
   auto* spacing = app.add_option(
-      "--spacing", a->spacing_m,
+      "--spacing", o.spacing_m,
       "sample spacing, m (with --from: default the source's own if even, else 0.05; uneven "
       "sources are resampled by linear interpolation)");
   spacing->capture_default_str();
   app.add_option("--band", a->band, "spatial-frequency band NMIN,NMAX, cycle/m")
       ->capture_default_str();
-  app.add_option("--tracks", a->tracks, "1 (right = left) or 2 tracks")->capture_default_str();
-  app.add_option("--coherence", a->coherence,
+  app.add_option("--tracks", o.tracks, "1 (right = left) or 2 tracks")->capture_default_str();
+  app.add_option("--coherence", o.coherence_n_cpm,
                  "left/right coherence scale n_c, cycle/m: rho(n) = exp(-n/n_c); 0 = independent")
       ->capture_default_str();
   app.add_option(
@@ -109,19 +197,20 @@ void SetupRoad(CLI::App& app) {
          "in their spectra too); fixed: amplitude sqrt(2 Gd dn) per bin, random phases only "
          "(the paper study's choice)")
       ->capture_default_str();
-  app.add_option("--seed", a->seed, "random seed, an integer in [0, 2^64-1] (same seed, same road)")
+  app.add_option("--seed", o.seed, "random seed, an integer in [0, 2^64-1] (same seed, same road)")
       ->capture_default_str();
-  app.add_option("--out", a->out,
-                 "output road CSV x_m,left_m,right_m (m); - or /dev/stdout: standard output; "
-                 "a name ending in .crg: an OpenCRG file (--crg-format)")
-      ->required();
+  return spacing;
+}
+
+// The conversion flags (--from and what only it uses); returns --from.
+CLI::Option* AddConversionFlags(CLI::App& app, RoadArgs* a) {
   auto* from = app.add_option(
       "--from", a->from,
       "convert a measured road instead of synthesising one: headerless text 'x z' or "
       "'x left right' (m, '#' comments), a CSV with x_m (--column), or an OpenCRG .crg file "
       "(LRFI, LDFI, KRBI, KDBI; straight flat reference line)");
-  from->excludes(cls);
-  from->excludes(gd);
+  from->excludes(app.get_option("--class"));
+  from->excludes(app.get_option("--gd-n0"));
   app.add_option("--offsets", a->offsets,
                  "OpenCRG lateral positions VL,VR of the left and right tracks, m (OpenCRG's v: "
                  "positive to the left of the reference line); also the tracks' v when writing "
@@ -137,6 +226,17 @@ void SetupRoad(CLI::App& app) {
                  "with --from a one-track source: right track = the same profile this far on, m "
                  "(the road ends that much earlier); 0: right = left")
       ->capture_default_str();
+  return from;
+}
+
+void SetupRoad(CLI::App& app) {
+  auto a = std::make_shared<RoadArgs>();
+  CLI::Option* spacing = AddSynthesisFlags(app, a.get());
+  app.add_option("--out", a->out,
+                 "output road CSV x_m,left_m,right_m (m); - or /dev/stdout: standard output; "
+                 "a name ending in .crg: an OpenCRG file (--crg-format)")
+      ->required();
+  CLI::Option* from = AddConversionFlags(app, a.get());
   app.add_option("--crg-format", a->crg_format,
                  "data format of an --out .crg: KDBI (binary float64), KRBI (binary float32, "
                  "OpenCRG's default), LDFI or LRFI (text)")
@@ -152,83 +252,10 @@ void SetupRoad(CLI::App& app) {
       "Limits: Gd(n0) in 1e-4..1e6 (1e-6 m^3); at most 4e6 samples (length/spacing) per track, "
       "so that the file stays below the readers' 256 MiB input limit.");
   app.callback([a, spacing] {
-    if (!a->from.empty()) {
-      namespace rr = roadprof::road;
-      rr::MeasuredRoadOptions m;
-      if (spacing->count() > 0) m.spacing_m = a->spacing_m;
-      std::tie(m.left_offset_m, m.right_offset_m) = ParseOffsets(a->offsets);
-      m.detrend = roadprof::signal::ParseDetrend(a->detrend, "--detrend");
-      m.right_shift_m = a->right_shift_m;
-      if (!a->column.empty()) {
-        const size_t comma = a->column.find(',');
-        m.columns.push_back(a->column.substr(0, comma));
-        if (comma != std::string::npos) m.columns.push_back(a->column.substr(comma + 1));
-      }
-      rr::MeasuredRoadInfo info;
-      rr::RoadProfile r;
-      try {
-        r = rr::ReadMeasuredRoad(a->from, m, &info);
-      } catch (const roadprof::InputError& e) {
-        if (!e.where().file.empty()) throw;
-        throw roadprof::InputError({"", 0, roadprof::cli::OptionName(e.where().field)},
-                                   e.bare_message());
-      }
-      WriteRoad(*a, r, info.description);
-      std::FILE* log = roadprof::io::ResolveOutput(a->out).to_stdout ? stderr : stdout;
-      std::fprintf(log, "%s\nwrote %s: %lld samples at %g m, x %.10g..%.10g m\n",
-                   info.description.c_str(), a->out.c_str(), static_cast<long long>(r.size()),
-                   r.spacing_m, r.x0_m, r.end_m());
-      return;
-    }
-    roadprof::road::SynthesisOptions o;
-    if (a->gd_n0_micro != 0.0) {
-      if (!(a->gd_n0_micro > 0.0))
-        throw roadprof::InputError({"", 0, "--gd-n0"}, "must be positive (1e-6 m^3)");
-      if (!(a->gd_n0_micro >= roadprof::road::kMinGdN0_m3 / roadprof::kMicro &&
-            a->gd_n0_micro <= roadprof::road::kMaxGdN0_m3 / roadprof::kMicro))
-        throw roadprof::InputError(
-            {"", 0, "--gd-n0"},
-            "must be in the plausible range 1e-4..1e6 (1e-6 m^3): class H's geometric mean is "
-            "262144");
-      o.gd_n0_m3 = a->gd_n0_micro * roadprof::kMicro;
-    } else if (!a->road_class.empty()) {
-      o.road_class = a->road_class;
-    } else {
-      throw roadprof::InputError({"", 0, "--class"},
-                                 "give --class A..H or --gd-n0 VALUE (or --from FILE)");
-    }
-    o.waviness = a->waviness;
-    o.length_m = a->length_m;
-    o.spacing_m = a->spacing_m;
-    std::tie(o.n_min_cpm, o.n_max_cpm) = roadprof::road::ParseBand(a->band, "--band");
-    o.tracks = a->tracks;
-    o.coherence_n_cpm = a->coherence;
-    o.seed = a->seed;
-    o.amplitudes = roadprof::road::ParseAmplitudes(a->amplitudes, "--amplitudes");
-    try {
-      o.Validate();
-    } catch (const roadprof::InputError& e) {
-      throw roadprof::InputError({"", 0, roadprof::cli::OptionName(e.where().field)},
-                                 e.bare_message());
-    }
-    const roadprof::road::RoadProfile r = roadprof::road::SynthesizeRoad(o);
-    const double gd = o.EffectiveGd();
-    char info[320];
-    std::snprintf(info, sizeof info,
-                  "ISO 8608 road: Gd(n0) = %.6g e-6 m^3 (class %c), w = %g, band %g..%g cycle/m, "
-                  "length %g m, spacing %g m, %d track(s), coherence %g, %s amplitudes, seed %llu",
-                  gd * 1e6, roadprof::road::ClassOfGd(gd), o.waviness, o.n_min_cpm, o.n_max_cpm,
-                  o.length_m, o.spacing_m, o.tracks, o.coherence_n_cpm,
-                  roadprof::road::AmplitudesName(o.amplitudes).c_str(),
-                  static_cast<unsigned long long>(o.seed));
-    WriteRoad(*a, r, info);
-    // With the road on stdout, the summary goes to stderr.
-    std::FILE* log = roadprof::io::ResolveOutput(a->out).to_stdout ? stderr : stdout;
-    std::fprintf(log,
-                 "%s\nwrote %s: %lld samples, rms left %.4g mm, right %.4g mm (target %.4g mm)\n",
-                 info, a->out.c_str(), static_cast<long long>(r.size()),
-                 1e3 * roadprof::signal::Rms(r.left_m), 1e3 * roadprof::signal::Rms(r.right_m),
-                 1e3 * std::sqrt(roadprof::road::SynthesisVariance(o)));
+    if (!a->from.empty())
+      ConvertMeasured(*a, spacing->count() > 0);
+    else
+      Synthesize(*a);
   });
 }
 
