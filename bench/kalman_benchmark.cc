@@ -13,7 +13,7 @@ void BM_KalmanSmoother(benchmark::State& state) {
   using namespace roadprof;
   const vehicle::VehicleParams p = vehicle::DefaultJeep();
   road::SynthesisOptions ro;
-  ro.road_class = "E";
+  ro.road_class = 'E';
   ro.length_m = static_cast<double>(state.range(0));
   ro.n_min_cpm = 0.1;
   ro.n_max_cpm = 1.0;

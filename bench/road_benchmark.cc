@@ -19,7 +19,7 @@ namespace rr = roadprof::road;
 // A road of range(0) m at 0.05 m, two tracks (10 km: 200 001 samples each).
 static void BM_SynthesizeRoad(benchmark::State& state) {
   rr::SynthesisOptions o;
-  o.road_class = "E";
+  o.road_class = 'E';
   o.length_m = static_cast<double>(state.range(0));
   for (auto _ : state) {
     const rr::RoadProfile r = rr::SynthesizeRoad(o);
@@ -33,7 +33,7 @@ BENCHMARK(BM_SynthesizeRoad)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecon
 // 10 000.05 m at 0.05 m = 200 001 intervals = 3 x 66 667.
 static void BM_SynthesizeRoadAwkwardLength(benchmark::State& state) {
   rr::SynthesisOptions o;
-  o.road_class = "E";
+  o.road_class = 'E';
   o.length_m = 10000.05;
   for (auto _ : state) {
     const rr::RoadProfile r = rr::SynthesizeRoad(o);
@@ -45,7 +45,7 @@ BENCHMARK(BM_SynthesizeRoadAwkwardLength)->Unit(benchmark::kMillisecond);
 // IRI of a 10 km track at 0.05 m (100 m segments).
 static void BM_Iri(benchmark::State& state) {
   rr::SynthesisOptions o;
-  o.road_class = "C";
+  o.road_class = 'C';
   o.length_m = 10000;
   o.tracks = 1;
   const rr::RoadProfile r = rr::SynthesizeRoad(o);
@@ -61,7 +61,7 @@ BENCHMARK(BM_Iri)->Unit(benchmark::kMillisecond);
 // positions (0) and with every position moved by up to +-40 % of a step (1).
 static void BM_IriUneven(benchmark::State& state) {
   rr::SynthesisOptions o;
-  o.road_class = "C";
+  o.road_class = 'C';
   o.length_m = 10000;
   o.tracks = 1;
   const rr::RoadProfile r = rr::SynthesizeRoad(o);
@@ -90,7 +90,7 @@ struct MeasuredFiles {
             .string();
     std::filesystem::create_directories(dir);
     rr::SynthesisOptions o;
-    o.road_class = "C";
+    o.road_class = 'C';
     o.length_m = 10000;
     const rr::RoadProfile r = rr::SynthesizeRoad(o);
     road_csv = dir + "/road.csv";

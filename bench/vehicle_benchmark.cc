@@ -82,7 +82,7 @@ BENCHMARK(BM_SimulateJeepSpeedProfile)->Unit(benchmark::kMillisecond);
 // located events.
 void BM_SimulateJeepPaperRoadF(benchmark::State& state) {
   roadprof::road::SynthesisOptions so;
-  so.road_class = "F";
+  so.road_class = 'F';
   so.length_m = 1000;
   so.spacing_m = 0.05;
   so.n_min_cpm = 0.1;

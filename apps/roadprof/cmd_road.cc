@@ -129,7 +129,7 @@ roadprof::road::SynthesisOptions SynthesisFromFlags(const RoadArgs& a) {
           "262144");
     o.gd_n0_m3 = a.gd_n0_micro * roadprof::kMicro;
   } else if (!a.road_class.empty()) {
-    o.road_class = a.road_class;
+    o.road_class = rr::ParseIsoClass(a.road_class, "--class");
   } else {
     throw roadprof::InputError({"", 0, "--class"},
                                "give --class A..H or --gd-n0 VALUE (or --from FILE)");

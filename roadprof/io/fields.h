@@ -128,6 +128,7 @@ class TomlFieldWriter {
 
   template <class T, class Parse, class Format>
   void Text(const FieldInfo& f, const T& value, Parse, Format format) {
+    if (f.omit_empty && value == T{}) return;
     Line(f, TomlQuote(format(value)));
   }
 

@@ -56,7 +56,7 @@ void SynthesisOptions::Validate() const {
   Require(gd_n0_m3 == 0.0 || (gd_n0_m3 >= kMinGdN0_m3 && gd_n0_m3 <= kMaxGdN0_m3), "gd_n0",
           "must be in the plausible range " + FormatNumber(kMinGdN0_m3) + ".." +
               FormatNumber(kMaxGdN0_m3) + " m^3 (class H's geometric mean is 0.262 m^3)");
-  if (gd_n0_m3 == 0.0) IsoClassOf(road_class, "class");
+  if (gd_n0_m3 == 0.0) IsoClassOf(std::string_view(&road_class, 1), "class");
   Require(std::isfinite(waviness) && waviness > 0.0 && waviness < 10.0, "waviness",
           "must be in (0, 10)");
   Require(std::isfinite(length_m) && length_m > 0.0, "length", "must be positive");
@@ -78,7 +78,7 @@ void SynthesisOptions::Validate() const {
 }
 
 double SynthesisOptions::EffectiveGd() const {
-  return gd_n0_m3 > 0.0 ? gd_n0_m3 : IsoClassOf(road_class).geometric_mean;
+  return gd_n0_m3 > 0.0 ? gd_n0_m3 : IsoClassOf(std::string_view(&road_class, 1)).geometric_mean;
 }
 
 namespace {

@@ -81,6 +81,15 @@ struct IsoClass {
 const std::array<IsoClass, 8>& IsoClasses();
 // Class of a letter (case-insensitive); throws InputError naming `field`.
 const IsoClass& IsoClassOf(std::string_view letter, std::string_view field = "class");
+// The letter of a class named by `text` (case-insensitive); throws
+// InputError naming `field`.
+inline char ParseIsoClass(std::string_view text, std::string_view field) {
+  return IsoClassOf(text, field).letter;
+}
+// The letter as text: "" for '\0' (no class given).
+inline std::string IsoClassText(char letter) {
+  return letter == '\0' ? std::string() : std::string(1, letter);
+}
 // Class whose bounds contain Gd(n0) (m^3; must be > 0, else throws).
 char ClassOfGd(double gd_n0_m3);
 // ISO 8608 PSD at n (cycle/m).
@@ -106,7 +115,7 @@ inline constexpr double kMaxSynthesisSamples = 4e6;
 
 struct SynthesisOptions {
   double gd_n0_m3 = 0.0;         // Gd(n0), m^3; 0 means "use road_class"
-  std::string road_class = "C";  // ISO class letter, used when gd_n0_m3 == 0
+  char road_class = 'C';         // ISO class letter 'A'..'H', used when gd_n0_m3 == 0
   double waviness = 2.0;         // w, > 0
   double length_m = 1000.0;      // L, > 0
   double spacing_m = 0.05;       // dx, > 0, <= L / 8

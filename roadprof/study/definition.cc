@@ -15,14 +15,14 @@
 namespace roadprof::study {
 namespace {
 
-bool IsIsoClass(const std::string& c) { return c.size() == 1 && c[0] >= 'A' && c[0] <= 'H'; }
+bool IsIsoClass(char c) { return c >= 'A' && c <= 'H'; }
 
-RoadSpec MakeRoad(std::string name, std::string cls, std::uint64_t seed, std::string role,
+RoadSpec MakeRoad(std::string name, char cls, std::uint64_t seed, std::string role,
                   double length_m) {
   RoadSpec r;
   r.name = std::move(name);
   r.synthesis.amplitudes = road::Amplitudes::kFixed;  // the paper study stays reproducible
-  r.synthesis.road_class = std::move(cls);
+  r.synthesis.road_class = cls;
   r.synthesis.seed = seed;
   r.role = std::move(role);
   r.synthesis.length_m = length_m;
@@ -94,7 +94,7 @@ double ValidateNetwork(const NetworkSpec& net, const std::string& f, double spee
 
 road::SynthesisOptions StudyRoadSynthesis() {
   road::SynthesisOptions so;
-  so.road_class.clear();
+  so.road_class = '\0';  // not given
   so.n_min_cpm = 0.1;
   so.n_max_cpm = 1.0;
   so.tracks = 2;
@@ -210,10 +210,10 @@ StudyDefinition PaperStudy() {
   StudyDefinition s;
   s.name = "paper";
   // Table 1. Distinct seeds; the test roads are never seen in training.
-  s.roads = {MakeRoad("road1", "E", 101, "training", 1000.0),
-             MakeRoad("road2", "F", 102, "training", 1000.0),
-             MakeRoad("road3", "E", 103, "test", 1000.0),
-             MakeRoad("road4", "F", 104, "test", 1000.0)};
+  s.roads = {MakeRoad("road1", 'E', 101, "training", 1000.0),
+             MakeRoad("road2", 'F', 102, "training", 1000.0),
+             MakeRoad("road3", 'E', 103, "test", 1000.0),
+             MakeRoad("road4", 'F', 104, "test", 1000.0)};
   // Table 2 with Table 3's values.
   s.combinations = {{1, {"road1"}, "road3", 0.95, 0.96},
                     {2, {"road2"}, "road4", 0.81, 0.99},

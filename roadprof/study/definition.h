@@ -35,11 +35,11 @@ struct RoadSpec {
     using io::FieldInfo, io::kInFile;
     v(FieldInfo{.key = "name", .help = "unique road name", .scope = kInFile, .required = true},
       name);
-    v(FieldInfo{.key = "class",
-                .help = "ISO 8608 class A..H (its geometric-mean Gd(n0))",
-                .scope = kInFile,
-                .omit_empty = true},
-      synthesis.road_class);
+    v.Text(FieldInfo{.key = "class",
+                     .help = "ISO 8608 class A..H (its geometric-mean Gd(n0))",
+                     .scope = kInFile,
+                     .omit_empty = true},
+           synthesis.road_class, road::ParseIsoClass, road::IsoClassText);
     v(FieldInfo{.key = "gd_n0_m3",
                 .help = "Gd(n0), m^3, > 0 overrides the class",
                 .scope = kInFile,

@@ -45,7 +45,7 @@ struct DriveSpec {
 road::RoadProfile Broadband(const std::string& cls, double gd_n0_m3, double length_m,
                             std::uint64_t seed) {
   road::SynthesisOptions o;
-  o.road_class = cls.empty() ? "C" : cls;
+  o.road_class = cls.empty() ? 'C' : road::ParseIsoClass(cls, "class");
   o.gd_n0_m3 = gd_n0_m3;
   o.length_m = length_m;
   o.n_min_cpm = 0.01;

@@ -279,8 +279,9 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
   for (size_t i = 0; i < s.roads.size(); ++i) {
     const auto& road = s.roads[i].synthesis;
     o << "| " << s.roads[i].name << " | "
-      << (road.gd_n0_m3 > 0 ? "Gd(n0) " + FormatNumber(road.gd_n0_m3) : road.road_class) << " | "
-      << FormatNumber(road.length_m) << " | " << FormatNumber(road.n_min_cpm) << "–"
+      << (road.gd_n0_m3 > 0 ? "Gd(n0) " + FormatNumber(road.gd_n0_m3)
+                            : road::IsoClassText(road.road_class))
+      << " | " << FormatNumber(road.length_m) << " | " << FormatNumber(road.n_min_cpm) << "–"
       << FormatNumber(road.n_max_cpm) << " | " << road.seed << " | " << s.roads[i].role << " | ";
     if (i < r.roads.size())
       o << F(1e3 * r.roads[i].rms_left_m, 1) << " / " << F(1e3 * r.roads[i].rms_right_m, 1) << " | "
@@ -551,8 +552,8 @@ void WriteReport(const StudyResult& r, const std::string& out_dir) {
   double e_air = 0, f_air = 0;
   int ne = 0, nf = 0;
   for (size_t i = 0; i < s.roads.size() && i < r.roads.size(); ++i) {
-    if (s.roads[i].synthesis.road_class == "E") e_air += r.roads[i].airborne_fraction, ++ne;
-    if (s.roads[i].synthesis.road_class == "F") f_air += r.roads[i].airborne_fraction, ++nf;
+    if (s.roads[i].synthesis.road_class == 'E') e_air += r.roads[i].airborne_fraction, ++ne;
+    if (s.roads[i].synthesis.road_class == 'F') f_air += r.roads[i].airborne_fraction, ++nf;
   }
   // Mean closed-loop r of the combinations testing on E and on F roads.
   double re = 0, rf = 0;

@@ -136,7 +136,7 @@ CombinationResult Score(const StudyDefinition& s, const vehicle::Run& test, cons
 std::string ClassesOf(const StudyDefinition& s, const std::vector<std::string>& roads) {
   std::string out;
   for (const auto& name : roads)
-    out += (out.empty() ? "" : " ") + s.Road(name).synthesis.road_class;
+    out += (out.empty() ? "" : " ") + road::IsoClassText(s.Road(name).synthesis.road_class);
   return out;
 }
 
@@ -254,11 +254,12 @@ void SimulateRoads(const StudyDefinition& study, const Vehicles& v, const std::s
     auto t0 = std::chrono::steady_clock::now();
     road::RoadProfile road = SynthesizeSpec(spec);
     if (!out.empty())
-      road::WriteRoadCsv(out + "/roads/" + spec.name + ".csv", road,
-                         {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
-                          "', ISO 8608 class " +
-                          (spec.synthesis.road_class.empty() ? "C" : spec.synthesis.road_class) +
-                          ", seed " + std::to_string(spec.synthesis.seed)});
+      road::WriteRoadCsv(
+          out + "/roads/" + spec.name + ".csv", road,
+          {"roadprof reproduce: study '" + study.name + "', road '" + spec.name +
+           "', ISO 8608 class " +
+           std::string(1, spec.synthesis.road_class ? spec.synthesis.road_class : 'C') + ", seed " +
+           std::to_string(spec.synthesis.seed)});
     t_roads += Seconds(t0);
     t0 = std::chrono::steady_clock::now();
     vehicle::Run run = Drive(study, v.main, road, i);
@@ -717,7 +718,7 @@ CombinationResult ScoreNetwork(Context& x, const Job& job, const Trained& t, con
   r.null_baseline = NullScores(study, x.nulls, test, c, other);
   r.null_seed = x.nulls.at(c.test_road).seed;
   r.train_classes = ClassesOf(study, c.train_roads);
-  r.test_class = study.Road(c.test_road).synthesis.road_class;
+  r.test_class = road::IsoClassText(study.Road(c.test_road).synthesis.road_class);
   r.algorithm = train::TrainerName(job.net.algorithm);
   r.training = t.result.summary;
   r.closed_loop_training = t.result.closed_loop_summary;
@@ -804,7 +805,7 @@ CombinationResult RunKalman(Context& x, const Combination& c) {
   r.null_baseline = NullScores(study, x.nulls, test, c, false);
   r.null_seed = x.nulls.at(c.test_road).seed;
   r.train_classes = ClassesOf(study, c.train_roads);
-  r.test_class = study.Road(c.test_road).synthesis.road_class;
+  r.test_class = road::IsoClassText(study.Road(c.test_road).synthesis.road_class);
   r.algorithm = "kalman";
   r.estimate_time_s = Seconds(t0);
   r.kalman_mean_nis = e.summary.mean_nis;

@@ -24,7 +24,7 @@ std::uint64_t SeedOffset() {
 
 vehicle::Run Drive(const char* road_class, std::uint64_t seed, double speed, double length_m) {
   road::SynthesisOptions s;
-  s.road_class = road_class;
+  s.road_class = road_class[0];
   s.length_m = length_m;
   s.seed = seed;
   const road::RoadProfile road = road::SynthesizeRoad(s);

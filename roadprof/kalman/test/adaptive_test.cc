@@ -20,7 +20,7 @@ vehicle::VehicleParams Jeep() {
 // The paper's roads: ISO 8608, 0.1-1 cycle/m.
 road::RoadProfile Road(char cls, double length_m, std::uint64_t seed, bool fixed) {
   road::SynthesisOptions ro;
-  ro.road_class = std::string(1, cls);
+  ro.road_class = cls;
   ro.length_m = length_m;
   ro.n_min_cpm = 0.1;
   ro.n_max_cpm = 1.0;

@@ -37,7 +37,7 @@ double InBandCorrelation(const Vec& est, const Vec& truth, double lo_hz, double 
 vehicle::Run SimulateOn(const vehicle::VehicleParams& p, char cls, double speed, std::uint64_t seed,
                         double length_m = 400) {
   road::SynthesisOptions ro;
-  ro.road_class = std::string(1, cls);
+  ro.road_class = cls;
   ro.length_m = length_m;
   ro.n_min_cpm = 0.05;
   ro.n_max_cpm = 2.0;

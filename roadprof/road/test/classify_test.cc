@@ -23,7 +23,7 @@ TEST(ClassifyTest, RoundTripEveryClassTenSeeds) {
     for (const IsoClass& c : IsoClasses()) {
       for (std::uint64_t seed = 1; seed <= 10; ++seed) {
         SynthesisOptions o;
-        o.road_class = std::string(1, c.letter);
+        o.road_class = c.letter;
         o.length_m = 2000;
         o.seed = seed;
         o.tracks = 1;

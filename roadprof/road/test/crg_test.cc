@@ -62,7 +62,7 @@ TEST(CrgTest, ReadsTheHandWrittenTextFixture) {
 
 TEST(CrgTest, WriterRoundTripsInAllFourFormats) {
   SynthesisOptions s;
-  s.road_class = "D";
+  s.road_class = 'D';
   s.length_m = 50;
   s.x0_m = 100;
   RoadProfile r = SynthesizeRoad(s);

@@ -38,7 +38,7 @@ TEST(Iso8608Test, ClassTable) {
 }
 
 TEST(Iso8608Test, VarianceEqualsBandIntegral) {
-  for (const char* cls : {"A", "E", "H"}) {
+  for (const char cls : {'A', 'E', 'H'}) {
     SynthesisOptions o;
     o.road_class = cls;
     o.length_m = 2000;
@@ -59,7 +59,7 @@ TEST(Iso8608Test, VarianceEqualsBandIntegral) {
 TEST(Iso8608Test, MatchesDirectSumOfCosines) {
   // Short road with an awkward length (Bluestein path): compare with the sum.
   SynthesisOptions o;
-  o.road_class = "D";
+  o.road_class = 'D';
   o.length_m = 100.35;  // 2007 intervals = 3^2 x 223
   o.n_min_cpm = 0.05;
   o.n_max_cpm = 2.0;
@@ -94,7 +94,7 @@ TEST(Iso8608Test, MatchesDirectSumOfCosines) {
 
 TEST(Iso8608Test, SameSeedSameRoad) {
   SynthesisOptions o;
-  o.road_class = "E";
+  o.road_class = 'E';
   o.seed = 7;
   const RoadProfile a = SynthesizeRoad(o), b = SynthesizeRoad(o);
   EXPECT_EQ(a.left_m, b.left_m);
@@ -110,7 +110,7 @@ TEST(Iso8608Test, SameSeedSameRoad) {
 
 TEST(Iso8608Test, CoherenceCorrelatesTracks) {
   SynthesisOptions o;
-  o.road_class = "C";
+  o.road_class = 'C';
   o.n_min_cpm = 0.01;
   o.n_max_cpm = 0.2;
   o.amplitudes = Amplitudes::kFixed;  // each track keeps its variance exactly
@@ -130,7 +130,7 @@ TEST(Iso8608Test, CoherenceCorrelatesTracks) {
 // the band integral; one road's variance scatters about it.
 TEST(Iso8608Test, RandomAmplitudesAreRayleighWithTheSamePower) {
   SynthesisOptions o;
-  o.road_class = "D";
+  o.road_class = 'D';
   o.length_m = 2000;
   o.tracks = 1;
   const double target = SynthesisVariance(o);
@@ -178,7 +178,7 @@ TEST(Iso8608Test, RandomAmplitudesAreRayleighWithTheSamePower) {
 
 TEST(Iso8608Test, RandomAmplitudeCoherenceCorrelatesTracks) {
   SynthesisOptions o;
-  o.road_class = "C";
+  o.road_class = 'C';
   o.n_min_cpm = 0.01;
   o.n_max_cpm = 0.2;
   o.coherence_n_cpm = 1.0;
@@ -191,7 +191,7 @@ TEST(Iso8608Test, FixedAmplitudesAreThePreviousSynthesis) {
   // 0.1..1 cycle/m, fixed amplitudes; the first samples as synthesised
   // before random amplitudes existed.
   SynthesisOptions o;
-  o.road_class = "E";
+  o.road_class = 'E';
   o.n_min_cpm = 0.1;
   o.n_max_cpm = 1.0;
   o.seed = 101;
@@ -207,7 +207,7 @@ TEST(Iso8608Test, ValidatesOptions) {
   o.length_m = -5;
   EXPECT_THROW(o.Validate(), InputError);
   o = SynthesisOptions{};
-  o.road_class = "Q";
+  o.road_class = 'Q';
   EXPECT_THROW(o.Validate(), InputError);
   o = SynthesisOptions{};
   o.n_max_cpm = 11.0;  // above Nyquist at 0.05 m

@@ -14,8 +14,8 @@ TEST(StudyDefinitionTest, PaperStudyIsTables1And2) {
   const StudyDefinition s = PaperStudy();
   EXPECT_NO_THROW(s.Validate());
   ASSERT_EQ(s.roads.size(), 4u);
-  EXPECT_EQ(s.roads[0].synthesis.road_class, "E");
-  EXPECT_EQ(s.roads[1].synthesis.road_class, "F");
+  EXPECT_EQ(s.roads[0].synthesis.road_class, 'E');
+  EXPECT_EQ(s.roads[1].synthesis.road_class, 'F');
   ASSERT_EQ(s.combinations.size(), 5u);
   EXPECT_EQ(s.combinations[3].train_roads.size(), 2u);
   EXPECT_EQ(s.combinations[3].test_road, "road4");

@@ -24,7 +24,7 @@ struct Files {
 };
 Files Make(const TempDir& dir, double noise_m) {
   road::SynthesisOptions so;
-  so.road_class = "E";
+  so.road_class = 'E';
   so.length_m = 600;
   so.spacing_m = 0.15;
   so.n_min_cpm = 0.1;

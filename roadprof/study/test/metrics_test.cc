@@ -12,7 +12,7 @@ namespace {
 
 road::RoadProfile ClassE(std::uint64_t seed) {
   road::SynthesisOptions o;
-  o.road_class = "E";
+  o.road_class = 'E';
   o.length_m = 1000;
   o.spacing_m = 0.15;
   o.n_min_cpm = 0.1;

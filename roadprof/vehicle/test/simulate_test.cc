@@ -262,7 +262,7 @@ TEST(SimulateTest, RunCsvRoundTripAndRefusals) {
 // on the F roads; with that reading and the new integrator 0.14 % and 4-6 %).
 TEST(SimulateTest, DefaultStepMatchesAFineStepReferenceOnARoughRoadWithLiftOff) {
   road::SynthesisOptions so;
-  so.road_class = "F";  // the paper's roughest
+  so.road_class = 'F';  // the paper's roughest
   so.length_m = 300;
   so.spacing_m = 0.05;
   so.n_min_cpm = 0.1;
