@@ -68,6 +68,33 @@ TEST(StudyDefinitionTest, BadValueNamesFileAndField) {
   }
 }
 
+// The [network] table is read through NarxOptions's field list: a bad
+// delay list, trainer or class names the file, its line and the dotted key.
+TEST(StudyDefinitionTest, BadNetworkAndRoadValuesNameFileLineAndKey) {
+  roadprof::testing::TempDir dir;
+  const std::string good = StudyToToml(PaperStudy());
+  for (const auto& [from, to, key] :
+       {std::tuple{"input_delays = \"-20:2:20\"", "input_delays = \"-20:x\"",
+                   "network.input_delays"},
+        {"algorithm = \"lm\"", "algorithm = \"adam\"", "network.algorithm"},
+        {"class = \"E\"", "class = \"Z\"", "roads[0].class"},
+        {"restarts = 3", "restarts = 0", "paper_network.restarts"}}) {
+    std::string text = good;
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, std::string(from).size(), to);
+    const std::string path = dir.Write("s.toml", text);
+    try {
+      ReadStudyToml(path);
+      FAIL() << to;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where().file, path);
+      EXPECT_EQ(e.where().field, key) << e.what();
+      EXPECT_EQ(e.where().line, 1 + std::count(text.begin(), text.begin() + at, '\n')) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace roadprof::study
 
