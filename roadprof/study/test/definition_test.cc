@@ -14,8 +14,8 @@ TEST(StudyDefinitionTest, PaperStudyIsTables1And2) {
   const StudyDefinition s = PaperStudy();
   EXPECT_NO_THROW(s.Validate());
   ASSERT_EQ(s.roads.size(), 4u);
-  EXPECT_EQ(s.roads[0].iso_class, "E");
-  EXPECT_EQ(s.roads[1].iso_class, "F");
+  EXPECT_EQ(s.roads[0].synthesis.road_class, 'E');
+  EXPECT_EQ(s.roads[1].synthesis.road_class, 'F');
   ASSERT_EQ(s.combinations.size(), 5u);
   EXPECT_EQ(s.combinations[3].train_roads.size(), 2u);
   EXPECT_EQ(s.combinations[3].test_road, "road4");
@@ -68,6 +68,33 @@ TEST(StudyDefinitionTest, BadValueNamesFileAndField) {
   }
 }
 
+// The [network] table is read through NarxOptions's field list: a bad
+// delay list, trainer or class names the file, its line and the dotted key.
+TEST(StudyDefinitionTest, BadNetworkAndRoadValuesNameFileLineAndKey) {
+  roadprof::testing::TempDir dir;
+  const std::string good = StudyToToml(PaperStudy());
+  for (const auto& [from, to, key] :
+       {std::tuple{"input_delays = \"-20:2:20\"", "input_delays = \"-20:x\"",
+                   "network.input_delays"},
+        {"algorithm = \"lm\"", "algorithm = \"adam\"", "network.algorithm"},
+        {"class = \"E\"", "class = \"Z\"", "roads[0].class"},
+        {"restarts = 3", "restarts = 0", "paper_network.restarts"}}) {
+    std::string text = good;
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, std::string(from).size(), to);
+    const std::string path = dir.Write("s.toml", text);
+    try {
+      ReadStudyToml(path);
+      FAIL() << to;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where().file, path);
+      EXPECT_EQ(e.where().field, key) << e.what();
+      EXPECT_EQ(e.where().line, 1 + std::count(text.begin(), text.begin() + at, '\n')) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace roadprof::study
 
@@ -81,7 +108,7 @@ TEST(StudyDefinitionTest, ShippedStudyFilesMatchTheDefault) {
   const StudyDefinition fresh = ReadStudyToml(dir + "paper_new_seeds.toml");
   StudyDefinition expected = PaperStudy();
   expected.name = "paper-new-seeds";
-  for (auto& r : expected.roads) r.seed += 100;
+  for (auto& r : expected.roads) r.synthesis.seed += 100;
   EXPECT_EQ(StudyToToml(fresh), StudyToToml(expected));
   StudyDefinition noisy = PaperStudy();
   noisy.name = "paper-noise";
