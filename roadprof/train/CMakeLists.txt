@@ -12,5 +12,6 @@ if(ROADPROF_OPENBLAS)
   endif()
 endif()
 roadprof_test(train_test
-  SOURCES test/lm_test.cc test/bfgs_test.cc test/scg_test.cc test/allocation_test.cc test/division_test.cc test/options_test.cc
+  SOURCES test/trainer_test.cc test/lm_test.cc test/bfgs_test.cc test/scg_test.cc test/division_test.cc
+    test/options_test.cc
   DEPS roadprof::train)

@@ -63,148 +63,214 @@ double CubicStep(double a, double fa, double da, double b, double fb, double db)
   return std::clamp(x, lo + margin, hi - margin);
 }
 
+// One BFGS run: the weights, f and g at them, H and the workspace (sized
+// once: the epochs do not allocate).
+class BfgsMinimizer {
+ public:
+  BfgsMinimizer(LeastSquaresProblem& problem, Vec* w, const BfgsOptions& options)
+      : problem_(problem),
+        options_(options),
+        w_(*w),
+        m_(problem.num_residuals()),
+        inv_m_(1.0 / std::max(m_, 1)) {
+    const int p = problem.num_parameters();
+    h_ = Mat::Identity(p, p);
+    for (Vec* v : {&g_, &d_, &s_, &y_, &hy_, &w_trial_, &g_trial_, &w_best_, &g_best_})
+      v->resize(p);
+    f_ = problem_.Gradient(w_, &g_) * inv_m_;
+    g_ *= inv_m_;
+  }
+
+  double sse() const { return f_ * m_; }
+  double gradient_norm() const { return g_.norm(); }
+
+  // Epochs until the monitor or a failed line search along -g stops them.
+  void Run(internal::EpochMonitor& monitor) {
+    while (true) {
+      const double slope0 = ChooseDirection();
+      if (!SearchLine(slope0)) {
+        if (!identity_) {  // retry this epoch along steepest descent
+          ResetInverseHessian();
+          continue;
+        }
+        monitor.StopNow(Termination::kNoProgress,
+                        "line search found no decrease along -gradient in " +
+                            std::to_string(trials_) + " trials");
+        return;
+      }
+      AcceptBestTrial();
+      UpdateInverseHessian();
+      if (monitor.EndEpoch(w_, sse(), gradient_norm())) return;
+    }
+  }
+
+ private:
+  // f, its slope g^T d and alpha at one line-search trial.
+  struct Trial {
+    double alpha = 0.0, f = 0.0, slope = 0.0;
+  };
+  enum class Bracketing { kWolfe, kBracketed, kOutOfTrials };
+
+  void ResetInverseHessian() {
+    h_.setIdentity();
+    identity_ = true;
+  }
+
+  // d = -H g, or -g (with H reset) when that is not a descent direction;
+  // returns the slope g^T d.
+  double ChooseDirection() {
+    if (!identity_) {
+      d_.noalias() = -h_ * g_;
+      const double slope0 = g_.dot(d_);
+      if (slope0 < 0.0) return slope0;
+      ResetInverseHessian();
+    }
+    d_ = -g_;
+    return -g_.squaredNorm();
+  }
+
+  // The strong Wolfe line search along d; true if some trial met Armijo
+  // (the lowest is then in w_best_, g_best_, f_best_).
+  bool SearchLine(double slope0) {
+    slope0_ = slope0;
+    f_best_ = f_;
+    found_ = false;
+    trials_ = 0;
+    Trial lo, hi;
+    if (Bracket(&lo, &hi) == Bracketing::kBracketed) Zoom(lo, hi);
+    return found_;
+  }
+
+  // Expands alpha by 4 from its first trial until a trial meets the strong
+  // Wolfe conditions or [lo, hi] brackets one (lo meets Armijo with the
+  // lowest f seen, hi is the other end).
+  Bracketing Bracket(Trial* lo, Trial* hi) {
+    Trial prev{0.0, f_, slope0_};
+    double alpha = identity_ ? 1.0 / std::sqrt(-slope0_) : 1.0;
+    while (trials_ < options_.max_line_search) {
+      const Trial t = Evaluate(alpha);
+      if (!Armijo(t) || (prev.alpha > 0 && t.f >= prev.f)) {
+        *lo = prev;
+        *hi = t;
+        return Bracketing::kBracketed;
+      }
+      Remember(t);
+      if (MeetsCurvature(t)) return Bracketing::kWolfe;
+      if (t.slope >= 0.0) {
+        *lo = t;
+        *hi = prev;
+        return Bracketing::kBracketed;
+      }
+      prev = t;
+      alpha *= 4.0;
+    }
+    return Bracketing::kOutOfTrials;
+  }
+
+  // Shrinks the bracket [lo, hi] by safeguarded cubic steps until a trial
+  // meets the strong Wolfe conditions, the trials run out or the bracket
+  // collapses.
+  void Zoom(Trial lo, Trial hi) {
+    while (trials_ < options_.max_line_search) {
+      const Trial t = Evaluate(CubicStep(lo.alpha, lo.f, lo.slope, hi.alpha, hi.f, hi.slope));
+      if (!Armijo(t) || t.f >= lo.f) {
+        hi = t;
+      } else {
+        Remember(t);
+        if (MeetsCurvature(t)) return;
+        if (t.slope * (hi.alpha - lo.alpha) >= 0.0) hi = lo;
+        lo = t;
+      }
+      if (std::abs(hi.alpha - lo.alpha) <= 1e-14 * std::max(std::abs(lo.alpha), std::abs(hi.alpha)))
+        return;
+    }
+  }
+
+  // f and slope at w + alpha d (one more trial); leaves w_trial_, g_trial_.
+  Trial Evaluate(double alpha) {
+    ++trials_;
+    w_trial_ = w_ + alpha * d_;
+    Trial t{alpha, problem_.Gradient(w_trial_, &g_trial_) * inv_m_, 0.0};
+    g_trial_ *= inv_m_;
+    t.slope = g_trial_.dot(d_);
+    if (!std::isfinite(t.f)) t.f = std::numeric_limits<double>::infinity();
+    return t;
+  }
+
+  bool Armijo(const Trial& t) const { return t.f <= f_ + options_.armijo_c1 * t.alpha * slope0_; }
+  bool MeetsCurvature(const Trial& t) const {
+    return std::abs(t.slope) <= -options_.wolfe_c2 * slope0_;
+  }
+
+  // Keeps the trial just evaluated if it has the lowest f so far.
+  void Remember(const Trial& t) {
+    if (t.f < f_best_) {
+      f_best_ = t.f;
+      w_best_ = w_trial_;
+      g_best_ = g_trial_;
+      found_ = true;
+    }
+  }
+
+  // Moves to the best trial: s and y are the step and the gradient change.
+  void AcceptBestTrial() {
+    s_ = w_best_ - w_;
+    y_ = g_best_ - g_;
+    w_.swap(w_best_);
+    g_.swap(g_best_);
+    f_ = f_best_;
+  }
+
+  // The inverse-Hessian update (scaled first from an identity H), skipped
+  // when the curvature s^T y is not safely positive.
+  void UpdateInverseHessian() {
+    const double sy = s_.dot(y_);
+    if (!(sy > 1e-12 * s_.norm() * y_.norm() && sy > 0.0)) return;
+    if (identity_) {
+      h_ *= sy / y_.squaredNorm();
+      identity_ = false;
+    }
+    hy_.noalias() = h_ * y_;
+    const double rho = 1.0 / sy;
+    const double coef = rho + rho * rho * y_.dot(hy_);
+    h_.noalias() += coef * s_ * s_.transpose();
+    h_.noalias() -= rho * hy_ * s_.transpose();
+    h_.noalias() -= rho * s_ * hy_.transpose();
+  }
+
+  LeastSquaresProblem& problem_;
+  const BfgsOptions& options_;
+  Vec& w_;  // [p] the weights being trained
+  const int m_;
+  const double inv_m_;
+  double f_ = 0.0;         // f at w
+  bool identity_ = true;   // H is (unscaled) I: the step is steepest descent
+  Mat h_;                  // [p x p] inverse Hessian approximation
+  Vec g_;                  // [p] gradient of f at w
+  Vec d_;                  // [p] search direction
+  Vec s_;                  // [p] accepted step
+  Vec y_;                  // [p] g_best - g
+  Vec hy_;                 // [p] H y
+  Vec w_trial_, g_trial_;  // [p] a line-search trial and its gradient
+  Vec w_best_, g_best_;    // [p] the lowest Armijo trial so far
+  // The current line search.
+  double slope0_ = 0.0;  // g^T d at w
+  double f_best_ = 0.0;  // lowest f among Armijo trials (f at w if none)
+  bool found_ = false;   // some trial met Armijo
+  int trials_ = 0;
+};
+
 }  // namespace
 
 TrainSummary TrainBfgs(LeastSquaresProblem& problem, Vec* w, const BfgsOptions& options,
                        const ValidationFunction& validation, const EpochCallback& callback) {
   options.Validate();
   const int p = problem.num_parameters();
-  const int m = problem.num_residuals();
   Require(w != nullptr && w->size() == p, "weights",
           "start weights must have num_parameters() = " + std::to_string(p) + " entries");
-  const double inv_m = 1.0 / std::max(m, 1);
-
-  // Workspace, sized once: the epochs below do not allocate.
-  Mat h = Mat::Identity(p, p);  // [p x p] inverse Hessian approximation
-  Vec g(p);                     // [p] gradient of f at w
-  Vec d(p);                     // [p] search direction
-  Vec s(p);                     // [p] accepted step
-  Vec y(p);                     // [p] g_best - g
-  Vec hy(p);                    // [p] H y
-  Vec w_trial(p), g_trial(p);   // [p] a line-search trial and its gradient
-  Vec w_best(p), g_best(p);     // [p] the lowest Armijo trial so far
-
-  // f and slope g^T d at w + alpha d; leaves the gradient in g_trial.
-  const auto evaluate = [&](double alpha, double* f_out, double* slope_out) {
-    w_trial = *w + alpha * d;
-    *f_out = problem.Gradient(w_trial, &g_trial) * inv_m;
-    g_trial *= inv_m;
-    *slope_out = g_trial.dot(d);
-    if (!std::isfinite(*f_out)) *f_out = std::numeric_limits<double>::infinity();
-  };
-
-  double f = problem.Gradient(*w, &g) * inv_m;
-  g *= inv_m;
-  internal::EpochMonitor monitor("bfgs", options, m, validation, callback);
-  if (!monitor.Start(*w, f * m, g.norm())) {
-    bool identity = true;  // H is (unscaled) I: the step is steepest descent
-    while (true) {
-      d.noalias() = -h * g;
-      double slope0 = g.dot(d);
-      if (!identity && !(slope0 < 0.0)) {
-        h.setIdentity();
-        identity = true;
-      }
-      if (identity) {
-        d = -g;
-        slope0 = -g.squaredNorm();
-      }
-      // --- strong Wolfe line search ---
-      const double c1 = options.armijo_c1, c2 = options.wolfe_c2;
-      const auto armijo = [&](double alpha, double fa) { return fa <= f + c1 * alpha * slope0; };
-      double f_best = f;  // lowest f among Armijo trials (f at w if none)
-      bool found = false;
-      const auto remember = [&](double fa) {
-        if (fa < f_best) {
-          f_best = fa;
-          w_best = w_trial;
-          g_best = g_trial;
-          found = true;
-        }
-      };
-      int trials = 0;
-      bool wolfe = false;
-      double a_prev = 0.0, f_prev = f, df_prev = slope0;
-      double alpha = identity ? 1.0 / std::sqrt(-slope0) : 1.0;
-      // lo/hi bracket for the zoom phase; lo always meets Armijo with the
-      // lowest f seen, hi is the other end.
-      double lo = 0, f_lo = f, df_lo = slope0, hi = 0, f_hi = 0, df_hi = 0;
-      bool zoom = false;
-      while (!wolfe && trials < options.max_line_search) {
-        double fa, dfa;
-        evaluate(alpha, &fa, &dfa);
-        ++trials;
-        if (!(armijo(alpha, fa)) || (a_prev > 0 && fa >= f_prev)) {
-          lo = a_prev, f_lo = f_prev, df_lo = df_prev;
-          hi = alpha, f_hi = fa, df_hi = dfa;
-          zoom = true;
-          break;
-        }
-        remember(fa);
-        if (std::abs(dfa) <= -c2 * slope0) {
-          wolfe = true;
-          break;
-        }
-        if (dfa >= 0.0) {
-          lo = alpha, f_lo = fa, df_lo = dfa;
-          hi = a_prev, f_hi = f_prev, df_hi = df_prev;
-          zoom = true;
-          break;
-        }
-        a_prev = alpha, f_prev = fa, df_prev = dfa;
-        alpha *= 4.0;
-      }
-      while (zoom && !wolfe && trials < options.max_line_search) {
-        alpha = CubicStep(lo, f_lo, df_lo, hi, f_hi, df_hi);
-        double fa, dfa;
-        evaluate(alpha, &fa, &dfa);
-        ++trials;
-        if (!armijo(alpha, fa) || fa >= f_lo) {
-          hi = alpha, f_hi = fa, df_hi = dfa;
-        } else {
-          remember(fa);
-          if (std::abs(dfa) <= -c2 * slope0) {
-            wolfe = true;
-            break;
-          }
-          if (dfa * (hi - lo) >= 0.0) hi = lo, f_hi = f_lo, df_hi = df_lo;
-          lo = alpha, f_lo = fa, df_lo = dfa;
-        }
-        if (std::abs(hi - lo) <= 1e-14 * std::max(std::abs(lo), std::abs(hi))) break;
-      }
-      if (!found) {
-        if (!identity) {  // retry this epoch along steepest descent
-          h.setIdentity();
-          identity = true;
-          continue;
-        }
-        monitor.StopNow(Termination::kNoProgress,
-                        "line search found no decrease along -gradient in " +
-                            std::to_string(trials) + " trials");
-        break;
-      }
-      // --- accept the best trial and update H ---
-      s = w_best - *w;
-      y = g_best - g;
-      w->swap(w_best);
-      g.swap(g_best);
-      f = f_best;
-      const double sy = s.dot(y);
-      if (sy > 1e-12 * s.norm() * y.norm() && sy > 0.0) {
-        if (identity) {
-          h *= sy / y.squaredNorm();
-          identity = false;
-        }
-        hy.noalias() = h * y;
-        const double rho = 1.0 / sy;
-        const double coef = rho + rho * rho * y.dot(hy);
-        h.noalias() += coef * s * s.transpose();
-        h.noalias() -= rho * hy * s.transpose();
-        h.noalias() -= rho * s * hy.transpose();
-      }
-      if (monitor.EndEpoch(*w, f * m, g.norm())) break;
-    }
-  }
+  BfgsMinimizer bfgs(problem, w, options);
+  internal::EpochMonitor monitor("bfgs", options, problem.num_residuals(), validation, callback);
+  if (!monitor.Start(*w, bfgs.sse(), bfgs.gradient_norm())) bfgs.Run(monitor);
   return monitor.Finish(w);
 }
 

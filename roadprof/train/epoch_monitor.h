@@ -17,11 +17,7 @@
 // Errors handed in are sums of squares E(w) = r^T r; the monitor reports them
 // as mean squared residuals E/m. gradient_norm is ||dE/dw||_2 / m (the norm of
 // the gradient of the mean squared error E/m), the quantity min_grad tests.
-//
-// Order of the tests after an epoch (the first that holds names the
-// termination): a trainer-specific stop (mu > mu_max, no progress), goal,
-// min_grad, validation (max_fail rises in a row), the epoch callback
-// returning false, max_epochs, time limit.
+// The stopping rules it applies, and their order, are those of trainer.h.
 #include <chrono>
 #include <optional>
 #include <string>

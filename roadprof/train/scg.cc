@@ -37,86 +37,136 @@
 
 namespace roadprof::train {
 
+namespace {
+
+// One SCG run: the weights, f and g at them, the conjugate direction, the
+// regularisation and the workspace (sized once: the epochs do not allocate).
+class ScgMinimizer {
+ public:
+  ScgMinimizer(LeastSquaresProblem& problem, Vec* w, const ScgOptions& options)
+      : problem_(problem),
+        options_(options),
+        w_(*w),
+        p_(problem.num_parameters()),
+        m_(problem.num_residuals()),
+        inv_m_(1.0 / std::max(m_, 1)),
+        lambda_(options.lambda) {
+    for (Vec* v : {&g_, &g_old_, &dir_, &w_trial_, &g_trial_, &curvature_}) v->resize(p_);
+    r_.resize(m_);
+    f_ = problem_.Gradient(w_, &g_) * inv_m_;
+    g_ *= inv_m_;
+  }
+
+  double sse() const { return f_ * m_; }
+  double gradient_norm() const { return g_.norm(); }
+
+  // Epochs until the monitor stops them or the step degenerates.
+  void Run(internal::EpochMonitor& monitor) {
+    dir_ = -g_;
+    dir_sq_ = dir_.squaredNorm();
+    while (true) {
+      const int epoch = monitor.epoch() + 1;
+      if (success_) EstimateCurvature();
+      RegulariseCurvature();
+      const double mu = -dir_.dot(g_);
+      const double alpha = mu / delta_;
+      if (!std::isfinite(alpha) || !std::isfinite(lambda_)) {
+        monitor.StopNow(Termination::kNoProgress, "curvature estimate is not finite");
+        return;
+      }
+      w_trial_ = w_ + alpha * dir_;
+      if (w_trial_ == w_) {
+        monitor.StopNow(Termination::kNoProgress, "step below floating-point resolution");
+        return;
+      }
+      const double ratio = ReductionRatio(mu);
+      if (ratio >= 0.0) {
+        AcceptStep(epoch, mu, ratio);
+      } else {
+        lambda_bar_ = lambda_;
+        success_ = false;
+      }
+      if (ratio < 0.25) lambda_ += delta_ * (1.0 - ratio) / dir_sq_;
+      if (monitor.EndEpoch(w_, sse(), gradient_norm())) return;
+      if (dir_sq_ == 0.0) {  // g == 0 exactly with min_grad == 0
+        monitor.StopNow(Termination::kMinGradient, "gradient is exactly zero");
+        return;
+      }
+    }
+  }
+
+ private:
+  // delta = p^T s with s ~ H p by a finite difference of gradients along p.
+  void EstimateCurvature() {
+    const double sigma_k = options_.sigma / std::sqrt(dir_sq_);
+    w_trial_ = w_ + sigma_k * dir_;
+    problem_.Gradient(w_trial_, &g_trial_);
+    curvature_ = (g_trial_ * inv_m_ - g_) / sigma_k;
+    delta_ = dir_.dot(curvature_);
+  }
+
+  // Adds the Levenberg-Marquardt term and makes delta positive.
+  void RegulariseCurvature() {
+    delta_ += (lambda_ - lambda_bar_) * dir_sq_;
+    if (delta_ <= 0.0) {
+      lambda_bar_ = 2.0 * (lambda_ - delta_ / dir_sq_);
+      delta_ = -delta_ + lambda_ * dir_sq_;
+      lambda_ = lambda_bar_;
+    }
+  }
+
+  // Actual over predicted reduction at the trial w_trial_ (-1 if f is not finite there).
+  double ReductionRatio(double mu) {
+    const double f_trial = problem_.Residuals(w_trial_, &r_) * inv_m_;
+    return std::isfinite(f_trial) ? 2.0 * delta_ * (f_ - f_trial) / (mu * mu) : -1.0;
+  }
+
+  // Moves to the trial and turns the direction (restarting it as -g every p epochs).
+  void AcceptStep(int epoch, double mu, double ratio) {
+    w_.swap(w_trial_);
+    g_old_.swap(g_);
+    f_ = problem_.Gradient(w_, &g_) * inv_m_;
+    g_ *= inv_m_;
+    lambda_bar_ = 0.0;
+    success_ = true;
+    if (epoch % p_ == 0) {
+      dir_ = -g_;  // restart
+    } else {
+      const double beta = (g_.squaredNorm() - g_.dot(g_old_)) / mu;
+      dir_ = -g_ + beta * dir_;
+    }
+    dir_sq_ = dir_.squaredNorm();
+    if (ratio >= 0.75) lambda_ *= 0.25;
+  }
+
+  LeastSquaresProblem& problem_;
+  const ScgOptions& options_;
+  Vec& w_;  // [p] the weights being trained
+  const int p_, m_;
+  const double inv_m_;
+  double f_ = 0.0;         // f at w
+  Vec g_;                  // [p] gradient of f at w
+  Vec g_old_;              // [p] previous gradient
+  Vec dir_;                // [p] search direction p_k
+  Vec w_trial_, g_trial_;  // [p]
+  Vec curvature_;          // [p] s_k ~ H p_k
+  Vec r_;                  // [m] residuals at a trial
+  double dir_sq_ = 0.0;    // |p_k|^2
+  double lambda_, lambda_bar_ = 0.0, delta_ = 0.0;
+  bool success_ = true;  // the last step was accepted: estimate the curvature anew
+};
+
+}  // namespace
+
 TrainSummary TrainScg(LeastSquaresProblem& problem, Vec* w, const ScgOptions& options,
                       const ValidationFunction& validation, const EpochCallback& callback) {
   options.Validate();
   const int p = problem.num_parameters();
-  const int m = problem.num_residuals();
   Require(w != nullptr && w->size() == p, "weights",
           "start weights must have num_parameters() = " + std::to_string(p) + " entries");
-  const double inv_m = 1.0 / std::max(m, 1);
-
-  // Workspace, sized once: the epochs below do not allocate.
-  Vec g(p);                    // [p] gradient of f at w
-  Vec g_old(p);                // [p] previous gradient
-  Vec dir(p);                  // [p] search direction p_k
-  Vec w_trial(p), g_trial(p);  // [p]
-  Vec curvature(p);            // [p] s_k ~ H p_k
-  Vec r(m);                    // [m] residuals at a trial
-
-  double f = problem.Gradient(*w, &g) * inv_m;
-  g *= inv_m;
-  internal::EpochMonitor monitor("scg", options, m, validation, callback);
-  if (!monitor.Start(*w, f * m, g.norm())) {
-    dir = -g;
-    double dir_sq = dir.squaredNorm();
-    double lambda = options.lambda, lambda_bar = 0.0, delta = 0.0;
-    bool success = true;
-    while (true) {
-      const int epoch = monitor.epoch() + 1;
-      if (success) {
-        const double sigma_k = options.sigma / std::sqrt(dir_sq);
-        w_trial = *w + sigma_k * dir;
-        problem.Gradient(w_trial, &g_trial);
-        curvature = (g_trial * inv_m - g) / sigma_k;
-        delta = dir.dot(curvature);
-      }
-      delta += (lambda - lambda_bar) * dir_sq;
-      if (delta <= 0.0) {  // make the curvature estimate positive
-        lambda_bar = 2.0 * (lambda - delta / dir_sq);
-        delta = -delta + lambda * dir_sq;
-        lambda = lambda_bar;
-      }
-      const double mu = -dir.dot(g);
-      const double alpha = mu / delta;
-      if (!std::isfinite(alpha) || !std::isfinite(lambda)) {
-        monitor.StopNow(Termination::kNoProgress, "curvature estimate is not finite");
-        break;
-      }
-      w_trial = *w + alpha * dir;
-      if (w_trial == *w) {
-        monitor.StopNow(Termination::kNoProgress, "step below floating-point resolution");
-        break;
-      }
-      const double f_trial = problem.Residuals(w_trial, &r) * inv_m;
-      const double ratio = std::isfinite(f_trial) ? 2.0 * delta * (f - f_trial) / (mu * mu) : -1.0;
-      if (ratio >= 0.0) {
-        w->swap(w_trial);
-        g_old.swap(g);
-        f = problem.Gradient(*w, &g) * inv_m;
-        g *= inv_m;
-        lambda_bar = 0.0;
-        success = true;
-        if (epoch % p == 0) {
-          dir = -g;  // restart
-        } else {
-          const double beta = (g.squaredNorm() - g.dot(g_old)) / mu;
-          dir = -g + beta * dir;
-        }
-        dir_sq = dir.squaredNorm();
-        if (ratio >= 0.75) lambda *= 0.25;
-      } else {
-        lambda_bar = lambda;
-        success = false;
-      }
-      if (ratio < 0.25) lambda += delta * (1.0 - ratio) / dir_sq;
-      if (monitor.EndEpoch(*w, f * m, g.norm())) break;
-      if (dir_sq == 0.0) {  // g == 0 exactly with min_grad == 0
-        monitor.StopNow(Termination::kMinGradient, "gradient is exactly zero");
-        break;
-      }
-    }
-  }
+  ScgMinimizer scg(problem, w, options);
+  internal::EpochMonitor monitor("scg", options, problem.num_residuals(), validation, callback);
+  if (!monitor.Start(*w, scg.sse(), scg.gradient_norm())) scg.Run(monitor);
   return monitor.Finish(w);
 }
 

@@ -8,9 +8,6 @@
 namespace roadprof::train {
 namespace {
 
-using testing::LyingRosenbrock;
-using testing::Mgh09;
-using testing::Mgh09Info;
 using testing::Misra1a;
 using testing::Misra1aInfo;
 using testing::Rosenbrock;
@@ -18,7 +15,7 @@ using testing::Thurber;
 using testing::ThurberInfo;
 using testing::ToVec;
 
-TEST(Bfgs, MinimisesRosenbrock) {
+TEST(BfgsTest, EveryEpochDecreasesTheErrorOnRosenbrock) {
   Rosenbrock problem;
   Vec w(2);
   w << -1.2, 1.0;
@@ -37,7 +34,7 @@ TEST(Bfgs, MinimisesRosenbrock) {
   }
 }
 
-TEST(Bfgs, SolvesMisra1aFromNistStart1) {
+TEST(BfgsTest, SolvesMisra1aFromNistStart1) {
   auto problem = Misra1a();
   const auto info = Misra1aInfo();
   Vec w = ToVec(info.start1);
@@ -54,22 +51,7 @@ TEST(Bfgs, SolvesMisra1aFromNistStart1) {
   EXPECT_LT(s.epochs, 200);
 }
 
-TEST(Bfgs, SolvesMgh09FromBothNistStarts) {
-  const auto info = Mgh09Info();
-  for (const auto& start : {info.start1, info.start2}) {
-    auto problem = Mgh09();
-    Vec w = ToVec(start);
-    BfgsOptions options;
-    options.min_grad = 0;
-    const TrainSummary s = TrainBfgs(problem, &w, options);
-    SCOPED_TRACE(s.BriefReport());
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(w(i), info.certified[i], 1e-6 * info.certified[i]);
-    EXPECT_NEAR(s.final_train_error * 11, info.certified_sse, 1e-9 * info.certified_sse);
-    EXPECT_NE(s.termination, Termination::kMaxEpochs);
-  }
-}
-
-TEST(Bfgs, SolvesThurberFromNistStart1) {
+TEST(BfgsTest, SolvesThurberFromNistStart1) {
   auto problem = Thurber();
   const auto info = ThurberInfo();
   Vec w = ToVec(info.start1);
@@ -77,43 +59,6 @@ TEST(Bfgs, SolvesThurberFromNistStart1) {
   SCOPED_TRACE(s.BriefReport());
   for (int i = 0; i < 7; ++i) EXPECT_NEAR(w(i), info.certified[i], 1e-6 * info.certified[i]);
   EXPECT_NEAR(s.final_train_error * 37, info.certified_sse, 1e-9 * info.certified_sse);
-}
-
-TEST(Bfgs, StopsWithNoProgressWhenNoStepDecreases) {
-  LyingRosenbrock problem;
-  Vec w(2);
-  w << -1.2, 1.0;
-  const Vec w0 = w;
-  const TrainSummary s = TrainBfgs(problem, &w, BfgsOptions{});
-  EXPECT_EQ(s.termination, Termination::kNoProgress) << s.BriefReport();
-  EXPECT_EQ(s.epochs, 0);
-  EXPECT_EQ(w, w0);
-}
-
-TEST(Bfgs, SharesTheStoppingRules) {
-  {
-    Rosenbrock problem;
-    Vec w(2);
-    w << -1.2, 1.0;
-    BfgsOptions options;
-    options.max_epochs = 3;
-    const TrainSummary s = TrainBfgs(problem, &w, options);
-    EXPECT_EQ(s.termination, Termination::kMaxEpochs);
-    EXPECT_EQ(s.epochs, 3);
-  }
-  {
-    Rosenbrock problem;
-    Vec w(2);
-    w << -1.2, 1.0;
-    int calls = 0;
-    const TrainSummary s = TrainBfgs(problem, &w, BfgsOptions{}, [&](const Vec&) {
-      return calls++ < 2 ? 1.0 - calls : 5.0;  // best at epoch 1
-    });
-    EXPECT_EQ(s.termination, Termination::kValidationStop);
-    EXPECT_EQ(s.best_epoch, 1);
-    EXPECT_EQ(s.epochs, 1 + 6);
-    EXPECT_DOUBLE_EQ(s.final_train_error, s.history[1].train_error);
-  }
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 
 #include <Eigen/QR>
 #include <cmath>
-#include <map>
 #include <string>
 
 #include "roadprof/common/error.h"
@@ -13,8 +12,6 @@ namespace roadprof::train {
 namespace {
 
 using testing::LinearProblem;
-using testing::Mgh09;
-using testing::Mgh09Info;
 using testing::Misra1a;
 using testing::Misra1aInfo;
 using testing::Rosenbrock;
@@ -32,7 +29,7 @@ double MaxRelativeError(const Vec& w, const std::vector<double>& certified) {
   return e;
 }
 
-TEST(LevenbergMarquardt, SolvesMisra1aFromNistStart1) {
+TEST(LmTest, SolvesMisra1aFromNistStart1) {
   auto problem = Misra1a();
   const auto info = Misra1aInfo();
   Vec w = ToVec(info.start1);
@@ -47,7 +44,7 @@ TEST(LevenbergMarquardt, SolvesMisra1aFromNistStart1) {
   EXPECT_EQ(s.best_epoch, s.epochs);
 }
 
-TEST(LevenbergMarquardt, SolvesMisra1aFromNistStart2) {
+TEST(LmTest, SolvesMisra1aFromNistStart2) {
   auto problem = Misra1a();
   const auto info = Misra1aInfo();
   Vec w = ToVec(info.start2);
@@ -55,26 +52,7 @@ TEST(LevenbergMarquardt, SolvesMisra1aFromNistStart2) {
   EXPECT_LT(MaxRelativeError(w, info.certified), 1e-7) << w.transpose() << "\n" << s.BriefReport();
 }
 
-TEST(LevenbergMarquardt, SolvesMgh09FromBothNistStarts) {
-  // MGH09 is of NIST's higher difficulty; start 1 is far out (b = 25, 39,
-  // 41.5, 39) with a local minimum at infinity nearby.
-  const auto info = Mgh09Info();
-  for (const auto& start : {info.start1, info.start2}) {
-    auto problem = Mgh09();
-    Vec w = ToVec(start);
-    // MATLAB's absolute min_grad = 1e-7 stops at 5e-4 relative error on this
-    // small-residual problem; with min_grad = 0 LM runs until mu > mu_max.
-    LmOptions options;
-    options.min_grad = 0;
-    const TrainSummary s = TrainLevenbergMarquardt(problem, &w, options);
-    EXPECT_EQ(s.termination, Termination::kMuMax);
-    EXPECT_LT(MaxRelativeError(w, info.certified), 1e-6) << w.transpose() << "\n"
-                                                         << s.BriefReport();
-    EXPECT_NEAR(s.final_train_error * 11, info.certified_sse, 1e-9 * info.certified_sse);
-  }
-}
-
-TEST(LevenbergMarquardt, SolvesThurberFromBothNistStarts) {
+TEST(LmTest, SolvesThurberFromBothNistStarts) {
   // Thurber: higher difficulty, observed data, 7-parameter rational model.
   const auto info = ThurberInfo();
   for (const auto& start : {info.start1, info.start2}) {
@@ -88,7 +66,7 @@ TEST(LevenbergMarquardt, SolvesThurberFromBothNistStarts) {
   }
 }
 
-TEST(LevenbergMarquardt, FirstStepIsTheDampedGaussNewtonStep) {
+TEST(LmTest, FirstStepIsTheDampedGaussNewtonStep) {
   Mat a(4, 3);
   a << 1, 2, 0, 0, 1, 3, 2, 0, 1, 1, 1, 1;
   Vec b(4);
@@ -113,7 +91,7 @@ TEST(LevenbergMarquardt, FirstStepIsTheDampedGaussNewtonStep) {
   EXPECT_NEAR(s.history[0].gradient_norm, 2.0 * (a.transpose() * e).norm() / 4, 1e-12);
 }
 
-TEST(LevenbergMarquardt, MuSequenceIsTrainlms) {
+TEST(LmTest, MuSequenceIsTrainlms) {
   // Trials: accept | reject, reject, accept | accept | reject forever.
   ScriptedProblem problem({true, false, false, true, true});
   std::vector<double> seen;
@@ -151,7 +129,7 @@ TEST(LevenbergMarquardt, MuSequenceIsTrainlms) {
   EXPECT_DOUBLE_EQ(s.final_train_error, 0.125);
 }
 
-TEST(LevenbergMarquardt, StopsWhenMuExceedsASmallMuMax) {
+TEST(LmTest, StopsWhenMuExceedsASmallMuMax) {
   ScriptedProblem problem({});  // every trial fails
   LmOptions options;
   options.mu_max = 1.0;
@@ -163,49 +141,7 @@ TEST(LevenbergMarquardt, StopsWhenMuExceedsASmallMuMax) {
   EXPECT_EQ(w(0), 0.0);
 }
 
-// Validation error of the c-th call (c = 0 at the start weights):
-// falls until call k, then rises.
-struct VShaped {
-  int k;
-  int calls = 0;
-  std::map<int, Vec> weights;  // by call number
-  double operator()(const Vec& w) {
-    weights[calls] = w;
-    const double c = calls++;
-    return 1.0 + (c - k) * (c - k);
-  }
-};
-
-TEST(LevenbergMarquardt, EarlyStoppingReturnsTheBestValidationWeights) {
-  for (int k : {0, 1, 5}) {
-    for (int max_fail : {1, 3, 6}) {
-      ScriptedProblem problem(std::vector<bool>(100, true));  // always improves
-      VShaped v{k, 0, {}};
-      LmOptions options;
-      options.max_fail = max_fail;
-      Vec w = Vec::Zero(1);
-      const TrainSummary s =
-          TrainLevenbergMarquardt(problem, &w, options, [&](const Vec& x) { return v(x); });
-      SCOPED_TRACE("k " + std::to_string(k) + " max_fail " + std::to_string(max_fail));
-      EXPECT_EQ(s.termination, Termination::kValidationStop);
-      EXPECT_EQ(s.epochs, k + max_fail);
-      EXPECT_EQ(v.calls, s.epochs + 1);  // once per epoch, epoch 0 included
-      EXPECT_EQ(s.best_epoch, k);
-      EXPECT_EQ(w(0), v.weights.at(k)(0));
-      if (k > 0) {
-        EXPECT_NE(w(0), v.weights.at(k + max_fail)(0));
-      }
-      EXPECT_DOUBLE_EQ(s.best_validation_error, 1.0);
-      EXPECT_DOUBLE_EQ(s.final_train_error, s.history[k].train_error);
-      EXPECT_DOUBLE_EQ(s.final_train_error, std::pow(0.5, k));
-      EXPECT_NE(s.BriefReport().find("validation stop (" + std::to_string(max_fail) + " fails)"),
-                std::string::npos)
-          << s.BriefReport();
-    }
-  }
-}
-
-TEST(LevenbergMarquardt, NanValidationNeverCountsAsTheBest) {
+TEST(LmTest, NanValidationNeverCountsAsTheBest) {
   // V: NaN at the start, then 3, 2, NaN, 1, then rising: the best is the 1.
   const std::vector<double> values = {std::nan(""), 3, 2, std::nan(""), 1, 4, 5, 6, 7, 8, 9, 10};
   ScriptedProblem problem(std::vector<bool>(100, true));
@@ -221,94 +157,17 @@ TEST(LevenbergMarquardt, NanValidationNeverCountsAsTheBest) {
   EXPECT_EQ(s.best_validation_error, 1.0);
 }
 
-TEST(LevenbergMarquardt, WithValidationReturnsBestWeightsAtAnyTermination) {
-  ScriptedProblem problem(std::vector<bool>(100, true));
-  VShaped v{2, 0, {}};
+TEST(LmTest, ReachesAGoalOnRosenbrock) {
+  Rosenbrock problem;
+  Vec w(2);
+  w << -1.2, 1.0;
   LmOptions options;
-  options.max_epochs = 4;  // stops before max_fail rises
-  Vec w = Vec::Zero(1);
-  const TrainSummary s =
-      TrainLevenbergMarquardt(problem, &w, options, [&](const Vec& x) { return v(x); });
-  EXPECT_EQ(s.termination, Termination::kMaxEpochs);
-  EXPECT_EQ(s.epochs, 4);
-  EXPECT_EQ(s.best_epoch, 2);
-  EXPECT_EQ(w(0), v.weights.at(2)(0));
-}
-
-TEST(LevenbergMarquardt, UserStopGoalMaxEpochsTimeLimit) {
-  {
-    auto problem = Misra1a();
-    Vec w = ToVec(Misra1aInfo().start1);
-    int calls = 0;
-    const TrainSummary s =
-        TrainLevenbergMarquardt(problem, &w, LmOptions{}, {}, [&](const EpochReport& r) {
-          EXPECT_EQ(r.epoch, ++calls);
-          EXPECT_LT(r.validation_error, 0);
-          return r.epoch < 3;
-        });
-    EXPECT_EQ(s.termination, Termination::kUserStop);
-    EXPECT_EQ(s.epochs, 3);
-  }
-  {
-    auto problem = Misra1a();
-    Vec w = ToVec(Misra1aInfo().start1);
-    LmOptions options;
-    options.max_epochs = 2;
-    const TrainSummary s = TrainLevenbergMarquardt(problem, &w, options);
-    EXPECT_EQ(s.termination, Termination::kMaxEpochs);
-    EXPECT_EQ(s.history.size(), 3u);
-    EXPECT_LT(s.final_train_error, s.initial_train_error);
-  }
-  {
-    Rosenbrock problem;
-    Vec w(2);
-    w << -1.2, 1.0;
-    LmOptions options;
-    options.goal = 1e-12;
-    const TrainSummary s = TrainLevenbergMarquardt(problem, &w, options);
-    EXPECT_EQ(s.termination, Termination::kGoal) << s.BriefReport();
-    EXPECT_LE(s.final_train_error, 1e-12);
-    EXPECT_NEAR(w(0), 1.0, 1e-5);
-    EXPECT_NEAR(w(1), 1.0, 1e-5);
-  }
-  {
-    auto problem = Misra1a();
-    Vec w = ToVec(Misra1aInfo().start1);
-    LmOptions options;
-    options.time_limit_s = 1e-12;
-    const TrainSummary s = TrainLevenbergMarquardt(problem, &w, options);
-    EXPECT_EQ(s.termination, Termination::kTimeLimit);
-    EXPECT_EQ(s.epochs, 1);
-  }
-  {
-    // Already at the minimum of a linear problem: zero gradient at epoch 0.
-    Mat a = Mat::Identity(2, 2);
-    Vec b(2);
-    b << 1, 2;
-    LinearProblem problem(a, b);
-    Vec w = b;
-    const TrainSummary s = TrainLevenbergMarquardt(problem, &w, LmOptions{});
-    EXPECT_EQ(s.termination, Termination::kGoal);
-    EXPECT_EQ(s.epochs, 0);
-  }
-}
-
-TEST(LevenbergMarquardt, BriefReportIsOneInformativeLine) {
-  auto problem = Misra1a();
-  Vec w = ToVec(Misra1aInfo().start1);
-  LmOptions options;
-  options.max_epochs = 5;
+  options.goal = 1e-12;
   const TrainSummary s = TrainLevenbergMarquardt(problem, &w, options);
-  const std::string line = s.BriefReport();
-  EXPECT_EQ(line.find('\n'), std::string::npos);
-  EXPECT_EQ(line.rfind("lm: 5 epochs, maximum epochs, train mse ", 0), 0u) << line;
-  EXPECT_NE(line.find(" s"), std::string::npos);
-}
-
-TEST(LevenbergMarquardt, RefusesWeightsOfTheWrongSize) {
-  auto problem = Misra1a();
-  Vec w = Vec::Zero(3);
-  EXPECT_THROW(TrainLevenbergMarquardt(problem, &w, LmOptions{}), InputError);
+  EXPECT_EQ(s.termination, Termination::kGoal) << s.BriefReport();
+  EXPECT_LE(s.final_train_error, 1e-12);
+  EXPECT_NEAR(w(0), 1.0, 1e-5);
+  EXPECT_NEAR(w(1), 1.0, 1e-5);
 }
 
 }  // namespace

@@ -72,37 +72,6 @@ TEST(OptionsTest, DivisionFields) {
   ExpectRefused<DivisionOptions>("train_ratio", [](auto& o) { o.train_ratio = 0.6; });
 }
 
-TEST(OptionsTest, TrainersRefuseBadOptionsBeforeTouchingTheProblem) {
-  // Each trainer, given options its Validate() refuses, throws InputError
-  // without evaluating the problem once and leaves the weights as they were.
-  auto check = [](const char* name, auto train) {
-    testing::CurveFitProblem problem = testing::Misra1a();
-    Vec w = testing::ToVec(testing::Misra1aInfo().start1);
-    const Vec w0 = w;
-    EXPECT_THROW(train(problem, &w), InputError) << name;
-    EXPECT_EQ(problem.residual_calls, 0) << name;
-    EXPECT_EQ(w, w0) << name;
-  };
-  LmOptions lm;
-  lm.mu_inc = 0.5;
-  check("lm", [&](LeastSquaresProblem& p, Vec* w) { TrainLevenbergMarquardt(p, w, lm); });
-  BfgsOptions bfgs;
-  bfgs.wolfe_c2 = 1.0;
-  check("bfgs", [&](LeastSquaresProblem& p, Vec* w) { TrainBfgs(p, w, bfgs); });
-  ScgOptions scg;
-  scg.sigma = 0;
-  check("scg", [&](LeastSquaresProblem& p, Vec* w) { TrainScg(p, w, scg); });
-  // A shared field, refused by all three.
-  lm = LmOptions{};
-  bfgs = BfgsOptions{};
-  scg = ScgOptions{};
-  lm.max_epochs = bfgs.max_epochs = scg.max_epochs = 0;
-  check("lm max_epochs",
-        [&](LeastSquaresProblem& p, Vec* w) { TrainLevenbergMarquardt(p, w, lm); });
-  check("bfgs max_epochs", [&](LeastSquaresProblem& p, Vec* w) { TrainBfgs(p, w, bfgs); });
-  check("scg max_epochs", [&](LeastSquaresProblem& p, Vec* w) { TrainScg(p, w, scg); });
-}
-
 TEST(TerminationTest, EveryReasonHasItsOwnName) {
   // Every value below kTerminationCount has a distinct name; the first value
   // past it has none, so the count cannot fall behind the enum unnoticed.

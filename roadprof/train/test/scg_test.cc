@@ -8,51 +8,14 @@
 namespace roadprof::train {
 namespace {
 
-using testing::LyingRosenbrock;
-using testing::Mgh09;
-using testing::Mgh09Info;
 using testing::Misra1a;
 using testing::Misra1aInfo;
-using testing::Rosenbrock;
 using testing::ScaledProblem;
 using testing::Thurber;
 using testing::ThurberInfo;
 using testing::ToVec;
 
-TEST(Scg, MinimisesRosenbrock) {
-  Rosenbrock problem;
-  Vec w(2);
-  w << -1.2, 1.0;
-  const TrainSummary s = TrainScg(problem, &w, ScgOptions{});
-  SCOPED_TRACE(s.BriefReport());
-  EXPECT_EQ(s.termination, Termination::kMinGradient);
-  EXPECT_NEAR(w(0), 1.0, 1e-6);
-  EXPECT_NEAR(w(1), 1.0, 1e-6);
-  EXPECT_LT(s.epochs, 300);
-  EXPECT_EQ(s.algorithm, "scg");
-  // Rejected steps are epochs too, with the weights unchanged: E never rises.
-  for (size_t i = 1; i < s.history.size(); ++i) {
-    EXPECT_LE(s.history[i].train_error, s.history[i - 1].train_error);
-  }
-}
-
-TEST(Scg, SolvesMgh09FromBothNistStarts) {
-  const auto info = Mgh09Info();
-  for (const auto& start : {info.start1, info.start2}) {
-    auto problem = Mgh09();
-    Vec w = ToVec(start);
-    ScgOptions options;
-    options.min_grad = 0;
-    options.max_epochs = 20000;
-    const TrainSummary s = TrainScg(problem, &w, options);
-    SCOPED_TRACE(s.BriefReport());
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(w(i), info.certified[i], 1e-5 * info.certified[i]);
-    EXPECT_NEAR(s.final_train_error * 11, info.certified_sse, 1e-9 * info.certified_sse);
-    EXPECT_EQ(s.termination, Termination::kNoProgress);
-  }
-}
-
-TEST(Scg, SolvesMisra1aInScaledParameters) {
+TEST(ScgTest, SolvesMisra1aInScaledParameters) {
   // SCG is not scale invariant: in Misra1a's own parameters (b1 ~ 240,
   // b2 ~ 5e-4) the finite-difference curvature step sigma / |p| is half of
   // b2. In units of the start values it converges.
@@ -71,7 +34,7 @@ TEST(Scg, SolvesMisra1aInScaledParameters) {
   EXPECT_EQ(s.termination, Termination::kNoProgress);
 }
 
-TEST(Scg, UnscaledMisra1aIsReducedThenStopsWithNoProgress) {
+TEST(ScgTest, UnscaledMisra1aIsReducedThenStopsWithNoProgress) {
   auto problem = Misra1a();
   Vec w = ToVec(Misra1aInfo().start1);
   const TrainSummary s = TrainScg(problem, &w, ScgOptions{});
@@ -83,7 +46,7 @@ TEST(Scg, UnscaledMisra1aIsReducedThenStopsWithNoProgress) {
   EXPECT_LT(s.epochs, 1000);
 }
 
-TEST(Scg, SolvesThurberInScaledParametersAndReducesItUnscaled) {
+TEST(ScgTest, SolvesThurberInScaledParametersAndReducesItUnscaled) {
   const auto info = ThurberInfo();
   const Vec scale = ToVec(info.start1);
   {
@@ -111,34 +74,6 @@ TEST(Scg, SolvesThurberInScaledParametersAndReducesItUnscaled) {
     // Measured: final/initial 0.0020 (threshold 0.01: 5x margin).
     EXPECT_LT(s.final_train_error, s.initial_train_error / 100);
   }
-}
-
-TEST(Scg, StopsWithNoProgressWhenNoStepDecreases) {
-  LyingRosenbrock problem;
-  Vec w(2);
-  w << -1.2, 1.0;
-  const Vec w0 = w;
-  const TrainSummary s = TrainScg(problem, &w, ScgOptions{});
-  EXPECT_EQ(s.termination, Termination::kNoProgress) << s.BriefReport();
-  EXPECT_EQ(w, w0);
-  EXPECT_DOUBLE_EQ(s.final_train_error, s.initial_train_error);
-}
-
-TEST(Scg, SharesTheStoppingRules) {
-  Rosenbrock problem;
-  Vec w(2);
-  w << -1.2, 1.0;
-  int calls = 0;
-  ScgOptions options;
-  options.max_fail = 3;
-  const TrainSummary s = TrainScg(problem, &w, options, [&](const Vec&) {
-    return calls++ < 3 ? 4.0 - calls : 5.0;  // 3, 2, 1 (epoch 2), then 5
-  });
-  EXPECT_EQ(s.termination, Termination::kValidationStop);
-  EXPECT_EQ(s.best_epoch, 2);
-  EXPECT_EQ(s.epochs, 2 + 3);
-  EXPECT_DOUBLE_EQ(s.final_train_error, s.history[2].train_error);
-  EXPECT_DOUBLE_EQ(s.best_validation_error, 1.0);
 }
 
 }  // namespace
