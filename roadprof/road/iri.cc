@@ -56,49 +56,72 @@ void IriOptions::Validate() const {
           "car", "golden-car parameters must be positive");
 }
 
-std::vector<IriSegment> ComputeIri(const Vec& y, double x0, double dx, const IriOptions& o) {
-  o.Validate();
-  Require(std::isfinite(dx) && dx > 0.0, "spacing", "must be positive");
-  Require(y.size() >= 2, "profile", "need at least two samples");
+namespace {
+
+// The averaged profile of ComputeIri and its slopes, on the samples.
+struct AveragedProfile {
+  Vec height;  // [n] moving average of the heights
+  Vec slope;   // [n - 1] slope of the average on each sample interval
+};
+
+// Centred moving average over the samples within +-base/2 (2h + 1 samples,
+// as the reference implementation), the window shrunk symmetrically at the
+// profile ends so that the full length is kept and a straight line stays
+// straight. Prefix sums make it O(n).
+AveragedProfile MovingAverage(const Vec& y, double dx, double base_m) {
   const Eigen::Index n = y.size();
-  // Centred moving average over the samples within +-base/2 (2h + 1 samples,
-  // as the reference implementation), the window shrunk symmetrically at the
-  // profile ends so that the full length is kept and a straight line stays
-  // straight. Prefix sums make it O(n).
   const Eigen::Index h =
-      o.moving_average_m > 0.0
-          ? static_cast<Eigen::Index>(std::floor(0.5 * o.moving_average_m / dx + 1e-9))
-          : 0;
+      base_m > 0.0 ? static_cast<Eigen::Index>(std::floor(0.5 * base_m / dx + 1e-9)) : 0;
   Vec prefix(n + 1);
   prefix[0] = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + y[i];
-  Vec avg(n);
+  AveragedProfile a;
+  a.height.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Index r = std::min({h, i, n - 1 - i});
-    avg[i] = (prefix[i + r + 1] - prefix[i - r]) / static_cast<double>(2 * r + 1);
+    a.height[i] = (prefix[i + r + 1] - prefix[i - r]) / static_cast<double>(2 * r + 1);
   }
-  const Eigen::Index intervals = n - 1;
-  Vec slope(intervals);
-  for (Eigen::Index i = 0; i < intervals; ++i) slope[i] = (avg[i + 1] - avg[i]) / dx;
-  // Positions are kept relative to the first sample and in units of samples
-  // (u = (x - x0) / dx): with x0 = 1e7 m an absolute x has ulps of 2e-9 m,
-  // and a loop that advances x by dx - and compares it with a tolerance of
-  // 1e-9 dx - would never reach its target.
-  const double length = static_cast<double>(intervals) * dx;
-  const double x_end = x0 + length;
-  const double start = std::isnan(o.start_m) ? x0 : o.start_m;
-  const double start_rel = start - x0;
-  if (start_rel < -1e-9 * dx || start_rel >= length)
-    throw InputError({"", 0, "start"}, "start " + FormatNumber(start, 10) +
+  a.slope.resize(n - 1);
+  for (Eigen::Index i = 0; i + 1 < n; ++i) a.slope[i] = (a.height[i + 1] - a.height[i]) / dx;
+  return a;
+}
+
+// Where ComputeIri's segments lie. Positions are kept relative to the first
+// sample and in units of samples (u = (x - x0) / dx): with x0 = 1e7 m an
+// absolute x has ulps of 2e-9 m, and a loop that advances x by dx - and
+// compares it with a tolerance of 1e-9 dx - would never reach its target.
+struct EvenSegments {
+  Eigen::Index intervals = 0;  // sample intervals in the profile
+  double length = 0.0;         // m
+  double start = 0.0;          // m, absolute: where the first segment starts
+  double offset_m = 0.0;       // from the first sample: where the simulation starts
+  double u_start = 0.0;        // u of the first segment's start
+  double seg_u = 0.0;          // segment length in samples
+  double step_u = 0.0;         // segment step in samples (overlapping segments)
+  bool overlap = false;        // the segments step by step_m != segment_m
+  long count = 0;
+};
+
+// The segments that fit the profile; InputError for a start outside it, a
+// segment shorter than the spacing, none or too many.
+EvenSegments LayOutEvenSegments(Eigen::Index n, double x0, double dx, const IriOptions& o) {
+  EvenSegments s;
+  s.intervals = n - 1;
+  s.length = static_cast<double>(s.intervals) * dx;
+  const double x_end = x0 + s.length;
+  s.start = std::isnan(o.start_m) ? x0 : o.start_m;
+  const double start_rel = s.start - x0;
+  if (start_rel < -1e-9 * dx || start_rel >= s.length)
+    throw InputError({"", 0, "start"}, "start " + FormatNumber(s.start, 10) +
                                            " m lies outside the profile [" + FormatNumber(x0, 10) +
                                            ", " + FormatNumber(x_end, 10) + "] m");
   if (o.segment_m < dx)
     throw InputError({"", 0, "segment"}, "segment " + FormatNumber(o.segment_m) +
                                              " m is shorter than the sample spacing " +
                                              FormatNumber(dx) + " m");
-  const bool overlap = !std::isnan(o.step_m) && o.step_m != o.segment_m;
-  const double avail = length - std::max(0.0, start_rel);
-  const double whole = !overlap ? std::floor(avail / o.segment_m + 1e-9)
+  s.overlap = !std::isnan(o.step_m) && o.step_m != o.segment_m;
+  const double avail = s.length - std::max(0.0, start_rel);
+  const double whole = !s.overlap ? std::floor(avail / o.segment_m + 1e-9)
                        : avail >= o.segment_m * (1 - 1e-9)
                            ? std::floor((avail - o.segment_m) / o.step_m + 1e-9) + 1
                            : 0.0;
@@ -107,58 +130,72 @@ std::vector<IriSegment> ComputeIri(const Vec& y, double x0, double dx, const Iri
                      FormatNumber(whole) + " segments of " + FormatNumber(o.segment_m) +
                          " m: above roadprof's limit of " + FormatNumber(kMaxIriSegments) +
                          " (use longer segments)");
-  const long segments = static_cast<long>(whole);
-  if (segments < 1) {
+  s.count = static_cast<long>(whole);
+  if (s.count < 1) {
     char buf[200];
     std::snprintf(
         buf, sizeof buf,
         "no whole %.6g m segment fits between the start %.10g m and the profile end %.10g m",
-        o.segment_m, start, x_end);
+        o.segment_m, s.start, x_end);
     throw InputError({"", 0, "segment"}, buf);
   }
+  s.offset_m = std::max(0.0, start_rel);
+  s.u_start = std::max(0.0, start_rel / dx);
+  s.seg_u = o.segment_m / dx;
+  if (s.overlap) s.step_u = o.step_m / dx;
+  return s;
+}
 
+// The golden car's start state: at rest on the averaged slope over the
+// first init_length_m.
+Vec4 InitialState(const AveragedProfile& a, const EvenSegments& s, double dx, const IriOptions& o) {
   // Averaged profile height at u samples from the first, linear between samples.
   auto averaged_height = [&](double u) {
-    u = std::clamp(u, 0.0, static_cast<double>(intervals));
-    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), intervals - 1);
-    return avg[i] + (u - static_cast<double>(i)) * (avg[i + 1] - avg[i]);
+    u = std::clamp(u, 0.0, static_cast<double>(s.intervals));
+    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), s.intervals - 1);
+    return a.height[i] + (u - static_cast<double>(i)) * (a.height[i + 1] - a.height[i]);
   };
-  const double u_start = std::max(0.0, start_rel / dx);
-  const double init_len = std::min(o.init_length_m, length - std::max(0.0, start_rel));
+  const double init_len = std::min(o.init_length_m, s.length - s.offset_m);
   const double s0 =
-      (averaged_height(u_start + init_len / dx) - averaged_height(u_start)) / init_len;
-  Vec4 z(s0, 0.0, s0, 0.0);
+      (averaged_height(s.u_start + init_len / dx) - averaged_height(s.u_start)) / init_len;
+  return Vec4(s0, 0.0, s0, 0.0);
+}
 
-  const double v = o.car.speed_m_per_s;
-  const Transition full = Discretise(o.car, dx / v);
-  std::vector<IriSegment> out;
-  out.reserve(static_cast<size_t>(segments));
-  // The current interval i and the position u in it: every pass of the inner
-  // loop either moves to the next interval or ends the segment, so the loop
-  // ends whatever the rounding.
-  Eigen::Index i =
-      std::min<Eigen::Index>(static_cast<Eigen::Index>(std::floor(u_start + 1e-9)), intervals - 1);
-  double u = u_start;
-  const double seg_u = o.segment_m / dx;
-  // The simulation is cut into pieces at every segment boundary; a segment's
-  // integral is the sum of its pieces. Consecutive segments are one piece
-  // each; overlapping ones (step < segment) share pieces.
-  std::vector<double> cuts;  // piece boundaries, u from the first sample
-  if (!overlap) {
-    for (long s = 0; s <= segments; ++s)
-      cuts.push_back(s == 0 ? u_start
-                            : std::min(u_start + static_cast<double>(s) * seg_u,
-                                       static_cast<double>(intervals)));
-  } else {
-    const double step_u = o.step_m / dx;
-    for (long s = 0; s < segments; ++s) {
-      cuts.push_back(u_start + static_cast<double>(s) * step_u);
-      cuts.push_back(std::min(u_start + static_cast<double>(s) * step_u + seg_u,
-                              static_cast<double>(intervals)));
-    }
-    std::sort(cuts.begin(), cuts.end());
-    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+// The simulation is cut into pieces at every segment boundary; a segment's
+// integral is the sum of its pieces. Consecutive segments are one piece
+// each; overlapping ones (step < segment) share pieces. Returns the piece
+// boundaries, u from the first sample, increasing.
+std::vector<double> PieceBoundaries(const EvenSegments& s) {
+  const double end = static_cast<double>(s.intervals);
+  std::vector<double> cuts;
+  if (!s.overlap) {
+    for (long k = 0; k <= s.count; ++k)
+      cuts.push_back(k == 0 ? s.u_start
+                            : std::min(s.u_start + static_cast<double>(k) * s.seg_u, end));
+    return cuts;
   }
+  for (long k = 0; k < s.count; ++k) {
+    cuts.push_back(s.u_start + static_cast<double>(k) * s.step_u);
+    cuts.push_back(std::min(s.u_start + static_cast<double>(k) * s.step_u + s.seg_u, end));
+  }
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  return cuts;
+}
+
+// Runs the golden car over the averaged slopes from the first cut to the
+// last; returns the integral of |Z1 - Z3| over distance on each piece.
+std::vector<double> SimulatePieces(const Vec& slope, const std::vector<double>& cuts, Vec4 z,
+                                   double dx, const GoldenCar& car) {
+  const Eigen::Index intervals = slope.size();
+  const double v = car.speed_m_per_s;
+  const Transition full = Discretise(car, dx / v);
+  // The current interval i and the position u in it: every pass of the inner
+  // loop either moves to the next interval or ends the piece, so the loop
+  // ends whatever the rounding.
+  double u = cuts.front();
+  Eigen::Index i =
+      std::min<Eigen::Index>(static_cast<Eigen::Index>(std::floor(u + 1e-9)), intervals - 1);
   std::vector<double> piece_sum;
   piece_sum.reserve(cuts.size());
   for (size_t s = 0; s + 1 < cuts.size(); ++s) {
@@ -173,7 +210,7 @@ std::vector<IriSegment> ComputeIri(const Vec& y, double x0, double dx, const Iri
         if (std::abs(h_u - 1.0) <= 1e-9) {
           z = full.s * z + full.p * slope[i];
         } else {
-          const Transition part = Discretise(o.car, h_u * dx / v);
+          const Transition part = Discretise(car, h_u * dx / v);
           z = part.s * z + part.p * slope[i];
         }
         sum += std::abs(z[0] - z[2]) * h_u * dx;
@@ -188,28 +225,53 @@ std::vector<IriSegment> ComputeIri(const Vec& y, double x0, double dx, const Iri
     }
     piece_sum.push_back(sum);
   }
-  for (long s = 0; s < segments; ++s) {
+  return piece_sum;
+}
+
+// Each segment's IRI from the integrals over its pieces.
+std::vector<IriSegment> SumSegments(const EvenSegments& s, const std::vector<double>& cuts,
+                                    const std::vector<double>& piece_sum, const IriOptions& o) {
+  std::vector<IriSegment> out;
+  out.reserve(static_cast<size_t>(s.count));
+  for (long k = 0; k < s.count; ++k) {
     double sum = 0.0;
-    double a = start + static_cast<double>(s) * o.segment_m;
-    if (!overlap) {
-      sum = piece_sum[static_cast<size_t>(s)];
+    double a = s.start + static_cast<double>(k) * o.segment_m;
+    if (!s.overlap) {
+      sum = piece_sum[static_cast<size_t>(k)];
     } else {
-      const double step_u = o.step_m / dx;
-      const double ua = u_start + static_cast<double>(s) * step_u;
-      const double ub = std::min(ua + seg_u, static_cast<double>(intervals));
+      const double ua = s.u_start + static_cast<double>(k) * s.step_u;
+      const double ub = std::min(ua + s.seg_u, static_cast<double>(s.intervals));
       const size_t ia =
           static_cast<size_t>(std::lower_bound(cuts.begin(), cuts.end(), ua) - cuts.begin());
       const size_t ib =
           static_cast<size_t>(std::lower_bound(cuts.begin(), cuts.end(), ub) - cuts.begin());
       for (size_t j = ia; j < ib; ++j) sum += piece_sum[j];
-      a = start + static_cast<double>(s) * o.step_m;
+      a = s.start + static_cast<double>(k) * o.step_m;
     }
     out.push_back({a, a + o.segment_m, sum / o.segment_m * 1000.0});
   }
-  for (const IriSegment& seg : out)
-    if (!std::isfinite(seg.iri_m_per_km))
-      throw InputError({"", 0, "profile"},
-                       "the IRI overflowed: the profile's heights are not plausible");
+  return out;
+}
+
+void RequireFiniteIri(double iri_m_per_km) {
+  if (!std::isfinite(iri_m_per_km))
+    throw InputError({"", 0, "profile"},
+                     "the IRI overflowed: the profile's heights are not plausible");
+}
+
+}  // namespace
+
+std::vector<IriSegment> ComputeIri(const Vec& y, double x0, double dx, const IriOptions& o) {
+  o.Validate();
+  Require(std::isfinite(dx) && dx > 0.0, "spacing", "must be positive");
+  Require(y.size() >= 2, "profile", "need at least two samples");
+  const AveragedProfile averaged = MovingAverage(y, dx, o.moving_average_m);
+  const EvenSegments segments = LayOutEvenSegments(y.size(), x0, dx, o);
+  const Vec4 z0 = InitialState(averaged, segments, dx, o);
+  const std::vector<double> cuts = PieceBoundaries(segments);
+  const std::vector<double> piece_sum = SimulatePieces(averaged.slope, cuts, z0, dx, o.car);
+  std::vector<IriSegment> out = SumSegments(segments, cuts, piece_sum, o);
+  for (const IriSegment& seg : out) RequireFiniteIri(seg.iri_m_per_km);
   return out;
 }
 
@@ -329,76 +391,22 @@ class Polyline {
   Vec area_;
 };
 
-}  // namespace
+// The profile averaged over a base of 2w: height and slope, the mean of the
+// polyline over [p - w, p + w] and (Y(p + w) - Y(p - w)) / 2w; no averaging
+// for w = 0.
+struct AveragedPolyline {
+  const Vec& x;
+  const Vec& y;
+  const Polyline& poly;
+  double w;
 
-std::vector<IriSegment> ComputeIriUneven(const Vec& x_in, const Vec& y, const IriOptions& o) {
-  o.Validate();
-  const Eigen::Index n = x_in.size();
-  Require(n >= 2 && y.size() == n, "profile", "need at least two samples (x and height)");
-  for (Eigen::Index i = 0; i < n; ++i)
-    Require(std::isfinite(x_in[i]) && std::isfinite(y[i]), "profile", "must be finite");
-  for (Eigen::Index i = 1; i < n; ++i)
-    if (!(x_in[i] > x_in[i - 1]))
-      throw InputError({"", 0, "profile"}, "x must increase: " + FormatNumber(x_in[i], 10) +
-                                               " after " + FormatNumber(x_in[i - 1], 10));
-  // Positions relative to the first sample (chainages of 1e7 m keep their digits).
-  const double x0 = x_in[0];
-  const Vec x = x_in.array() - x0;
-  const double length = x[n - 1];
-  const double start = std::isnan(o.start_m) ? x0 : o.start_m;
-  const double a0 = start - x0;
-  if (a0 < -1e-9 * length || a0 >= length)
-    throw InputError({"", 0, "start"}, "start " + FormatNumber(start, 10) +
-                                           " m lies outside the profile [" + FormatNumber(x0, 10) +
-                                           ", " + FormatNumber(x0 + length, 10) + "] m");
-  const double seg = o.segment_m;
-  const double step = std::isnan(o.step_m) ? seg : o.step_m;
-  const double avail = length - std::max(0.0, a0);
-  const double whole = avail >= seg * (1 - 1e-12) ? std::floor((avail - seg) / step + 1e-9) + 1 : 0;
-  if (whole > kMaxIriSegments)
-    throw InputError({"", 0, "segment"},
-                     FormatNumber(whole) + " segments: above roadprof's limit of " +
-                         FormatNumber(kMaxIriSegments) + " (use longer segments or steps)");
-  if (whole < 1)
-    throw InputError({"", 0, "segment"}, "no whole " + FormatNumber(seg) +
-                                             " m segment fits between the start " +
-                                             FormatNumber(start, 10) + " m and the profile end " +
-                                             FormatNumber(x0 + length, 10) + " m");
-  const long segments = static_cast<long>(whole);
-  const double begin = std::max(0.0, a0);
-  const double finish = std::min(length, begin + static_cast<double>(segments - 1) * step + seg);
-
-  const Polyline poly(x, y);
-  const double w = 0.5 * o.moving_average_m;
-  // The averaged profile's height and slope: the mean of the polyline over
-  // [p - w, p + w], and (Y(p + w) - Y(p - w)) / 2w; no averaging for w = 0.
-  auto avg_height = [&](double p) {
+  double Height(double p) const {
     return w > 0.0 ? (poly.Area(p + w) - poly.Area(p - w)) / (2.0 * w) : poly.Height(p);
-  };
-
-  // Breakpoints: where the averaged slope changes its law (the samples
-  // shifted by +-w, or the samples themselves without averaging), and the
-  // segment boundaries, where the integral is read.
-  std::vector<double> pts;
-  pts.reserve(static_cast<size_t>(2 * n + 2 * segments + 2));
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (double d : {-w, w})
-      if (x[i] + d > begin && x[i] + d < finish) pts.push_back(x[i] + d);
-  std::vector<double> bounds;
-  for (long k = 0; k < segments; ++k) {
-    bounds.push_back(begin + static_cast<double>(k) * step);
-    bounds.push_back(std::min(finish, begin + static_cast<double>(k) * step + seg));
   }
-  pts.insert(pts.end(), bounds.begin(), bounds.end());
-  pts.push_back(begin);
-  pts.push_back(finish);
-  std::sort(pts.begin(), pts.end());
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-
-  // Slope of the averaged profile at the ends of the piece [p, q] (linear
-  // inside it: each shifted polyline is evaluated on the segment its
-  // midpoint lies on, which is right at the breakpoints too).
-  auto piece_slopes = [&](double p, double q, double& s0, double& s1) {
+  // Slope at the ends of the piece [p, q] (linear inside it: each shifted
+  // polyline is evaluated on the segment its midpoint lies on, which is
+  // right at the breakpoints too).
+  void PieceSlopes(double p, double q, double& s0, double& s1) const {
     const double mid = 0.5 * (p + q);
     if (w > 0.0) {
       const Eigen::Index hi = poly.Segment(mid + w), lo = poly.Segment(mid - w);
@@ -408,44 +416,134 @@ std::vector<IriSegment> ComputeIriUneven(const Vec& x_in, const Vec& y, const Ir
       const Eigen::Index i = poly.Segment(mid);
       s0 = s1 = (y[i + 1] - y[i]) / (x[i + 1] - x[i]);
     }
-  };
+  }
+};
 
+void RequireIncreasingProfile(const Vec& x, const Vec& y) {
+  const Eigen::Index n = x.size();
+  Require(n >= 2 && y.size() == n, "profile", "need at least two samples (x and height)");
+  for (Eigen::Index i = 0; i < n; ++i)
+    Require(std::isfinite(x[i]) && std::isfinite(y[i]), "profile", "must be finite");
+  for (Eigen::Index i = 1; i < n; ++i)
+    if (!(x[i] > x[i - 1]))
+      throw InputError({"", 0, "profile"}, "x must increase: " + FormatNumber(x[i], 10) +
+                                               " after " + FormatNumber(x[i - 1], 10));
+}
+
+// Where ComputeIriUneven's segments lie, in m from the first sample.
+struct UnevenSegments {
+  double begin = 0.0;   // the first segment's start
+  double finish = 0.0;  // the last segment's end (or the profile's)
+  double step = 0.0;    // from one segment's start to the next
+  long count = 0;
+  std::vector<double> bounds;  // [2 count] start and end of each segment
+};
+
+// The segments that fit the profile of `length` m from x0; InputError for
+// a start outside it, none or too many.
+UnevenSegments LayOutUnevenSegments(double x0, double length, const IriOptions& o) {
+  const double start = std::isnan(o.start_m) ? x0 : o.start_m;
+  const double a0 = start - x0;
+  if (a0 < -1e-9 * length || a0 >= length)
+    throw InputError({"", 0, "start"}, "start " + FormatNumber(start, 10) +
+                                           " m lies outside the profile [" + FormatNumber(x0, 10) +
+                                           ", " + FormatNumber(x0 + length, 10) + "] m");
+  const double seg = o.segment_m;
+  UnevenSegments s;
+  s.step = std::isnan(o.step_m) ? seg : o.step_m;
+  const double avail = length - std::max(0.0, a0);
+  const double whole =
+      avail >= seg * (1 - 1e-12) ? std::floor((avail - seg) / s.step + 1e-9) + 1 : 0;
+  if (whole > kMaxIriSegments)
+    throw InputError({"", 0, "segment"},
+                     FormatNumber(whole) + " segments: above roadprof's limit of " +
+                         FormatNumber(kMaxIriSegments) + " (use longer segments or steps)");
+  if (whole < 1)
+    throw InputError({"", 0, "segment"}, "no whole " + FormatNumber(seg) +
+                                             " m segment fits between the start " +
+                                             FormatNumber(start, 10) + " m and the profile end " +
+                                             FormatNumber(x0 + length, 10) + " m");
+  s.count = static_cast<long>(whole);
+  s.begin = std::max(0.0, a0);
+  s.finish = std::min(length, s.begin + static_cast<double>(s.count - 1) * s.step + seg);
+  for (long k = 0; k < s.count; ++k) {
+    s.bounds.push_back(s.begin + static_cast<double>(k) * s.step);
+    s.bounds.push_back(std::min(s.finish, s.begin + static_cast<double>(k) * s.step + seg));
+  }
+  return s;
+}
+
+// Breakpoints, increasing: where the averaged slope changes its law (the
+// samples shifted by +-w, or the samples themselves without averaging), and
+// the segment boundaries, where the integral is read.
+std::vector<double> Breakpoints(const Vec& x, double w, const UnevenSegments& s) {
+  std::vector<double> pts;
+  pts.reserve(static_cast<size_t>(2 * x.size() + 2 * s.count + 2));
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    for (double d : {-w, w})
+      if (x[i] + d > s.begin && x[i] + d < s.finish) pts.push_back(x[i] + d);
+  pts.insert(pts.end(), s.bounds.begin(), s.bounds.end());
+  pts.push_back(s.begin);
+  pts.push_back(s.finish);
+  std::sort(pts.begin(), pts.end());
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  return pts;
+}
+
+// The step factors of the last few sub-step lengths: evenly spaced
+// stretches repeat a few piece lengths, and the cache saves the
+// exponentials.
+class FactorCache {
+ public:
+  FactorCache(const Modes& m, double speed_m_per_s) : m_(m), v_(speed_m_per_s) { h_.fill(-1.0); }
+  const StepFactors& For(double h) {
+    size_t slot = 0;
+    while (slot < kSize && h_[slot] != h) ++slot;
+    if (slot == kSize) {
+      slot = next_;
+      next_ = (next_ + 1) % kSize;
+      h_[slot] = h;
+      f_[slot] = Factors(m_, h / v_);
+    }
+    return f_[slot];
+  }
+
+ private:
+  static constexpr size_t kSize = 4;
+  const Modes& m_;
+  double v_;
+  std::array<double, kSize> h_;
+  std::array<StepFactors, kSize> f_;
+  size_t next_ = 0;
+};
+
+// Runs the golden car (in modal coordinates) over the averaged profile from
+// pts.front() to pts.back(); returns the integral of |Z1 - Z3| dx from the
+// first breakpoint to each.
+std::vector<double> IntegrateModes(const AveragedPolyline& a, const std::vector<double>& pts,
+                                   double length, const IriOptions& o) {
   const Modes m = Decompose(o.car);
-  const double v = o.car.speed_m_per_s;
+  const double begin = pts.front();
   const double init_len = std::min(o.init_length_m, length - begin);
-  const double s_init = (avg_height(begin + init_len) - avg_height(begin)) / init_len;
+  const double s_init = (a.Height(begin + init_len) - a.Height(begin)) / init_len;
   Eigen::Vector4cd q = m.v_inv * Vec4(s_init, 0.0, s_init, 0.0).cast<std::complex<double>>();
   // Quadrature of |Z1 - Z3|: sub-steps of at most 2 cm (about 1/100 of the
   // wheel-hop wavelength at 80 km/h), d linear within each, so that the
   // integral is exact to ~1e-4 relative whatever the sample spacing.
   constexpr double kMaxSubStep_m = 0.02;
-  std::vector<double> cum(pts.size(), 0.0);  // integral of |Z1 - Z3| dx from begin
+  std::vector<double> cum(pts.size(), 0.0);
   // (g^T q, not g.dot(q): dot() conjugates its first argument.)
   double d = (m.g.transpose() * q).real()(0);
   double total = 0.0;
-  constexpr size_t kCache = 4;
-  std::array<double, kCache> cache_h;
-  cache_h.fill(-1.0);
-  std::array<StepFactors, kCache> cache_f;
-  size_t next_slot = 0;
+  FactorCache cache(m, o.car.speed_m_per_s);
   for (size_t j = 0; j + 1 < pts.size(); ++j) {
     const double p = pts[j], e = pts[j + 1];
     const double h = e - p;
     double s0, s1;
-    piece_slopes(p, e, s0, s1);
+    a.PieceSlopes(p, e, s0, s1);
     const int sub = std::max(1, static_cast<int>(std::ceil(h / kMaxSubStep_m - 1e-9)));
     const double hs = h / sub;
-    // Evenly spaced stretches repeat a few piece lengths: a small cache of
-    // the last ones saves the exponentials.
-    size_t slot = 0;
-    while (slot < kCache && cache_h[slot] != hs) ++slot;
-    if (slot == kCache) {
-      slot = next_slot;
-      next_slot = (next_slot + 1) % kCache;
-      cache_h[slot] = hs;
-      cache_f[slot] = Factors(m, hs / v);
-    }
-    const StepFactors& f = cache_f[slot];
+    const StepFactors& f = cache.For(hs);
     for (int k = 0; k < sub; ++k) {
       const double ua = s0 + (s1 - s0) * static_cast<double>(k) / sub;
       const double ub = s0 + (s1 - s0) * static_cast<double>(k + 1) / sub;
@@ -456,19 +554,35 @@ std::vector<IriSegment> ComputeIriUneven(const Vec& x_in, const Vec& y, const Ir
     }
     cum[j + 1] = total;
   }
-  std::vector<IriSegment> out;
-  out.reserve(static_cast<size_t>(segments));
+  return cum;
+}
+
+}  // namespace
+
+std::vector<IriSegment> ComputeIriUneven(const Vec& x_in, const Vec& y, const IriOptions& o) {
+  o.Validate();
+  RequireIncreasingProfile(x_in, y);
+  // Positions relative to the first sample (chainages of 1e7 m keep their digits).
+  const double x0 = x_in[0];
+  const Vec x = x_in.array() - x0;
+  const double length = x[x.size() - 1];
+  const UnevenSegments segments = LayOutUnevenSegments(x0, length, o);
+  const Polyline poly(x, y);
+  const AveragedPolyline averaged{x, y, poly, 0.5 * o.moving_average_m};
+  const std::vector<double> pts = Breakpoints(x, averaged.w, segments);
+  const std::vector<double> cum = IntegrateModes(averaged, pts, length, o);
   auto cum_at = [&](double p) {
     const auto it = std::lower_bound(pts.begin(), pts.end(), p);
     return cum[static_cast<size_t>(it - pts.begin())];
   };
-  for (long k = 0; k < segments; ++k) {
-    const double a = bounds[static_cast<size_t>(2 * k)], b = bounds[static_cast<size_t>(2 * k + 1)];
-    const double iri = (cum_at(b) - cum_at(a)) / seg * 1000.0;
-    if (!std::isfinite(iri))
-      throw InputError({"", 0, "profile"},
-                       "the IRI overflowed: the profile's heights are not plausible");
-    out.push_back({x0 + a, x0 + a + seg, iri});
+  std::vector<IriSegment> out;
+  out.reserve(static_cast<size_t>(segments.count));
+  for (long k = 0; k < segments.count; ++k) {
+    const double a = segments.bounds[static_cast<size_t>(2 * k)];
+    const double b = segments.bounds[static_cast<size_t>(2 * k + 1)];
+    const double iri = (cum_at(b) - cum_at(a)) / o.segment_m * 1000.0;
+    RequireFiniteIri(iri);
+    out.push_back({x0 + a, x0 + a + o.segment_m, iri});
   }
   return out;
 }
