@@ -66,11 +66,13 @@ class ModelCache {
     A.block<4, 4>(kZ, kP) = v * Eigen::Matrix4d::Identity();
     A.block<4, 4>(kP, kP) = -b_ * v * Eigen::Matrix4d::Identity();
     // Van Loan: exp([[-A, G Qc G^T], [0, A^T]] dt) = [[., F^-1 Q], [0, F^T]].
-    Eigen::Matrix<double, 2 * kN, 2 * kN> vl = Eigen::Matrix<double, 2 * kN, 2 * kN>::Zero();
+    // Dynamic size: Eigen unrolls a fixed-size matrix exponential at great
+    // compile cost, and a speed's model is built once.
+    Eigen::MatrixXd vl = Eigen::MatrixXd::Zero(2 * kN, 2 * kN);
     vl.topLeftCorner<kN, kN>() = -A * dt_;
     vl.block<4, 4>(kP, kN + kP) = v * q_x_ * dt_ * Eigen::Matrix4d::Identity();
     vl.bottomRightCorner<kN, kN>() = A.transpose() * dt_;
-    const Eigen::Matrix<double, 2 * kN, 2 * kN> e = vl.exp();
+    const Eigen::MatrixXd e = vl.exp();
     SpeedModel m;
     m.F = e.bottomRightCorner<kN, kN>().transpose();
     m.Q = m.F * e.topRightCorner<kN, kN>();

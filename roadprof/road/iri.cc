@@ -34,11 +34,13 @@ struct Transition {
   Vec4 p;
 };
 
+// Dynamic-size matrices for the exponential: Eigen unrolls its fixed-size
+// instantiation at great compile cost, and this is set-up, not a hot loop.
 Transition Discretise(const GoldenCar& g, double dt) {
-  Eigen::Matrix<double, 5, 5> m = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(5, 5);
   m.topLeftCorner<4, 4>() = SystemMatrix(g) * dt;
   m.topRightCorner<4, 1>() = InputVector(g) * dt;
-  const Eigen::Matrix<double, 5, 5> e = m.exp();
+  const Eigen::MatrixXd e = m.exp();
   return {e.topLeftCorner<4, 4>(), e.topRightCorner<4, 1>()};
 }
 
@@ -307,7 +309,8 @@ struct Modes {
 };
 
 Modes Decompose(const GoldenCar& car) {
-  const Eigen::EigenSolver<Mat4> es(SystemMatrix(car));
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(
+      Eigen::MatrixXd(SystemMatrix(car)));  // dynamic: compile time
   Modes m;
   m.lambda = es.eigenvalues();
   m.v = es.eigenvectors();

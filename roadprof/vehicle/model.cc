@@ -272,8 +272,10 @@ Eigen::Matrix<double, 14, 14> LinearModel::StateMatrix() const {
 }
 
 std::vector<Mode> LinearModel::Modes() const {
-  const Eigen::EigenSolver<Eigen::Matrix<double, 14, 14>> es(StateMatrix());
-  const Eigen::Matrix<std::complex<double>, 14, 14> vectors = es.eigenvectors();
+  // Dynamic size: Eigen unrolls a fixed-size EigenSolver at great compile
+  // cost, and this is set-up, not a hot loop.
+  const Eigen::EigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(StateMatrix())};
+  const Eigen::MatrixXcd vectors = es.eigenvectors();
   std::vector<Mode> modes;
   for (int i = 0; i < kNumState; ++i) {
     const std::complex<double> lambda = es.eigenvalues()[i];
@@ -303,7 +305,9 @@ std::vector<Mode> LinearModel::Modes() const {
 }
 
 Eigen::Matrix<double, 7, 1> LinearModel::UndampedFrequenciesHz() const {
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<double, 7, 7>> es(k_, m_);
+  // Dynamic size, as in Modes().
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(k_),
+                                                                     Eigen::MatrixXd(m_)};
   return es.eigenvalues().cwiseSqrt() / (2 * kPi);
 }
 

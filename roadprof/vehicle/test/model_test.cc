@@ -47,7 +47,8 @@ double CrossingFrequency(const Vec& y, double h) {
 }
 
 State ModeState(const LinearModel& lin, const Mode& mode, double amplitude) {
-  const Eigen::EigenSolver<Eigen::Matrix<double, 14, 14>> es(lin.StateMatrix());
+  // Dynamic sizes for the solvers here: fixed ones cost much compile time.
+  const Eigen::EigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(lin.StateMatrix())};
   // Pick the eigenvector whose eigenvalue matches the mode.
   int best = 0;
   double err = 1e300;
@@ -157,7 +158,8 @@ TEST(ModelTest, EigenvaluesAgreeWithTheSimulatedFreeResponse) {
   // (small amplitude) oscillates at the eigenfrequency of (K, M).
   const VehicleParams pu = Undamped(p);
   const LinearModel lu(pu);
-  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<double, 7, 7>> ges(lu.K(), lu.M());
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ges{Eigen::MatrixXd(lu.K()),
+                                                                      Eigen::MatrixXd(lu.M())};
   for (int i = 0; i < 7; ++i) {
     const double f = std::sqrt(ges.eigenvalues()[i]) / (2 * kPi);
     Eigen::Matrix<double, 7, 1> v = ges.eigenvectors().col(i);
