@@ -107,340 +107,388 @@ bool LooksLikeCrg(const std::string& path, std::string_view text) {
 
 CrgGrid ReadCrg(const std::string& path) { return ParseCrg(io::ReadFile(path), path); }
 
-CrgGrid ParseCrg(std::string_view bytes, const std::string& src) {
-  CrgGrid g;
-  g.source = src;
-  std::map<std::string, std::pair<double, int>> head;  // key -> value, line
-  std::vector<Channel> channels;
-  std::optional<CrgFormat> format;
-  int format_line = 0;
-  enum class Section {
-    kNone,
-    kComment,
-    kRoad,
-    kDef,
-    kOpts,
-    kMods,
-    kFile,
-    kOther
-  } sec = Section::kNone;
-  size_t pos = 0;
-  int line_no = 0;
-  bool data_found = false;
-  auto fail = [&](int line, const std::string& field, const std::string& what) {
-    throw InputError({src, line, field}, what);
-  };
-  while (pos < bytes.size()) {
-    size_t end = bytes.find('\n', pos);
-    if (end == std::string_view::npos) end = bytes.size();
-    std::string_view raw = bytes.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!raw.empty() && raw.back() == '\r') raw.remove_suffix(1);
-    if (!raw.empty() && raw.front() == '$') {
-      if (raw.substr(0, 4) == "$$$$") {
-        data_found = true;
-        break;
+namespace {
+
+// The blocks of a CRG header ('$NAME' lines).
+enum class Section { kNone, kComment, kRoad, kDef, kOpts, kMods, kFile, kOther };
+
+Section SectionNamed(const std::string& name) {
+  if (name == "CT") return Section::kComment;
+  if (name == "ROAD_CRG") return Section::kRoad;
+  if (name == "KD_DEFINITION") return Section::kDef;
+  if (name == "ROAD_CRG_OPTS" || name == "ROAD_CRG_MPRO") return Section::kOpts;
+  if (name == "ROAD_CRG_MODS") return Section::kMods;
+  if (name == "ROAD_CRG_FILE") return Section::kFile;
+  if (name.empty()) return Section::kNone;
+  return Section::kOther;
+}
+
+// One pass over a CRG file: the header, then the data, each step refusing
+// what roadprof does not read with the file, line and field.
+class CrgParser {
+ public:
+  CrgParser(std::string_view bytes, const std::string& src) : bytes_(bytes), src_(src) {}
+
+  CrgGrid Parse() {
+    ReadHeader();
+    CrgGrid g;
+    g.source = src_;
+    g.format = format_;
+    const double z_offset = CheckReferenceLine();
+    LayOutLongSections(g);
+    const std::optional<long> expected_rows = CheckUAxis();
+    const std::vector<double> values =
+        IsText() ? ReadTextData(g, expected_rows) : ReadBinaryData(g, expected_rows);
+    FillHeights(g, values, z_offset);
+    FillUAxis(g, values);
+    return g;
+  }
+
+ private:
+  [[noreturn]] void Fail(int line, const std::string& field, const std::string& what) const {
+    throw InputError({src_, line, field}, what);
+  }
+
+  // The next line (without its '\r'), or false at the end of the bytes.
+  bool NextLine(std::string_view* raw) {
+    if (pos_ >= bytes_.size()) return false;
+    size_t end = bytes_.find('\n', pos_);
+    if (end == std::string_view::npos) end = bytes_.size();
+    *raw = bytes_.substr(pos_, end - pos_);
+    pos_ = end + 1;
+    ++line_no_;
+    if (!raw->empty() && raw->back() == '\r') raw->remove_suffix(1);
+    return true;
+  }
+
+  // The header blocks up to the '$$$$' separator.
+  void ReadHeader() {
+    Section sec = Section::kNone;
+    std::string_view raw;
+    while (NextLine(&raw)) {
+      if (!raw.empty() && raw.front() == '$') {
+        if (raw.substr(0, 4) == "$$$$") {
+          format_ = format_read_.value_or(CrgFormat::kKrbi);
+          return;
+        }
+        sec = SectionNamed(BlockName(raw));
+        continue;
       }
-      std::string name =
-          Upper(Trim(raw.substr(1, raw.find('!') == std::string_view::npos ? std::string_view::npos
-                                                                           : raw.find('!') - 1)));
-      if (const size_t sp = name.find_first_of(" \t"); sp != std::string::npos) name.resize(sp);
-      if (name == "CT")
-        sec = Section::kComment;
-      else if (name == "ROAD_CRG")
-        sec = Section::kRoad;
-      else if (name == "KD_DEFINITION")
-        sec = Section::kDef;
-      else if (name == "ROAD_CRG_OPTS" || name == "ROAD_CRG_MPRO")
-        sec = Section::kOpts;
-      else if (name == "ROAD_CRG_MODS")
-        sec = Section::kMods;
-      else if (name == "ROAD_CRG_FILE")
-        sec = Section::kFile;
-      else if (name.empty())
-        sec = Section::kNone;
-      else
-        sec = Section::kOther;
-      continue;
+      if (sec == Section::kComment || sec == Section::kOpts || sec == Section::kOther) continue;
+      std::string_view line = raw;
+      if (const size_t bang = line.find('!'); bang != std::string_view::npos)
+        line = line.substr(0, bang);
+      line = Trim(line);
+      if (line.empty() || line.front() == '*') continue;
+      ReadHeaderLine(sec, line);
     }
-    if (sec == Section::kComment || sec == Section::kOpts || sec == Section::kOther) continue;
-    std::string_view line = raw;
-    if (const size_t bang = line.find('!'); bang != std::string_view::npos)
-      line = line.substr(0, bang);
-    line = Trim(line);
-    if (line.empty() || line.front() == '*') continue;
+    Fail(line_no_, "$$$$", "no data separator line ('$$$$...'): not a complete CRG file");
+  }
+
+  // "ROAD_CRG" of "$ROAD_CRG ! comment".
+  static std::string BlockName(std::string_view raw) {
+    std::string name = Upper(Trim(raw.substr(
+        1, raw.find('!') == std::string_view::npos ? std::string_view::npos : raw.find('!') - 1)));
+    if (const size_t sp = name.find_first_of(" \t"); sp != std::string::npos) name.resize(sp);
+    return name;
+  }
+
+  void ReadHeaderLine(Section sec, std::string_view line) {
     switch (sec) {
-      case Section::kMods: {
-        const std::string key = Upper(Trim(line.substr(0, line.find('='))));
-        fail(line_no, key,
+      case Section::kMods:
+        Fail(line_no_, Upper(Trim(line.substr(0, line.find('=')))),
              "CRG modifiers ($ROAD_CRG_MODS) are not applied by roadprof; remove the block "
              "(or apply the modifier with the OpenCRG tools first)");
-        break;
-      }
       case Section::kFile:
-        fail(line_no, "$ROAD_CRG_FILE",
+        Fail(line_no_, "$ROAD_CRG_FILE",
              "CRG file references are not followed by roadprof; give the referenced file");
+      case Section::kRoad:
+        ReadRoadKey(line);
         break;
-      case Section::kRoad: {
-        const size_t eq = line.find('=');
-        const std::string key = Upper(Trim(line.substr(0, eq)));
-        if (eq == std::string_view::npos) fail(line_no, key, "expected KEY = value");
-        if (std::find(KnownKeys().begin(), KnownKeys().end(), key) == KnownKeys().end())
-          fail(line_no, key,
-               "unknown $ROAD_CRG key (OpenCRG 1.2 defines REFERENCE_LINE_... and "
-               "LONG_SECTION_V_...)");
-        double v = 0;
-        if (!ParseDouble(line.substr(eq + 1), v))
-          fail(line_no, key, "not a finite number: " + QuoteForMessage(Trim(line.substr(eq + 1))));
-        head[key] = {v, line_no};
+      case Section::kDef:
+        ReadDefinition(line);
         break;
-      }
-      case Section::kDef: {
-        if (line.substr(0, 2) == "#:") {
-          format = ParseCrgFormat(Trim(line.substr(2)).substr(0, 4), "#:");
-          format_line = line_no;
-        } else if (Upper(line.substr(0, 2)) == "U:") {
-          // A virtual channel: not part of the data.
-        } else if (Upper(line.substr(0, 2)) == "D:") {
-          Channel c;
-          c.line = line_no;
-          std::string_view def = Trim(line.substr(2));
-          const size_t comma = def.rfind(',');
-          const std::string name = std::string(Trim(def.substr(0, comma)));
-          const std::string lname = Upper(name);
-          c.name = name;
-          const std::string unit =
-              comma == std::string_view::npos ? "" : std::string(Trim(def.substr(comma + 1)));
-          if (lname.rfind("LONG SECTION", 0) == 0) {
-            std::string_view rest = Trim(std::string_view(name).substr(12));
-            if (Upper(rest).rfind("AT V", 0) == 0) {
-              const size_t eq = rest.find('=');
-              c.by_position = true;
-              if (eq == std::string_view::npos || !ParseDouble(rest.substr(eq + 1), c.value))
-                fail(line_no, "D:" + name, "expected 'long section at v = NUMBER,m'");
-            } else if (!ParseDouble(rest, c.value) || c.value != std::floor(c.value)) {
-              fail(line_no, "D:" + name, "expected 'long section N,m' (N = 1, 2, ...)");
-            }
-            if (unit != "m")
-              fail(line_no, "D:" + name, "unit must be m, got " + QuoteForMessage(unit));
-          } else if (lname == "REFERENCE LINE U") {
-            c.kind = Channel::kU;
-            if (unit != "m")
-              fail(line_no, "D:" + name, "unit must be m, got " + QuoteForMessage(unit));
-          } else if (lname == "REFERENCE LINE PHI" || lname == "REFERENCE LINE X" ||
-                     lname == "REFERENCE LINE Y") {
-            fail(line_no, "D:" + name,
-                 "a curved reference line: roadprof reads straight reference lines only");
-          } else if (lname == "REFERENCE LINE SLOPE") {
-            fail(line_no, "D:" + name,
-                 "a sloped reference line: roadprof reads flat reference lines only");
-          } else if (lname == "REFERENCE LINE BANKING") {
-            fail(line_no, "D:" + name,
-                 "a banked reference line: roadprof reads unbanked reference lines only");
-          } else {
-            fail(line_no, "D:" + name, "unknown CRG data channel");
-          }
-          channels.push_back(c);
-        }
-        break;
-      }
       default:
         break;
     }
   }
-  if (!data_found)
-    fail(line_no, "$$$$", "no data separator line ('$$$$...'): not a complete CRG file");
-  const CrgFormat fmt = format.value_or(CrgFormat::kKrbi);
-  g.format = fmt;
-  auto has = [&](const char* k) { return head.count(k) > 0; };
-  auto get = [&](const char* k, double dflt) { return has(k) ? head.at(k).first : dflt; };
-  auto line_of = [&](const char* k) { return has(k) ? head.at(k).second : 0; };
 
-  // Straight, flat, unbanked reference line only.
-  if (std::abs(get("REFERENCE_LINE_START_S", 0)) > 0 ||
-      std::abs(get("REFERENCE_LINE_END_S", 0)) > 0) {
-    const char* k = has("REFERENCE_LINE_START_S") && get("REFERENCE_LINE_START_S", 0) != 0
-                        ? "REFERENCE_LINE_START_S"
-                        : "REFERENCE_LINE_END_S";
-    fail(line_of(k), k, "a sloped reference line: roadprof reads flat reference lines only");
+  // KEY = value in $ROAD_CRG.
+  void ReadRoadKey(std::string_view line) {
+    const size_t eq = line.find('=');
+    const std::string key = Upper(Trim(line.substr(0, eq)));
+    if (eq == std::string_view::npos) Fail(line_no_, key, "expected KEY = value");
+    if (std::find(KnownKeys().begin(), KnownKeys().end(), key) == KnownKeys().end())
+      Fail(line_no_, key,
+           "unknown $ROAD_CRG key (OpenCRG 1.2 defines REFERENCE_LINE_... and "
+           "LONG_SECTION_V_...)");
+    double v = 0;
+    if (!ParseDouble(line.substr(eq + 1), v))
+      Fail(line_no_, key, "not a finite number: " + QuoteForMessage(Trim(line.substr(eq + 1))));
+    head_[key] = {v, line_no_};
   }
-  if (std::abs(get("REFERENCE_LINE_START_B", 0)) > 0 ||
-      std::abs(get("REFERENCE_LINE_END_B", 0)) > 0) {
-    const char* k = has("REFERENCE_LINE_START_B") && get("REFERENCE_LINE_START_B", 0) != 0
-                        ? "REFERENCE_LINE_START_B"
-                        : "REFERENCE_LINE_END_B";
-    fail(line_of(k), k, "a banked reference line: roadprof reads unbanked reference lines only");
-  }
-  if (has("REFERENCE_LINE_END_PHI")) {
-    const double d = get("REFERENCE_LINE_END_PHI", 0) - get("REFERENCE_LINE_START_PHI", 0);
-    if (std::abs(std::remainder(d, 2.0 * kPi)) > 1e-9)
-      fail(line_of("REFERENCE_LINE_END_PHI"), "REFERENCE_LINE_END_PHI",
-           "differs from REFERENCE_LINE_START_PHI: a curved reference line (roadprof reads "
-           "straight ones only)");
-  }
-  const double z_start = get("REFERENCE_LINE_START_Z", 0.0);
-  if (has("REFERENCE_LINE_END_Z") && std::abs(get("REFERENCE_LINE_END_Z", 0) - z_start) > 1e-9)
-    fail(line_of("REFERENCE_LINE_END_Z"), "REFERENCE_LINE_END_Z",
-         "differs from REFERENCE_LINE_START_Z: a sloped reference line (roadprof reads flat ones "
-         "only)");
-  const double z_offset = z_start + get("REFERENCE_LINE_OFFSET_Z", 0.0);
 
-  // Long sections and their lateral positions.
-  std::vector<size_t> sections;
-  int u_channel = -1;
-  for (size_t i = 0; i < channels.size(); ++i) {
-    if (channels[i].kind == Channel::kU) {
-      if (u_channel >= 0) fail(channels[i].line, "D:" + channels[i].name, "a second u channel");
-      u_channel = static_cast<int>(i);
-    } else {
-      sections.push_back(i);
+  // '#:FMT', 'U:...' or 'D:name,unit' in $KD_DEFINITION.
+  void ReadDefinition(std::string_view line) {
+    if (line.substr(0, 2) == "#:") {
+      format_read_ = ParseCrgFormat(Trim(line.substr(2)).substr(0, 4), "#:");
+    } else if (Upper(line.substr(0, 2)) == "U:") {
+      // A virtual channel: not part of the data.
+    } else if (Upper(line.substr(0, 2)) == "D:") {
+      channels_.push_back(ParseChannel(Trim(line.substr(2))));
     }
   }
-  if (sections.size() < 2)
-    fail(line_no, "$KD_DEFINITION", "need at least two 'D:long section' channels");
-  const bool by_pos = channels[sections[0]].by_position;
-  for (size_t s : sections)
-    if (channels[s].by_position != by_pos)
-      fail(channels[s].line, "D:" + channels[s].name,
-           "mixes 'long section N' and 'long section at v = X' definitions");
-  const size_t nv = sections.size();
-  std::vector<double> v(nv);
-  if (by_pos) {
-    for (size_t k = 0; k < nv; ++k) v[k] = channels[sections[k]].value;
-  } else {
+
+  Channel ParseChannel(std::string_view def) const {
+    Channel c;
+    c.line = line_no_;
+    const size_t comma = def.rfind(',');
+    const std::string name = std::string(Trim(def.substr(0, comma)));
+    const std::string lname = Upper(name);
+    c.name = name;
+    const std::string unit =
+        comma == std::string_view::npos ? "" : std::string(Trim(def.substr(comma + 1)));
+    const std::string field = "D:" + name;
+    if (lname.rfind("LONG SECTION", 0) == 0) {
+      std::string_view rest = Trim(std::string_view(name).substr(12));
+      if (Upper(rest).rfind("AT V", 0) == 0) {
+        const size_t eq = rest.find('=');
+        c.by_position = true;
+        if (eq == std::string_view::npos || !ParseDouble(rest.substr(eq + 1), c.value))
+          Fail(line_no_, field, "expected 'long section at v = NUMBER,m'");
+      } else if (!ParseDouble(rest, c.value) || c.value != std::floor(c.value)) {
+        Fail(line_no_, field, "expected 'long section N,m' (N = 1, 2, ...)");
+      }
+      if (unit != "m") Fail(line_no_, field, "unit must be m, got " + QuoteForMessage(unit));
+    } else if (lname == "REFERENCE LINE U") {
+      c.kind = Channel::kU;
+      if (unit != "m") Fail(line_no_, field, "unit must be m, got " + QuoteForMessage(unit));
+    } else if (lname == "REFERENCE LINE PHI" || lname == "REFERENCE LINE X" ||
+               lname == "REFERENCE LINE Y") {
+      Fail(line_no_, field,
+           "a curved reference line: roadprof reads straight reference lines only");
+    } else if (lname == "REFERENCE LINE SLOPE") {
+      Fail(line_no_, field, "a sloped reference line: roadprof reads flat reference lines only");
+    } else if (lname == "REFERENCE LINE BANKING") {
+      Fail(line_no_, field,
+           "a banked reference line: roadprof reads unbanked reference lines only");
+    } else {
+      Fail(line_no_, field, "unknown CRG data channel");
+    }
+    return c;
+  }
+
+  bool Has(const char* k) const { return head_.count(k) > 0; }
+  double Get(const char* k, double dflt) const { return Has(k) ? head_.at(k).first : dflt; }
+  int LineOf(const char* k) const { return Has(k) ? head_.at(k).second : 0; }
+
+  // Refuses a sloped, banked or curved reference line; returns the height
+  // offset of the data (REFERENCE_LINE_START_Z + _OFFSET_Z).
+  double CheckReferenceLine() const {
+    RequireZero("REFERENCE_LINE_START_S", "REFERENCE_LINE_END_S",
+                "a sloped reference line: roadprof reads flat reference lines only");
+    RequireZero("REFERENCE_LINE_START_B", "REFERENCE_LINE_END_B",
+                "a banked reference line: roadprof reads unbanked reference lines only");
+    if (Has("REFERENCE_LINE_END_PHI")) {
+      const double d = Get("REFERENCE_LINE_END_PHI", 0) - Get("REFERENCE_LINE_START_PHI", 0);
+      if (std::abs(std::remainder(d, 2.0 * kPi)) > 1e-9)
+        Fail(LineOf("REFERENCE_LINE_END_PHI"), "REFERENCE_LINE_END_PHI",
+             "differs from REFERENCE_LINE_START_PHI: a curved reference line (roadprof reads "
+             "straight ones only)");
+    }
+    const double z_start = Get("REFERENCE_LINE_START_Z", 0.0);
+    if (Has("REFERENCE_LINE_END_Z") && std::abs(Get("REFERENCE_LINE_END_Z", 0) - z_start) > 1e-9)
+      Fail(LineOf("REFERENCE_LINE_END_Z"), "REFERENCE_LINE_END_Z",
+           "differs from REFERENCE_LINE_START_Z: a sloped reference line (roadprof reads flat "
+           "ones only)");
+    return z_start + Get("REFERENCE_LINE_OFFSET_Z", 0.0);
+  }
+
+  // Fails naming the start key if it is non-zero, else the end key, when either is.
+  void RequireZero(const char* start, const char* end, const char* what) const {
+    if (std::abs(Get(start, 0)) > 0 || std::abs(Get(end, 0)) > 0) {
+      const char* k = Has(start) && Get(start, 0) != 0 ? start : end;
+      Fail(LineOf(k), k, what);
+    }
+  }
+
+  // The long sections (sections_), the u channel and the lateral axis: v
+  // of each section, sorted (order_), into g.v_m and g.names.
+  void LayOutLongSections(CrgGrid& g) {
+    for (size_t i = 0; i < channels_.size(); ++i) {
+      if (channels_[i].kind == Channel::kU) {
+        if (u_channel_ >= 0)
+          Fail(channels_[i].line, "D:" + channels_[i].name, "a second u channel");
+        u_channel_ = static_cast<int>(i);
+      } else {
+        sections_.push_back(i);
+      }
+    }
+    if (sections_.size() < 2)
+      Fail(line_no_, "$KD_DEFINITION", "need at least two 'D:long section' channels");
+    const bool by_pos = channels_[sections_[0]].by_position;
+    for (size_t s : sections_)
+      if (channels_[s].by_position != by_pos)
+        Fail(channels_[s].line, "D:" + channels_[s].name,
+             "mixes 'long section N' and 'long section at v = X' definitions");
+    const size_t nv = sections_.size();
+    std::vector<double> v(nv);
+    if (by_pos) {
+      for (size_t k = 0; k < nv; ++k) v[k] = channels_[sections_[k]].value;
+    } else {
+      v = NumberedSectionPositions();
+    }
+    order_.resize(nv);
+    std::iota(order_.begin(), order_.end(), size_t{0});
+    std::stable_sort(order_.begin(), order_.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+    for (size_t k = 1; k < nv; ++k)
+      if (!(v[order_[k]] - v[order_[k - 1]] >= 1e-6))
+        Fail(SectionChannel(k).line, "D:" + SectionChannel(k).name,
+             "two long sections at the same v (closer than 1e-6 m)");
+    g.v_m.resize(static_cast<Eigen::Index>(nv));
+    for (size_t k = 0; k < nv; ++k) {
+      g.v_m[static_cast<Eigen::Index>(k)] = v[order_[k]];
+      g.names.push_back("D:" + SectionChannel(k).name);
+    }
+  }
+
+  // The k-th long section from the right.
+  const Channel& SectionChannel(size_t k) const { return channels_[sections_[order_[k]]]; }
+
+  // v of 'long section N' channels, from LONG_SECTION_V_RIGHT/_LEFT/_INCREMENT.
+  std::vector<double> NumberedSectionPositions() const {
+    const size_t nv = sections_.size();
     for (size_t k = 0; k < nv; ++k)
-      if (channels[sections[k]].value != static_cast<double>(k + 1))
-        fail(channels[sections[k]].line, "D:" + channels[sections[k]].name,
+      if (channels_[sections_[k]].value != static_cast<double>(k + 1))
+        Fail(channels_[sections_[k]].line, "D:" + channels_[sections_[k]].name,
              "long sections must be numbered 1, 2, ... in order");
-    double inc = get("LONG_SECTION_V_INCREMENT", NAN);
-    double right = get("LONG_SECTION_V_RIGHT", NAN);
+    double inc = Get("LONG_SECTION_V_INCREMENT", NAN);
+    double right = Get("LONG_SECTION_V_RIGHT", NAN);
     if (std::isnan(inc)) {
-      if (std::isnan(right) || !has("LONG_SECTION_V_LEFT"))
-        fail(line_no, "LONG_SECTION_V_INCREMENT",
+      if (std::isnan(right) || !Has("LONG_SECTION_V_LEFT"))
+        Fail(line_no_, "LONG_SECTION_V_INCREMENT",
              "missing: numbered long sections need it (or LONG_SECTION_V_RIGHT and _LEFT)");
-      inc = (get("LONG_SECTION_V_LEFT", 0) - right) / static_cast<double>(nv - 1);
+      inc = (Get("LONG_SECTION_V_LEFT", 0) - right) / static_cast<double>(nv - 1);
     }
     if (!(inc > 0))
-      fail(line_of("LONG_SECTION_V_INCREMENT"), "LONG_SECTION_V_INCREMENT", "must be positive");
+      Fail(LineOf("LONG_SECTION_V_INCREMENT"), "LONG_SECTION_V_INCREMENT", "must be positive");
     if (std::isnan(right)) right = -0.5 * inc * static_cast<double>(nv - 1);  // centred
-    if (has("LONG_SECTION_V_LEFT")) {
+    if (Has("LONG_SECTION_V_LEFT")) {
       const double left = right + inc * static_cast<double>(nv - 1);
-      if (std::abs(left - get("LONG_SECTION_V_LEFT", 0)) > 1e-3 * inc)
-        fail(line_of("LONG_SECTION_V_LEFT"), "LONG_SECTION_V_LEFT",
+      if (std::abs(left - Get("LONG_SECTION_V_LEFT", 0)) > 1e-3 * inc)
+        Fail(LineOf("LONG_SECTION_V_LEFT"), "LONG_SECTION_V_LEFT",
              "inconsistent with LONG_SECTION_V_RIGHT, _V_INCREMENT and " + std::to_string(nv) +
                  " long sections (expected " + FormatNumber(left, 10) + ")");
     }
+    std::vector<double> v(nv);
     for (size_t k = 0; k < nv; ++k) v[k] = right + inc * static_cast<double>(k);
-  }
-  std::vector<size_t> order(nv);
-  std::iota(order.begin(), order.end(), size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
-  for (size_t k = 1; k < nv; ++k)
-    if (!(v[order[k]] - v[order[k - 1]] >= 1e-6))
-      fail(channels[sections[order[k]]].line, "D:" + channels[sections[order[k]]].name,
-           "two long sections at the same v (closer than 1e-6 m)");
-  g.v_m.resize(static_cast<Eigen::Index>(nv));
-  for (size_t k = 0; k < nv; ++k) {
-    g.v_m[static_cast<Eigen::Index>(k)] = v[order[k]];
-    g.names.push_back("D:" + channels[sections[order[k]]].name);
+    return v;
   }
 
-  // The u axis.
-  const double u0 = get("REFERENCE_LINE_START_U", 0.0);
-  const bool has_inc = has("REFERENCE_LINE_INCREMENT");
-  const double du = get("REFERENCE_LINE_INCREMENT", NAN);
-  if (u_channel < 0 && !has_inc)
-    fail(line_no, "REFERENCE_LINE_INCREMENT",
-         "missing (roadprof does not assume OpenCRG's fallback of 0.01 m)");
-  if (has_inc && !(du >= 1e-6))
-    fail(line_of("REFERENCE_LINE_INCREMENT"), "REFERENCE_LINE_INCREMENT",
-         "must be at least 1e-6 m");
-  std::optional<long> expected_rows;
-  if (has("REFERENCE_LINE_END_U") && has_inc) {
-    const double span = (get("REFERENCE_LINE_END_U", 0) - u0) / du;
+  // Checks the u axis of the header; returns the row count it implies
+  // (START_U, END_U and INCREMENT), if it gives one.
+  std::optional<long> CheckUAxis() const {
+    const double u0 = Get("REFERENCE_LINE_START_U", 0.0);
+    const bool has_inc = Has("REFERENCE_LINE_INCREMENT");
+    const double du = Get("REFERENCE_LINE_INCREMENT", NAN);
+    if (u_channel_ < 0 && !has_inc)
+      Fail(line_no_, "REFERENCE_LINE_INCREMENT",
+           "missing (roadprof does not assume OpenCRG's fallback of 0.01 m)");
+    if (has_inc && !(du >= 1e-6))
+      Fail(LineOf("REFERENCE_LINE_INCREMENT"), "REFERENCE_LINE_INCREMENT",
+           "must be at least 1e-6 m");
+    if (!Has("REFERENCE_LINE_END_U") || !has_inc) return std::nullopt;
+    const double span = (Get("REFERENCE_LINE_END_U", 0) - u0) / du;
     if (!(span >= 1.0) || span > 1e9 || std::abs(span - std::round(span)) > 1e-3)
-      fail(line_of("REFERENCE_LINE_END_U"), "REFERENCE_LINE_END_U",
+      Fail(LineOf("REFERENCE_LINE_END_U"), "REFERENCE_LINE_END_U",
            "must lie a whole number (>= 1) of REFERENCE_LINE_INCREMENTs after "
            "REFERENCE_LINE_START_U");
-    expected_rows = std::lround(span) + 1;
+    return std::lround(span) + 1;
   }
 
-  const size_t nc = channels.size();
-  const bool text = fmt == CrgFormat::kLrfi || fmt == CrgFormat::kLdfi;
-  const size_t width = fmt == CrgFormat::kLrfi ? 10 : fmt == CrgFormat::kLdfi ? 20 : 0;
-  std::vector<double> values;  // row-major, nc per row
-  if (text) {
+  bool IsText() const { return format_ == CrgFormat::kLrfi || format_ == CrgFormat::kLdfi; }
+
+  // LRFI / LDFI rows (fixed-width fields, 80 characters a line); fills
+  // g.line_of_row. Returns the values row-major, one per channel.
+  std::vector<double> ReadTextData(CrgGrid& g, std::optional<long> expected_rows) {
+    const size_t nc = channels_.size();
+    const size_t width = format_ == CrgFormat::kLrfi ? 10 : 20;
     const size_t per_line = 80 / width;
+    std::vector<double> values;
     size_t k = 0;  // values of the current row so far
-    while (pos < bytes.size()) {
-      size_t end = bytes.find('\n', pos);
-      if (end == std::string_view::npos) end = bytes.size();
-      std::string_view raw = bytes.substr(pos, end - pos);
-      pos = end + 1;
-      ++line_no;
-      if (!raw.empty() && raw.back() == '\r') raw.remove_suffix(1);
+    std::string_view raw;
+    while (NextLine(&raw)) {
       if (Trim(raw).empty()) continue;
-      if (k == 0) g.line_of_row.push_back(line_no);
+      if (k == 0) g.line_of_row.push_back(line_no_);
       const size_t fields = std::min(per_line, nc - k);
-      for (size_t f = 0; f < fields; ++f, ++k) {
-        const size_t at = f * width;
-        const std::string field_name =
-            "column " + std::to_string(k + 1) + " (" +
-            (channels[k].kind == Channel::kU ? "reference line u" : channels[k].name) + ")";
-        if (at >= raw.size())
-          fail(line_no, field_name,
-               "line too short: " + std::to_string(nc) + " channels need " +
-                   std::to_string(fields) + " fields of " + std::to_string(width) +
-                   " characters here (" + CrgFormatName(fmt) + ")");
-        std::string_view cell = Trim(raw.substr(at, width));
-        double val = NAN;
-        if (!cell.empty() && cell.front() == '*') {
-          val = cell == "**unused**" ? 0.0 : NAN;  // OpenCRG's placeholders
-        } else if (!ParseDouble(cell, val)) {
-          fail(line_no, field_name, "not a number: " + QuoteForMessage(cell));
-        }
-        values.push_back(val);
-      }
+      for (size_t f = 0; f < fields; ++f, ++k)
+        values.push_back(ReadTextField(raw, f * width, width, k, fields));
       if (!Trim(raw.substr(std::min(raw.size(), fields * width))).empty())
-        fail(line_no, "column " + std::to_string(k + 1),
+        Fail(line_no_, "column " + std::to_string(k + 1),
              "more fields on the line than channels defined (" + std::to_string(nc) + ")");
       if (k == nc) k = 0;
     }
     if (k != 0)
-      fail(line_no, "column " + std::to_string(k + 1),
+      Fail(line_no_, "column " + std::to_string(k + 1),
            "the last row is incomplete: " + std::to_string(k) + " of " + std::to_string(nc) +
                " values");
     const long rows = static_cast<long>(values.size() / nc);
     if (expected_rows && rows != *expected_rows)
-      fail(line_of("REFERENCE_LINE_END_U"), "REFERENCE_LINE_END_U",
+      Fail(LineOf("REFERENCE_LINE_END_U"), "REFERENCE_LINE_END_U",
            "says " + std::to_string(*expected_rows) + " rows, the data have " +
                std::to_string(rows));
-  } else {
-    const size_t size = fmt == CrgFormat::kKrbi ? 4 : 8;
+    return values;
+  }
+
+  // The field at `at` of a text data line: channel k, one of `fields` on the line.
+  double ReadTextField(std::string_view raw, size_t at, size_t width, size_t k,
+                       size_t fields) const {
+    const std::string field_name =
+        "column " + std::to_string(k + 1) + " (" +
+        (channels_[k].kind == Channel::kU ? "reference line u" : channels_[k].name) + ")";
+    if (at >= raw.size())
+      Fail(line_no_, field_name,
+           "line too short: " + std::to_string(channels_.size()) + " channels need " +
+               std::to_string(fields) + " fields of " + std::to_string(width) +
+               " characters here (" + CrgFormatName(format_) + ")");
+    std::string_view cell = Trim(raw.substr(at, width));
+    double val = NAN;
+    if (!cell.empty() && cell.front() == '*') {
+      val = cell == "**unused**" ? 0.0 : NAN;  // OpenCRG's placeholders
+    } else if (!ParseDouble(cell, val)) {
+      Fail(line_no_, field_name, "not a number: " + QuoteForMessage(cell));
+    }
+    return val;
+  }
+
+  // KRBI / KDBI rows (big-endian float32 / float64, the row count from the
+  // header); fills g.byte_of_row. Returns the values row-major.
+  std::vector<double> ReadBinaryData(CrgGrid& g, std::optional<long> expected_rows) const {
+    const size_t nc = channels_.size();
+    const size_t size = format_ == CrgFormat::kKrbi ? 4 : 8;
     if (!expected_rows)
-      fail(line_no, "REFERENCE_LINE_END_U",
-           "missing: a binary (" + CrgFormatName(fmt) +
+      Fail(line_no_, "REFERENCE_LINE_END_U",
+           "missing: a binary (" + CrgFormatName(format_) +
                ") CRG needs it and REFERENCE_LINE_INCREMENT to count its rows");
     const size_t rows = static_cast<size_t>(*expected_rows);
-    const size_t start = std::min(pos, bytes.size());
+    const size_t start = std::min(pos_, bytes_.size());
     const size_t need = rows * nc * size;
-    const size_t have = bytes.size() - start;
+    const size_t have = bytes_.size() - start;
     if (have < need)
-      fail(0, "data",
+      Fail(0, "data",
            "the binary data section (from byte offset " + std::to_string(start) + ") holds " +
                std::to_string(have) + " bytes; " + std::to_string(rows) + " rows of " +
                std::to_string(nc) + " channels (REFERENCE_LINE_END_U) need " +
                std::to_string(need));
     if (have - need >= 80 + 2)
-      fail(0, "REFERENCE_LINE_END_U",
+      Fail(0, "REFERENCE_LINE_END_U",
            "the binary data section holds " + std::to_string(have) + " bytes, more than the " +
                std::to_string(rows) + " rows REFERENCE_LINE_END_U says (" + std::to_string(need) +
                " bytes and padding)");
     if (rows * nc > io::kMaxCsvCells)
-      fail(0, "data", "more than " + std::to_string(io::kMaxCsvCells) + " heights");
-    values.resize(rows * nc);
-    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + start);
+      Fail(0, "data", "more than " + std::to_string(io::kMaxCsvCells) + " heights");
+    std::vector<double> values(rows * nc);
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes_.data() + start);
     for (size_t i = 0; i < rows * nc; ++i) {
       if (size == 4) {
         const uint32_t b = LoadBe32(p + 4 * i);
@@ -454,35 +502,64 @@ CrgGrid ParseCrg(std::string_view bytes, const std::string& src) {
       if (std::isinf(values[i])) values[i] = NAN;
     }
     for (size_t r = 0; r < rows; ++r) g.byte_of_row.push_back(start + r * nc * size);
+    return values;
   }
-  const Eigen::Index rows = static_cast<Eigen::Index>(values.size() / nc);
-  if (rows < 2) fail(line_no, "data", "need at least two rows (cross sections)");
-  if (values.size() > io::kMaxCsvCells)
-    fail(line_no, "data", "more than " + std::to_string(io::kMaxCsvCells) + " heights");
-  g.z_m.resize(rows, static_cast<Eigen::Index>(nv));
-  for (Eigen::Index r = 0; r < rows; ++r)
-    for (size_t k = 0; k < nv; ++k)
-      g.z_m(r, static_cast<Eigen::Index>(k)) =
-          values[static_cast<size_t>(r) * nc + sections[order[k]]] + z_offset;
-  g.u_m.resize(rows);
-  if (u_channel >= 0) {
+
+  // g.z_m from the long-section columns, sorted by v, plus the offset.
+  void FillHeights(CrgGrid& g, const std::vector<double>& values, double z_offset) const {
+    const size_t nc = channels_.size();
+    const size_t nv = sections_.size();
+    const Eigen::Index rows = static_cast<Eigen::Index>(values.size() / nc);
+    if (rows < 2) Fail(line_no_, "data", "need at least two rows (cross sections)");
+    if (values.size() > io::kMaxCsvCells)
+      Fail(line_no_, "data", "more than " + std::to_string(io::kMaxCsvCells) + " heights");
+    g.z_m.resize(rows, static_cast<Eigen::Index>(nv));
     for (Eigen::Index r = 0; r < rows; ++r)
-      g.u_m[r] = values[static_cast<size_t>(r) * nc + static_cast<size_t>(u_channel)];
+      for (size_t k = 0; k < nv; ++k)
+        g.z_m(r, static_cast<Eigen::Index>(k)) =
+            values[static_cast<size_t>(r) * nc + sections_[order_[k]]] + z_offset;
+  }
+
+  // g.u_m from the u channel (which must increase), else from the header.
+  void FillUAxis(CrgGrid& g, const std::vector<double>& values) const {
+    const size_t nc = channels_.size();
+    const Eigen::Index rows = g.z_m.rows();
+    g.u_m.resize(rows);
+    if (u_channel_ < 0) {
+      const double u0 = Get("REFERENCE_LINE_START_U", 0.0);
+      const double du = Get("REFERENCE_LINE_INCREMENT", NAN);
+      for (Eigen::Index r = 0; r < rows; ++r) g.u_m[r] = u0 + du * static_cast<double>(r);
+      return;
+    }
+    for (Eigen::Index r = 0; r < rows; ++r)
+      g.u_m[r] = values[static_cast<size_t>(r) * nc + static_cast<size_t>(u_channel_)];
     for (Eigen::Index r = 0; r < rows; ++r)
       if (!std::isfinite(g.u_m[r]) || (r > 0 && !(g.u_m[r] > g.u_m[r - 1]))) {
-        const int line = g.line_of_row.empty() ? 0 : g.line_of_row[static_cast<size_t>(r)];
-        fail(
-            line, "D:reference line u",
-            "u must be finite and increase, got " + FormatNumber(g.u_m[r], 10) +
-                (g.byte_of_row.empty()
-                     ? std::string()
-                     : " at byte offset " + std::to_string(g.byte_of_row[static_cast<size_t>(r)])));
+        const size_t rr = static_cast<size_t>(r);
+        Fail(g.line_of_row.empty() ? 0 : g.line_of_row[rr], "D:reference line u",
+             "u must be finite and increase, got " + FormatNumber(g.u_m[r], 10) +
+                 (g.byte_of_row.empty() ? std::string()
+                                        : " at byte offset " + std::to_string(g.byte_of_row[rr])));
       }
-  } else {
-    for (Eigen::Index r = 0; r < rows; ++r) g.u_m[r] = u0 + du * static_cast<double>(r);
   }
-  (void)format_line;
-  return g;
+
+  std::string_view bytes_;
+  const std::string& src_;
+  size_t pos_ = 0;                                      // next byte to read
+  int line_no_ = 0;                                     // line last read
+  std::map<std::string, std::pair<double, int>> head_;  // $ROAD_CRG key -> value, line
+  std::vector<Channel> channels_;                       // D: channels, in data order
+  std::optional<CrgFormat> format_read_;                // from '#:'
+  CrgFormat format_ = CrgFormat::kKrbi;
+  std::vector<size_t> sections_;  // channels that are long sections
+  std::vector<size_t> order_;     // sections_ indices sorted by v
+  int u_channel_ = -1;            // channel of u, -1 if none
+};
+
+}  // namespace
+
+CrgGrid ParseCrg(std::string_view bytes, const std::string& src) {
+  return CrgParser(bytes, src).Parse();
 }
 
 Vec CrgTrack(const CrgGrid& g, double v, const std::string& field) {
@@ -524,16 +601,25 @@ void CrgWriteOptions::Validate() const {
           "the left and right offsets must differ");
 }
 
-std::string FormatCrg(const RoadProfile& road, const CrgWriteOptions& o) {
-  o.Validate();
-  const double zmin = std::min(road.left_m.minCoeff(), road.right_m.minCoeff());
-  const double zmax = std::max(road.left_m.maxCoeff(), road.right_m.maxCoeff());
-  // Single precision (KRBI, LRFI) keeps about 7 digits: heights relative
-  // to a reference height lose nothing at an altitude. Double precision
-  // writes them as they are, so the round trip is exact.
-  const bool single = o.format == CrgFormat::kKrbi || o.format == CrgFormat::kLrfi;
-  const double zref = single ? std::round(0.5 * (zmin + zmax) * 1000.0) / 1000.0 : 0.0;
-  std::string s;
+namespace {
+
+// The lateral positions of a two-track CRG, right (lower v) first.
+struct TrackOrder {
+  bool left_first = false;  // the left track has the lower v
+  double v_lo = 0.0, v_hi = 0.0;
+};
+
+TrackOrder OrderTracks(const CrgWriteOptions& o) {
+  TrackOrder t;
+  t.left_first = o.left_offset_m < o.right_offset_m;
+  t.v_lo = t.left_first ? o.left_offset_m : o.right_offset_m;
+  t.v_hi = t.left_first ? o.right_offset_m : o.left_offset_m;
+  return t;
+}
+
+// $CT, $ROAD_CRG and $KD_DEFINITION, and the separator line.
+void AppendCrgHeader(const RoadProfile& road, const CrgWriteOptions& o, const TrackOrder& t,
+                     double zref, std::string& s) {
   char buf[160];
   auto line = [&](const std::string& l) { s += l + "\n"; };
   auto key = [&](const char* k, double v) {
@@ -542,9 +628,9 @@ std::string FormatCrg(const RoadProfile& road, const CrgWriteOptions& o) {
   };
   line("$CT");
   for (const std::string& c : o.comments) {
-    std::string t = SanitizeForMessage(c);
-    for (size_t i = 0; i < t.size(); i += 70) {
-      std::string piece = t.substr(i, 70);
+    std::string text = SanitizeForMessage(c);
+    for (size_t i = 0; i < text.size(); i += 70) {
+      std::string piece = text.substr(i, 70);
       if (!piece.empty() && piece.front() == '$') piece = " " + piece;
       line(piece);
     }
@@ -554,11 +640,8 @@ std::string FormatCrg(const RoadProfile& road, const CrgWriteOptions& o) {
   key("REFERENCE_LINE_START_U", road.x0_m);
   key("REFERENCE_LINE_END_U", road.end_m());
   key("REFERENCE_LINE_INCREMENT", road.spacing_m);
-  const bool left_first = o.left_offset_m < o.right_offset_m;
-  const double v_lo = left_first ? o.left_offset_m : o.right_offset_m;
-  const double v_hi = left_first ? o.right_offset_m : o.left_offset_m;
-  key("LONG_SECTION_V_RIGHT", v_lo);
-  key("LONG_SECTION_V_LEFT", v_hi);
+  key("LONG_SECTION_V_RIGHT", t.v_lo);
+  key("LONG_SECTION_V_LEFT", t.v_hi);
   if (zref != 0.0) {
     key("REFERENCE_LINE_START_Z", zref);
     key("REFERENCE_LINE_END_Z", zref);
@@ -568,60 +651,86 @@ std::string FormatCrg(const RoadProfile& road, const CrgWriteOptions& o) {
   line("#:" + CrgFormatName(o.format));
   std::snprintf(buf, sizeof buf, "U:reference line u,m,%.15g,%.15g", road.x0_m, road.spacing_m);
   line(buf);
-  std::snprintf(buf, sizeof buf, "D:long section at v = %.15g,m", v_lo);
+  std::snprintf(buf, sizeof buf, "D:long section at v = %.15g,m", t.v_lo);
   line(buf);
-  std::snprintf(buf, sizeof buf, "D:long section at v = %.15g,m", v_hi);
+  std::snprintf(buf, sizeof buf, "D:long section at v = %.15g,m", t.v_hi);
   line(buf);
   line("$");
   line(std::string(72, '$'));
-  const Vec& a = left_first ? road.left_m : road.right_m;
-  const Vec& b = left_first ? road.right_m : road.left_m;
-  const Eigen::Index n = road.size();
-  if (o.format == CrgFormat::kLrfi || o.format == CrgFormat::kLdfi) {
-    const int width = o.format == CrgFormat::kLrfi ? 10 : 20;
-    auto field = [&](double v) {
-      // The most significant digits that fit the field (right-aligned, as
-      // OpenCRG's examples: a full-width negative number has no space before
-      // it; the reader takes fixed-width fields).
-      int len = 0;
-      for (int p = width - 1; p >= 1; --p) {
-        len = std::snprintf(buf, sizeof buf, "%.*g", p, v);
-        if (len <= width) break;
-      }
-      s.append(static_cast<size_t>(std::max(0, width - len)), ' ');
-      s.append(buf, static_cast<size_t>(len));
-    };
-    s.reserve(s.size() + static_cast<size_t>(n) * static_cast<size_t>(2 * width + 3));
-    for (Eigen::Index i = 0; i < n; ++i) {
-      field(a[i] - zref);
-      field(b[i] - zref);
-      s += '\n';
+}
+
+// LRFI / LDFI rows: fields of `width` characters, each with the most
+// significant digits that fit (right-aligned, as OpenCRG's examples: a
+// full-width negative number has no space before it; the reader takes
+// fixed-width fields).
+void AppendTextRows(const Vec& a, const Vec& b, double zref, int width, std::string& s) {
+  char buf[160];
+  auto field = [&](double v) {
+    int len = 0;
+    for (int p = width - 1; p >= 1; --p) {
+      len = std::snprintf(buf, sizeof buf, "%.*g", p, v);
+      if (len <= width) break;
     }
-  } else {
-    const size_t size = single ? 4 : 8;
-    const size_t count = static_cast<size_t>(2 * n);
-    const size_t padded = (count * size + 79) / 80 * 80 / size;
-    const size_t at = s.size();
-    s.resize(at + padded * size);
-    auto* p = reinterpret_cast<unsigned char*>(s.data() + at);
-    for (size_t i = 0; i < padded; ++i) {
-      const Eigen::Index r = static_cast<Eigen::Index>(i / 2);
-      const double v =
-          i >= count ? std::numeric_limits<double>::quiet_NaN() : (i % 2 == 0 ? a[r] : b[r]) - zref;
-      if (single) {
-        const float f = static_cast<float>(v);
-        uint32_t u;
-        std::memcpy(&u, &f, 4);
-        for (int k = 0; k < 4; ++k)
-          p[4 * i + static_cast<size_t>(k)] = static_cast<unsigned char>(u >> (24 - 8 * k));
-      } else {
-        uint64_t u;
-        std::memcpy(&u, &v, 8);
-        for (int k = 0; k < 8; ++k)
-          p[8 * i + static_cast<size_t>(k)] = static_cast<unsigned char>(u >> (56 - 8 * k));
-      }
+    s.append(static_cast<size_t>(std::max(0, width - len)), ' ');
+    s.append(buf, static_cast<size_t>(len));
+  };
+  const Eigen::Index n = a.size();
+  s.reserve(s.size() + static_cast<size_t>(n) * static_cast<size_t>(2 * width + 3));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    field(a[i] - zref);
+    field(b[i] - zref);
+    s += '\n';
+  }
+}
+
+// KRBI / KDBI rows: big-endian float32 (single) or float64, padded with NaN
+// to a multiple of 80 bytes.
+void AppendBinaryRows(const Vec& a, const Vec& b, double zref, bool single, std::string& s) {
+  const size_t size = single ? 4 : 8;
+  const size_t count = static_cast<size_t>(2 * a.size());
+  const size_t padded = (count * size + 79) / 80 * 80 / size;
+  const size_t at = s.size();
+  s.resize(at + padded * size);
+  auto* p = reinterpret_cast<unsigned char*>(s.data() + at);
+  for (size_t i = 0; i < padded; ++i) {
+    const Eigen::Index r = static_cast<Eigen::Index>(i / 2);
+    const double v =
+        i >= count ? std::numeric_limits<double>::quiet_NaN() : (i % 2 == 0 ? a[r] : b[r]) - zref;
+    if (single) {
+      const float f = static_cast<float>(v);
+      uint32_t u;
+      std::memcpy(&u, &f, 4);
+      for (int k = 0; k < 4; ++k)
+        p[4 * i + static_cast<size_t>(k)] = static_cast<unsigned char>(u >> (24 - 8 * k));
+    } else {
+      uint64_t u;
+      std::memcpy(&u, &v, 8);
+      for (int k = 0; k < 8; ++k)
+        p[8 * i + static_cast<size_t>(k)] = static_cast<unsigned char>(u >> (56 - 8 * k));
     }
   }
+}
+
+}  // namespace
+
+std::string FormatCrg(const RoadProfile& road, const CrgWriteOptions& o) {
+  o.Validate();
+  const double zmin = std::min(road.left_m.minCoeff(), road.right_m.minCoeff());
+  const double zmax = std::max(road.left_m.maxCoeff(), road.right_m.maxCoeff());
+  // Single precision (KRBI, LRFI) keeps about 7 digits: heights relative
+  // to a reference height lose nothing at an altitude. Double precision
+  // writes them as they are, so the round trip is exact.
+  const bool single = o.format == CrgFormat::kKrbi || o.format == CrgFormat::kLrfi;
+  const double zref = single ? std::round(0.5 * (zmin + zmax) * 1000.0) / 1000.0 : 0.0;
+  const TrackOrder t = OrderTracks(o);
+  std::string s;
+  AppendCrgHeader(road, o, t, zref, s);
+  const Vec& a = t.left_first ? road.left_m : road.right_m;
+  const Vec& b = t.left_first ? road.right_m : road.left_m;
+  if (o.format == CrgFormat::kLrfi || o.format == CrgFormat::kLdfi)
+    AppendTextRows(a, b, zref, o.format == CrgFormat::kLrfi ? 10 : 20, s);
+  else
+    AppendBinaryRows(a, b, zref, single, s);
   return s;
 }
 
