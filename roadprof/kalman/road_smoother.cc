@@ -347,10 +347,10 @@ DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const RoadSmooth
   return {m.F, m.Q, m.H};
 }
 
-RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
-                          const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
-                          const RoadSmootherOptions& o) {
-  o.Validate();
+namespace {
+
+void RequireEstimateInputs(const Mat& acc, const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                           const RoadSmootherOptions& o) {
   const long n = acc.rows();
   Require(acc.cols() == kY, "acc", "needs the seven acceleration channels");
   Require(n >= 2, "acc", "needs at least two samples");
@@ -360,26 +360,103 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
     Require(std::isfinite(speed_m_per_s(k)) && speed_m_per_s(k) >= 0.5 && speed_m_per_s(k) <= 100,
             "speed_m_per_s", "must be within 0.5..100 m/s at every sample");
   Require(!o.tie_front_rear || x_m.size() == n, "x_m", "needed for the front/rear tie");
+}
 
-  ModelCache models(vehicle, o, 1.0 / rate_hz);
+// The measurement noise variances R (diagonal) given in the options.
+VecY InitialNoise(const RoadSmootherOptions& o) {
   const double ra = o.noise_rms_m_per_s2;
   const double rr = o.noise_rms_rad_per_s2 < 0 ? ra : o.noise_rms_rad_per_s2;
   VecY r_diag;
   for (int c = 0; c < kY; ++c) r_diag(c) = (c < 5 ? ra * ra : rr * rr);
+  return r_diag;
+}
+
+// True if every sample falls in the speed model of the first one.
+bool OneSpeedModel(const Vec& speed_m_per_s, double speed_step_m_per_s) {
+  for (long k = 1; k < speed_m_per_s.size(); ++k)
+    if (std::lround(speed_m_per_s(k) / speed_step_m_per_s) !=
+        std::lround(speed_m_per_s(0) / speed_step_m_per_s))
+      return false;
+  return true;
+}
+
+// Covariance matching on the last pass's innovations: R_cc + mean(e_c^2) -
+// mean(S_cc), kept above 1e-6 of the innovations' mean square; the wheels
+// take the bounce channel's value. Returns the largest relative change of
+// an rms.
+double MatchNoise(const Forward& f, VecY& r_diag) {
+  double change = 0;
+  for (int c = 4; c < kY; ++c) {
+    if (f.count(c) == 0) continue;
+    const double nu2 = f.nu2(c) / f.count(c);
+    const double r = std::max(r_diag(c) + nu2 - f.s_cc(c) / f.count(c), 1e-6 * nu2);
+    change = std::max(change, std::abs(std::sqrt(r / r_diag(c)) - 1));
+    r_diag(c) = r;
+  }
+  r_diag.head<4>().setConstant(r_diag(4));
+  return change;
+}
+
+// Backward pass (RTS) over the n filtered states of f into out.road_m and
+// out.road_std_m. The gain J depends only on the filtered covariance and
+// the model, so it is reused while both stay the same; the smoothed
+// covariance is recomputed until it converges likewise.
+void SmoothBackward(const Forward& f, long n, RoadEstimate& out) {
+  out.road_m.resize(n, 4);
+  out.road_std_m.resize(n, 4);
+  VecN xs = f.xf[n - 1];
+  MatN ps = f.pf[f.p_index[n - 1]];
+  auto record = [&](long k) {
+    out.road_m.row(k) = xs.segment<4>(kZ).transpose();
+    out.road_std_m.row(k) = ps.diagonal().segment<4>(kZ).cwiseMax(0.0).cwiseSqrt().transpose();
+  };
+  record(n - 1);
+  MatN J, pp;
+  int j_index = -1;
+  const SpeedModel* j_model = nullptr;
+  bool ps_steady = false;
+  for (long k = n - 2; k >= 0; --k) {
+    const SpeedModel& m = *f.model[k + 1];
+    const bool same = f.p_index[k] == j_index && &m == j_model;
+    if (!same) {
+      const MatN& p = f.pf[f.p_index[k]];
+      pp = Symmetric(m.F * p * m.F.transpose() + m.Q);
+      J = Eigen::LDLT<MatN>(pp).solve(m.F * p).transpose();  // P_k F^T P_{k+1|k}^-1
+      j_index = f.p_index[k];
+      j_model = &m;
+      ps_steady = false;
+    }
+    xs = f.xf[k] + J * (xs - m.F * f.xf[k]);
+    if (!ps_steady) {
+      const MatN pn = Symmetric(f.pf[f.p_index[k]] + J * (ps - pp) * J.transpose());
+      ps_steady = same && Converged(pn, ps);
+      ps = pn;
+    }
+    record(k);
+  }
+}
+
+}  // namespace
+
+RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
+                          const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                          const RoadSmootherOptions& o) {
+  o.Validate();
+  RequireEstimateInputs(acc, speed_m_per_s, x_m, rate_hz, o);
+  const long n = acc.rows();
+  ModelCache models(vehicle, o, 1.0 / rate_hz);
+  VecY r_diag = InitialNoise(o);
   // Flagged airborne samples (all clear unless airborne_inflation).
   const std::vector<std::uint8_t> airborne =
       o.airborne_inflation ? AirborneMask(acc, o) : std::vector<std::uint8_t>(n, 0);
 
-  RoadEstimate out;
   Forward f;
   // Passes of the noise estimate before the last need only the innovation
   // statistics: with one speed and no inflated channels the steady-state
   // filter gives them at matrix-vector cost (its start-up, the first tenth
   // of the run, left out).
-  bool steady_ok = o.estimate_noise && !o.airborne_inflation;
-  for (long k = 1; k < n && steady_ok; ++k)
-    steady_ok = std::lround(speed_m_per_s(k) / o.speed_step_m_per_s) ==
-                std::lround(speed_m_per_s(0) / o.speed_step_m_per_s);
+  const bool steady_ok = o.estimate_noise && !o.airborne_inflation &&
+                         OneSpeedModel(speed_m_per_s, o.speed_step_m_per_s);
   auto pass = [&](bool last) {
     if (last || !steady_ok ||
         !SteadyStatistics(models.At(speed_m_per_s(0)), acc, r_diag, n / 10, f))
@@ -391,64 +468,16 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
     // Innovation-based adaptive estimation by covariance matching (header):
     // update R from the last pass's innovations, then pass again.
     for (iterations = 1; iterations <= o.noise_iterations; ++iterations) {
-      double change = 0;
-      for (int c = 4; c < kY; ++c) {
-        if (f.count(c) == 0) continue;
-        // Covariance matching: R_cc + mean(e_c^2) - mean(S_cc), kept above
-        // 1e-6 of the innovations' mean square.
-        const double nu2 = f.nu2(c) / f.count(c);
-        const double r = std::max(r_diag(c) + nu2 - f.s_cc(c) / f.count(c), 1e-6 * nu2);
-        change = std::max(change, std::abs(std::sqrt(r / r_diag(c)) - 1));
-        r_diag(c) = r;
-      }
-      r_diag.head<4>().setConstant(r_diag(4));  // wheels: the bounce channel's value
-      const bool last = change < o.noise_tolerance || iterations == o.noise_iterations;
+      const bool last =
+          MatchNoise(f, r_diag) < o.noise_tolerance || iterations == o.noise_iterations;
       pass(last);
       if (last) break;
     }
     iterations = std::min(iterations, o.noise_iterations);
   }
-  std::vector<VecN>& xf = f.xf;
-  std::vector<int>& p_index = f.p_index;
-  std::deque<MatN>& pf = f.pf;
-  std::vector<const SpeedModel*>& model = f.model;
+  RoadEstimate out;
   out.nis = f.nis;
-
-  // Backward pass (RTS). The gain J depends only on the filtered covariance
-  // and the model, so it is reused while both stay the same; the smoothed
-  // covariance is recomputed until it converges likewise.
-  out.road_m.resize(n, 4);
-  out.road_std_m.resize(n, 4);
-  VecN xs = xf[n - 1];
-  MatN ps = pf[p_index[n - 1]];
-  auto record = [&](long k) {
-    out.road_m.row(k) = xs.segment<4>(kZ).transpose();
-    out.road_std_m.row(k) = ps.diagonal().segment<4>(kZ).cwiseMax(0.0).cwiseSqrt().transpose();
-  };
-  record(n - 1);
-  MatN J, pp;
-  int j_index = -1;
-  const SpeedModel* j_model = nullptr;
-  bool ps_steady = false;
-  for (long k = n - 2; k >= 0; --k) {
-    const SpeedModel& m = *model[k + 1];
-    const bool same = p_index[k] == j_index && &m == j_model;
-    if (!same) {
-      const MatN& p = pf[p_index[k]];
-      pp = Symmetric(m.F * p * m.F.transpose() + m.Q);
-      J = Eigen::LDLT<MatN>(pp).solve(m.F * p).transpose();  // P_k F^T P_{k+1|k}^-1
-      j_index = p_index[k];
-      j_model = &m;
-      ps_steady = false;
-    }
-    xs = xf[k] + J * (xs - m.F * xf[k]);
-    if (!ps_steady) {
-      const MatN pn = Symmetric(pf[p_index[k]] + J * (ps - pp) * J.transpose());
-      ps_steady = same && Converged(pn, ps);
-      ps = pn;
-    }
-    record(k);
-  }
+  SmoothBackward(f, n, out);
 
   out.summary.samples = n;
   out.summary.mean_nis = out.nis.mean();
