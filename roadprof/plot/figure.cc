@@ -127,11 +127,10 @@ std::string FindGnuplot() {
                    "set ROADPROF_GNUPLOT to its path)");
 }
 
-std::string GnuplotScript(const Figure& fig, const std::string& output_path,
-                          const std::string& format) {
-  ROADPROF_CHECK(!fig.panels.empty(), "a figure needs a panel");
-  std::string s;
-  s.reserve(1 << 16);
+namespace {
+
+void AppendTerminal(const Figure& fig, const std::string& output_path, const std::string& format,
+                    std::string& s) {
   s += "set encoding utf8\n";
   if (format == "svg")
     s += "set terminal svg size " + std::to_string(fig.width_px) + "," +
@@ -142,8 +141,15 @@ std::string GnuplotScript(const Figure& fig, const std::string& output_path,
          std::to_string(fig.height_px) + " enhanced font " + Quote(fig.font) + "\n";
   s += "set output " + Quote(output_path) + "\n";
   s += "set style textbox opaque noborder margins 2,1\n";
+}
 
-  // Data first, as datablocks named $d<panel>_<series>.
+std::string DatablockName(size_t panel, size_t series) {
+  return "$d" + std::to_string(panel) + "_" + std::to_string(series);
+}
+
+// The data of every series as datablocks named $d<panel>_<series>; a point
+// a scale cannot show is a gap in the line.
+void AppendDatablocks(const Figure& fig, std::string& s) {
   for (size_t p = 0; p < fig.panels.size(); ++p) {
     const Axes& ax = fig.panels[p];
     for (size_t i = 0; i < ax.series.size(); ++i) {
@@ -151,10 +157,10 @@ std::string GnuplotScript(const Figure& fig, const std::string& output_path,
       ROADPROF_CHECK(sr.x.size() == sr.y.size(), "series '" + sr.label + "' has " +
                                                      std::to_string(sr.x.size()) + " x and " +
                                                      std::to_string(sr.y.size()) + " y values");
-      s += "$d" + std::to_string(p) + "_" + std::to_string(i) + " << EOD\n";
+      s += DatablockName(p, i) + " << EOD\n";
       for (Eigen::Index k = 0; k < sr.x.size(); ++k) {
         if (!Usable(sr.x[k], ax.x_scale) || !Usable(sr.y[k], ax.y_scale)) {
-          s += "\n";  // a gap in the line
+          s += "\n";
           continue;
         }
         s += FormatNumber(sr.x[k], 10) + " " + FormatNumber(sr.y[k], 10) + "\n";
@@ -162,64 +168,112 @@ std::string GnuplotScript(const Figure& fig, const std::string& output_path,
       s += "EOD\n";
     }
   }
+}
 
+std::string RangeCommand(const char* axis, const std::optional<std::pair<double, double>>& r) {
+  return r ? std::string("set ") + axis + "range [" + FormatNumber(r->first, 10) + ":" +
+                 FormatNumber(r->second, 10) + "]\n"
+           : std::string("set ") + axis + "range [*:*]\n";
+}
+
+// Title, labels, scales, ranges, grid, key and text labels of one panel.
+void AppendAxesSettings(const Axes& ax, std::string& s) {
+  s += "unset label\nunset logscale\nunset grid\nset border lw 1\n";
+  s += "set title " + Quote(ax.title) + "\n";
+  s += "set xlabel " + Quote(ax.x_label) + "\nset ylabel " + Quote(ax.y_label) + "\n";
+  if (ax.x_scale == Scale::kLog)
+    s += "set logscale x\nset format x '10^{%L}'\n";
+  else
+    s += "set format x '%g'\n";
+  if (ax.y_scale == Scale::kLog)
+    s += "set logscale y\nset format y '10^{%L}'\n";
+  else
+    s += "set format y '%g'\n";
+  s += RangeCommand("x", ax.x_range);
+  s += RangeCommand("y", ax.y_range);
+  if (ax.grid)
+    s += "set grid xtics ytics mxtics mytics lc rgb '#dddddd' lw 1, lc rgb '#eeeeee' lw 0.5\n";
+  if (ax.legend == "off")
+    s += "unset key\n";
+  else
+    s += "set key " + ax.legend + " opaque box lc rgb '#cccccc' spacing 1.1\n";
+  for (const Label& l : ax.labels)
+    s += "set label " + Quote(l.text) + " at first " + FormatNumber(l.x, 10) + "," +
+         FormatNumber(l.y, 10) + " " + l.align + " front tc rgb " + Quote(l.color) +
+         (l.boxed ? " boxed" : "") + (l.font.empty() ? "" : " font " + Quote(l.font)) + "\n";
+}
+
+// The plot command of panel p: one entry per series, colours from the
+// palette unless a series names its own.
+void AppendPlot(const Axes& ax, size_t p, std::string& s) {
+  if (ax.series.empty()) {
+    // An empty panel still shows its axes.
+    s += "unset key\nplot [0:1] [0:1] NaN notitle\n";
+    return;
+  }
+  s += "plot ";
+  int colour = 0;
+  for (size_t i = 0; i < ax.series.size(); ++i) {
+    const Series& sr = ax.series[i];
+    const std::string color = sr.color.empty() ? kPalette[colour++ % 8] : sr.color;
+    if (i) s += ", \\\n     ";
+    s += DatablockName(p, i) + " using 1:2 with " + sr.style + " lw " +
+         FormatNumber(sr.line_width, 10) + " dt " + std::to_string(sr.dash) + " lc rgb " +
+         Quote(color);
+    if (sr.style.find("points") != std::string::npos)
+      s += " pt " + std::to_string(sr.point_type) + " ps " + FormatNumber(sr.point_size, 10);
+    s += sr.label.empty() ? " notitle" : " title " + Quote(sr.label);
+  }
+  s += "\n";
+}
+
+}  // namespace
+
+std::string GnuplotScript(const Figure& fig, const std::string& output_path,
+                          const std::string& format) {
+  ROADPROF_CHECK(!fig.panels.empty(), "a figure needs a panel");
+  std::string s;
+  s.reserve(1 << 16);
+  AppendTerminal(fig, output_path, format, s);
+  AppendDatablocks(fig, s);
   const int cols = std::max(1, fig.columns);
   const int rows = static_cast<int>((fig.panels.size() + cols - 1) / cols);
   s += "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " rowsfirst";
   if (!fig.title.empty()) s += " title " + Quote(fig.title) + " font ',13'";
   s += "\n";
   for (size_t p = 0; p < fig.panels.size(); ++p) {
-    const Axes& ax = fig.panels[p];
-    s += "unset label\nunset logscale\nunset grid\nset border lw 1\n";
-    s += "set title " + Quote(ax.title) + "\n";
-    s += "set xlabel " + Quote(ax.x_label) + "\nset ylabel " + Quote(ax.y_label) + "\n";
-    if (ax.x_scale == Scale::kLog)
-      s += "set logscale x\nset format x '10^{%L}'\n";
-    else
-      s += "set format x '%g'\n";
-    if (ax.y_scale == Scale::kLog)
-      s += "set logscale y\nset format y '10^{%L}'\n";
-    else
-      s += "set format y '%g'\n";
-    s += ax.x_range ? "set xrange [" + FormatNumber(ax.x_range->first, 10) + ":" +
-                          FormatNumber(ax.x_range->second, 10) + "]\n"
-                    : "set xrange [*:*]\n";
-    s += ax.y_range ? "set yrange [" + FormatNumber(ax.y_range->first, 10) + ":" +
-                          FormatNumber(ax.y_range->second, 10) + "]\n"
-                    : "set yrange [*:*]\n";
-    if (ax.grid)
-      s += "set grid xtics ytics mxtics mytics lc rgb '#dddddd' lw 1, lc rgb '#eeeeee' lw 0.5\n";
-    if (ax.legend == "off")
-      s += "unset key\n";
-    else
-      s += "set key " + ax.legend + " opaque box lc rgb '#cccccc' spacing 1.1\n";
-    for (const Label& l : ax.labels)
-      s += "set label " + Quote(l.text) + " at first " + FormatNumber(l.x, 10) + "," +
-           FormatNumber(l.y, 10) + " " + l.align + " front tc rgb " + Quote(l.color) +
-           (l.boxed ? " boxed" : "") + (l.font.empty() ? "" : " font " + Quote(l.font)) + "\n";
-    if (ax.series.empty()) {
-      // An empty panel still shows its axes.
-      s += "unset key\nplot [0:1] [0:1] NaN notitle\n";
-      continue;
-    }
-    s += "plot ";
-    int colour = 0;
-    for (size_t i = 0; i < ax.series.size(); ++i) {
-      const Series& sr = ax.series[i];
-      const std::string color = sr.color.empty() ? kPalette[colour++ % 8] : sr.color;
-      if (i) s += ", \\\n     ";
-      s += "$d" + std::to_string(p) + "_" + std::to_string(i) + " using 1:2 with " + sr.style +
-           " lw " + FormatNumber(sr.line_width, 10) + " dt " + std::to_string(sr.dash) +
-           " lc rgb " + Quote(color);
-      if (sr.style.find("points") != std::string::npos)
-        s += " pt " + std::to_string(sr.point_type) + " ps " + FormatNumber(sr.point_size, 10);
-      s += sr.label.empty() ? " notitle" : " title " + Quote(sr.label);
-    }
-    s += "\n";
+    AppendAxesSettings(fig.panels[p], s);
+    AppendPlot(fig.panels[p], p, s);
   }
   s += "unset multiplot\nset output\n";
   return s;
 }
+
+namespace {
+
+// Runs gnuplot on the script (stdin and stdout /dev/null, stderr into
+// err_path); returns its wait status.
+int RunGnuplot(const std::string& gnuplot, const std::string& script_path,
+               const std::string& err_path) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  std::vector<char*> argv = {const_cast<char*>(gnuplot.c_str()),
+                             const_cast<char*>(script_path.c_str()), nullptr};
+  pid_t pid = 0;
+  const int rc = ::posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw InputError({"", 0, "gnuplot"}, "cannot run " + gnuplot);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+}  // namespace
 
 void SaveFigure(const Figure& fig, const std::string& path) {
   const std::string ext = Extension(path);
@@ -256,21 +310,7 @@ void SaveFigure(const Figure& fig, const std::string& path) {
   const std::string err_path = (work / "gnuplot.err").string();
   io::WriteFileAtomic(script_path, GnuplotScript(fig, tmp_out, format));
 
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  std::vector<char*> argv = {const_cast<char*>(gnuplot.c_str()),
-                             const_cast<char*>(script_path.c_str()), nullptr};
-  pid_t pid = 0;
-  const int rc = ::posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw InputError({"", 0, "gnuplot"}, "cannot run " + gnuplot);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  const int status = RunGnuplot(gnuplot, script_path, err_path);
   std::string err;
   try {
     err = io::ReadFile(err_path);
