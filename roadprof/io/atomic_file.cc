@@ -224,73 +224,79 @@ std::string ReadFile(const std::string& path) {
   return data;
 }
 
+namespace {
+
+// The length of the valid multi-byte UTF-8 sequence at text[i]: lead byte,
+// then 1..3 continuation bytes; no overlong forms, no surrogates, nothing
+// above U+10FFFF. 0 if there is none.
+size_t Utf8SequenceLength(std::string_view text, size_t i) {
+  const auto u = [&](size_t at) { return static_cast<unsigned char>(text[at]); };
+  const unsigned char c = u(i);
+  int extra = 0;
+  unsigned min = 0;
+  if (c >= 0xC2 && c <= 0xDF) {
+    extra = 1;
+    min = 0x80;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    extra = 2;
+    min = 0x800;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    extra = 3;
+    min = 0x10000;
+  } else {
+    return 0;
+  }
+  if (i + static_cast<size_t>(extra) >= text.size()) return 0;
+  unsigned cp = c & (extra == 1 ? 0x1F : extra == 2 ? 0x0F : 0x07);
+  for (int k = 1; k <= extra; ++k) {
+    if ((u(i + k) & 0xC0) != 0x80) return 0;
+    cp = (cp << 6) | (u(i + k) & 0x3F);
+  }
+  if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+  return static_cast<size_t>(extra) + 1;
+}
+
+// Why the control byte at text[i] (not a text one) makes the file no text.
+std::string ControlByteMessage(std::string_view text, size_t i) {
+  const auto u = [&](size_t at) { return static_cast<unsigned char>(text[at]); };
+  if (u(i) == 0) {
+    // ASCII stored as UTF-16 has a NUL beside every character.
+    const bool utf16 = (i + 1 < text.size() && u(i + 1) != 0 && u(i + 1) < 0x80) ||
+                       (i > 0 && u(i - 1) != 0 && u(i - 1) < 0x80);
+    return utf16 ? "UTF-16 text (NUL bytes between the characters): save the file as UTF-8"
+                 : "not UTF-8 text (a NUL byte: a binary file?)";
+  }
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "not UTF-8 text (control byte 0x%02X: a binary file?)", u(i));
+  return buf;
+}
+
+}  // namespace
+
 void RequireUtf8Text(std::string_view text, const std::string& source) {
   const auto u = [&](size_t i) { return static_cast<unsigned char>(text[i]); };
   if (text.size() >= 2 && ((u(0) == 0xFF && u(1) == 0xFE) || (u(0) == 0xFE && u(1) == 0xFF)))
     throw InputError({source, 1, ""}, "UTF-16 text: save the file as UTF-8");
-  auto line_of = [&](size_t pos) {
+  auto fail = [&](size_t pos, const std::string& what) {
     int line = 1;
     for (size_t i = 0; i < pos; ++i) line += text[i] == '\n';
-    return line;
-  };
-  auto fail = [&](size_t pos, const std::string& what) {
-    throw InputError({source, line_of(pos), ""}, what);
+    throw InputError({source, line, ""}, what);
   };
   for (size_t i = 0; i < text.size();) {
     const unsigned char c = u(i);
-    if (c >= 0x20 && c < 0x7F) {
+    if ((c >= 0x20 && c < 0x7F) || c == '\n' || c == '\r' || c == '\t' || c == '\f') {
       ++i;
       continue;
     }
-    if (c == '\n' || c == '\r' || c == '\t' || c == '\f') {
-      ++i;
-      continue;
-    }
-    if (c == 0) {
-      // ASCII stored as UTF-16 has a NUL beside every character.
-      const bool utf16 = (i + 1 < text.size() && u(i + 1) != 0 && u(i + 1) < 0x80) ||
-                         (i > 0 && u(i - 1) != 0 && u(i - 1) < 0x80);
-      fail(i, utf16 ? "UTF-16 text (NUL bytes between the characters): save the file as UTF-8"
-                    : "not UTF-8 text (a NUL byte: a binary file?)");
-    }
-    if (c < 0x20 || c == 0x7F) {
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "not UTF-8 text (control byte 0x%02X: a binary file?)", c);
-      fail(i, buf);
-    }
-    // Multi-byte UTF-8: lead byte, then 1..3 continuation bytes; no overlong
-    // forms, no surrogates, nothing above U+10FFFF.
-    int extra = 0;
-    unsigned min = 0;
-    if (c >= 0xC2 && c <= 0xDF) {
-      extra = 1;
-      min = 0x80;
-    } else if (c >= 0xE0 && c <= 0xEF) {
-      extra = 2;
-      min = 0x800;
-    } else if (c >= 0xF0 && c <= 0xF4) {
-      extra = 3;
-      min = 0x10000;
-    } else {
-      extra = -1;
-    }
-    unsigned cp = c & (extra == 1 ? 0x1F : extra == 2 ? 0x0F : 0x07);
-    bool ok = extra > 0 && i + static_cast<size_t>(extra) < text.size();
-    for (int k = 1; ok && k <= extra; ++k) {
-      if (i + static_cast<size_t>(k) >= text.size() || (u(i + k) & 0xC0) != 0x80) {
-        ok = false;
-        break;
-      }
-      cp = (cp << 6) | (u(i + k) & 0x3F);
-    }
-    if (ok) ok = cp >= min && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF);
-    if (!ok) {
+    if (c < 0x20 || c == 0x7F) fail(i, ControlByteMessage(text, i));
+    const size_t length = Utf8SequenceLength(text, i);
+    if (length == 0) {
       char buf[120];
       std::snprintf(buf, sizeof buf,
                     "not UTF-8 text (invalid byte 0x%02X): save the file as UTF-8 text", c);
       fail(i, buf);
     }
-    i += static_cast<size_t>(extra) + 1;
+    i += length;
   }
 }
 

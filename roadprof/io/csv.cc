@@ -82,6 +82,53 @@ int CsvTable::LineOf(int row) const {
   return line_of_row[row];
 }
 
+namespace {
+
+// The column names of the header line into t.names; a header of numbers
+// means the file has none.
+void ParseCsvHeader(std::string_view line, int line_no, const std::string& source, CsvTable& t) {
+  t.header_line = line_no;
+  size_t pos = 0;
+  while (true) {
+    size_t comma = line.find(',', pos);
+    std::string_view name =
+        Trim(line.substr(pos, comma == std::string_view::npos ? line.npos : comma - pos));
+    if (name.empty()) throw InputError({source, line_no, ""}, "empty column name in header");
+    for (const auto& n : t.names)
+      if (n == name) throw InputError({source, line_no, std::string(name)}, "duplicate column");
+    t.names.emplace_back(name);
+    if (comma == std::string_view::npos) break;
+    pos = comma + 1;
+  }
+  double dummy;
+  const auto first = t.names.front();
+  if (std::from_chars(first.data(), first.data() + first.size(), dummy).ec == std::errc())
+    throw InputError({source, line_no, ""}, "expected a header row of column names, found numbers");
+}
+
+// One cell per column of a data line, appended to values.
+void ParseCsvRow(std::string_view line, int line_no, const std::string& source,
+                 const std::vector<std::string>& names, std::vector<double>& values) {
+  const size_t ncol = names.size();
+  size_t pos = 0;
+  for (size_t c = 0; c < ncol; ++c) {
+    const size_t comma = line.find(',', pos);
+    if (comma == std::string_view::npos && c + 1 < ncol)
+      throw InputError(
+          {source, line_no, names[c + 1]},
+          "row has " + std::to_string(c + 1) + " cells, header has " + std::to_string(ncol));
+    if (comma != std::string_view::npos && c + 1 == ncol)
+      throw InputError({source, line_no, ""},
+                       "row has more cells than the header's " + std::to_string(ncol));
+    const std::string_view cell =
+        line.substr(pos, comma == std::string_view::npos ? line.npos : comma - pos);
+    values.push_back(ParseCell(cell, source, line_no, names[c]));
+    pos = comma + 1;
+  }
+}
+
+}  // namespace
+
 CsvTable ParseCsv(std::string_view text, const std::string& source) {
   // A UTF-8 byte-order mark (spreadsheet exports) is not part of the header.
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
@@ -90,52 +137,17 @@ CsvTable ParseCsv(std::string_view text, const std::string& source) {
   std::vector<double> values;
   ForEachLine(text, [&](int line_no, std::string_view raw) {
     const std::string_view line = Trim(raw);
+    if (line.empty()) return true;
     if (t.names.empty()) {
-      if (line.empty()) return true;
-      if (line.front() == '#') {
+      if (line.front() == '#')
         t.comments.emplace_back(Trim(line.substr(1)));
-        return true;
-      }
-      t.header_line = line_no;
-      size_t pos = 0;
-      while (true) {
-        size_t comma = line.find(',', pos);
-        std::string_view name =
-            Trim(line.substr(pos, comma == std::string_view::npos ? line.npos : comma - pos));
-        if (name.empty()) throw InputError({source, line_no, ""}, "empty column name in header");
-        for (const auto& n : t.names)
-          if (n == name) throw InputError({source, line_no, std::string(name)}, "duplicate column");
-        t.names.emplace_back(name);
-        if (comma == std::string_view::npos) break;
-        pos = comma + 1;
-      }
-      // A header made of numbers means the file has no header at all.
-      double dummy;
-      const auto first = t.names.front();
-      if (std::from_chars(first.data(), first.data() + first.size(), dummy).ec == std::errc())
-        throw InputError({source, line_no, ""},
-                         "expected a header row of column names, found numbers");
+      else
+        ParseCsvHeader(line, line_no, source, t);
       return true;
     }
-    if (line.empty()) return true;
     if (line.front() == '#')
       throw InputError({source, line_no, ""}, "comment lines are allowed only at the top");
-    const size_t ncol = t.names.size();
-    size_t pos = 0;
-    for (size_t c = 0; c < ncol; ++c) {
-      const size_t comma = line.find(',', pos);
-      if (comma == std::string_view::npos && c + 1 < ncol)
-        throw InputError(
-            {source, line_no, t.names[c + 1]},
-            "row has " + std::to_string(c + 1) + " cells, header has " + std::to_string(ncol));
-      if (comma != std::string_view::npos && c + 1 == ncol)
-        throw InputError({source, line_no, ""},
-                         "row has more cells than the header's " + std::to_string(ncol));
-      const std::string_view cell =
-          line.substr(pos, comma == std::string_view::npos ? line.npos : comma - pos);
-      values.push_back(ParseCell(cell, source, line_no, t.names[c]));
-      pos = comma + 1;
-    }
+    ParseCsvRow(line, line_no, source, t.names, values);
     CheckCellCount(values.size(), source, line_no);
     t.line_of_row.push_back(line_no);
     return true;
