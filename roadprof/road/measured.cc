@@ -123,59 +123,69 @@ bool ProfileSamples::evenly_spaced(double rel_tol) const {
   return true;
 }
 
-ProfileSamples ReadProfileSamples(const std::string& path, const MeasuredRoadOptions& o) {
-  o.Validate();
+namespace {
+
+// The two tracks of a CRG grid at the offsets of the options.
+ProfileSamples CrgSamples(const std::string& path, const std::string& bytes,
+                          const MeasuredRoadOptions& o) {
   ProfileSamples s;
   s.source = path;
-  const std::string bytes = io::ReadFile(path);
-  if (LooksLikeCrg(path, bytes)) {
-    const CrgGrid g = ParseCrg(bytes, path);
-    s.format = "OpenCRG " + CrgFormatName(g.format);
-    s.x_m = g.u_m;
-    s.left_m = CrgTrack(g, o.left_offset_m, "--offsets (left)");
-    s.right_m = CrgTrack(g, o.right_offset_m, "--offsets (right)");
-    s.left_name = "CRG v = " + FormatNumber(o.left_offset_m) + " m";
-    s.right_name = "CRG v = " + FormatNumber(o.right_offset_m) + " m";
-    s.line_of_row = g.line_of_row;
-    CheckSamples(s, "u");
-    return s;
-  }
-  io::RequireUtf8Text(bytes, path);
-  std::string_view text = bytes;
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-  const int ncol = NumericColumns(text);
-  if (ncol > 0) {
-    if (ncol != 2 && ncol != 3)
-      throw InputError({path, DataLines(text).empty() ? 0 : DataLines(text)[0], ""},
-                       "headerless text needs 2 columns (x z) or 3 (x left right), found " +
-                           std::to_string(ncol));
-    if (!o.columns.empty() && o.columns_for_text)
-      throw InputError({path, 0, "--column"}, "headerless text has no column names");
-    const Mat m = io::ParseNumericText(text, path, ncol);
-    s.format = ncol == 2 ? "x z text" : "x left right text";
-    s.line_of_row = DataLines(text);
-    s.x_m = m.col(0);
-    s.left_m = m.col(1);
-    s.right_m = m.col(ncol - 1);
-    s.left_name = "column 2";
-    if (ncol == 3) s.right_name = "column 3";
-    CheckSamples(s, "column 1 (x)");
-    return s;
-  }
+  const CrgGrid g = ParseCrg(bytes, path);
+  s.format = "OpenCRG " + CrgFormatName(g.format);
+  s.x_m = g.u_m;
+  s.left_m = CrgTrack(g, o.left_offset_m, "--offsets (left)");
+  s.right_m = CrgTrack(g, o.right_offset_m, "--offsets (right)");
+  s.left_name = "CRG v = " + FormatNumber(o.left_offset_m) + " m";
+  s.right_name = "CRG v = " + FormatNumber(o.right_offset_m) + " m";
+  s.line_of_row = g.line_of_row;
+  CheckSamples(s, "u");
+  return s;
+}
+
+// Headerless text of ncol (2: x z, or 3: x left right) numeric columns.
+ProfileSamples NumericTextSamples(const std::string& path, std::string_view text, int ncol,
+                                  const MeasuredRoadOptions& o) {
+  if (ncol != 2 && ncol != 3)
+    throw InputError(
+        {path, DataLines(text).empty() ? 0 : DataLines(text)[0], ""},
+        "headerless text needs 2 columns (x z) or 3 (x left right), found " + std::to_string(ncol));
+  if (!o.columns.empty() && o.columns_for_text)
+    throw InputError({path, 0, "--column"}, "headerless text has no column names");
+  ProfileSamples s;
+  s.source = path;
+  const Mat m = io::ParseNumericText(text, path, ncol);
+  s.format = ncol == 2 ? "x z text" : "x left right text";
+  s.line_of_row = DataLines(text);
+  s.x_m = m.col(0);
+  s.left_m = m.col(1);
+  s.right_m = m.col(ncol - 1);
+  s.left_name = "column 2";
+  if (ncol == 3) s.right_name = "column 3";
+  CheckSamples(s, "column 1 (x)");
+  return s;
+}
+
+// The profile columns of a CSV: --column's, else left_m and right_m, else
+// the one column besides x_m.
+std::vector<std::string> ProfileColumns(const io::CsvTable& t, const MeasuredRoadOptions& o) {
+  if (!o.columns.empty()) return o.columns;
+  if (t.Has("left_m") && t.Has("right_m")) return {"left_m", "right_m"};
+  std::vector<std::string> cols;
+  for (const std::string& n : t.names)
+    if (n != "x_m") cols.push_back(n);
+  if (cols.size() != 1)
+    throw InputError({t.source, t.header_line, "--column"},
+                     "give the profile column(s) with --column LEFT[,RIGHT] (the file has " +
+                         std::to_string(cols.size()) + " columns besides x_m)");
+  return cols;
+}
+
+ProfileSamples CsvSamples(const std::string& path, std::string_view text,
+                          const MeasuredRoadOptions& o) {
   const io::CsvTable t = io::ParseCsv(text, path);
-  std::vector<std::string> cols = o.columns;
-  if (cols.empty()) {
-    if (t.Has("left_m") && t.Has("right_m")) {
-      cols = {"left_m", "right_m"};
-    } else {
-      for (const std::string& n : t.names)
-        if (n != "x_m") cols.push_back(n);
-      if (cols.size() != 1)
-        throw InputError({path, t.header_line, "--column"},
-                         "give the profile column(s) with --column LEFT[,RIGHT] (the file has " +
-                             std::to_string(cols.size()) + " columns besides x_m)");
-    }
-  }
+  const std::vector<std::string> cols = ProfileColumns(t, o);
+  ProfileSamples s;
+  s.source = path;
   s.format = "CSV";
   s.x_m = t.Column("x_m");
   s.left_m = t.Column(cols[0]);
@@ -192,6 +202,20 @@ ProfileSamples ReadProfileSamples(const std::string& path, const MeasuredRoadOpt
   return s;
 }
 
+}  // namespace
+
+ProfileSamples ReadProfileSamples(const std::string& path, const MeasuredRoadOptions& o) {
+  o.Validate();
+  const std::string bytes = io::ReadFile(path);
+  if (LooksLikeCrg(path, bytes)) return CrgSamples(path, bytes, o);
+  io::RequireUtf8Text(bytes, path);
+  std::string_view text = bytes;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  const int ncol = NumericColumns(text);
+  if (ncol > 0) return NumericTextSamples(path, text, ncol, o);
+  return CsvSamples(path, text, o);
+}
+
 Vec ResampleLinear(const Vec& x, const Vec& z, double x_start, double dx, Eigen::Index n) {
   Vec out(n);
   const Eigen::Index m = x.size();
@@ -204,6 +228,68 @@ Vec ResampleLinear(const Vec& x, const Vec& z, double x_start, double dx, Eigen:
   }
   return out;
 }
+
+namespace {
+
+// "uneven spacing (lo..hi m)" of the samples.
+std::string SpacingRange(const Vec& x) {
+  double lo = INFINITY, hi = 0;
+  for (Eigen::Index i = 1; i < x.size(); ++i) {
+    lo = std::min(lo, x[i] - x[i - 1]);
+    hi = std::max(hi, x[i] - x[i - 1]);
+  }
+  return "uneven spacing (" + FormatNumber(lo, 4) + ".." + FormatNumber(hi, 4) + " m)";
+}
+
+// One line on what ToRoadProfile did with the samples.
+std::string DescribeConversion(const ProfileSamples& s, const RoadProfile& r, bool keep,
+                               const MeasuredRoadOptions& o) {
+  const Eigen::Index m = s.x_m.size();
+  const double x0 = s.x_m[0], x_end = s.x_m[m - 1];
+  const double own = (x_end - x0) / static_cast<double>(m - 1);
+  const double shift = o.right_shift_m;
+  std::string d = s.format + " " + s.source + ": " + std::to_string(m) + " samples, x " +
+                  FormatNumber(x0, 10) + ".." + FormatNumber(x_end, 10) + " m; ";
+  if (keep) {
+    d += "even spacing " + FormatNumber(own) + " m kept";
+  } else if (s.evenly_spaced()) {
+    d += "resampled from " + FormatNumber(own) + " m to " + FormatNumber(r.spacing_m) +
+         " m by linear interpolation";
+  } else {
+    d += SpacingRange(s.x_m) + " resampled to " + FormatNumber(r.spacing_m) +
+         " m by linear interpolation";
+  }
+  if (s.two_tracks())
+    d += "; left = " + s.left_name + ", right = " + s.right_name;
+  else if (shift > 0.0)
+    d += "; one track (" + s.left_name + "): left = it, right = it " + FormatNumber(shift) +
+         " m further on";
+  else
+    d += "; one track (" + s.left_name + "): right = left";
+  if (s.format.rfind("OpenCRG", 0) == 0) d += " (bilinear in the CRG grid)";
+  d += "; detrend " + signal::DetrendName(o.detrend);
+  return d;
+}
+
+// The number of samples at the road's spacing (from x0 to the end, less a
+// right-track shift); InputError if not even one spacing fits, or too many.
+double SampleCount(const ProfileSamples& s, double spacing_m, double shift) {
+  const double x0 = s.x_m[0], x_end = s.x_m[s.x_m.size() - 1];
+  const double usable = x_end - x0 - shift;
+  if (!(usable >= spacing_m))
+    throw InputError({s.source, 0, shift > 0.0 ? "--right-shift" : "--spacing"},
+                     "the profile (" + FormatNumber(x_end - x0) + " m" +
+                         (shift > 0.0 ? ", less the shift of " + FormatNumber(shift) + " m" : "") +
+                         ") is shorter than one sample spacing of " + FormatNumber(spacing_m) +
+                         " m");
+  const double count = std::floor(usable / spacing_m + 1e-9) + 1.0;
+  if (count > 4e7)
+    throw InputError({s.source, 0, "--spacing"},
+                     FormatNumber(count) + " samples: more than roadprof's road files hold");
+  return count;
+}
+
+}  // namespace
 
 RoadProfile ToRoadProfile(const ProfileSamples& s, const MeasuredRoadOptions& o,
                           MeasuredRoadInfo* info) {
@@ -221,60 +307,24 @@ RoadProfile ToRoadProfile(const ProfileSamples& s, const MeasuredRoadOptions& o,
   r.x0_m = x0;
   r.spacing_m = !std::isnan(o.spacing_m) ? o.spacing_m : even ? own : kDefaultMeasuredSpacing_m;
   const bool keep = even && std::abs(r.spacing_m - own) <= 1e-9 * own && shift == 0.0;
-  const double usable = x_end - x0 - shift;
-  if (!(usable >= r.spacing_m))
-    throw InputError({s.source, 0, shift > 0.0 ? "--right-shift" : "--spacing"},
-                     "the profile (" + FormatNumber(x_end - x0) + " m" +
-                         (shift > 0.0 ? ", less the shift of " + FormatNumber(shift) + " m" : "") +
-                         ") is shorter than one sample spacing of " + FormatNumber(r.spacing_m) +
-                         " m");
-  const double count = std::floor(usable / r.spacing_m + 1e-9) + 1.0;
-  if (count > 4e7)
-    throw InputError({s.source, 0, "--spacing"},
-                     FormatNumber(count) + " samples: more than roadprof's road files hold");
-  const Eigen::Index n = keep ? m : static_cast<Eigen::Index>(count);
+  const double count = SampleCount(s, r.spacing_m, shift);
   if (keep) {
     r.left_m = s.left_m;
     r.right_m = s.right_m;
   } else {
+    const Eigen::Index n = static_cast<Eigen::Index>(count);
     r.left_m = ResampleLinear(s.x_m, s.left_m, x0, r.spacing_m, n);
     r.right_m = ResampleLinear(s.x_m, s.right_m, x0 + shift, r.spacing_m, n);
   }
   Detrend(r.left_m, x0, r.spacing_m, o.detrend);
   Detrend(r.right_m, x0, r.spacing_m, o.detrend);
-
-  std::string d = s.format + " " + s.source + ": " + std::to_string(m) + " samples, x " +
-                  FormatNumber(x0, 10) + ".." + FormatNumber(x_end, 10) + " m; ";
-  if (keep) {
-    d += "even spacing " + FormatNumber(own) + " m kept";
-  } else if (even) {
-    d += "resampled from " + FormatNumber(own) + " m to " + FormatNumber(r.spacing_m) +
-         " m by linear interpolation";
-  } else {
-    double lo = INFINITY, hi = 0;
-    for (Eigen::Index i = 1; i < m; ++i) {
-      lo = std::min(lo, s.x_m[i] - s.x_m[i - 1]);
-      hi = std::max(hi, s.x_m[i] - s.x_m[i - 1]);
-    }
-    d += "uneven spacing (" + FormatNumber(lo, 4) + ".." + FormatNumber(hi, 4) +
-         " m) resampled to " + FormatNumber(r.spacing_m) + " m by linear interpolation";
-  }
-  if (s.two_tracks())
-    d += "; left = " + s.left_name + ", right = " + s.right_name;
-  else if (shift > 0.0)
-    d += "; one track (" + s.left_name + "): left = it, right = it " + FormatNumber(shift) +
-         " m further on";
-  else
-    d += "; one track (" + s.left_name + "): right = left";
-  if (s.format.rfind("OpenCRG", 0) == 0) d += " (bilinear in the CRG grid)";
-  d += "; detrend " + signal::DetrendName(o.detrend);
   if (info) {
     info->samples_summary.source = s.source;
     info->samples_summary.format = s.format;
     info->samples_summary.left_name = s.left_name;
     info->samples_summary.right_name = s.right_name;
     info->resampled = !keep;
-    info->description = d;
+    info->description = DescribeConversion(s, r, keep, o);
   }
   return r;
 }
