@@ -263,17 +263,22 @@ TEST(HardeningCliTest, SeedsAndIntegersAreNeverWrapped) {
   }
 }
 
-// 9.9: messages say what is wrong and where, briefly, without raw bytes.
-TEST(HardeningCliTest, MessagesAreShortPreciseAndClean) {
+// 9.9: messages say what is wrong and where, briefly, without raw bytes: a
+// 10 MB cell is cut.
+TEST(HardeningCliTest, CutsAHugeCellInMessages) {
   TempDir dir;
-  // A 10 MB cell is cut.
   const std::string huge(10 << 20, '7');
   auto r = RunCli({"iri", "--in", dir.Write("in.csv", "x_m,left_m\n0,0\n0.25,x" + huge + "\n")});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(Has(r.err, "in.csv:3: field 'left_m': not a number")) << r.err.substr(0, 300);
   EXPECT_LT(r.err.size(), 400u);
-  // Binary and UTF-16 files are named as such; no raw control byte is echoed.
-  std::string bin = "x_m,left_m\n0,0\n0.25,\x1b[31m\x01\x02\n";
+}
+
+// 9.9: binary and UTF-16 files are named as such; no raw control byte is echoed.
+TEST(HardeningCliTest, NamesBinaryAndUtf16Files) {
+  TempDir dir;
+  roadprof::testing::CliResult r;
+  const std::string bin = "x_m,left_m\n0,0\n0.25,\x1b[31m\x01\x02\n";
   r = RunCli({"psd", "--in", dir.Write("in.csv", bin)});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(Has(r.err, "in.csv:3: not UTF-8 text")) << r.err;
@@ -285,7 +290,12 @@ TEST(HardeningCliTest, MessagesAreShortPreciseAndClean) {
   EXPECT_TRUE(Has(r.err, "UTF-16 text: save the file as UTF-8")) << r.err;
   r = RunCli({"psd", "--in", dir.Write("in.csv", u16.substr(2))});  // no BOM
   EXPECT_TRUE(Has(r.err, "UTF-16")) << r.err;
-  // JSON: a number too large for a double, and a version too large for an int.
+}
+
+// 9.9: JSON with a number too large for a double, and a version too large for an int.
+TEST(HardeningCliTest, RefusesJsonNumbersOutOfRange) {
+  TempDir dir;
+  roadprof::testing::CliResult r;
   const std::string data = dir.Write("run.csv", "t_s\n0\n");
   r = RunCli({"estimate", "--model",
               dir.Write("m.json", "{\n \"format\": \"roadprof-narx\",\n \"x\": 1e999\n}\n"),
@@ -299,12 +309,21 @@ TEST(HardeningCliTest, MessagesAreShortPreciseAndClean) {
        "--data", data, "--out", dir.File("e.csv")});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(Has(r.err, "version 99999999999999 is not supported")) << r.err;
-  // A byte-order mark on a headerless 'x z' profile.
+}
+
+TEST(HardeningCliTest, ReadsAHeaderlessProfileWithAByteOrderMark) {
+  TempDir dir;
+  roadprof::testing::CliResult r;
   r = RunCli({"iri", "--in", dir.Write("bom.txt", "\xEF\xBB\xBF" + Slurp(kProfile1))});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(io::ParseCsv(r.out, "bom").data,
             io::ParseCsv(RunCli({"iri", "--in", kProfile1}).out, "plain").data);
-  // Misspelt options get the nearest valid one.
+}
+
+// 9.9: misspelt options get the nearest valid one; options name themselves.
+TEST(HardeningCliTest, OptionMessagesNameTheOption) {
+  TempDir dir;
+  roadprof::testing::CliResult r;
   for (const auto& [args, hint] :
        {std::pair<std::vector<std::string>, std::string>{
             {"road", "--gd_n0", "100", "--out", "x.csv"}, "--gd-n0"},

@@ -94,15 +94,17 @@ TEST(MeasuredCliTest, HelpNamesTheNewOptions) {
   EXPECT_EQ(RunCli({"road", "--class", "C", "--detrend", "linear", "--out", "-"}).exit_code, 2);
 }
 
-TEST(MeasuredCliTest, RefusesBadInput) {
-  struct Case {
-    std::string name, file, contents;
-    std::vector<std::string> extra, expect;
-  };
+struct BadMeasuredCase {
+  std::string name, file, contents;
+  std::vector<std::string> extra, expect;
+};
+
+// Measured roads `road --from` must refuse, naming the file, line and field.
+std::vector<BadMeasuredCase> BadMeasuredCases() {
   const std::string crg_head =
       "$ROAD_CRG\nREFERENCE_LINE_INCREMENT = 1\nLONG_SECTION_V_INCREMENT = 1\n$\n"
       "$KD_DEFINITION\n#:LRFI\nD:long section 1,m\nD:long section 2,m\n";
-  const std::vector<Case> cases = {
+  return {
       {"decreasing x",
        "in.txt",
        "0 1\n0.5 1\n0.4 1\n",
@@ -141,7 +143,10 @@ TEST(MeasuredCliTest, RefusesBadInput) {
       {"bad detrend", "in.txt", "0 1\n1 1\n", {"--detrend", "cubic"}, {"field '--detrend'"}},
       {"bad crg format", "in.txt", "0 1\n1 1\n", {"--crg-format", "XYZ"}, {"--crg-format"}},
   };
-  for (const Case& c : cases) {
+}
+
+TEST(MeasuredCliTest, RefusesBadInput) {
+  for (const BadMeasuredCase& c : BadMeasuredCases()) {
     TempDir dir;
     const std::string in = dir.Write(c.file, c.contents);
     const std::string out = c.name == "bad crg format" ? dir.File("out.crg") : dir.File("out.csv");

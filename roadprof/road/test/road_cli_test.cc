@@ -94,9 +94,10 @@ struct BadCase {
   std::vector<std::string> expect;  // substrings of stderr
 };
 
-TEST(RoadCliTest, RefusesBadInput) {
+// Inputs every road command must refuse, naming the file, line and field.
+std::vector<BadCase> BadInputCases() {
   const std::string ok_head = "x_m,left_m,right_m\n";
-  const std::vector<BadCase> cases = {
+  return {
       {"empty file", "", {"iri", "--in", "{IN}", "--out", "{OUT}"}, {"in.csv", "empty file"}},
       {"missing column",
        ok_head + "0,0,0\n0.25,0,0\n",
@@ -161,7 +162,10 @@ TEST(RoadCliTest, RefusesBadInput) {
        {"psd", "--in", "{IN}", "--window", "kaiser", "--out", "{OUT}"},
        {"field '--window'"}},
   };
-  for (const BadCase& c : cases) {
+}
+
+TEST(RoadCliTest, RefusesBadInput) {
+  for (const BadCase& c : BadInputCases()) {
     TempDir dir;
     const std::string in = dir.Write("in.csv", c.contents);
     std::vector<std::string> args = c.args;
