@@ -94,7 +94,7 @@ struct BadCase {
   std::vector<std::string> expect;  // substrings of stderr
 };
 
-// Inputs every road command must refuse, naming the file, line and field.
+// Inputs the road commands must refuse, naming the file, line and field.
 std::vector<BadCase> BadInputCases() {
   const std::string ok_head = "x_m,left_m,right_m\n";
   return {
@@ -133,6 +133,24 @@ std::vector<BadCase> BadInputCases() {
        "0 0\n0.25 x\n",
        {"iri", "--in", "{IN}", "--out", "{OUT}"},
        {"in.csv:2:", "field 'column 2'", "not a number"}},
+      {"too short for a segment",
+       ok_head + "0,0,0\n0.25,0,0\n0.5,0,0\n",
+       {"iri", "--in", "{IN}", "--out", "{OUT}"},
+       {"in.csv", "field '--segment'", "no whole"}},
+      {"segment longer than data",
+       ok_head + "0,0,0\n0.25,0,0\n0.5,0,0\n",
+       {"psd", "--in", "{IN}", "--segment", "64", "--out", "{OUT}"},
+       {"in.csv", "field '--segment'", "fewer than one segment"}},
+      {"unknown window",
+       ok_head + "0,0,0\n0.25,0,0\n0.5,0,0\n",
+       {"psd", "--in", "{IN}", "--window", "kaiser", "--out", "{OUT}"},
+       {"field '--window'"}},
+  };
+}
+
+// Road options `road` must refuse, naming the option.
+std::vector<BadCase> BadRoadOptionCases() {
+  return {
       {"unknown class",
        "",
        {"road", "--class", "Q", "--out", "{OUT}"},
@@ -149,23 +167,13 @@ std::vector<BadCase> BadInputCases() {
        "",
        {"road", "--class", "C", "--band", "1", "--out", "{OUT}"},
        {"field '--band'", "NMIN,NMAX"}},
-      {"too short for a segment",
-       ok_head + "0,0,0\n0.25,0,0\n0.5,0,0\n",
-       {"iri", "--in", "{IN}", "--out", "{OUT}"},
-       {"in.csv", "field '--segment'", "no whole"}},
-      {"segment longer than data",
-       ok_head + "0,0,0\n0.25,0,0\n0.5,0,0\n",
-       {"psd", "--in", "{IN}", "--segment", "64", "--out", "{OUT}"},
-       {"in.csv", "field '--segment'", "fewer than one segment"}},
-      {"unknown window",
-       ok_head + "0,0,0\n0.25,0,0\n0.5,0,0\n",
-       {"psd", "--in", "{IN}", "--window", "kaiser", "--out", "{OUT}"},
-       {"field '--window'"}},
   };
 }
 
 TEST(RoadCliTest, RefusesBadInput) {
-  for (const BadCase& c : BadInputCases()) {
+  std::vector<BadCase> cases = BadInputCases();
+  for (const BadCase& c : BadRoadOptionCases()) cases.push_back(c);
+  for (const BadCase& c : cases) {
     TempDir dir;
     const std::string in = dir.Write("in.csv", c.contents);
     std::vector<std::string> args = c.args;
