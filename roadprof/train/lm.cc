@@ -1,13 +1,7 @@
-// Levenberg-Marquardt with MATLAB trainlm semantics.
-//
-// Per epoch the normal equations J^T J and J^T r are formed once, then the
-// damped system (J^T J + mu I) dw = J^T r is solved by Cholesky and the trial
-// w - dw is evaluated: if E decreased the step is accepted, mu *= mu_dec and
-// the epoch ends; otherwise mu *= mu_inc and the solve is retried with the
-// same J^T J, until mu > mu_max (termination kMuMax; that last, failed epoch
-// is counted and reported with the weights unchanged). A Cholesky that fails
-// (J^T J + mu I not numerically positive definite) or a non-finite E at the
-// trial counts as a failed step.
+// Levenberg-Marquardt with MATLAB trainlm semantics: the epoch, the mu
+// updates and the kMuMax stop are described once, in trainer.h. A Cholesky
+// that fails (J^T J + mu I not numerically positive definite) or a
+// non-finite E at the trial counts as a failed step.
 //
 // mu is floored at kMinMu after a success so that a long run of successes
 // cannot underflow it to 0 (mu = 0 would make mu *= mu_inc a no-op and the
