@@ -79,6 +79,26 @@ void RequireDelaysInRange(const std::vector<int>& delays, std::string_view field
             "delays must be within +-" + std::to_string(kMaxDelay) + " samples");
 }
 
+DelayLayout::DelayLayout(int nu, int ny, std::vector<int> input_delays,
+                         std::vector<int> feedback_delays)
+    : nu_(nu),
+      ny_(ny),
+      input_delays_(std::move(input_delays)),
+      feedback_delays_(std::move(feedback_delays)) {}
+
+// Column segments: one regressor column over consecutive samples is a
+// contiguous segment of a sequence column.
+void DelayLayout::FillRows(const Mat& u, const Mat& y, long t0, long len, Mat* z, long row) const {
+  for (size_t a = 0; a < input_delays_.size(); ++a)
+    for (int ch = 0; ch < nu_; ++ch)
+      z->col(input_position(a) + ch).segment(row, len) =
+          u.col(ch).segment(t0 - input_delays_[a], len);
+  for (size_t b = 0; b < feedback_delays_.size(); ++b)
+    for (int o = 0; o < ny_; ++o)
+      z->col(feedback_position(b) + o).segment(row, len) =
+          y.col(o).segment(t0 - feedback_delays_[b], len);
+}
+
 std::string FormatDelays(const std::vector<int>& d) {
   if (d.empty()) return "";
   bool contiguous = d.size() > 1;

@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "roadprof/common/types.h"
+
 namespace roadprof::nn {
 
 inline constexpr int kMaxDelay = 10000;
@@ -26,5 +28,53 @@ void RequireDelaysInRange(const std::vector<int>& delays, std::string_view field
 std::vector<int> ParseDelays(std::string_view text, std::string_view field);
 // Formats a list the shortest way ParseDelays reads back ("0:2", "1,3,5").
 std::string FormatDelays(const std::vector<int>& delays);
+
+// Where each delayed sample goes in a NARX regressor (narx.h), delay-major as
+// MATLAB's tapped delay lines:
+//
+//   z(t) = [u(t - d_1); u(t - d_2); ...; y(t - k_1); y(t - k_2); ...],
+//
+// each u block nu long at input_position(a) = a nu, each y block ny long at
+// feedback_position(b) = nu |d| + b ny. The one owner of that layout: every
+// path (open-loop rows, closed-loop runs, the streaming estimator, the
+// closed-loop training problem) fills its regressors through it. Filling
+// only copies values, so it has no say in any sum.
+class DelayLayout {
+ public:
+  DelayLayout() = default;
+  // Delays as NarxModel holds them (ascending; feedback delays >= 1).
+  DelayLayout(int nu, int ny, std::vector<int> input_delays, std::vector<int> feedback_delays);
+
+  int num_inputs() const { return nu_; }   // nu, channels of u
+  int num_outputs() const { return ny_; }  // ny, channels of y
+  const std::vector<int>& input_delays() const { return input_delays_; }
+  const std::vector<int>& feedback_delays() const { return feedback_delays_; }
+  int input_position(size_t a) const { return static_cast<int>(a) * nu_; }
+  int feedback_position(size_t b) const { return input_width() + static_cast<int>(b) * ny_; }
+  int input_width() const { return nu_ * static_cast<int>(input_delays_.size()); }
+  int width() const { return input_width() + ny_ * static_cast<int>(feedback_delays_.size()); }
+
+  // One regressor z [width()] for sample t from histories the caller keeps:
+  // input(tau, seg) writes u(tau) (nu values) into seg and feedback(tau,
+  // seg) writes y(tau) (ny values); seg is an Eigen vector segment of z.
+  // The caller decides what a sample outside its history holds.
+  template <typename Input, typename Feedback>
+  void Fill(long t, Input&& input, Feedback&& feedback, double* z) const {
+    Eigen::Map<Vec> zv(z, width());
+    for (size_t a = 0; a < input_delays_.size(); ++a)
+      input(t - input_delays_[a], zv.segment(input_position(a), nu_));
+    for (size_t b = 0; b < feedback_delays_.size(); ++b)
+      feedback(t - feedback_delays_[b], zv.segment(feedback_position(b), ny_));
+  }
+
+  // Open-loop regressors of samples t0 .. t0 + len - 1 into rows [row, row +
+  // len) and columns [0, width()) of z, from whole sequences u [n x nu] and
+  // true outputs y [n x ny] (sample = row). Every t - d must lie in [0, n).
+  void FillRows(const Mat& u, const Mat& y, long t0, long len, Mat* z, long row) const;
+
+ private:
+  int nu_ = 0, ny_ = 0;
+  std::vector<int> input_delays_, feedback_delays_;
+};
 
 }  // namespace roadprof::nn

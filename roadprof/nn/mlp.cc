@@ -63,26 +63,125 @@ bool MlpShape::SameActivations(const MlpShape& o) const {
   return true;
 }
 
-MlpForward::MlpForward(const MlpShape& shape) : shape_(shape) {
-  for (int l = 0; l < shape_.num_layers(); ++l) a_.emplace_back(Vec::Zero(shape_.size(l)));
+MlpPass::MlpPass(const MlpShape& shape, int capacity) : shape_(shape), capacity_(capacity) {
+  ROADPROF_CHECK(capacity_ >= 1, "a pass holds at least one sample");
+  const int L = shape_.num_layers();
+  abar_.push_back(Mat::Ones(capacity_, shape_.num_inputs() + 1));
+  for (int l = 0; l < L; ++l) {
+    abar_.push_back(Mat::Ones(capacity_, shape_.size(l) + 1));
+    deriv_.push_back(Mat::Zero(capacity_, shape_.size(l)));
+    s_.push_back(Mat::Zero(capacity_, shape_.size(l)));
+    delta_.emplace_back(shape_.num_outputs(), Mat::Zero(capacity_, shape_.size(l)));
+  }
 }
 
-void MlpForward::Run(const double* w, const double* x, double* y) {
-  const int L = shape_.num_layers();
-  for (int l = 0; l < L; ++l) {
+void MlpPass::Forward(const double* w, int c) {
+  for (int l = 0; l < shape_.num_layers(); ++l) {
     const auto wb = shape_.Layer(w, l);
-    const int r = shape_.fan_in(l);
-    Vec& out = a_[l];
-    if (l == 0) {
-      out.noalias() = wb.leftCols(r) * Eigen::Map<const Vec>(x, r);
-    } else {
-      out.noalias() = wb.leftCols(r) * a_[l - 1];
+    auto out = abar_[l + 1].topLeftCorner(c, shape_.size(l));
+    out.noalias() = abar_[l].topRows(c) * wb.transpose();
+    auto arr = out.array();
+    Activate(shape_.layer(l).activation, arr);
+    auto d = deriv_[l].topRows(c).array();
+    ActivationDerivative(shape_.layer(l).activation, out.array(), d);
+  }
+}
+
+void MlpPass::Backward(const double* w, int c) {
+  const int L = shape_.num_layers();
+  for (int o = 0; o < shape_.num_outputs(); ++o) {
+    auto top = delta_[L - 1][o].topRows(c);
+    top.setZero();
+    top.col(o) = deriv_[L - 1].col(o).head(c);
+    for (int l = L - 2; l >= 0; --l) {
+      const auto wn = shape_.Layer(w, l + 1).leftCols(shape_.size(l));
+      auto d = delta_[l][o].topRows(c);
+      d.noalias() = delta_[l + 1][o].topRows(c) * wn;
+      d.array() *= deriv_[l].topRows(c).array();
     }
+  }
+}
+
+void MlpPass::BackwardWeighted(const double* w, const Mat& e, int c) {
+  const int L = shape_.num_layers();
+  s_[L - 1].topRows(c) = (deriv_[L - 1].topRows(c).array() * e.topRows(c).array()).matrix();
+  for (int l = L - 2; l >= 0; --l) {
+    const auto wn = shape_.Layer(w, l + 1).leftCols(shape_.size(l));
+    auto sl = s_[l].topRows(c);
+    sl.noalias() = s_[l + 1].topRows(c) * wn;
+    sl.array() *= deriv_[l].topRows(c).array();
+  }
+}
+
+void MlpPass::CombineDeltas(const Mat& e, int c) {
+  for (int l = 0; l < shape_.num_layers(); ++l) {
+    auto s = s_[l].topRows(c);
+    s = (delta_[l][0].topRows(c).array().colwise() * e.col(0).head(c).array()).matrix();
+    for (int o = 1; o < shape_.num_outputs(); ++o)
+      s.array() += delta_[l][o].topRows(c).array().colwise() * e.col(o).head(c).array();
+  }
+}
+
+void MlpPass::AddWeightedGradient(double scale, int c, double* g) const {
+  for (int l = 0; l < shape_.num_layers(); ++l) {
+    Eigen::Map<Mat> gl(g + shape_.offset(l), shape_.size(l), shape_.fan_in(l) + 1);
+    gl.noalias() += scale * s_[l].topRows(c).transpose() * abar_[l].topRows(c);
+  }
+}
+
+void MlpPass::ForwardSample(const double* w, bool derivatives) {
+  ROADPROF_CHECK(capacity_ == 1, "the one-sample form needs a pass of capacity 1");
+  for (int l = 0; l < shape_.num_layers(); ++l) {
+    const auto wb = shape_.Layer(w, l);
+    const int r = shape_.fan_in(l), s = shape_.size(l);
+    Eigen::Map<Vec> out(abar_[l + 1].data(), s);
+    out.noalias() = wb.leftCols(r) * Eigen::Map<const Vec>(abar_[l].data(), r);
     out += wb.col(r);
     auto arr = out.array();
     Activate(shape_.layer(l).activation, arr);
+    if (!derivatives) continue;
+    auto d = Eigen::Map<Vec>(deriv_[l].data(), s).array();
+    ActivationDerivative(shape_.layer(l).activation, out.array(), d);
   }
-  Eigen::Map<Vec>(y, shape_.num_outputs()) = a_[L - 1];
+}
+
+void MlpPass::BackwardSample(const double* w, int o) {
+  const int L = shape_.num_layers();
+  Eigen::Map<Vec> top(delta_[L - 1][o].data(), shape_.size(L - 1));
+  top.setZero();
+  top(o) = deriv_[L - 1](0, o);
+  for (int l = L - 2; l >= 0; --l) {
+    const int s = shape_.size(l);
+    const auto wn = shape_.Layer(w, l + 1).leftCols(s);
+    Eigen::Map<Vec> d(delta_[l][o].data(), s);
+    d.noalias() =
+        wn.transpose() * Eigen::Map<const Vec>(delta_[l + 1][o].data(), shape_.size(l + 1));
+    d.array() *= Eigen::Map<const Vec>(deriv_[l].data(), s).array();
+  }
+}
+
+void MlpPass::InputGradientSample(const double* w, int o, Vec* g) const {
+  const int nz = shape_.num_inputs();
+  g->noalias() = shape_.Layer(w, 0).leftCols(nz).transpose() *
+                 Eigen::Map<const Vec>(delta_[0][o].data(), shape_.size(0));
+}
+
+void MlpPass::JacobianRow(int row, int o, Mat* J, long out_row) const {
+  for (int l = 0; l < shape_.num_layers(); ++l) {
+    const int S = shape_.size(l), F = shape_.fan_in(l) + 1, off = shape_.offset(l);
+    for (int j = 0; j < F; ++j)
+      for (int k = 0; k < S; ++k)
+        (*J)(out_row, off + j * S + k) = delta_[l][o](row, k) * abar_[l](row, j);
+  }
+}
+
+MlpForward::MlpForward(const MlpShape& shape) : pass_(shape, 1) {}
+
+void MlpForward::Run(const double* w, const double* x, double* y) {
+  const MlpShape& shape = pass_.shape();
+  std::copy(x, x + shape.num_inputs(), pass_.inputs().data());
+  pass_.ForwardSample(w, false);
+  std::copy(pass_.output(), pass_.output() + shape.num_outputs(), y);
 }
 
 void InitNguyenWidrow(const MlpShape& shape, Rng& rng, Vec* w) {

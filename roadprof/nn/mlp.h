@@ -130,8 +130,82 @@ void ActivationDerivative(Activation act, const Eigen::ArrayBase<DerivedA>& a,
   }
 }
 
-// Single-sample forward pass with preallocated buffers: no allocation per
-// call. One workspace per thread.
+// The forward and backward passes of an MLP, written once for every NARX
+// path, in buffers preallocated for up to capacity() samples (one sample a
+// row): no allocation per call. One pass per thread. w is always the flat
+// parameter vector.
+//
+// Quantities, per sample row and layer l (0-based, L layers):
+//   abar(l)        [a_{l-1} 1], the layer's input with a trailing 1 (the
+//                  bias); abar(0) holds the network inputs, abar(L) the
+//                  outputs (first num_outputs columns);
+//   derivative(l)  f_l'(n_l) from the outputs (ActivationDerivative);
+//   delta(l, o)    d F_o / d n_l, the sensitivity of output o to layer l's
+//                  net input: delta_{L-1,o} = f'_{L-1} e_o and
+//                  delta_{l,o} = f_l' .* (W_{l+1}^T delta_{l+1,o});
+//   weighted(l)    s_l = sum_o e_o delta_{l,o} for an error e [rows x ny],
+//                  whose s_l^T abar(l) is the gradient of sum e . F.
+// The Jacobian of F_o by layer l's block is delta_{l,o} abar(l)^T.
+//
+// Two forms, each with the summation order its callers have always had
+// (the model files depend on the last bits):
+//  - a batch of c rows (open-loop training, a chunk of regressor rows at a
+//    time): each layer one matrix-matrix product abar(l) [W_l b_l]^T, the
+//    bias summed as the last column of the product;
+//  - one sample (closed-loop runs and training, the streaming estimator: a
+//    sample's output feeds the next regressor), in a pass of capacity 1:
+//    matrix-vector products W_l a_{l-1}, then + b_l.
+class MlpPass {
+ public:
+  MlpPass(const MlpShape& shape, int capacity);
+  const MlpShape& shape() const { return shape_; }
+  int capacity() const { return capacity_; }
+
+  // [capacity x num_inputs + 1]: the caller writes the inputs of rows
+  // [0, c) into the first num_inputs columns; the last column stays 1.
+  Mat& inputs() { return abar_[0]; }
+  const Mat& abar(int l) const { return abar_[l]; }
+  const Mat& derivative(int l) const { return deriv_[l]; }
+  const Mat& delta(int l, int o) const { return delta_[l][o]; }
+  const Mat& weighted(int l) const { return s_[l]; }
+  // Row 0 of the outputs [num_outputs], after a forward pass.
+  const double* output() const { return abar_[shape_.num_layers()].data(); }
+
+  // Batch form, rows [0, c).
+  // Activations and their derivatives of every layer.
+  void Forward(const double* w, int c);
+  // delta(l, o) for every output o (after Forward).
+  void Backward(const double* w, int c);
+  // weighted(l) by one error-weighted backpropagation, e [>= c x ny].
+  void BackwardWeighted(const double* w, const Mat& e, int c);
+  // weighted(l) from the delta(l, o) of Backward, e [>= c x ny].
+  void CombineDeltas(const Mat& e, int c);
+  // g [num_parameters] += scale * weighted(l)^T abar(l), layer by layer.
+  void AddWeightedGradient(double scale, int c, double* g) const;
+
+  // One-sample form, row 0 of a pass of capacity 1.
+  // Activations (and derivatives when asked) of every layer.
+  void ForwardSample(const double* w, bool derivatives);
+  // delta(l, o) for output o (after ForwardSample with derivatives).
+  void BackwardSample(const double* w, int o);
+  // dF_o / dz = W_0^T delta_{0,o} [num_inputs] (after BackwardSample(w, o)).
+  void InputGradientSample(const double* w, int o, Vec* g) const;
+
+  // Either form: writes dF_o / dw of sample `row` into row `out_row` of J
+  // (num_parameters columns from column 0), after Backward(Sample).
+  void JacobianRow(int row, int o, Mat* J, long out_row) const;
+
+ private:
+  MlpShape shape_;
+  int capacity_;
+  std::vector<Mat> abar_;                // [L+1] capacity x (width + 1), last column = 1
+  std::vector<Mat> deriv_;               // [L] capacity x S_l
+  std::vector<std::vector<Mat>> delta_;  // [L][ny] capacity x S_l
+  std::vector<Mat> s_;                   // [L] capacity x S_l
+};
+
+// Single-sample forward pass (MlpPass's one-sample form) with preallocated
+// buffers: no allocation per call. One workspace per thread.
 class MlpForward {
  public:
   explicit MlpForward(const MlpShape& shape);
@@ -139,8 +213,7 @@ class MlpForward {
   void Run(const double* w, const double* x, double* y);
 
  private:
-  MlpShape shape_;
-  std::vector<Vec> a_;  // [num_layers], a_[l] has size(l) entries
+  MlpPass pass_;
 };
 
 // Fills w [num_parameters] by Nguyen-Widrow (see the header essay). The

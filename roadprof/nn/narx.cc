@@ -122,23 +122,21 @@ Mat Run(const NarxModel& model, const Mat& u, const Mat* y_true) {
     fb = model.output_scaling.ApplyColumns(*y_true).transpose();
   }
   Mat ys(ny, n);
-  MlpForward forward(model.shape);
-  Vec z(model.shape.num_inputs());
-  const int ndin = static_cast<int>(model.input_delays.size());
+  const Mat& fed_back = y_true ? fb : ys;
+  const DelayLayout layout = model.layout();
+  MlpPass pass(model.shape, 1);
   for (long t = 0; t < n; ++t) {
-    for (int a = 0; a < ndin; ++a) {
-      const long tau = std::clamp<long>(t - model.input_delays[a], 0, n - 1);
-      z.segment(a * nu, nu) = us.col(tau);
-    }
-    for (size_t b = 0; b < model.feedback_delays.size(); ++b) {
-      const long tau = t - model.feedback_delays[b];
-      auto seg = z.segment(ndin * nu + static_cast<long>(b) * ny, ny);
-      if (tau < 0)
-        seg.setZero();
-      else
-        seg = y_true ? fb.col(tau) : ys.col(tau);
-    }
-    forward.Run(model.weights.data(), z.data(), ys.col(t).data());
+    layout.Fill(
+        t, [&](long tau, auto seg) { seg = us.col(std::clamp<long>(tau, 0, n - 1)); },
+        [&](long tau, auto seg) {
+          if (tau < 0)
+            seg.setZero();
+          else
+            seg = fed_back.col(tau);
+        },
+        pass.inputs().data());
+    pass.ForwardSample(model.weights.data(), false);
+    ys.col(t) = Eigen::Map<const Vec>(pass.output(), ny);
   }
   Mat y = model.output_scaling.InvertColumns(ys.transpose());
   // Never hand on a non-finite estimate: say where it starts instead.
@@ -162,16 +160,15 @@ Mat RunOpenLoop(const NarxModel& model, const Mat& u, const Mat& y_true) {
 
 NarxEstimator::NarxEstimator(NarxModel model)
     : model_((model.Validate(), std::move(model))),
-      forward_(model_.shape),
+      layout_(model_.layout()),
+      pass_(model_.shape, 1),
       nu_(model_.num_inputs()),
       ny_(model_.num_outputs()),
       lookahead_(model_.lookahead()),
       capacity_u_(model_.max_input_delay() + model_.lookahead() + 1),
       capacity_y_(std::max(1, model_.max_feedback_delay())),
       u_ring_(Mat::Zero(nu_, capacity_u_)),
-      y_ring_(Mat::Zero(ny_, capacity_y_)),
-      z_(Vec::Zero(model_.shape.num_inputs())),
-      ys_(Vec::Zero(ny_)) {}
+      y_ring_(Mat::Zero(ny_, capacity_y_)) {}
 
 void NarxEstimator::Reset() {
   pushed_ = 0;
@@ -179,22 +176,20 @@ void NarxEstimator::Reset() {
 }
 
 void NarxEstimator::Estimate(long t, long last, double* y) {
-  const int ndin = static_cast<int>(model_.input_delays.size());
-  for (int a = 0; a < ndin; ++a) {
-    const long tau = std::clamp<long>(t - model_.input_delays[a], 0, last);
-    z_.segment(a * nu_, nu_) = u_ring_.col(tau % capacity_u_);
-  }
-  for (size_t b = 0; b < model_.feedback_delays.size(); ++b) {
-    const long tau = t - model_.feedback_delays[b];
-    auto seg = z_.segment(ndin * nu_ + static_cast<long>(b) * ny_, ny_);
-    if (tau < 0)
-      seg.setZero();
-    else
-      seg = y_ring_.col(tau % capacity_y_);
-  }
-  forward_.Run(model_.weights.data(), z_.data(), ys_.data());
-  y_ring_.col(t % capacity_y_) = ys_;
-  for (int c = 0; c < ny_; ++c) y[c] = model_.output_scaling.Invert(c, ys_(c));
+  layout_.Fill(
+      t,
+      [&](long tau, auto seg) { seg = u_ring_.col(std::clamp<long>(tau, 0, last) % capacity_u_); },
+      [&](long tau, auto seg) {
+        if (tau < 0)
+          seg.setZero();
+        else
+          seg = y_ring_.col(tau % capacity_y_);
+      },
+      pass_.inputs().data());
+  pass_.ForwardSample(model_.weights.data(), false);
+  const double* ys = pass_.output();
+  y_ring_.col(t % capacity_y_) = Eigen::Map<const Vec>(ys, ny_);
+  for (int c = 0; c < ny_; ++c) y[c] = model_.output_scaling.Invert(c, ys[c]);
   estimated_ = t + 1;
 }
 

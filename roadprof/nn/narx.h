@@ -12,7 +12,8 @@
 //
 // Regressor layout (the MLP's input vector), delay-major as in MATLAB's
 // tapped delay lines: [u(t-d_1); u(t-d_2); ...; y(t-k_1); y(t-k_2); ...],
-// each u block nu long and each y block ny long.
+// each u block nu long and each y block ny long: DelayLayout (delays.h),
+// NarxModel::layout().
 //
 // Delays: feedback delays are >= 1 (an output cannot feed itself). Input
 // delays may be negative: u(t + 2) is a look-ahead, usable only offline;
@@ -34,6 +35,7 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
+#include "roadprof/nn/delays.h"
 #include "roadprof/nn/mlp.h"
 #include "roadprof/nn/scaling.h"
 
@@ -60,6 +62,10 @@ struct NarxModel {
   int max_feedback_delay() const;  // 0 without feedback
   // Samples before the first sample with a full true history: max of the two.
   int history() const { return std::max(max_input_delay(), max_feedback_delay()); }
+  // Where each delay goes in the regressor (shape.num_inputs() = layout().width()).
+  DelayLayout layout() const {
+    return DelayLayout(num_inputs(), num_outputs(), input_delays, feedback_delays);
+  }
   // Throws InputError naming the inconsistent field.
   void Validate() const;
 };
@@ -106,12 +112,11 @@ class NarxEstimator {
  private:
   void Estimate(long t, long last, double* y);
   NarxModel model_;
-  MlpForward forward_;
+  DelayLayout layout_;
+  MlpPass pass_;  // one sample; its inputs are the regressor
   int nu_, ny_, lookahead_, capacity_u_, capacity_y_;
   Mat u_ring_;          // [nu x capacity_u_] scaled inputs, column = sample mod capacity
   Mat y_ring_;          // [ny x capacity_y_] scaled own outputs
-  Vec z_;               // [shape.num_inputs()] regressor
-  Vec ys_;              // [ny] scaled output
   long pushed_ = 0;     // samples pushed
   long estimated_ = 0;  // estimates produced
 };

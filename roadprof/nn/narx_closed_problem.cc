@@ -5,97 +5,88 @@
 namespace roadprof::nn {
 
 NarxClosedLoopProblem::NarxClosedLoopProblem(const NarxModel& model, std::vector<NarxBlock> blocks)
-    : model_(model), blocks_(std::move(blocks)), ny_(model.num_outputs()), m_(0) {
-  for (const auto& b : blocks_) m_ += b.range.size();
+    : model_(model),
+      layout_(model.layout()),
+      blocks_(std::move(blocks)),
+      ny_(model.num_outputs()),
+      m_(0),
+      pass_(model.shape, 1),
+      dfdz_(ny_, model.shape.num_inputs()),
+      dfdy_(ny_, ny_),
+      dz_(model.shape.num_inputs()) {
+  int max_len = 0;
+  for (const auto& b : blocks_) {
+    m_ += b.range.size();
+    max_len = std::max(max_len, b.range.size());
+  }
+  yhat_.resize(ny_, max_len);
 }
 
 double NarxClosedLoopProblem::Run(const Vec& w, Vec* r, const BlockSink& sink) {
-  const MlpShape& shape = model_.shape;
-  const int L = shape.num_layers(), p = shape.num_parameters();
-  const int nu = model_.num_inputs(), ny = ny_;
-  const int ndin = static_cast<int>(model_.input_delays.size());
-  const int nfb = static_cast<int>(model_.feedback_delays.size());
-  const int h = model_.history();
   r->resize(num_residuals());
-  int max_len = 0;
-  for (const auto& blk : blocks_) max_len = std::max(max_len, blk.range.size());
   Mat* J = sink ? &J_ : nullptr;  // this block's rows only
-  if (J && (J->rows() != static_cast<long>(max_len) * ny || J->cols() != p))
-    J->resize(static_cast<long>(max_len) * ny, p);
-  std::vector<Vec> a(L), d(L);
-  for (int l = 0; l < L; ++l) {
-    a[l].resize(shape.size(l));
-    d[l].resize(shape.size(l));
-  }
-  Vec z(shape.num_inputs()), zbar(shape.num_inputs() + 1);
-  std::vector<Vec> delta(L);
-  Mat dfdz(ny, shape.num_inputs());
+  if (J) J->resize(static_cast<long>(yhat_.cols()) * ny_, num_parameters());
   double err = 0.0;
   long row = 0;  // sample row in r / J
   for (const auto& blk : blocks_) {
-    const long t0 = h + blk.range.begin;
-    const int len = blk.range.size();
-    Mat yhat(ny, len);  // own outputs of this block (scaled)
-    const long row0 = row;
-    if (J) J->topRows(static_cast<long>(len) * ny).setZero();
-    for (int i = 0; i < len; ++i, ++row) {
-      const long t = t0 + i;
-      for (int a_ = 0; a_ < ndin; ++a_)
-        z.segment(a_ * nu, nu) = blk.us->row(t - model_.input_delays[a_]).transpose();
-      for (int b = 0; b < nfb; ++b) {
-        const long tau = t - model_.feedback_delays[b];
-        z.segment(ndin * nu + b * ny, ny) =
-            tau >= t0 ? Vec(yhat.col(tau - t0)) : Vec(blk.ys->row(tau).transpose());
-      }
-      // Forward, keeping activations and derivatives.
-      for (int l = 0; l < L; ++l) {
-        const auto wb = shape.Layer(w.data(), l);
-        const int R = shape.fan_in(l);
-        a[l].noalias() = wb.leftCols(R) * (l == 0 ? z : a[l - 1]);
-        a[l] += wb.col(R);
-        auto arr = a[l].array();
-        Activate(shape.layer(l).activation, arr);
-        auto darr = d[l].array();
-        ActivationDerivative(shape.layer(l).activation, a[l].array(), darr);
-      }
-      yhat.col(i) = a[L - 1];
-      for (int o = 0; o < ny; ++o) {
-        const double e = a[L - 1](o) - (*blk.ys)(t, o);
-        (*r)(row * ny + o) = e;
-        err += e * e;
-      }
-      if (!J) continue;
-      // Direct Jacobian rows and input Jacobian, per output.
-      for (int o = 0; o < ny; ++o) {
-        delta[L - 1].setZero(shape.size(L - 1));
-        delta[L - 1](o) = d[L - 1](o);
-        for (int l = L - 2; l >= 0; --l)
-          delta[l] =
-              (shape.Layer(w.data(), l + 1).leftCols(shape.size(l)).transpose() * delta[l + 1])
-                  .cwiseProduct(d[l]);
-        auto Jrow = J->row(static_cast<long>(i) * ny + o);
-        for (int l = 0; l < L; ++l) {
-          const int S = shape.size(l), R = shape.fan_in(l), off = shape.offset(l);
-          for (int j = 0; j <= R; ++j) {
-            const double in = j == R ? 1.0 : (l == 0 ? z(j) : a[l - 1](j));
-            for (int k = 0; k < S; ++k) Jrow(off + j * S + k) = delta[l](k) * in;
-          }
-        }
-        dfdz.row(o) = (shape.Layer(w.data(), 0).leftCols(shape.num_inputs()).transpose() * delta[0])
-                          .transpose();
-      }
-      // Recurrent part: S(t) += dF/dy(t-k) S(t-k) for fed-back own outputs.
-      for (int b = 0; b < nfb; ++b) {
-        const long tau = t - model_.feedback_delays[b];
-        if (tau < t0) continue;
-        const long prow = i - (t - tau);
-        const Mat A = dfdz.middleCols(ndin * nu + b * ny, ny);  // ny x ny
-        J->middleRows(static_cast<long>(i) * ny, ny) += A * J->middleRows(prow * ny, ny);
-      }
-    }
-    if (J && len > 0) sink(row0 * ny, J->topRows(static_cast<long>(len) * ny));
+    const long rows = static_cast<long>(blk.range.size()) * ny_;
+    if (J) J->topRows(rows).setZero();
+    RunBlock(w, blk, row, r, &err, J);
+    if (J && rows > 0) sink(row * ny_, J->topRows(rows));
+    row += blk.range.size();
   }
   return err;
+}
+
+void NarxClosedLoopProblem::RunBlock(const Vec& w, const NarxBlock& blk, long row, Vec* r,
+                                     double* err, Mat* J) {
+  const long t0 = model_.history() + blk.range.begin;
+  for (int i = 0; i < blk.range.size(); ++i, ++row) {
+    const long t = t0 + i;
+    FillRegressor(blk, t0, t);
+    pass_.ForwardSample(w.data(), J != nullptr);
+    const double* yhat = pass_.output();
+    yhat_.col(i) = Eigen::Map<const Vec>(yhat, ny_);
+    for (int o = 0; o < ny_; ++o) {
+      const double e = yhat[o] - (*blk.ys)(t, o);
+      (*r)(row * ny_ + o) = e;
+      *err += e * e;
+    }
+    if (!J) continue;
+    AddDirectJacobian(w, i, J);
+    AddRecurrentJacobian(t0, t, i, J);
+  }
+}
+
+void NarxClosedLoopProblem::FillRegressor(const NarxBlock& blk, long t0, long t) {
+  layout_.Fill(
+      t, [&](long tau, auto seg) { seg = blk.us->row(tau).transpose(); },
+      [&](long tau, auto seg) {
+        if (tau >= t0)
+          seg = yhat_.col(tau - t0);
+        else
+          seg = blk.ys->row(tau).transpose();
+      },
+      pass_.inputs().data());
+}
+
+void NarxClosedLoopProblem::AddDirectJacobian(const Vec& w, int i, Mat* J) {
+  for (int o = 0; o < ny_; ++o) {
+    pass_.BackwardSample(w.data(), o);
+    pass_.JacobianRow(0, o, J, static_cast<long>(i) * ny_ + o);
+    pass_.InputGradientSample(w.data(), o, &dz_);
+    dfdz_.row(o) = dz_.transpose();
+  }
+}
+
+void NarxClosedLoopProblem::AddRecurrentJacobian(long t0, long t, int i, Mat* J) {
+  for (size_t b = 0; b < layout_.feedback_delays().size(); ++b) {
+    const long tau = t - layout_.feedback_delays()[b];
+    if (tau < t0) continue;
+    const long prow = i - (t - tau);
+    dfdy_ = dfdz_.middleCols(layout_.feedback_position(b), ny_);
+    J->middleRows(static_cast<long>(i) * ny_, ny_) += dfdy_ * J->middleRows(prow * ny_, ny_);
+  }
 }
 
 double NarxClosedLoopProblem::Residuals(const Vec& w, Vec* r) { return Run(w, r, {}); }

@@ -49,9 +49,28 @@ class NarxClosedLoopProblem : public train::LeastSquaresProblem {
   // Runs every block closed loop; fills r and, with a sink, hands it each
   // block's Jacobian rows (J_ holds one block's rows at a time).
   double Run(const Vec& w, Vec* r, const BlockSink& sink);
+  // One block from its first sample: residuals from `row` on into r (and
+  // their squares added to *err in sample order), Jacobian rows into J
+  // when J is given.
+  void RunBlock(const Vec& w, const NarxBlock& blk, long row, Vec* r, double* err, Mat* J);
+  // The regressor of sample t (block starting at t0) into the pass's inputs:
+  // own outputs fed back from t0 on, the true targets before.
+  void FillRegressor(const NarxBlock& blk, long t0, long t);
+  // Direct part of row block i of J (dF/dw at this regressor) and the
+  // input Jacobian dfdz_, per output.
+  void AddDirectJacobian(const Vec& w, int i, Mat* J);
+  // Recurrent part: S(t) += dF/dy(t-k) S(t-k) for fed-back own outputs.
+  void AddRecurrentJacobian(long t0, long t, int i, Mat* J);
+
   NarxModel model_;
+  DelayLayout layout_;
   std::vector<NarxBlock> blocks_;
   int ny_, m_;
+  MlpPass pass_;  // one sample
+  Mat yhat_;      // [ny x longest block] own outputs of the block being run (scaled)
+  Mat dfdz_;      // [ny x num_inputs] dF/dz of the current sample
+  Mat dfdy_;      // [ny x ny] one feedback delay's block of dfdz_
+  Vec dz_;        // [num_inputs] one output's row of dfdz_
   Vec r_;
   Mat J_;  // [longest block x ny, p]
 };

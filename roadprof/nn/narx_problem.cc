@@ -55,8 +55,7 @@ int NumUsableSamples(const NarxModel& model, long n) {
 
 void AppendRegressors(const NarxModel& model, const Mat& u, const Mat& y, train::Range range,
                       NarxRegressors* out) {
-  const int nu = model.num_inputs(), ny = model.num_outputs();
-  const int nz = model.shape.num_inputs();
+  const int nz = model.shape.num_inputs(), ny = model.num_outputs();
   const Mat us = model.input_scaling.ApplyColumns(u);
   const Mat ys = model.output_scaling.ApplyColumns(y);
   const long m0 = out->z.rows();
@@ -65,17 +64,9 @@ void AppendRegressors(const NarxModel& model, const Mat& u, const Mat& y, train:
   if (out->t.cols() != ny) out->t.resize(0, ny);
   out->z.conservativeResize(m0 + add, nz);
   out->t.conservativeResize(m0 + add, ny);
-  const int ndin = static_cast<int>(model.input_delays.size());
-  for (int i = 0; i < add; ++i) {
-    const long t = model.history() + range.begin + i;
-    const long row = m0 + i;
-    for (int a = 0; a < ndin; ++a)
-      out->z.row(row).segment(a * nu, nu) = us.row(t - model.input_delays[a]);
-    for (size_t b = 0; b < model.feedback_delays.size(); ++b)
-      out->z.row(row).segment(ndin * nu + static_cast<long>(b) * ny, ny) =
-          ys.row(t - model.feedback_delays[b]);
-    out->t.row(row) = ys.row(t);
-  }
+  const long t0 = model.history() + range.begin;
+  model.layout().FillRows(us, ys, t0, add, &out->z, m0);
+  out->t.middleRows(m0, add) = ys.middleRows(t0, add);
 }
 
 NarxProblem::NarxProblem(const MlpShape& shape, NarxRegressors data, int chunk)
@@ -102,8 +93,7 @@ NarxProblem::NarxProblem(const NarxModel& model, std::vector<NarxBlock> blocks,
       m_(0),
       chunk_(options.chunk),
       sources_(std::move(blocks)),
-      input_delays_(model.input_delays),
-      feedback_delays_(model.feedback_delays),
+      layout_(model.layout()),
       history_(model.history()) {
   const int nu = model.num_inputs();
   long m = 0;
@@ -142,21 +132,15 @@ void NarxProblem::Init(const NarxProblemOptions& options) {
       blocks_.push_back(std::move(b));
     }
   }
-  const int C = chunk_;
-  workspaces_.resize(threads_);
-  for (Workspace& ws : workspaces_) {
-    ws.abar.push_back(Mat::Ones(C, shape_.num_inputs() + 1));
-    for (int l = 0; l < L_; ++l) {
-      ws.abar.push_back(Mat::Ones(C, shape_.size(l) + 1));
-      ws.deriv.push_back(Mat::Zero(C, shape_.size(l)));
-      ws.s.push_back(Mat::Zero(C, shape_.size(l)));
-      ws.delta.emplace_back(ny_, Mat::Zero(C, shape_.size(l)));
-    }
-    ws.e = Mat::Zero(C, ny_);
-    ws.t = Mat::Zero(C, ny_);
-  }
+  workspaces_.reserve(threads_);
+  for (int t = 0; t < threads_; ++t) workspaces_.emplace_back(shape_, chunk_);
   partials_.resize(num_slabs_);
 }
+
+NarxProblem::Workspace::Workspace(const MlpShape& shape, int chunk)
+    : pass(shape, chunk),
+      e(Mat::Zero(chunk, shape.num_outputs())),
+      t(Mat::Zero(chunk, shape.num_outputs())) {}
 
 NarxProblem::~NarxProblem() = default;
 
@@ -195,8 +179,6 @@ void NarxProblem::Gather(long begin, int c, Mat* z, Mat* t) const {
     t->topRows(c) = data_.t.middleRows(begin, c);
     return;
   }
-  // Column segments: a regressor column over consecutive samples of one
-  // block is a contiguous segment of a sequence column.
   size_t b =
       static_cast<size_t>(std::upper_bound(source_start_.begin(), source_start_.end(), begin) -
                           source_start_.begin() - 1);
@@ -210,15 +192,7 @@ void NarxProblem::Gather(long begin, int c, Mat* z, Mat* t) const {
       continue;
     }
     const long t0 = history_ + blk.range.begin + i0;
-    const long nu = blk.us->cols();
-    const long nd = static_cast<long>(input_delays_.size());
-    for (long a = 0; a < nd; ++a)
-      for (long ch = 0; ch < nu; ++ch)
-        z->col(a * nu + ch).segment(row, len) = blk.us->col(ch).segment(t0 - input_delays_[a], len);
-    for (size_t k = 0; k < feedback_delays_.size(); ++k)
-      for (int o = 0; o < ny_; ++o)
-        z->col(nd * nu + static_cast<long>(k) * ny_ + o).segment(row, len) =
-            blk.ys->col(o).segment(t0 - feedback_delays_[k], len);
+    layout_.FillRows(*blk.us, *blk.ys, t0, len, z, row);
     t->topRows(c).middleRows(row, len) = blk.ys->middleRows(t0, len);
     row += len;
     ++b;
@@ -241,42 +215,18 @@ NarxRegressors NarxProblem::SampleRows(int rows) const {
 }
 
 void NarxProblem::Forward(Workspace& ws, const double* w, long begin, int c) const {
-  Gather(begin, c, &ws.abar[0], &ws.t);
-  for (int l = 0; l < L_; ++l) {
-    const auto wb = shape_.Layer(w, l);
-    const int S = shape_.size(l);
-    auto out = ws.abar[l + 1].topLeftCorner(c, S);
-    out.noalias() = ws.abar[l].topRows(c) * wb.transpose();
-    auto arr = out.array();
-    Activate(shape_.layer(l).activation, arr);
-    auto d = ws.deriv[l].topRows(c).array();
-    ActivationDerivative(shape_.layer(l).activation, out.array(), d);
-  }
+  Gather(begin, c, &ws.pass.inputs(), &ws.t);
+  ws.pass.Forward(w, c);
 }
 
 double NarxProblem::ChunkError(Workspace& ws, long begin, int c, double* r) const {
   auto e = ws.e.topRows(c);
-  e = ws.abar[L_].topLeftCorner(c, ny_) - ws.t.topRows(c);
+  e = ws.pass.abar(L_).topLeftCorner(c, ny_) - ws.t.topRows(c);
   if (r) {
     for (int i = 0; i < c; ++i)
       for (int o = 0; o < ny_; ++o) r[(begin + i) * ny_ + o] = e(i, o);
   }
   return e.squaredNorm();
-}
-
-// Per-output sensitivities delta[l][o] (chunk x S_l) for the first c rows.
-void NarxProblem::Backward(Workspace& ws, const double* w, int c) const {
-  for (int o = 0; o < ny_; ++o) {
-    auto top = ws.delta[L_ - 1][o].topRows(c);
-    top.setZero();
-    top.col(o) = ws.deriv[L_ - 1].col(o).head(c);
-    for (int l = L_ - 2; l >= 0; --l) {
-      const auto wn = shape_.Layer(w, l + 1).leftCols(shape_.size(l));
-      auto d = ws.delta[l][o].topRows(c);
-      d.noalias() = ws.delta[l + 1][o].topRows(c) * wn;
-      d.array() *= ws.deriv[l].topRows(c).array();
-    }
-  }
 }
 
 double NarxProblem::Residuals(const Vec& w, Vec* r) {
@@ -306,17 +256,9 @@ void NarxProblem::Jacobian(const Vec& w, Mat* J) {
   for (long b = 0; b < m_; b += chunk_) {
     const int c = static_cast<int>(std::min<long>(chunk_, m_ - b));
     Forward(ws, w.data(), b, c);
-    Backward(ws, w.data(), c);
+    ws.pass.Backward(w.data(), c);
     for (int o = 0; o < ny_; ++o)
-      for (int l = 0; l < L_; ++l) {
-        const int S = shape_.size(l), F = shape_.fan_in(l) + 1, off = shape_.offset(l);
-        for (int i = 0; i < c; ++i) {
-          const long row = (b + i) * ny_ + o;
-          for (int j = 0; j < F; ++j)
-            for (int k = 0; k < S; ++k)
-              (*J)(row, off + j * S + k) = ws.delta[l][o](i, k) * ws.abar[l](i, j);
-        }
-      }
+      for (int i = 0; i < c; ++i) ws.pass.JacobianRow(i, o, J, (b + i) * ny_ + o);
   }
 }
 
@@ -330,19 +272,8 @@ double NarxProblem::Gradient(const Vec& w, Vec* g) {
       const int c = static_cast<int>(std::min<long>(chunk_, m_ - b));
       Forward(ws, w.data(), b, c);
       part.err += ChunkError(ws, b, c, nullptr);
-      // Error-weighted backpropagation: s_l = sum_o e_o delta_{l,o}.
-      ws.s[L_ - 1].topRows(c) =
-          (ws.deriv[L_ - 1].topRows(c).array() * ws.e.topRows(c).array()).matrix();
-      for (int l = L_ - 2; l >= 0; --l) {
-        const auto wn = shape_.Layer(w.data(), l + 1).leftCols(shape_.size(l));
-        auto sl = ws.s[l].topRows(c);
-        sl.noalias() = ws.s[l + 1].topRows(c) * wn;
-        sl.array() *= ws.deriv[l].topRows(c).array();
-      }
-      for (int l = 0; l < L_; ++l) {
-        Eigen::Map<Mat> gl(part.v.data() + shape_.offset(l), shape_.size(l), shape_.fan_in(l) + 1);
-        gl.noalias() += 2.0 * ws.s[l].topRows(c).transpose() * ws.abar[l].topRows(c);
-      }
+      ws.pass.BackwardWeighted(w.data(), ws.e, c);
+      ws.pass.AddWeightedGradient(2.0, c, part.v.data());
     }
   });
   g->setZero(p);
@@ -358,38 +289,33 @@ void NarxProblem::AccumulateNormalEquations(Workspace& ws, const double* w, long
                                             Partial& part) const {
   Forward(ws, w, begin, c);
   part.err += ChunkError(ws, begin, c, nullptr);
-  Backward(ws, w, c);
-  // J^T r, layer by layer.
-  for (int l = 0; l < L_; ++l) {
-    auto s = ws.s[l].topRows(c);
-    s = (ws.delta[l][0].topRows(c).array().colwise() * ws.e.col(0).head(c).array()).matrix();
+  ws.pass.Backward(w, c);
+  // J^T r = sum_o e_o J_o^T, layer by layer.
+  ws.pass.CombineDeltas(ws.e, c);
+  ws.pass.AddWeightedGradient(1.0, c, part.v.data());
+  for (size_t bi = 0; bi < blocks_.size(); ++bi) AddGramBlock(ws, blocks_[bi], c, &part.G[bi]);
+}
+
+// J^T J block: G += P^T Q, Q a panel of columns at a time.
+void NarxProblem::AddGramBlock(Workspace& ws, const Block& blk, int c, Mat* G) const {
+  const MlpPass& pass = ws.pass;
+  for (size_t a = 0; a < blk.p_pairs.size(); ++a) {
+    const auto [i, k] = blk.p_pairs[a];
+    auto col = ws.P.col(static_cast<long>(a)).head(c);
+    col = pass.delta(blk.l, 0).col(i).head(c).cwiseProduct(pass.delta(blk.m, 0).col(k).head(c));
     for (int o = 1; o < ny_; ++o)
-      s.array() += ws.delta[l][o].topRows(c).array().colwise() * ws.e.col(o).head(c).array();
-    Eigen::Map<Mat> gl(part.v.data() + shape_.offset(l), shape_.size(l), shape_.fan_in(l) + 1);
-    gl.noalias() += s.transpose() * ws.abar[l].topRows(c);
+      col += pass.delta(blk.l, o).col(i).head(c).cwiseProduct(pass.delta(blk.m, o).col(k).head(c));
   }
-  // J^T J blocks: G += P^T Q, Q a panel of columns at a time.
-  for (size_t bi = 0; bi < blocks_.size(); ++bi) {
-    const Block& blk = blocks_[bi];
-    Mat& G = part.G[bi];
-    for (size_t a = 0; a < blk.p_pairs.size(); ++a) {
-      const auto [i, k] = blk.p_pairs[a];
-      auto col = ws.P.col(static_cast<long>(a)).head(c);
-      col = ws.delta[blk.l][0].col(i).head(c).cwiseProduct(ws.delta[blk.m][0].col(k).head(c));
-      for (int o = 1; o < ny_; ++o)
-        col += ws.delta[blk.l][o].col(i).head(c).cwiseProduct(ws.delta[blk.m][o].col(k).head(c));
+  const long nq = static_cast<long>(blk.q_pairs.size());
+  for (long q0 = 0; q0 < nq; q0 += ws.Q.cols()) {
+    const long width = std::min<long>(ws.Q.cols(), nq - q0);
+    for (long a = 0; a < width; ++a) {
+      const auto [j, q] = blk.q_pairs[q0 + a];
+      ws.Q.col(a).head(c) =
+          pass.abar(blk.l).col(j).head(c).cwiseProduct(pass.abar(blk.m).col(q).head(c));
     }
-    const long nq = static_cast<long>(blk.q_pairs.size());
-    for (long q0 = 0; q0 < nq; q0 += ws.Q.cols()) {
-      const long width = std::min<long>(ws.Q.cols(), nq - q0);
-      for (long a = 0; a < width; ++a) {
-        const auto [j, q] = blk.q_pairs[q0 + a];
-        ws.Q.col(a).head(c) =
-            ws.abar[blk.l].col(j).head(c).cwiseProduct(ws.abar[blk.m].col(q).head(c));
-      }
-      AddTransposedProduct(ws.P.data(), ws.P.rows(), ws.Q.data(), ws.Q.rows(), c, G.rows(), width,
-                           G.data() + q0 * G.rows(), G.rows());
-    }
+    AddTransposedProduct(ws.P.data(), ws.P.rows(), ws.Q.data(), ws.Q.rows(), c, G->rows(), width,
+                         G->data() + q0 * G->rows(), G->rows());
   }
 }
 

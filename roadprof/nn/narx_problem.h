@@ -133,14 +133,12 @@ class NarxProblem : public train::LeastSquaresProblem {
   };
   // One thread's buffers (chunk rows).
   struct Workspace {
-    std::vector<Mat> abar;                // [L+1] chunk x (width + 1), last column = 1
-    std::vector<Mat> deriv;               // [L] chunk x S_l
-    std::vector<std::vector<Mat>> delta;  // [L][ny] chunk x S_l
-    Mat e;                                // chunk x ny
-    Mat t;                                // chunk x ny targets
-    std::vector<Mat> s;                   // [L] chunk x S_l, error-weighted sensitivities
-    Mat P;                                // chunk x max p_pairs
-    Mat Q;                                // chunk x min(max q_pairs, kQPanelColumns)
+    Workspace(const MlpShape& shape, int chunk);
+    MlpPass pass;  // batch form; its inputs are the regressor rows
+    Mat e;         // chunk x ny
+    Mat t;         // chunk x ny targets
+    Mat P;         // chunk x max p_pairs
+    Mat Q;         // chunk x min(max q_pairs, kQPanelColumns)
   };
   // One slab's partial sums.
   struct Partial {
@@ -152,7 +150,7 @@ class NarxProblem : public train::LeastSquaresProblem {
   // columns) and their targets into t.
   void Gather(long begin, int c, Mat* z, Mat* t) const;
   void Forward(Workspace& ws, const double* w, long begin, int c) const;
-  void Backward(Workspace& ws, const double* w, int c) const;
+  void AddGramBlock(Workspace& ws, const Block& blk, int c, Mat* G) const;
   double ChunkError(Workspace& ws, long begin, int c, double* r) const;
   void AccumulateNormalEquations(Workspace& ws, const double* w, long begin, int c,
                                  Partial& part) const;
@@ -167,7 +165,7 @@ class NarxProblem : public train::LeastSquaresProblem {
   NarxRegressors data_;             // materialised rows, or empty when gathering from blocks
   std::vector<NarxBlock> sources_;  // gathered rows (the second constructor)
   std::vector<long> source_start_;  // [sources + 1] first row of each block
-  std::vector<int> input_delays_, feedback_delays_;
+  DelayLayout layout_;              // of the gathered rows
   int history_ = 0;
   std::vector<Workspace> workspaces_;  // [threads_]
   std::vector<Partial> partials_;      // [num_slabs_]
