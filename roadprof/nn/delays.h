@@ -56,15 +56,18 @@ class DelayLayout {
 
   // One regressor z [width()] for sample t from histories the caller keeps:
   // input(tau, seg) writes u(tau) (nu values) into seg and feedback(tau,
-  // seg) writes y(tau) (ny values); seg is an Eigen vector segment of z.
+  // seg) writes y(tau) (ny values); seg is an Eigen::Map<Vec> into z.
   // The caller decides what a sample outside its history holds.
   template <typename Input, typename Feedback>
   void Fill(long t, Input&& input, Feedback&& feedback, double* z) const {
-    Eigen::Map<Vec> zv(z, width());
-    for (size_t a = 0; a < input_delays_.size(); ++a)
-      input(t - input_delays_[a], zv.segment(input_position(a), nu_));
-    for (size_t b = 0; b < feedback_delays_.size(); ++b)
-      feedback(t - feedback_delays_[b], zv.segment(feedback_position(b), ny_));
+    for (const int d : input_delays_) {
+      input(t - d, Eigen::Map<Vec>(z, nu_));
+      z += nu_;
+    }
+    for (const int k : feedback_delays_) {
+      feedback(t - k, Eigen::Map<Vec>(z, ny_));
+      z += ny_;
+    }
   }
 
   // Open-loop regressors of samples t0 .. t0 + len - 1 into rows [row, row +

@@ -6,6 +6,14 @@
 #include "roadprof/common/error.h"
 
 namespace roadprof::nn {
+namespace {
+
+// Row 0 of a pass of capacity 1 as a vector. A Matrix's data is aligned
+// (Eigen's allocator), so the maps are as fast as a Vec.
+using RowMap = Eigen::Map<Vec, Eigen::AlignedMax>;
+using ConstRowMap = Eigen::Map<const Vec, Eigen::AlignedMax>;
+
+}  // namespace
 
 const char* ActivationName(Activation a) {
   switch (a) {
@@ -134,36 +142,35 @@ void MlpPass::ForwardSample(const double* w, bool derivatives) {
   for (int l = 0; l < shape_.num_layers(); ++l) {
     const auto wb = shape_.Layer(w, l);
     const int r = shape_.fan_in(l), s = shape_.size(l);
-    Eigen::Map<Vec> out(abar_[l + 1].data(), s);
-    out.noalias() = wb.leftCols(r) * Eigen::Map<const Vec>(abar_[l].data(), r);
+    RowMap out(abar_[l + 1].data(), s);
+    out.noalias() = wb.leftCols(r) * ConstRowMap(abar_[l].data(), r);
     out += wb.col(r);
     auto arr = out.array();
     Activate(shape_.layer(l).activation, arr);
     if (!derivatives) continue;
-    auto d = Eigen::Map<Vec>(deriv_[l].data(), s).array();
+    auto d = RowMap(deriv_[l].data(), s).array();
     ActivationDerivative(shape_.layer(l).activation, out.array(), d);
   }
 }
 
 void MlpPass::BackwardSample(const double* w, int o) {
   const int L = shape_.num_layers();
-  Eigen::Map<Vec> top(delta_[L - 1][o].data(), shape_.size(L - 1));
+  RowMap top(delta_[L - 1][o].data(), shape_.size(L - 1));
   top.setZero();
   top(o) = deriv_[L - 1](0, o);
   for (int l = L - 2; l >= 0; --l) {
     const int s = shape_.size(l);
     const auto wn = shape_.Layer(w, l + 1).leftCols(s);
-    Eigen::Map<Vec> d(delta_[l][o].data(), s);
-    d.noalias() =
-        wn.transpose() * Eigen::Map<const Vec>(delta_[l + 1][o].data(), shape_.size(l + 1));
-    d.array() *= Eigen::Map<const Vec>(deriv_[l].data(), s).array();
+    RowMap d(delta_[l][o].data(), s);
+    d.noalias() = wn.transpose() * ConstRowMap(delta_[l + 1][o].data(), shape_.size(l + 1));
+    d.array() *= ConstRowMap(deriv_[l].data(), s).array();
   }
 }
 
 void MlpPass::InputGradientSample(const double* w, int o, Vec* g) const {
   const int nz = shape_.num_inputs();
   g->noalias() = shape_.Layer(w, 0).leftCols(nz).transpose() *
-                 Eigen::Map<const Vec>(delta_[0][o].data(), shape_.size(0));
+                 ConstRowMap(delta_[0][o].data(), shape_.size(0));
 }
 
 void MlpPass::JacobianRow(int row, int o, Mat* J, long out_row) const {

@@ -136,7 +136,7 @@ Mat Run(const NarxModel& model, const Mat& u, const Mat* y_true) {
         },
         pass.inputs().data());
     pass.ForwardSample(model.weights.data(), false);
-    ys.col(t) = Eigen::Map<const Vec>(pass.output(), ny);
+    std::copy_n(pass.output(), ny, ys.col(t).data());
   }
   Mat y = model.output_scaling.InvertColumns(ys.transpose());
   // Never hand on a non-finite estimate: say where it starts instead.
@@ -188,7 +188,7 @@ void NarxEstimator::Estimate(long t, long last, double* y) {
       pass_.inputs().data());
   pass_.ForwardSample(model_.weights.data(), false);
   const double* ys = pass_.output();
-  y_ring_.col(t % capacity_y_) = Eigen::Map<const Vec>(ys, ny_);
+  std::copy_n(ys, ny_, y_ring_.col(t % capacity_y_).data());
   for (int c = 0; c < ny_; ++c) y[c] = model_.output_scaling.Invert(c, ys[c]);
   estimated_ = t + 1;
 }

@@ -319,6 +319,31 @@ void NarxProblem::AddGramBlock(Workspace& ws, const Block& blk, int c, Mat* G) c
   }
 }
 
+// The summed G blocks (partials_[0]) into J^T J, both triangles.
+void NarxProblem::ScatterGramBlocks(Mat* JtJ) const {
+  for (size_t bi = 0; bi < blocks_.size(); ++bi) {
+    const Block& blk = blocks_[bi];
+    const Mat& G = partials_[0].G[bi];
+    const int Sl = shape_.size(blk.l), Sm = shape_.size(blk.m);
+    const int ol = shape_.offset(blk.l), om = shape_.offset(blk.m);
+    for (size_t a = 0; a < blk.p_pairs.size(); ++a) {
+      const auto [i, k] = blk.p_pairs[a];
+      for (size_t bb = 0; bb < blk.q_pairs.size(); ++bb) {
+        const auto [j, q] = blk.q_pairs[bb];
+        const double v = G(static_cast<long>(a), static_cast<long>(bb));
+        const int r1 = ol + j * Sl + i, c1 = om + q * Sm + k;
+        (*JtJ)(r1, c1) = v;
+        (*JtJ)(c1, r1) = v;
+        if (blk.l == blk.m) {
+          const int r2 = ol + q * Sl + i, c2 = ol + j * Sl + k;
+          (*JtJ)(r2, c2) = v;
+          (*JtJ)(c2, r2) = v;
+        }
+      }
+    }
+  }
+}
+
 double NarxProblem::NormalEquations(const Vec& w, Mat* JtJ, Vec* Jtr) {
   const int p = num_parameters();
   // Buffers of the normal equations only (a validation problem never needs them).
@@ -353,30 +378,8 @@ double NarxProblem::NormalEquations(const Vec& w, Mat* JtJ, Vec* Jtr) {
     if (s > 0)
       for (size_t bi = 0; bi < blocks_.size(); ++bi) partials_[0].G[bi] += partials_[s].G[bi];
   }
-  // Scatter the blocks into J^T J.
   JtJ->setZero(p, p);
-  if (num_slabs_ == 0) return err;
-  for (size_t bi = 0; bi < blocks_.size(); ++bi) {
-    const Block& blk = blocks_[bi];
-    const Mat& G = partials_[0].G[bi];
-    const int Sl = shape_.size(blk.l), Sm = shape_.size(blk.m);
-    const int ol = shape_.offset(blk.l), om = shape_.offset(blk.m);
-    for (size_t a = 0; a < blk.p_pairs.size(); ++a) {
-      const auto [i, k] = blk.p_pairs[a];
-      for (size_t bb = 0; bb < blk.q_pairs.size(); ++bb) {
-        const auto [j, q] = blk.q_pairs[bb];
-        const double v = G(static_cast<long>(a), static_cast<long>(bb));
-        const int r1 = ol + j * Sl + i, c1 = om + q * Sm + k;
-        (*JtJ)(r1, c1) = v;
-        (*JtJ)(c1, r1) = v;
-        if (blk.l == blk.m) {
-          const int r2 = ol + q * Sl + i, c2 = ol + j * Sl + k;
-          (*JtJ)(r2, c2) = v;
-          (*JtJ)(c2, r2) = v;
-        }
-      }
-    }
-  }
+  if (num_slabs_ > 0) ScatterGramBlocks(JtJ);
   return err;
 }
 

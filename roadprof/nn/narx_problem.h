@@ -151,6 +151,7 @@ class NarxProblem : public train::LeastSquaresProblem {
   void Gather(long begin, int c, Mat* z, Mat* t) const;
   void Forward(Workspace& ws, const double* w, long begin, int c) const;
   void AddGramBlock(Workspace& ws, const Block& blk, int c, Mat* G) const;
+  void ScatterGramBlocks(Mat* JtJ) const;
   double ChunkError(Workspace& ws, long begin, int c, double* r) const;
   void AccumulateNormalEquations(Workspace& ws, const double* w, long begin, int c,
                                  Partial& part) const;

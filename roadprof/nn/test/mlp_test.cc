@@ -31,6 +31,92 @@ TEST(DelaysTest, RefusesMalformedLists) {
   }
 }
 
+// u(t) = (t, -t), y(t) = 10 t: every regressor entry names its sample.
+TEST(DelaysTest, LayoutPlacesEachDelayAndFillsFromHistories) {
+  const DelayLayout layout(2, 1, {-1, 0, 2}, {1, 3});
+  EXPECT_EQ(layout.width(), 8);
+  EXPECT_EQ(layout.input_width(), 6);
+  EXPECT_EQ(layout.input_position(2), 4);
+  EXPECT_EQ(layout.feedback_position(1), 7);
+  const long n = 10;
+  Mat u(n, 2), y(n, 1);
+  for (long t = 0; t < n; ++t) {
+    u.row(t) << t, -t;
+    y(t, 0) = 10.0 * t;
+  }
+  Vec z(8);
+  layout.Fill(
+      5, [&](long tau, auto seg) { seg = u.row(tau).transpose(); },
+      [&](long tau, auto seg) { seg = y.row(tau).transpose(); }, z.data());
+  // t = 5: u(6), u(5), u(3), y(4), y(2).
+  EXPECT_EQ(z, (Vec(8) << 6, -6, 5, -5, 3, -3, 40, 20).finished());
+  // FillRows: the same regressors, a row per sample, at the row asked for.
+  Mat rows = Mat::Zero(4, 8);
+  layout.FillRows(u, y, 4, 2, &rows, 1);  // t = 4, 5 into rows 1, 2
+  EXPECT_EQ(Vec(rows.row(2).transpose()), z);
+  EXPECT_EQ(rows(1, 0), 5.0);
+  EXPECT_EQ(rows.row(0).squaredNorm() + rows.row(3).squaredNorm(), 0.0);
+}
+
+// The batch form and the one-sample form of MlpPass compute the same
+// network (to round-off), and the Jacobian rows and the input gradient are
+// the derivatives of its outputs.
+TEST(MlpTest, PassFormsAgreeAndDifferentiateTheNetwork) {
+  const MlpShape shape(
+      3, {{5, Activation::kTanh}, {4, Activation::kLogistic}, {2, Activation::kLinear}});
+  Rng rng(3);
+  Vec w;
+  InitNguyenWidrow(shape, rng, &w);
+  const int c = 3;
+  Mat x(c, 3);
+  for (int i = 0; i < x.size(); ++i) x(i) = rng.Uniform(-1, 1);
+  MlpPass batch(shape, 8), one(shape, 1);
+  batch.inputs().topLeftCorner(c, 3) = x;
+  batch.Forward(w.data(), c);
+  batch.Backward(w.data(), c);
+  const Mat e = Mat::Random(c, 2);
+  batch.BackwardWeighted(w.data(), e, c);
+  const Mat weighted = batch.weighted(0).topRows(c);
+  batch.CombineDeltas(e, c);
+  EXPECT_LT((batch.weighted(0).topRows(c) - weighted).norm(), 1e-13);
+  const auto output = [&](const Vec& wv, const Vec& xv, int o) {
+    MlpPass p(shape, 1);
+    p.inputs().leftCols(3) = xv.transpose();
+    p.ForwardSample(wv.data(), false);
+    return p.output()[o];
+  };
+  Mat J(1, shape.num_parameters()), Jb(1, shape.num_parameters());
+  Vec g(3);
+  for (int i = 0; i < c; ++i) {
+    one.inputs().leftCols(3) = x.row(i);
+    one.ForwardSample(w.data(), true);
+    for (int o = 0; o < 2; ++o) {
+      EXPECT_NEAR(one.output()[o], batch.abar(3)(i, o), 1e-14);
+      one.BackwardSample(w.data(), o);
+      one.JacobianRow(0, o, &J, 0);
+      batch.JacobianRow(i, o, &Jb, 0);
+      EXPECT_LT((J - Jb).norm(), 1e-14);
+      one.InputGradientSample(w.data(), o, &g);
+      const double h = 1e-6;
+      for (int k = 0; k < shape.num_parameters(); k += 7) {
+        Vec wp = w, wm = w;
+        wp(k) += h;
+        wm(k) -= h;
+        const Vec xi = x.row(i).transpose();
+        EXPECT_NEAR(J(0, k), (output(wp, xi, o) - output(wm, xi, o)) / (2 * h), 1e-8);
+      }
+      for (int k = 0; k < 3; ++k) {
+        Vec xp = x.row(i).transpose(), xm = xp;
+        xp(k) += h;
+        xm(k) -= h;
+        EXPECT_NEAR(g(k), (output(w, xp, o) - output(w, xm, o)) / (2 * h), 1e-8);
+      }
+    }
+  }
+  // The one-sample form reads row 0 as a vector: only a pass of one sample.
+  EXPECT_THROW(batch.ForwardSample(w.data(), false), InternalError);
+}
+
 TEST(MlpTest, LayoutAndForwardMatchTheFormula) {
   const MlpShape shape(
       3, {{4, Activation::kTanh}, {2, Activation::kLogistic}, {1, Activation::kLinear}});
