@@ -11,23 +11,31 @@ function(roadprof_module name)
   target_link_libraries(roadprof_${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-# roadprof_test(NAME SOURCES x_test.cc DEPS roadprof::road)
+# roadprof_test(NAME [CLI] SOURCES x_test.cc DEPS roadprof::road)
 # A GoogleTest executable registered with ctest (one ctest entry per TEST).
-# Tests get ROADPROF_CLI (path of the roadprof binary), ROADPROF_DATA_DIR
-# (the repository's data/) and ROADPROF_GNUPLOT as compile definitions.
+# Tests get ROADPROF_DATA_DIR (the repository's data/) and ROADPROF_GNUPLOT as
+# compile definitions. CLI: the tests run the roadprof binary, so they get
+# ROADPROF_CLI (its path; roadprof/testing/cli.h's RunCli needs it) and are
+# built after it; without CLI a test target does not wait for the tool.
 # A no-op when ROADPROF_BUILD_TESTS is OFF, so module files need no guards.
 function(roadprof_test name)
   if(NOT ROADPROF_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "CLI" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} roadprof::testing GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
-    ROADPROF_CLI="$<TARGET_FILE:roadprof>"
     ROADPROF_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     ROADPROF_GNUPLOT="${GNUPLOT_EXECUTABLE}")
-  add_dependencies(${name} roadprof)
+  if(ARG_CLI)
+    target_compile_definitions(${name} PRIVATE ROADPROF_CLI="$<TARGET_FILE:roadprof>")
+    add_dependencies(${name} roadprof)
+  endif()
+  # The test code itself is compiled at -O1 (the last -O wins): it compiled
+  # 1.5-2x faster than at -O3, and what the tests run is the libraries'
+  # code, built as users build it.
+  target_compile_options(${name} PRIVATE -O1)
   include(GoogleTest)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "ROADPROF_GNUPLOT=${GNUPLOT_EXECUTABLE}")

@@ -11,3 +11,6 @@ foreach(module signal road plot vehicle kalman nn train field study)
   endif()
 endforeach()
 target_link_libraries(roadprof PRIVATE ${ROADPROF_APP_DEPS} CLI11::CLI11)
+# CLI11 is header-only and costs ~8 s of compile per file that includes it:
+# parsed once for the whole tool instead.
+target_precompile_headers(roadprof PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)

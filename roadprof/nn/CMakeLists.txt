@@ -19,7 +19,7 @@ if(ROADPROF_OPENBLAS)
     message(STATUS "roadprof nn: OpenBLAS not found, training kernels use Eigen")
   endif()
 endif()
-roadprof_test(nn_test
+roadprof_test(nn_test CLI
   SOURCES test/mlp_test.cc test/narx_test.cc test/narx_problem_test.cc test/narx_train_test.cc test/nn_cli_test.cc test/run_data_test.cc
 
   DEPS roadprof::nn roadprof::io)

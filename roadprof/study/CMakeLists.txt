@@ -4,7 +4,7 @@ roadprof_module(study
   DEPS roadprof::common roadprof::io roadprof::signal roadprof::road roadprof::plot
        roadprof::train roadprof::nn roadprof::vehicle roadprof::kalman roadprof::field
        nlohmann_json::nlohmann_json)
-roadprof_test(study_test
+roadprof_test(study_test CLI
   SOURCES test/definition_test.cc test/metrics_test.cc test/reproduce_test.cc test/evaluate_cli_test.cc
           test/field_study_test.cc test/field_cli_test.cc
   DEPS roadprof::study)
