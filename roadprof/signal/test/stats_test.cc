@@ -10,8 +10,10 @@ namespace roadprof::signal {
 namespace {
 
 TEST(StatsTest, PearsonCorrelation) {
-  const Vec a = (Vec(5) << 1, 2, 3, 4, 5).finished();
-  const Vec b = (Vec(5) << 2, 4, 5, 4, 5).finished();
+  Vec a(5);
+  a << 1, 2, 3, 4, 5;
+  Vec b(5);
+  b << 2, 4, 5, 4, 5;
   // Hand computation: da = -2..2, db = -2, 0, 1, 0, 1; sum da db = 6,
   // sum da^2 = 10, sum db^2 = 6 -> r = 6 / sqrt(60).
   EXPECT_NEAR(PearsonCorrelation(a, b), 6.0 / std::sqrt(60.0), 1e-15);
@@ -24,7 +26,8 @@ TEST(StatsTest, PearsonCorrelation) {
 }
 
 TEST(StatsTest, RmsAndErrors) {
-  const Vec a = (Vec(4) << 1, -1, 1, -1).finished();
+  Vec a(4);
+  a << 1, -1, 1, -1;
   EXPECT_DOUBLE_EQ(Rms(a), 1.0);
   EXPECT_DOUBLE_EQ(Rms(a + Vec::Constant(4, 1.0)), std::sqrt(2.0));
   EXPECT_DOUBLE_EQ(Variance(a + Vec::Constant(4, 3.0)), 1.0);
