@@ -55,9 +55,7 @@ include(cmake/roadprof.cmake)
 
 # Library modules, in dependency order (DESIGN.md, "Modules").
 foreach(module common io signal road plot vehicle kalman nn train field study testing)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/roadprof/${module}/CMakeLists.txt)
-    add_subdirectory(roadprof/${module})
-  endif()
+  add_subdirectory(roadprof/${module})
 endforeach()
 
 add_subdirectory(apps/roadprof)

@@ -1,15 +1,8 @@
-# Google Benchmark programs: one bench/<topic>_benchmark.cc each, built as
+# Google Benchmark programs: bench/<topic>_benchmark.cc each, built as
 # bench_<topic>. Run e.g. `build/bench/bench_road`.
-file(GLOB ROADPROF_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cc)
-set(ROADPROF_BENCH_DEPS roadprof::common roadprof::io)
-foreach(module signal road plot vehicle kalman nn train study)
-  if(TARGET roadprof_${module})
-    list(APPEND ROADPROF_BENCH_DEPS roadprof::${module})
-  endif()
-endforeach()
-foreach(src ${ROADPROF_BENCH_SOURCES})
-  get_filename_component(stem ${src} NAME_WE)
-  string(REPLACE "_benchmark" "" topic ${stem})
-  add_executable(bench_${topic} ${src})
+set(ROADPROF_BENCH_DEPS roadprof::common roadprof::io roadprof::signal roadprof::road
+    roadprof::plot roadprof::vehicle roadprof::kalman roadprof::nn roadprof::train roadprof::study)
+foreach(topic csv kalman nn road signal train vehicle)
+  add_executable(bench_${topic} ${topic}_benchmark.cc)
   target_link_libraries(bench_${topic} PRIVATE ${ROADPROF_BENCH_DEPS} benchmark::benchmark benchmark::benchmark_main)
 endforeach()

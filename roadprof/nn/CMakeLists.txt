@@ -20,7 +20,7 @@ if(ROADPROF_OPENBLAS)
   endif()
 endif()
 roadprof_test(nn_test CLI
-  SOURCES test/mlp_test.cc test/narx_test.cc test/narx_problem_test.cc test/narx_train_test.cc test/nn_cli_test.cc test/run_data_test.cc
+  SOURCES test/mlp_test.cc test/narx_test.cc test/narx_problem_test.cc test/narx_trainer_test.cc test/nn_cli_test.cc test/run_data_test.cc
 
   DEPS roadprof::nn roadprof::io)
 # Its own executable: it interposes malloc to count allocations.

@@ -13,5 +13,5 @@ if(ROADPROF_OPENBLAS)
 endif()
 roadprof_test(train_test
   SOURCES test/trainer_test.cc test/lm_test.cc test/bfgs_test.cc test/scg_test.cc test/division_test.cc
-    test/options_test.cc
+    test/trainer_options_test.cc
   DEPS roadprof::train)

@@ -1,3 +1,5 @@
+#include "roadprof/nn/narx_trainer.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 
 #include "roadprof/common/error.h"
 #include "roadprof/nn/delays.h"
-#include "roadprof/nn/narx_trainer.h"
 #include "roadprof/nn/test/test_util.h"
 #include "roadprof/testing/cli.h"
 
