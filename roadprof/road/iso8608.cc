@@ -132,6 +132,37 @@ double IsoBandVariance(double gd, double w, double n1, double n2) {
   return gd * std::pow(n0, w) * (std::pow(n2, 1.0 - w) - std::pow(n1, 1.0 - w)) / (1.0 - w);
 }
 
+namespace {
+
+// The right track's coefficient: its own `cr`, or mixed with the left's `cl`
+// so that the tracks' coherence at wavenumber n is exp(-n / coherence_n).
+signal::Complex RightCoefficient(signal::Complex cl, signal::Complex cr, double a, double n,
+                                 double coherence_n_cpm, bool random) {
+  if (coherence_n_cpm <= 0.0) return cr;
+  const double rho = std::exp(-n / coherence_n_cpm);
+  const signal::Complex mix = rho * cl + std::sqrt(1.0 - rho * rho) * cr;
+  // Two independent complex Gaussians mixed so: again complex Gaussian,
+  // E|c|^2 = a^2, correlation rho with the left coefficient.
+  if (random) return mix;
+  // Mixed coefficient keeps |c| = a only on average over the phases;
+  // normalise so that each track keeps its exact amplitude.
+  const double mag = std::abs(mix);
+  return mag > 0.0 ? mix * (a / mag) : cr;
+}
+
+// z_j = Re sum_k c_k exp(2 pi i k j / M), an unscaled inverse DFT, with the
+// periodic end sample z_M = z_0.
+Vec TrackOf(const std::vector<signal::Complex>& c) {
+  const long m = static_cast<long>(c.size());
+  const std::vector<signal::Complex> z = signal::Dft(c, true);
+  Vec track(m + 1);
+  for (long j = 0; j < m; ++j) track[j] = z[j].real();
+  track[m] = track[0];
+  return track;
+}
+
+}  // namespace
+
 RoadProfile SynthesizeRoad(const SynthesisOptions& o) {
   o.Validate();
   const Grid g = MakeGrid(o);
@@ -162,39 +193,14 @@ RoadProfile SynthesizeRoad(const SynthesisOptions& o) {
     left[k] = cl;
     if (two) {
       const signal::Complex cr = std::polar(a * f_r, phi_r);
-      if (o.coherence_n_cpm > 0.0 && random) {
-        // Two independent complex Gaussians mixed so: again complex Gaussian,
-        // E|c|^2 = a^2, correlation rho with the left coefficient.
-        const double rho = std::exp(-n / o.coherence_n_cpm);
-        right[k] = rho * cl + std::sqrt(1.0 - rho * rho) * cr;
-      } else if (o.coherence_n_cpm > 0.0) {
-        // Mixed coefficient keeps |c| = a only on average over the phases;
-        // normalise so that each track keeps its exact amplitude.
-        const double rho = std::exp(-n / o.coherence_n_cpm);
-        const signal::Complex mix = rho * cl + std::sqrt(1.0 - rho * rho) * cr;
-        const double mag = std::abs(mix);
-        right[k] = mag > 0.0 ? mix * (a / mag) : cr;
-      } else {
-        right[k] = cr;
-      }
+      right[k] = RightCoefficient(cl, cr, a, n, o.coherence_n_cpm, random);
     }
   }
-  // z_j = Re sum_k c_k exp(2 pi i k j / M): an unscaled inverse DFT.
-  const std::vector<signal::Complex> zl = signal::Dft(left, true);
   RoadProfile r;
   r.x0_m = o.x0_m;
   r.spacing_m = o.spacing_m;
-  r.left_m.resize(m + 1);
-  for (long j = 0; j < m; ++j) r.left_m[j] = zl[j].real();
-  r.left_m[m] = r.left_m[0];
-  if (two) {
-    const std::vector<signal::Complex> zr = signal::Dft(right, true);
-    r.right_m.resize(m + 1);
-    for (long j = 0; j < m; ++j) r.right_m[j] = zr[j].real();
-    r.right_m[m] = r.right_m[0];
-  } else {
-    r.right_m = r.left_m;
-  }
+  r.left_m = TrackOf(left);
+  r.right_m = two ? TrackOf(right) : r.left_m;
   return r;
 }
 
