@@ -28,6 +28,10 @@ void RequireDelaysInRange(const std::vector<int>& delays, std::string_view field
 std::vector<int> ParseDelays(std::string_view text, std::string_view field);
 // Formats a list the shortest way ParseDelays reads back ("0:2", "1,3,5").
 std::string FormatDelays(const std::vector<int>& delays);
+// The text form of a delay list in study files and on the command line:
+// "none" for no delays, "first:last" or "first:step:last" for an even run,
+// else nn::FormatDelays's ("1,3,5"). ParseDelays reads each back.
+std::string DelaysText(const std::vector<int>& delays);
 
 // Where each delayed sample goes in a NARX regressor (narx.h), delay-major as
 // MATLAB's tapped delay lines:

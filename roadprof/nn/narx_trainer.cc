@@ -15,16 +15,6 @@
 
 namespace roadprof::nn {
 
-std::string DelaysText(const std::vector<int>& d) {
-  if (d.empty()) return "none";
-  const int step = d.size() >= 3 ? d[1] - d[0] : 0;
-  bool even = step > 1;
-  for (size_t i = 1; i < d.size(); ++i) even = even && d[i] - d[i - 1] == step;
-  if (even)
-    return std::to_string(d.front()) + ":" + std::to_string(step) + ":" + std::to_string(d.back());
-  return FormatDelays(d);
-}
-
 void NarxOptions::Validate() const {
   Require(!hidden.empty(), "hidden", "needs at least one hidden layer");
   for (int h : hidden) Require(h >= 1 && h <= 1000, "hidden", "layer sizes must be in [1, 1000]");

@@ -45,11 +45,6 @@ struct NarxSequence {
   Mat y;
 };
 
-// The text form of a delay list in study files and on the command line:
-// "none" for no delays, "first:last" or "first:step:last" for an even run,
-// else nn::FormatDelays's ("1,3,5"). ParseDelays reads each back.
-std::string DelaysText(const std::vector<int>& delays);
-
 // The one owner of the NARX training settings and their defaults
 // (roadprof's: look-ahead inputs -20:2:20, no feedback; study::PaperNetwork()
 // sets the paper's). `roadprof train` fills it from its flags and study files
