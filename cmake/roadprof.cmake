@@ -9,6 +9,7 @@ function(roadprof_module name)
   add_library(roadprof::${name} ALIAS roadprof_${name})
   target_include_directories(roadprof_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(roadprof_${name} PUBLIC ${ARG_DEPS})
+  set_target_properties(roadprof_${name} PROPERTIES UNITY_BUILD ${ROADPROF_UNITY})
 endfunction()
 
 # roadprof_test(NAME [CLI] SOURCES x_test.cc DEPS roadprof::road)
@@ -36,6 +37,7 @@ function(roadprof_test name)
   # 1.5-2x faster than at -O3, and what the tests run is the libraries'
   # code, built as users build it.
   target_compile_options(${name} PRIVATE -O1)
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ${ROADPROF_UNITY})
   include(GoogleTest)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "ROADPROF_GNUPLOT=${GNUPLOT_EXECUTABLE}")
