@@ -20,6 +20,11 @@ option(ROADPROF_WERROR "Treat compiler warnings as errors (CI)" OFF)
 # are parsed once per batch instead of once per file. It cut the library and
 # test compile by about a third; scripts/build and scripts/test use it. An
 # incremental build recompiles a whole batch, so a developer may turn it off.
+# The optimisation of the test code itself (the libraries keep the build
+# type's): -O1 compiled 1.5-2x faster than -O3; the sanitizer build of
+# scripts/test uses -O0 (its test files compiled about 25 % faster than at
+# -O1, and the time the tests spend is in the libraries).
+set(ROADPROF_TEST_OPT "-O1" CACHE STRING "Optimisation flag for test code (the last -O wins)")
 option(ROADPROF_UNITY "Compile each library and test target as unity batches" OFF)
 set(ROADPROF_SANITIZE "" CACHE STRING
     "Comma-separated -fsanitize= list for a checking build, e.g. address,undefined")

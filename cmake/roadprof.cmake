@@ -33,10 +33,10 @@ function(roadprof_test name)
     target_compile_definitions(${name} PRIVATE ROADPROF_CLI="$<TARGET_FILE:roadprof>")
     add_dependencies(${name} roadprof)
   endif()
-  # The test code itself is compiled at -O1 (the last -O wins): it compiled
-  # 1.5-2x faster than at -O3, and what the tests run is the libraries'
-  # code, built as users build it.
-  target_compile_options(${name} PRIVATE -O1)
+  # The test code itself is compiled at ROADPROF_TEST_OPT (-O1 unless set;
+  # the last -O wins): what the tests run is the libraries' code, built as
+  # users build it.
+  target_compile_options(${name} PRIVATE ${ROADPROF_TEST_OPT})
   set_target_properties(${name} PROPERTIES UNITY_BUILD ${ROADPROF_UNITY})
   include(GoogleTest)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
