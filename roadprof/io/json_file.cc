@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <stdexcept>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
@@ -35,14 +37,74 @@ std::string Bare(const char* what) {
   return s;
 }
 
+// Thrown by the parser callback at the first array or object too deep.
+struct TooDeep {};
+
+// The byte at which text's arrays and objects first nest deeper than
+// kMaxJsonDepth (only for the message: the parser decides).
+size_t TooDeepAt(const std::string& text) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if ((c == '[' || c == '{') && ++depth > kMaxJsonDepth) {
+      return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
+int JsonDepth(const nlohmann::json& j) {
+  // An explicit stack: a recursive walk is what the cap protects against.
+  int deepest = 0;
+  std::vector<std::pair<const nlohmann::json*, int>> stack = {{&j, 0}};
+  while (!stack.empty()) {
+    const auto [v, d] = stack.back();
+    stack.pop_back();
+    if (!v->is_structured()) continue;
+    deepest = std::max(deepest, d + 1);
+    for (const auto& child : *v) stack.emplace_back(&child, d + 1);
+  }
+  return deepest;
+}
+
 nlohmann::json ReadJsonFile(const std::string& path) {
-  const std::string text = ReadTextFile(path);
+  return ParseJsonText(ReadTextFile(path), path);
+}
+
+nlohmann::json ParseJsonText(const std::string& text, const std::string& path) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos)
     throw InputError({path, 0, ""}, "empty file");
   try {
-    return nlohmann::json::parse(text);
+    // nlohmann's callback sees the depth of each value as it starts (0 at
+    // the top): refusing there keeps the parse itself bounded too.
+    const nlohmann::json::parser_callback_t cap = [](int depth, nlohmann::json::parse_event_t event,
+                                                     nlohmann::json&) {
+      if ((event == nlohmann::json::parse_event_t::object_start ||
+           event == nlohmann::json::parse_event_t::array_start) &&
+          depth >= kMaxJsonDepth)
+        throw TooDeep{};
+      return true;
+    };
+    return nlohmann::json::parse(text, cap);
+  } catch (const TooDeep&) {
+    const auto [line, column] = LineAndColumn(text, TooDeepAt(text));
+    throw InputError({path, line, ""}, "column " + std::to_string(column) +
+                                           ": arrays and objects nested deeper than " +
+                                           std::to_string(kMaxJsonDepth) +
+                                           " levels, roadprof's limit (its own files nest a "
+                                           "few levels): not a roadprof file");
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte is 1-based: the byte after the last one read.
     const auto [line, column] = LineAndColumn(text, e.byte > 0 ? e.byte - 1 : 0);
@@ -67,6 +129,9 @@ nlohmann::json ReadJsonFile(const std::string& path) {
 void WriteJsonFile(const std::string& path, const nlohmann::json& j) {
   // (dump() writes NaN as null: result files use null for "undefined", e.g.
   // the correlation of a constant estimate, so it is not refused here.)
+  if (JsonDepth(j) > kMaxJsonDepth)
+    throw InputError({path, 0, ""}, "refusing to write JSON nested deeper than " +
+                                        std::to_string(kMaxJsonDepth) + " levels");
   WriteFileAtomic(path, j.dump(2) + "\n");
 }
 

@@ -7,8 +7,66 @@
 #include "roadprof/io/atomic_file.h"
 
 namespace roadprof::io {
+namespace {
+
+// Nesting limits, checked on the text before toml++ parses it. toml++ caps
+// inline arrays and tables at 256 levels (TOML_MAX_NESTED_VALUES), but not
+// tables made by dotted keys ([a.a.a...] or a.a.a... = 1), and it builds and
+// destroys tables recursively: a key of 50 000 parts overflows the stack.
+// roadprof's own files use two brackets and two key parts at most; these
+// limits bound any table at 16 x 16 + 16 levels. (roadprof's TOML writers,
+// StudyToToml and the field lists, write fixed, flat shapes.)
+constexpr int kMaxTomlBrackets = 16;  // [ and { open at once, outside strings
+constexpr int kMaxTomlKeyParts = 16;  // dotted parts of one key or header
+
+// Refuses text nested beyond kMaxTomlBrackets or with a key of more than
+// kMaxTomlKeyParts parts. A lexical scan: strings and comments are skipped;
+// any other '.' counts towards the key (or value) it is in, which a ','
+// '=', bracket or line break ends (a number or date holds one dot at most).
+void CheckTomlNesting(std::string_view text, const std::string& source) {
+  int line = 1, brackets = 0, dots = 0;
+  auto fail = [&](const std::string& why) {
+    throw InputError({source, line, ""}, "invalid TOML: " + why + " (roadprof's limit)");
+  };
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      dots = 0;
+    } else if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      // Basic ("...", """...""") or literal ('...', '''...''') string;
+      // only basic ones have escapes.
+      const size_t quotes = text.substr(i, 3) == std::string(3, c) ? 3 : 1;
+      i += quotes;
+      while (i < text.size() && text.substr(i, quotes) != std::string(quotes, c)) {
+        if (c == '"' && text[i] == '\\') ++i;
+        if (i < text.size() && text[i] == '\n') ++line;
+        ++i;
+      }
+      i += quotes - 1;
+      // A multi-line string may end in up to two more quotes (""""" is '""').
+      for (int k = 0; k < 2 && quotes == 3 && i + 1 < text.size() && text[i + 1] == c; ++k) ++i;
+    } else if (c == '[' || c == '{') {
+      if (++brackets > kMaxTomlBrackets)
+        fail("arrays and tables nested deeper than " + std::to_string(kMaxTomlBrackets));
+      dots = 0;
+    } else if (c == ']' || c == '}') {
+      --brackets;
+      dots = 0;
+    } else if (c == '=' || c == ',') {
+      dots = 0;
+    } else if (c == '.' && ++dots >= kMaxTomlKeyParts) {
+      fail("a key of more than " + std::to_string(kMaxTomlKeyParts) + " dotted parts");
+    }
+  }
+}
+
+}  // namespace
 
 toml::table ParseTomlText(std::string_view text, const std::string& source) {
+  CheckTomlNesting(text, source);
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {

@@ -28,6 +28,43 @@ TEST(JsonFileTest, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(MessageOf("\xFF\xFE{\0}\0").rfind("m.json:1: UTF-16", 0), 0u);
 }
 
+std::string Nested(int depth, const std::string& open, const std::string& close) {
+  std::string s;
+  for (int i = 0; i < depth; ++i) s += open;
+  s += "1";
+  for (int i = 0; i < depth; ++i) s += close;
+  return s;
+}
+
+// Nesting is capped on read (where the parser gives the depth) and on write:
+// 50 000 levels once overflowed the stack when a value was copied or dumped.
+TEST(JsonFileTest, NestingDeeperThanTheCapIsRefusedOnReadAndWrite) {
+  // At the cap: read, written back and read again.
+  const std::string at_cap = "{\"a\": " + Nested(kMaxJsonDepth - 1, "[", "]") + "}\n";
+  roadprof::testing::TempDir dir;
+  const nlohmann::json j = ReadJsonFile(dir.Write("ok.json", at_cap));
+  EXPECT_EQ(JsonDepth(j), kMaxJsonDepth);
+  WriteJsonFile(dir.File("back.json"), j);
+  EXPECT_EQ(ReadJsonFile(dir.File("back.json")), j);
+  // One level more, in arrays or objects, a few lines down; and 50 000.
+  const std::string over = "{\n\"a\":\n " + Nested(kMaxJsonDepth, "{\"b\": ", "}") + "}\n";
+  const std::string m = MessageOf(over);
+  EXPECT_EQ(m.rfind("m.json:3: column ", 0), 0u) << m;
+  EXPECT_NE(m.find("nested deeper than 64 levels"), std::string::npos) << m;
+  EXPECT_NE(MessageOf("[" + Nested(50000, "[", "]") + "]").find("nested deeper"),
+            std::string::npos);
+  // Brackets inside strings do not count.
+  EXPECT_EQ(MessageOf("{\"a\": \"" + std::string(100, '[') + "\\\"{\"}\n"), "no error");
+  // A value built in memory deeper than the cap is not written.
+  nlohmann::json deep = 1;
+  for (int i = 0; i < kMaxJsonDepth; ++i) deep = nlohmann::json::array({deep});
+  EXPECT_EQ(JsonDepth(deep), kMaxJsonDepth);
+  EXPECT_NO_THROW(WriteJsonFile(dir.File("at.json"), deep));
+  deep = nlohmann::json::array({deep});
+  EXPECT_THROW(WriteJsonFile(dir.File("deep.json"), deep), InputError);
+  EXPECT_FALSE(roadprof::testing::Exists(dir.File("deep.json")));
+}
+
 TEST(JsonFileTest, VersionIsShownAsWritten) {
   const nlohmann::json j =
       nlohmann::json::parse(R"({"format": "roadprof.model", "format_version": 99999999999999})");

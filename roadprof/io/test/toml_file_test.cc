@@ -45,6 +45,48 @@ TEST(TomlFileTest, WrongTypeAndSyntaxErrors) {
   }
 }
 
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseTomlText(text, "n.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::string Repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+// toml++ caps inline nesting at 256 (TOML_MAX_NESTED_VALUES) but not tables
+// made by dotted keys, which it builds and destroys recursively: 50 000 parts
+// once overflowed the stack. roadprof caps both before toml++ parses.
+TEST(TomlFileTest, DeepNestingIsRefusedBeforeParsing) {
+  constexpr int kMaxTomlKeyParts = 16, kMaxTomlBrackets = 16;            // toml_file.cc
+  const std::string parts16 = Repeat("a.", kMaxTomlKeyParts - 1) + "a";  // 16 parts
+  EXPECT_EQ(ErrorOf("[" + parts16 + "]\nx = 1\n" + parts16 + " = 2\n"), "no error");
+  EXPECT_EQ(ErrorOf("x = " + Repeat("[", kMaxTomlBrackets) + Repeat("]", kMaxTomlBrackets) + "\n"),
+            "no error");
+  // Dots in strings, comments and numbers do not count.
+  EXPECT_EQ(ErrorOf("\"" + Repeat("a.", 40) + "\" = 1.5 # " + Repeat(".", 40) + "\ns = \"\"\"\n" +
+                    Repeat("b.", 40) + "\"\"\"\"\"\nt = '" + Repeat("[", 40) + "'\n"),
+            "no error");
+  for (const int n : {kMaxTomlKeyParts + 1, 50000}) {
+    const std::string key = Repeat("a.", n - 1) + "a";
+    EXPECT_EQ(ErrorOf("x = 1\n[" + key + "]\n"),
+              "n.toml:2: invalid TOML: a key of more than 16 dotted parts (roadprof's limit)");
+    EXPECT_EQ(ErrorOf("x = 1\ny = 2\n" + key + " = 1\n"),
+              "n.toml:3: invalid TOML: a key of more than 16 dotted parts (roadprof's limit)");
+  }
+  EXPECT_EQ(ErrorOf("x = " + Repeat("{a = ", 17) + "1" + Repeat("}", 17) + "\n"),
+            "n.toml:1: invalid TOML: arrays and tables nested deeper than 16 (roadprof's limit)");
+  // toml++'s own limit stays behind roadprof's (a multi-line value).
+  EXPECT_NE(ErrorOf("x = [\n" + Repeat("[", 300) + Repeat("]", 300) + "]\n").find("deeper"),
+            std::string::npos);
+}
+
 TEST(TomlFileTest, NonFiniteNumbersAndOutOfRangeIntegersAreRefused) {
   const auto t = ParseTomlText(
       "a = inf\nb = nan\nc = [1, -inf]\nepochs = 4294967297\nseed = -1\nok = 7\n", "v.toml");
