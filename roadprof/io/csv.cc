@@ -62,6 +62,18 @@ void CheckCellCount(size_t cells, const std::string& source, int line) {
 
 }  // namespace
 
+void RequireFinalLineBreak(std::string_view text, const std::string& source) {
+  const size_t last_break = text.rfind('\n');
+  const std::string_view last =
+      last_break == std::string_view::npos ? text : text.substr(last_break + 1);
+  if (Trim(last).empty()) return;
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  throw InputError({source, line, ""},
+                   "the last line has no line break after it: truncated? (a file cut short "
+                   "inside its last number still reads as numbers; if the file is whole, end it "
+                   "with a line break)");
+}
+
 bool CsvTable::Has(std::string_view name) const {
   for (const auto& n : names)
     if (n == name) return true;
@@ -132,6 +144,7 @@ void ParseCsvRow(std::string_view line, int line_no, const std::string& source,
 CsvTable ParseCsv(std::string_view text, const std::string& source) {
   // A UTF-8 byte-order mark (spreadsheet exports) is not part of the header.
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  RequireFinalLineBreak(text, source);
   CsvTable t;
   t.source = source;
   std::vector<double> values;
@@ -169,6 +182,7 @@ Mat ReadNumericText(const std::string& path, int columns) {
 
 Mat ParseNumericText(std::string_view text, const std::string& path, int columns) {
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  RequireFinalLineBreak(text, path);
   std::vector<double> values;
   int rows = 0;
   ForEachLine(text, [&](int line_no, std::string_view raw) {

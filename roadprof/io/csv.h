@@ -7,6 +7,10 @@
 // ReadNumericText reads headerless numeric text (whitespace or comma
 // separated), such as a profilometer's two-column "x z" export.
 //
+// Every line of text must end in a line break (RequireFinalLineBreak), so
+// that a file cut short inside its last number is refused ("truncated?")
+// rather than read as data.
+//
 // Limits: files go through io::ReadTextFile (regular files of at most
 // kMaxInputFileBytes, UTF-8 text), and a table holds at most kMaxCsvCells
 // numbers. Cells echoed in messages are cut to 40 characters.
@@ -42,6 +46,12 @@ struct CsvTable {
   int LineOf(int row) const;
   int header_line = 0;
 };
+
+// Refuses text whose last line holds anything but blanks and has no line
+// break after it: a copy or download cut short still parses when it is cut
+// inside a number ("1.000E-03" read as "1.000"). Every file roadprof writes
+// ends in a line break. The error names the last line and says "truncated?".
+void RequireFinalLineBreak(std::string_view text, const std::string& source);
 
 // Parses CSV text. `source` is used in error messages.
 CsvTable ParseCsv(std::string_view text, const std::string& source);

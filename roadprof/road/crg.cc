@@ -411,6 +411,9 @@ class CrgParser {
   // LRFI / LDFI rows (fixed-width fields, 80 characters a line); fills
   // g.line_of_row. Returns the values row-major, one per channel.
   std::vector<double> ReadTextData(CrgGrid& g, std::optional<long> expected_rows) {
+    // A file cut inside its last field ("1.000E-03" -> "1.000") would read
+    // as a whole row of other numbers.
+    io::RequireFinalLineBreak(bytes_, src_);
     const size_t nc = channels_.size();
     const size_t width = format_ == CrgFormat::kLrfi ? 10 : 20;
     const size_t per_line = 80 / width;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -141,6 +142,29 @@ TEST(CsvTest, EchoedCellsAreCutAndEscaped) {
   const std::string esc = MessageOf("a\n1\x1b[2J\n");
   EXPECT_EQ(esc.find('\x1b'), std::string::npos) << esc;
   EXPECT_NE(esc.find("\\x1B"), std::string::npos) << esc;
+}
+
+// A file cut inside its last number still parses; a missing final line
+// break is the tell (every file roadprof writes ends in one).
+TEST(CsvTest, ALastLineWithoutALineBreakIsRefusedAsTruncated) {
+  auto error = [](const std::function<void()>& parse) {
+    try {
+      parse();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // Cut from 1.000E-03.
+  const std::string csv = error([] { ParseCsv("x_m,z_m\n0,1\n1,1.000", "c.csv"); });
+  EXPECT_EQ(csv.rfind("c.csv:3: the last line has no line break after it: truncated?", 0), 0u)
+      << csv;
+  const std::string txt = error([] { ParseNumericText("0 1\n1 1.000", "c.txt", 2); });
+  EXPECT_EQ(txt.rfind("c.txt:2: the last line has no line break after it: truncated?", 0), 0u)
+      << txt;
+  // Trailing blanks after the last line break, and CR LF endings, are whole.
+  EXPECT_EQ(ParseCsv("x_m,z_m\r\n0,1\r\n1,2\r\n  ", "c.csv").rows(), 2);
+  EXPECT_EQ(ParseNumericText("0 1\n1 2\n", "c.txt", 2).rows(), 2);
 }
 
 TEST(CsvTest, TooManyCellsAreRefused) {

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -430,6 +431,53 @@ TEST(HardeningCliTest, RoadAmplitudesRandomByDefaultAndRecorded) {
   const std::string shipped = Slurp(std::string(ROADPROF_DATA_DIR) + "/studies/paper.toml");
   EXPECT_TRUE(Has(p.out, "amplitudes = \"fixed\""));
   EXPECT_TRUE(Has(shipped, "amplitudes = \"fixed\""));
+}
+
+// A file cut short inside its last number still parses as numbers: an
+// LRFI .crg whose last field "1.000E-03" is cut to "1.000" gave a 1 m
+// height, a CSV cut in its last number a wrong sample. Every text reader
+// now requires the final line break, says "truncated?", and writes nothing.
+TEST(HardeningCliTest, FilesCutInsideTheirLastNumberAreRefusedAsTruncated) {
+  TempDir dir;
+  std::string crg = Slurp(std::string(ROADPROF_DATA_DIR) + "/roads/handmade_straight.crg");
+  ASSERT_EQ(crg.back(), '\n');
+  // The last row's last field: 1.000E-03, whole, then cut.
+  const size_t last_row = crg.rfind('\n', crg.size() - 2) + 1;
+  crg.replace(crg.size() - 11, 10, " 1.000E-03");
+  const int lines = static_cast<int>(std::count(crg.begin(), crg.end(), '\n'));
+  const std::string out = dir.Write("out.csv", "PRECIOUS");
+  auto r = RunCli({"road", "--from", dir.Write("whole.crg", crg), "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  dir.Write("out.csv", "PRECIOUS");
+  const std::string cut = crg.substr(0, crg.size() - 5);  // "... 1.000"
+  ASSERT_GT(cut.size(), last_row);
+  ASSERT_EQ(cut.substr(cut.size() - 6), " 1.000");
+  r = RunCli({"road", "--from", dir.Write("cut.crg", cut), "--out", out});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "cut.crg:" + std::to_string(lines) + ": ")) << r.err;
+  EXPECT_TRUE(Has(r.err, "truncated?")) << r.err;
+  EXPECT_EQ(Slurp(out), "PRECIOUS");
+
+  // A road CSV (as roadprof wrote it) cut inside its last number, read by
+  // each command that reads one; and a profiler's "x z" text cut so.
+  const std::string road = Slurp(SmallRoad(dir));
+  ASSERT_EQ(road.back(), '\n');
+  const std::string cut_csv = dir.Write("cut.csv", road.substr(0, road.size() - 4));
+  const std::string cut_txt = dir.Write("cut.txt", "0 0.001\n0.25 0.002\n0.5 0.00");
+  const std::vector<std::vector<std::string>> commands = {
+      {"road", "--from", cut_csv, "--out", out},
+      {"road", "--from", cut_txt, "--out", out},
+      {"psd", "--in", cut_csv, "--out", out},
+      {"iri", "--in", cut_txt, "--out", out},
+      {"simulate", "--road", cut_csv, "--out", out}};
+  for (const auto& args : commands) {
+    r = RunCli(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0] << " " << args[2] << ": " << r.err;
+    EXPECT_TRUE(Has(r.err, args[2] + ":")) << r.err;
+    EXPECT_TRUE(Has(r.err, "truncated?")) << r.err;
+    EXPECT_EQ(Slurp(out), "PRECIOUS") << args[0];
+  }
+  EXPECT_TRUE(NoTempFiles(dir));
 }
 
 }  // namespace
