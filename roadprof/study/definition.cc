@@ -90,6 +90,38 @@ double ValidateNetwork(const NetworkSpec& net, const std::string& f, double spee
   return (last - first) * speed_m_per_s / rate_hz;
 }
 
+// A test road that would be one of its combination's training roads again.
+// Synthesis draws the phase of each cosine from the seed, bin after bin over
+// the band at 1/length spacing: the same seed, length and band give the same
+// phases, hence the same profile up to the amplitude of each cosine (the
+// class and the amplitudes scale them, the spacing only samples them, and a
+// correlation ignores scale). Such a "test" road would score the network on
+// what it trained on; refused, as the field study refuses overlapping seeds.
+void RequireUnseenTestRoads(const StudyDefinition& s) {
+  auto index = [&](const std::string& name) {
+    size_t i = 0;
+    while (i < s.roads.size() && s.roads[i].name != name) ++i;
+    return std::to_string(i);
+  };
+  for (const Combination& c : s.combinations)
+    for (const std::string& name : c.train_roads) {
+      const road::SynthesisOptions& test = s.Road(c.test_road).synthesis;
+      const road::SynthesisOptions& train = s.Road(name).synthesis;
+      if (test.seed != train.seed || test.length_m != train.length_m ||
+          test.n_min_cpm != train.n_min_cpm || test.n_max_cpm != train.n_max_cpm)
+        continue;
+      const std::string t = "roads[" + index(c.test_road) + "]", r = "roads[" + index(name) + "]";
+      throw InputError({"", 0, t + ".seed"},
+                       "the test road '" + c.test_road + "' of combination " +
+                           std::to_string(c.id) + " is its training road '" + name +
+                           "' again: " + t + " and " + r +
+                           " have the same seed, length_m, band_min_cycle_per_m and "
+                           "band_max_cycle_per_m, so the same cosine phases (class and "
+                           "amplitudes only scale them): the network would be scored on a road "
+                           "it trained on; give the test road another seed");
+    }
+}
+
 }  // namespace
 
 road::SynthesisOptions StudyRoadSynthesis() {
@@ -192,6 +224,7 @@ void StudyDefinition::Validate() const {
   ValidateRun();
   ValidateNetworks();
   ValidateCombinations();
+  RequireUnseenTestRoads(*this);
   ValidateComparisons();
 }
 

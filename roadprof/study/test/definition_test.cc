@@ -116,5 +116,70 @@ TEST(StudyDefinitionTest, ShippedStudyFilesMatchTheDefault) {
   EXPECT_EQ(StudyToToml(ReadStudyToml(dir + "paper_noise.toml")), StudyToToml(noisy));
 }
 
+// `reproduce --print-study | sed 's/seed = 103/seed = 101/'` made the test
+// road 3 the training road 1 again, and the study ran under a heading "test
+// roads the network never saw". Refused, naming the file, line and keys,
+// before anything is written; as is a copy differing only in class (the
+// same phases, scaled).
+TEST(StudyDefinitionTest, ATestRoadThatIsATrainingRoadIsRefusedThroughTheBinary) {
+  roadprof::testing::TempDir dir;
+  const auto p = roadprof::testing::RunCli({"reproduce", "--print-study"});
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  for (const std::string what : {"seed", "class"}) {
+    std::string text = p.out;
+    const size_t at = text.find("seed = 103\n");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 10, "seed = 101");
+    if (what == "class") text.replace(text.rfind("class = \"E\"", at), 11, "class = \"F\"");
+    // The line of road3's seed in the edited file.
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+    const std::string path = dir.Write("leak.toml", text);
+    const auto r = roadprof::testing::RunCli(
+        {"reproduce", "--study", path, "--quiet", "--out", dir.File("out")});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(path + ":" + std::to_string(line) + ": field 'roads[2].seed': "),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("the test road 'road3' of combination 1 is its training road 'road1' "
+                         "again: roads[2] and roads[0] have the same seed, length_m, "
+                         "band_min_cycle_per_m and band_max_cycle_per_m"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(roadprof::testing::Exists(dir.File("out")));
+    // --plan reads the same definition.
+    EXPECT_EQ(roadprof::testing::RunCli(
+                  {"reproduce", "--study", path, "--plan", "--out", dir.File("out")})
+                  .exit_code,
+              2);
+  }
+  // Another seed, or the same seed over another length, is another road.
+  std::string text = p.out;
+  text.replace(text.find("seed = 103\n"), 10, "seed = 105");
+  EXPECT_NO_THROW(ReadStudyToml(dir.Write("ok.toml", text)));
+}
+
+// Study and vehicle TOML nested 50 000 deep (a dotted key or header) once
+// overflowed the stack (SIGSEGV); refused with exit 2 naming the file and line.
+TEST(StudyDefinitionTest, DeeplyNestedTomlIsRefusedThroughTheBinary) {
+  roadprof::testing::TempDir dir;
+  std::string key = "a";
+  for (int i = 1; i < 50000; ++i) key += ".a";
+  for (const std::string& text : {"name = \"x\"\n[" + key + "]\nb = 1\n", key + " = 1\n"}) {
+    const std::string path = dir.Write("deep.toml", text);
+    const int line = text[0] == 'n' ? 2 : 1;
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"reproduce", "--study", path, "--plan", "--out", dir.File("out")},
+             {"vehicle", "--vehicle", path}}) {
+      const auto r = roadprof::testing::RunCli(args);
+      EXPECT_EQ(r.exit_code, 2) << args[0] << ": " << r.err;
+      EXPECT_NE(r.err.find(path + ":" + std::to_string(line) +
+                           ": invalid TOML: a key of more than 16 dotted parts"),
+                std::string::npos)
+          << r.err;
+    }
+  }
+  EXPECT_FALSE(roadprof::testing::Exists(dir.File("out")));
+}
+
 }  // namespace
 }  // namespace roadprof::study
