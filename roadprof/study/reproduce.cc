@@ -17,6 +17,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string_view>
 #include <system_error>
 #include <thread>
 
@@ -481,7 +482,25 @@ Trained TrainJob(const StudyDefinition& study, const Simulation& sim, const Job&
 // back bit-exactly), job.json (this record), study.toml (for the record).
 
 constexpr const char* kJobFormat = "roadprof.reproduce_job";
-constexpr int kJobFormatVersion = 1;
+// 2: the record holds model_hash (a record without it is refused by version).
+constexpr int kJobFormatVersion = 2;
+
+// "fnv1a64 " and 16 hex digits: FNV-1a 64 over `bytes`, as StudyIdentity and
+// the run identity (run_identity.h) hash. It ties a job's model.json to its
+// job.json against mix-ups and edits (another job's model, one trained by
+// `roadprof train`, halved weights), not against a forger: whoever can edit
+// model.json can edit job.json too, so a cryptographic hash (SHA-256) would
+// buy nothing here, and FNV needs no new code.
+std::string ContentHash(std::string_view bytes) {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
+  for (const unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;  // FNV-1a 64 prime
+  }
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "fnv1a64 %016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
 
 // Doubles as JSON numbers (nlohmann writes the shortest text that reads
 // back to the same bits), the non-finite ones, which JSON lacks, as text.
@@ -547,7 +566,8 @@ train::TrainSummary SummaryFromJson(const nlohmann::json& j) {
   return s;
 }
 
-nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Trained& t) {
+nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Trained& t,
+                         const std::string& model_hash) {
   return {{"format", kJobFormat},
           {"format_version", kJobFormatVersion},
           {"job", job.name},
@@ -555,6 +575,7 @@ nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Tra
           {"study", study.name},
           {"study_identity", StudyIdentity(study)},
           {"roadprof_version", kVersion},
+          {"model_hash", model_hash},  // ContentHash of model.json's bytes
           {"healthy", t.result.healthy},
           {"train_time_s", Number(t.time_s)},
           {"training", SummaryToJson(t.result.summary)},
@@ -572,23 +593,55 @@ std::string HostName() {
   return h.empty() ? "host" : h;
 }
 
+// A job folder roadprof may delete: one it marked (results_folder.h), an
+// empty one, or an output of a roadprof older than the marker, which held
+// model.json, job.json and study.toml and nothing else.
+bool IsOwnJobFolder(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(dir, ec)) || !fs::is_directory(dir, ec)) return false;
+  if (HasFolderMarker(dir.string(), "job", "--out")) return true;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string f = e.path().filename().string();
+    if (!e.is_regular_file(ec) || (f != "model.json" && f != "job.json" && f != "study.toml"))
+      return false;
+  }
+  return true;
+}
+
+// Refuses to go on when `dir` exists and is not roadprof's to replace.
+void RequireOwnJobFolder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (std::filesystem::exists(std::filesystem::symlink_status(dir, ec)) && !IsOwnJobFolder(dir))
+    throw InputError({"", 0, "--out"},
+                     "'" + dir.string() + "' exists and is not the output of a roadprof job (no " +
+                         kFolderMarker + " marker, and it holds other files than model.json, " +
+                         "job.json and study.toml): refusing to replace it; move it away");
+}
+
 // Writes jobs_dir/NAME/ whole or not at all: into a hidden temporary folder
-// beside it, renamed (swapped, if an older output exists) at the end.
+// beside it, renamed (swapped, if an older output exists) at the end. An
+// existing jobs_dir/NAME that is not roadprof's (IsOwnJobFolder) is refused.
 void WriteJobFolder(const std::string& jobs_dir, const StudyDefinition& study, const Job& job,
                     const Trained& t) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(jobs_dir) / job.name;
   const std::string stale = "." + job.name + ".tmp.";
   std::error_code ec;
+  RequireOwnJobFolder(dir);
   // Left by a killed run of this job (one job is not run twice at once).
   for (const auto& e : fs::directory_iterator(jobs_dir))
-    if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove_all(e.path(), ec);
+    if (e.path().filename().string().rfind(stale, 0) == 0 && IsOwnJobFolder(e.path()))
+      fs::remove_all(e.path(), ec);
   const fs::path tmp = fs::path(jobs_dir) / (stale + HostName() + "." + std::to_string(::getpid()));
   fs::create_directory(tmp);
   try {
+    WriteFolderMarker(tmp.string(), "job");
     nn::SaveNarx((tmp / "model.json").string(), t.result.model);
+    const std::string model_hash = ContentHash(io::ReadFile((tmp / "model.json").string()));
     io::WriteFileAtomic((tmp / "study.toml").string(), StudyToToml(study));
-    io::WriteJsonFile((tmp / "job.json").string(), JobRecord(study, job, t));
+    io::WriteJsonFile((tmp / "job.json").string(), JobRecord(study, job, t, model_hash));
+    RequireOwnJobFolder(dir);  // again: a folder made there during the training
     if (!fs::exists(fs::symlink_status(dir))) {
       fs::rename(tmp, dir);
     } else if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) == 0) {
@@ -605,13 +658,88 @@ void WriteJobFolder(const std::string& jobs_dir, const StudyDefinition& study, c
   }
 }
 
+std::string IntsText(const std::vector<int>& v) {
+  std::string out;
+  for (const int x : v) out += (out.empty() ? "" : ",") + std::to_string(x);
+  return "[" + out + "]";
+}
+
+// The layers a job's network has: its hidden layers, then 4 linear outputs.
+std::string LayersText(const std::vector<nn::LayerSpec>& layers) {
+  std::string out;
+  for (const auto& l : layers)
+    out +=
+        (out.empty() ? "" : ", ") + std::to_string(l.size) + " " + nn::ActivationName(l.activation);
+  return "[" + out + "]";
+}
+
+// Refuses a model whose network is not the job's (its channels, rate,
+// delays and layers), naming the job, the file and the setting.
+void CheckModelIsTheJobs(const nn::NarxModel& m, const Job& job, const StudyDefinition& study,
+                         const std::string& path) {
+  std::vector<nn::LayerSpec> layers;
+  for (const int size : job.net.hidden) layers.push_back({size, job.net.hidden_activation});
+  layers.push_back({static_cast<int>(nn::RoadChannelNames().size()), nn::Activation::kLinear});
+  std::vector<nn::LayerSpec> have = m.shape.layers();
+  const auto same_layers =
+      layers.size() == have.size() &&
+      std::equal(layers.begin(), layers.end(), have.begin(), [](const auto& a, const auto& b) {
+        return a.size == b.size && a.activation == b.activation;
+      });
+  std::string what;
+  if (m.input_channels != nn::AccChannelNames() || m.output_channels != nn::RoadChannelNames())
+    what = "its channels are not the study's";
+  else if (m.sample_rate_hz != study.rate_hz)
+    what = "its sample rate is " + FormatNumber(m.sample_rate_hz) + " Hz, the study's " +
+           FormatNumber(study.rate_hz) + " Hz";
+  else if (m.input_delays != job.net.input_delays)
+    what = "its input delays are " + IntsText(m.input_delays) + ", the job's " +
+           IntsText(job.net.input_delays);
+  else if (m.feedback_delays != job.net.feedback_delays)
+    what = "its feedback delays are " + IntsText(m.feedback_delays) + ", the job's " +
+           IntsText(job.net.feedback_delays);
+  else if (!same_layers)
+    what = "its layers are " + LayersText(have) + ", the job's " + LayersText(layers);
+  if (!what.empty())
+    throw InputError({path, 0, "--merge"}, "job " + job.name +
+                                               ": the model is not the job's network (" + what +
+                                               "): run the job again; nothing written");
+}
+
+// The job's model.json, checked against the hash its job.json recorded and
+// against the job's network.
+nn::NarxModel ReadJobModel(const std::string& folder, const Job& job, const StudyDefinition& study,
+                           const std::string& recorded_hash) {
+  const std::string path = folder + "/model.json";
+  const std::string text = io::ReadTextFile(path);
+  const std::string hash = ContentHash(text);
+  if (hash != recorded_hash)
+    throw InputError({path, 0, "--merge"},
+                     "job " + job.name +
+                         ": model.json is not the model the job wrote (its content hash is " +
+                         hash + ", job.json records " + QuoteForMessage(recorded_hash) +
+                         "): another model put in its place or an edited one; run the job "
+                         "again (--only " +
+                         job.name + "); nothing written");
+  nn::NarxModel m;
+  try {
+    m = nn::NarxFromJson(io::ParseJsonText(text, path), path);
+  } catch (const InputError& e) {
+    throw InputError(e.where(), "job " + job.name + ": " + e.bare_message());
+  }
+  CheckModelIsTheJobs(m, job, study, path);
+  return m;
+}
+
 // The trained network of a job's output; InputError naming the file if it
-// is not a whole job output.
-Trained ReadJobFolder(const std::string& folder, int combination_id) {
+// is not a whole job output, or if its model is not the one it trained.
+Trained ReadJobFolder(const std::string& folder, const Job& job, const StudyDefinition& study) {
   const std::string path = folder + "/job.json";
   const nlohmann::json j = io::ReadJsonFile(path);
   Trained t;
+  std::string model_hash;
   try {
+    model_hash = j.at("model_hash").get<std::string>();
     t.result.healthy = j.at("healthy").get<bool>();
     t.time_s = NumberFrom(j.at("train_time_s"));
     t.result.summary = SummaryFromJson(j.at("training"));
@@ -621,11 +749,11 @@ Trained ReadJobFolder(const std::string& folder, int combination_id) {
   } catch (const InputError& e) {
     throw InputError({path, 0, e.where().field}, e.bare_message());
   }
-  t.result.model = nn::LoadNarx(folder + "/model.json");
+  t.result.model = ReadJobModel(folder, job, study, model_hash);
   if (!t.result.healthy)
     std::fprintf(stderr,
                  "roadprof reproduce: warning: the network of combination %d collapsed (%s)\n",
-                 combination_id, folder.c_str());
+                 job.train_on.id, folder.c_str());
   return t;
 }
 
@@ -649,7 +777,7 @@ std::map<std::string, Trained> LoadJobs(const StudyDefinition& study, const std:
       foreign.push_back(job.name);
       continue;
     }
-    trained.emplace(job.name, ReadJobFolder(folder, job.train_on.id));
+    trained.emplace(job.name, ReadJobFolder(folder, job, study));
   }
   if (missing.empty() && foreign.empty()) return trained;
   std::string why;
@@ -906,14 +1034,7 @@ std::string StudyIdentity(const StudyDefinition& study) {
     text += "\n# vehicle file " + *file + "\n";
     text += std::filesystem::exists(*file, ec) ? io::ReadFile(*file) : std::string("absent\n");
   }
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
-  for (const unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;  // FNV-1a 64 prime
-  }
-  char hex[32];
-  std::snprintf(hex, sizeof hex, "fnv1a64 %016llx", static_cast<unsigned long long>(h));
-  return hex;
+  return ContentHash(text);
 }
 
 std::vector<TrainingJob> PlanTrainingJobs(const StudyDefinition& study) {
@@ -941,6 +1062,7 @@ TrainingJobSummary RunTrainingJob(const StudyDefinition& study, const std::strin
   // Fail before the training, not after it, when the folder cannot be made.
   const std::string dir = options.JobsDir();
   io::MakeDirectories(dir);
+  RequireOwnJobFolder(std::filesystem::path(dir) / job->name);
   Simulation sim;
   SimulateRoads(study, vehicles, "", false, &sim, nullptr);
   if (job->kind == JobKind::kSensitivity) SimulateSensitivity(study, vehicles, "", &sim, nullptr);

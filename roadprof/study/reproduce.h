@@ -44,8 +44,9 @@ struct ReproduceOptions {
   // cannot hold them).
   std::string jobs_dir;
   // Take every trained network from jobs_dir instead of training it;
-  // refused before any output if a job's output is missing or was made from
-  // another study definition (StudyIdentity).
+  // refused before any output if a job's output is missing, was made from
+  // another study definition (StudyIdentity), or holds a model that is not
+  // the one the job wrote (its content hash) or not the job's network.
   bool merge = false;
   std::string JobsDir() const;  // jobs_dir, or its default
   void Validate() const;
@@ -84,8 +85,11 @@ struct TrainingJobSummary {
 // Reproduce does, and writes options.JobsDir()/NAME/ whole or not at all
 // (built in a hidden temporary folder beside it and renamed; a killed job
 // leaves only that hidden folder, removed by the job's next run). An
-// existing output of the job is replaced. Throws InputError naming --only
-// for a name that is not one of PlanTrainingJobs(study).
+// existing output of the job is replaced if it is roadprof's (it holds the
+// marker of results_folder.h, or only model.json, job.json and study.toml),
+// else refused before the training. job.json records the content hash of
+// model.json, which a merge checks. Throws InputError naming --only for a
+// name that is not one of PlanTrainingJobs(study).
 TrainingJobSummary RunTrainingJob(const StudyDefinition& study, const std::string& job,
                                   const ReproduceOptions& options);
 

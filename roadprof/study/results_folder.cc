@@ -9,17 +9,51 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 
 namespace fs = std::filesystem;
 
 namespace roadprof::study {
 namespace {
 
-bool IsResultsFolder(const fs::path& p) {
+// What results folders of roadprof before the marker held (to say why one
+// is refused; never a reason to delete it).
+bool LooksLikeOldResults(const fs::path& p) {
   return (fs::exists(p / "table3.csv") || fs::exists(p / "field_table.csv")) &&
          fs::exists(p / "study.toml");
+}
+
+// The marker's first line, "roadprof KIND VERSION", without the version.
+std::string MarkerPrefix(const std::string& kind) { return "roadprof " + kind + " "; }
+
+// Why `target` cannot be replaced, or "" if it can (absent, empty, marked).
+std::string WhyNotReplaceable(const fs::path& t, const std::string& shown,
+                              const std::string& field) {
+  if (!fs::exists(fs::symlink_status(t))) return "";
+  if (fs::is_symlink(fs::symlink_status(t)) || !fs::is_directory(t))
+    return "'" + shown + "' exists and is not a folder";
+  if (fs::is_empty(t) || HasFolderMarker(t.string(), "results", field)) return "";
+  const std::string what =
+      LooksLikeOldResults(t)
+          ? "holds a table3.csv (or field_table.csv) and a study.toml but no " +
+                std::string(kFolderMarker) +
+                " marker: it may be the results of a roadprof older than the marker, or "
+                "anything else with those names, and roadprof deletes only folders it marked; "
+                "if it is old results, remove it yourself (rm -r " +
+                shown + ") or"
+          : "exists and is not a roadprof results folder (no " + std::string(kFolderMarker) +
+                " marker); refusing to replace it:";
+  return "'" + shown + "' " + what + " choose another folder";
+}
+
+// A temporary folder of a killed run: roadprof's own if marked or empty.
+bool IsOwnTemporary(const fs::path& p, const std::string& field) {
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(p, ec)) || !fs::is_directory(p, ec)) return false;
+  return fs::is_empty(p, ec) || HasFolderMarker(p.string(), "results", field);
 }
 
 // Takes the exclusive lock of `lock_path` (created if absent) and returns
@@ -53,6 +87,33 @@ int AcquireLock(const std::string& lock_path, const std::string& target, const s
 
 }  // namespace
 
+void WriteFolderMarker(const std::string& folder, const std::string& kind) {
+  io::WriteFileAtomic(folder + "/" + kFolderMarker,
+                      MarkerPrefix(kind) + std::to_string(kResultsFormatVersion) +
+                          "\nWritten by roadprof. A later run writing into this folder replaces "
+                          "it whole, everything in it included.\n");
+}
+
+bool HasFolderMarker(const std::string& folder, const std::string& kind, const std::string& field) {
+  const fs::path p = fs::path(folder) / kFolderMarker;
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(p, ec))) return false;
+  std::string first;
+  {
+    std::ifstream in(p);
+    std::getline(in, first);
+  }
+  const std::string prefix = MarkerPrefix(kind);
+  if (first.rfind(prefix, 0) != 0) return false;
+  const std::string version = first.substr(prefix.size());
+  if (version == std::to_string(kResultsFormatVersion)) return true;
+  throw InputError({"", 0, field},
+                   "'" + folder + "' was written by another roadprof (" + kFolderMarker + " says " +
+                       QuoteForMessage(SanitizeForMessage(first, 60)) + "; this roadprof writes " +
+                       prefix + std::to_string(kResultsFormatVersion) +
+                       "): refusing to replace it; choose another folder");
+}
+
 ResultsFolder::ResultsFolder(std::string target, std::string field)
     : target_(std::move(target)), field_(std::move(field)) {
   auto fail = [&](const std::string& why) { throw InputError({"", 0, field_}, why); };
@@ -70,20 +131,15 @@ ResultsFolder::ResultsFolder(std::string target, std::string field)
   lock_fd_ = AcquireLock(lock_path_, target_, field_);
   target_ = t.string();
   try {
-    if (fs::exists(fs::symlink_status(t))) {
-      if (fs::is_symlink(fs::symlink_status(t)) || !fs::is_directory(t))
-        fail("'" + target_ + "' exists and is not a folder");
-      if (!fs::is_empty(t) && !IsResultsFolder(t))
-        fail("'" + target_ +
-             "' exists and is not a roadprof results folder (no table3.csv and study.toml); "
-             "refusing to replace it: choose another folder or empty it");
-    }
+    if (const std::string why = WhyNotReplaceable(t, target_, field_); !why.empty()) fail(why);
     // Temporary folders of runs that were killed (the lock says none is running).
     const std::string stale = "." + name + ".tmp.";
     for (const auto& e : fs::directory_iterator(parent))
-      if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove_all(e.path());
+      if (e.path().filename().string().rfind(stale, 0) == 0 && IsOwnTemporary(e.path(), field_))
+        fs::remove_all(e.path());
     tmp_ = (parent / (stale + std::to_string(::getpid()))).string();
     fs::create_directory(tmp_);
+    WriteFolderMarker(tmp_, "results");
   } catch (const fs::filesystem_error& e) {
     ::unlink(lock_path_.c_str());
     ::close(lock_fd_);
@@ -107,6 +163,9 @@ ResultsFolder::~ResultsFolder() {
 
 void ResultsFolder::Commit() {
   std::error_code ec;
+  // Checked again: the lock keeps other roadprof runs out, not the user.
+  if (const std::string why = WhyNotReplaceable(target_, target_, field_); !why.empty())
+    throw InputError({"", 0, field_}, why + "; nothing written");
   if (fs::exists(fs::symlink_status(target_, ec))) {
     // Atomic swap where the file system allows it, else two renames.
     if (::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {

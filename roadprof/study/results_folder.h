@@ -6,12 +6,30 @@
 // one's. A lock (flock on ".NAME.lock" beside the target) refuses a second
 // run into the same target while one is running.
 //
-// An existing target is replaced only if it is empty or is a roadprof
-// results folder (holds table3.csv and study.toml): `--out $HOME` must not
-// delete a home folder.
+// An existing target is replaced only if it is empty or holds the marker
+// file .roadprof-results, which only roadprof writes (the first thing it
+// writes into the temporary folder): `--out $HOME`, or `--out proj` on a
+// project that happens to hold a table3.csv and a study.toml, must not
+// delete anything. A results folder of a roadprof older than the marker
+// (table3.csv or field_table.csv and study.toml, no marker) is refused too,
+// with a message saying to remove it by hand: roadprof cannot tell it from
+// a user's folder with those names, so it never deletes one. Temporary
+// folders of killed runs are removed only when they hold the marker (or
+// nothing). Everything inside a marked folder is replaced.
 #include <string>
 
 namespace roadprof::study {
+
+// The marker file and the first line it holds ("roadprof results 1").
+inline constexpr const char* kFolderMarker = ".roadprof-results";
+inline constexpr int kResultsFormatVersion = 1;
+// Writes the marker into `folder`, for `kind` ("results", "job"): its first
+// line "roadprof KIND VERSION", then a line saying what replaces the folder.
+void WriteFolderMarker(const std::string& folder, const std::string& kind);
+// True if `folder` holds a marker of `kind` of this format version; a marker
+// of a newer version is an InputError naming `field` (this roadprof cannot
+// know what such a folder holds).
+bool HasFolderMarker(const std::string& folder, const std::string& kind, const std::string& field);
 
 class ResultsFolder {
  public:

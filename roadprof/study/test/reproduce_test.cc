@@ -6,8 +6,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -180,12 +183,34 @@ TEST(ReproduceTest, OutFolderIsReplacedWholeLockedAndNeverAStrangerFolder) {
   EXPECT_NE(r.err.find("not a roadprof results folder"), std::string::npos) << r.err;
   EXPECT_EQ(Slurp(out + "/thesis.tex"), "precious");
 
-  // An earlier results folder with a stale file of another study: replaced
-  // whole, the stale file gone.
-  std::filesystem::remove(out + "/thesis.tex");
+  // Nor is one that only looks like results (table3.csv and study.toml but
+  // no .roadprof-results marker: a user's files, or an older roadprof's
+  // results, which the user is told to remove).
   dir.Write("out/table3.csv", "old");
   dir.Write("out/study.toml", "old");
+  r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("remove it yourself (rm -r " + out + ")"), std::string::npos) << r.err;
+  EXPECT_EQ(Slurp(out + "/thesis.tex"), "precious");
+  std::filesystem::remove_all(out);
+
+  // Temporary folders of killed runs: roadprof's (marked) removed, a
+  // stranger's with the same prefix kept.
+  std::filesystem::create_directories(dir.File(".out.tmp.1"));
+  std::filesystem::create_directories(dir.File(".out.tmp.2"));
+  dir.Write(".out.tmp.1/keep.txt", "mine");
+  dir.Write(".out.tmp.2/.roadprof-results", "roadprof results 1\n");
+  r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Slurp(out + "/.roadprof-results").rfind("roadprof results 1\n", 0), 0u);
+  EXPECT_EQ(Slurp(dir.File(".out.tmp.1/keep.txt")), "mine");
+  EXPECT_FALSE(Exists(dir.File(".out.tmp.2")));
+  std::filesystem::remove_all(dir.File(".out.tmp.1"));
+
+  // An earlier results folder (marked) with a stale file of another study:
+  // replaced whole, the stale file gone.
   dir.Write("out/combination_3.csv", "stale");
+  dir.Write("out/table3.csv", "old");
   r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(Exists(out + "/combination_3.csv"));
@@ -505,6 +530,126 @@ TEST(ReproduceJobsTest, JobFlagsRefuseAFieldStudyAnUnknownJobAndEachOther) {
   const auto both = RunCli({"reproduce", "--quick", "--plan", "--merge", "--out", dir.File("out")});
   EXPECT_EQ(both.exit_code, 2);
   EXPECT_TRUE(dir.List().empty());
+}
+
+// A merge takes each job's network only if its model.json is the one the
+// job wrote (the content hash in job.json) and is the job's network. The
+// jobs the cases need (read in plan order: the paper network's come first),
+// trained once.
+class MergeRefusesTamperedJobsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    for (const char* job : {"paper_narx_1", "paper_narx_2", "default_1"}) {
+      const auto r =
+          RunCli({"reproduce", "--quick", "--quiet", "--only", job, "--out", dir_->File("jobs")});
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+    }
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  // A fresh copy of the trained jobs for --out `name`; returns its jobs folder.
+  static std::string Jobs(const std::string& name) {
+    const std::string jobs = dir_->File(name + ".jobs");
+    std::filesystem::copy(dir_->File("jobs.jobs"), jobs, std::filesystem::copy_options::recursive);
+    return jobs;
+  }
+  // `reproduce --merge --out name`: refused, exit 2, naming the job and its
+  // model file, with nothing written beside the jobs.
+  static void ExpectRefused(const std::string& name, const std::string& job,
+                            const std::vector<std::string>& says) {
+    const auto m = RunCli(
+        {"reproduce", "--quick", "--quiet", "--no-figures", "--merge", "--out", dir_->File(name)});
+    EXPECT_EQ(m.exit_code, 2) << name << ": " << m.err;
+    EXPECT_NE(m.err.find(dir_->File(name + ".jobs/" + job + "/model.json") + ":"),
+              std::string::npos)
+        << m.err;
+    EXPECT_NE(m.err.find("job " + job + ": "), std::string::npos) << m.err;
+    for (const auto& s : says) EXPECT_NE(m.err.find(s), std::string::npos) << m.err;
+    EXPECT_FALSE(Exists(dir_->File(name))) << name;
+  }
+  static std::string Field(const std::string& job_json, const std::string& key) {
+    return nlohmann::json::parse(Slurp(job_json)).at(key).get<std::string>();
+  }
+  static void SetField(const std::string& job_json, const std::string& key,
+                       const std::string& value) {
+    nlohmann::json j = nlohmann::json::parse(Slurp(job_json));
+    j[key] = value;
+    std::ofstream(job_json) << j.dump(2) << "\n";
+  }
+  static TempDir* dir_;
+};
+TempDir* MergeRefusesTamperedJobsTest::dir_ = nullptr;
+
+const char* const kNotTheModel = "model.json is not the model the job wrote";
+
+TEST_F(MergeRefusesTamperedJobsTest, AnotherJobsModel) {
+  const std::string jobs = Jobs("other");
+  std::filesystem::copy_file(jobs + "/paper_narx_2/model.json", jobs + "/paper_narx_1/model.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  ExpectRefused("other", "paper_narx_1", {kNotTheModel, "nothing written"});
+}
+
+TEST_F(MergeRefusesTamperedJobsTest, HalvedWeights) {
+  const std::string jobs = Jobs("halved");
+  const std::string model = jobs + "/paper_narx_1/model.json";
+  nlohmann::json j = nlohmann::json::parse(Slurp(model));
+  for (auto& w : j["weights"]) w = w.get<double>() / 2;
+  std::ofstream(model) << j.dump(2) << "\n";
+  ExpectRefused("halved", "paper_narx_1", {kNotTheModel});
+}
+
+TEST_F(MergeRefusesTamperedJobsTest, AModelFromRoadprofTrain) {
+  const std::string jobs = Jobs("train");
+  const std::string road = dir_->File("train_road.csv"), run = dir_->File("train_run.csv");
+  ASSERT_EQ(RunCli({"road", "--class", "E", "--length", "100", "--out", road}).exit_code, 0);
+  ASSERT_EQ(RunCli({"simulate", "--road", road, "--out", run}).exit_code, 0);
+  const auto t = RunCli({"train", "--data", run, "--epochs", "2", "--input-delays=-8:2:8",
+                         "--quiet", "--out", jobs + "/default_1/model.json"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  ExpectRefused("train", "default_1", {kNotTheModel});
+}
+
+TEST_F(MergeRefusesTamperedJobsTest, ThePaperNetworkInTheDefaultsPlace) {
+  const std::string jobs = Jobs("paper");
+  std::filesystem::copy_file(jobs + "/paper_narx_1/model.json", jobs + "/default_1/model.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  ExpectRefused("paper", "default_1", {kNotTheModel});
+  // With the record's hash made to match, the network itself is refused.
+  SetField(jobs + "/default_1/job.json", "model_hash",
+           Field(jobs + "/paper_narx_1/job.json", "model_hash"));
+  ExpectRefused("paper", "default_1",
+                {"the model is not the job's network (its input delays are [0,1,2], the job's "
+                 "[-8,-6,-4,-2,0,2,4,6,8])"});
+}
+
+// FNV-1a 64 of a file's bytes, as the job record holds it.
+std::string ContentHashOf(const std::string& bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "fnv1a64 %016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+// A "training" value nested 50 000 deep once crashed the merge (SIGSEGV)
+// while it wrote the model back; now the reader refuses it (exit 2).
+TEST_F(MergeRefusesTamperedJobsTest, ATrainingValueNested50000Deep) {
+  const std::string jobs = Jobs("deep");
+  const std::string model = jobs + "/paper_narx_1/model.json";
+  nlohmann::json j = nlohmann::json::parse(Slurp(model));
+  j["training"] = "@@";
+  std::string text = j.dump(2) + "\n";
+  const std::string deep = std::string(50000, '[') + std::string(50000, ']');
+  text.replace(text.find("\"@@\""), 4, deep);
+  std::ofstream(model) << text;
+  SetField(jobs + "/paper_narx_1/job.json", "model_hash", ContentHashOf(text));
+  ExpectRefused("deep", "paper_narx_1", {"nested deeper than 64 levels"});
 }
 
 }  // namespace
