@@ -38,14 +38,24 @@ void CheckTomlNesting(std::string_view text, const std::string& source) {
     } else if (c == '"' || c == '\'') {
       // Basic ("...", """...""") or literal ('...', '''...''') string;
       // only basic ones have escapes.
-      const size_t quotes = text.substr(i, 3) == std::string(3, c) ? 3 : 1;
-      i += quotes;
-      while (i < text.size() && text.substr(i, quotes) != std::string(quotes, c)) {
-        if (c == '"' && text[i] == '\\') ++i;
-        if (i < text.size() && text[i] == '\n') ++line;
-        ++i;
+      const size_t quotes = text.compare(i, 3, std::string(3, c)) == 0 ? 3 : 1;
+      const std::string close(quotes, c);
+      size_t j = i + quotes;
+      for (; j < text.size() && text.compare(j, quotes, close) != 0; ++j) {
+        // A one-line string ends at its line's end at the latest (toml++
+        // refuses it there): the scan goes on from the line break, as the
+        // parser would.
+        if (quotes == 1 && text[j] == '\n') break;
+        if (c == '"' && text[j] == '\\' && j + 1 < text.size() &&
+            !(quotes == 1 && text[j + 1] == '\n'))
+          ++j;
+        if (text[j] == '\n') ++line;
       }
-      i += quotes - 1;
+      if (quotes == 1 && j < text.size() && text[j] == '\n') {
+        i = j - 1;
+        continue;
+      }
+      i = j + quotes - 1;  // the closing delimiter's last quote
       // A multi-line string may end in up to two more quotes (""""" is '""').
       for (int k = 0; k < 2 && quotes == 3 && i + 1 < text.size() && text[i + 1] == c; ++k) ++i;
     } else if (c == '[' || c == '{') {
@@ -53,7 +63,7 @@ void CheckTomlNesting(std::string_view text, const std::string& source) {
         fail("arrays and tables nested deeper than " + std::to_string(kMaxTomlBrackets));
       dots = 0;
     } else if (c == ']' || c == '}') {
-      --brackets;
+      brackets = std::max(0, brackets - 1);
       dots = 0;
     } else if (c == '=' || c == ',') {
       dots = 0;

@@ -80,6 +80,14 @@ TEST(TomlFileTest, DeepNestingIsRefusedBeforeParsing) {
     EXPECT_EQ(ErrorOf("x = 1\ny = 2\n" + key + " = 1\n"),
               "n.toml:3: invalid TOML: a key of more than 16 dotted parts (roadprof's limit)");
   }
+  // An unterminated one-line string ends at its line, as toml++ reads it;
+  // stray closing brackets do not buy depth.
+  EXPECT_EQ(ErrorOf("x = \"abc\n" + Repeat("a.", 20) + "a = 1\n")
+                .rfind("n.toml:2: invalid TOML: a key", 0),
+            0u);
+  EXPECT_EQ(
+      ErrorOf("x = ]]]]\ny = " + Repeat("[", 17) + "\n").rfind("n.toml:2: invalid TOML: arrays", 0),
+      0u);
   EXPECT_EQ(ErrorOf("x = " + Repeat("{a = ", 17) + "1" + Repeat("}", 17) + "\n"),
             "n.toml:1: invalid TOML: arrays and tables nested deeper than 16 (roadprof's limit)");
   // toml++'s own limit stays behind roadprof's (a multi-line value).
