@@ -90,9 +90,15 @@ TEST(TomlFileTest, DeepNestingIsRefusedBeforeParsing) {
       0u);
   EXPECT_EQ(ErrorOf("x = " + Repeat("{a = ", 17) + "1" + Repeat("}", 17) + "\n"),
             "n.toml:1: invalid TOML: arrays and tables nested deeper than 16 (roadprof's limit)");
-  // toml++'s own limit stays behind roadprof's (a multi-line value).
-  EXPECT_NE(ErrorOf("x = [\n" + Repeat("[", 300) + Repeat("]", 300) + "]\n").find("deeper"),
-            std::string::npos);
+  // Brackets over several lines count too.
+  EXPECT_EQ(ErrorOf("x = [\n" + Repeat("[\n", 300) + Repeat("]", 301) + "\n")
+                .rfind("n.toml:17: invalid TOML: arrays and tables nested deeper than 16", 0),
+            0u);
+  // What toml++ 3.3 does by itself: inline nesting past 256 is its own parse
+  // error (TOML_MAX_NESTED_VALUES), dotted keys have no limit (50 000 parts
+  // overflowed the stack), hence roadprof's scan.
+  EXPECT_THROW(toml::parse("x = " + Repeat("[", 300) + Repeat("]", 300) + "\n"), toml::parse_error);
+  EXPECT_NO_THROW(toml::parse(Repeat("a.", 200) + "a = 1\n"));
 }
 
 TEST(TomlFileTest, NonFiniteNumbersAndOutOfRangeIntegersAreRefused) {
