@@ -45,6 +45,62 @@ TEST(TomlFileTest, WrongTypeAndSyntaxErrors) {
   }
 }
 
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseTomlText(text, "n.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::string Repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+// toml++ caps inline nesting at 256 (TOML_MAX_NESTED_VALUES) but not tables
+// made by dotted keys, which it builds and destroys recursively: 50 000 parts
+// once overflowed the stack. roadprof caps both before toml++ parses.
+TEST(TomlFileTest, DeepNestingIsRefusedBeforeParsing) {
+  constexpr int kMaxTomlKeyParts = 16, kMaxTomlBrackets = 16;            // toml_file.cc
+  const std::string parts16 = Repeat("a.", kMaxTomlKeyParts - 1) + "a";  // 16 parts
+  EXPECT_EQ(ErrorOf("[" + parts16 + "]\nx = 1\n" + parts16 + " = 2\n"), "no error");
+  EXPECT_EQ(ErrorOf("x = " + Repeat("[", kMaxTomlBrackets) + Repeat("]", kMaxTomlBrackets) + "\n"),
+            "no error");
+  // Dots in strings, comments and numbers do not count.
+  EXPECT_EQ(ErrorOf("\"" + Repeat("a.", 40) + "\" = 1.5 # " + Repeat(".", 40) + "\ns = \"\"\"\n" +
+                    Repeat("b.", 40) + "\"\"\"\"\"\nt = '" + Repeat("[", 40) + "'\n"),
+            "no error");
+  for (const int n : {kMaxTomlKeyParts + 1, 50000}) {
+    const std::string key = Repeat("a.", n - 1) + "a";
+    EXPECT_EQ(ErrorOf("x = 1\n[" + key + "]\n"),
+              "n.toml:2: invalid TOML: a key of more than 16 dotted parts (roadprof's limit)");
+    EXPECT_EQ(ErrorOf("x = 1\ny = 2\n" + key + " = 1\n"),
+              "n.toml:3: invalid TOML: a key of more than 16 dotted parts (roadprof's limit)");
+  }
+  // An unterminated one-line string ends at its line, as toml++ reads it;
+  // stray closing brackets do not buy depth.
+  EXPECT_EQ(ErrorOf("x = \"abc\n" + Repeat("a.", 20) + "a = 1\n")
+                .rfind("n.toml:2: invalid TOML: a key", 0),
+            0u);
+  EXPECT_EQ(
+      ErrorOf("x = ]]]]\ny = " + Repeat("[", 17) + "\n").rfind("n.toml:2: invalid TOML: arrays", 0),
+      0u);
+  EXPECT_EQ(ErrorOf("x = " + Repeat("{a = ", 17) + "1" + Repeat("}", 17) + "\n"),
+            "n.toml:1: invalid TOML: arrays and tables nested deeper than 16 (roadprof's limit)");
+  // Brackets over several lines count too.
+  EXPECT_EQ(ErrorOf("x = [\n" + Repeat("[\n", 300) + Repeat("]", 301) + "\n")
+                .rfind("n.toml:17: invalid TOML: arrays and tables nested deeper than 16", 0),
+            0u);
+  // What toml++ 3.3 does by itself: inline nesting past 256 is its own parse
+  // error (TOML_MAX_NESTED_VALUES), dotted keys have no limit (50 000 parts
+  // overflowed the stack), hence roadprof's scan.
+  EXPECT_THROW(toml::parse("x = " + Repeat("[", 300) + Repeat("]", 300) + "\n"), toml::parse_error);
+  EXPECT_NO_THROW(toml::parse(Repeat("a.", 200) + "a = 1\n"));
+}
+
 TEST(TomlFileTest, NonFiniteNumbersAndOutOfRangeIntegersAreRefused) {
   const auto t = ParseTomlText(
       "a = inf\nb = nan\nc = [1, -inf]\nepochs = 4294967297\nseed = -1\nok = 7\n", "v.toml");
