@@ -7,7 +7,10 @@ set_target_properties(roadprof PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 target_include_directories(roadprof PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(roadprof PRIVATE
   roadprof::common roadprof::io roadprof::signal roadprof::road roadprof::plot roadprof::vehicle
-  roadprof::kalman roadprof::nn roadprof::train roadprof::field roadprof::study CLI11::CLI11)
+  roadprof::score roadprof::kalman roadprof::nn roadprof::train roadprof::field roadprof::study
+  CLI11::CLI11)
 # CLI11 is header-only and costs ~8 s of compile per file that includes it:
 # parsed once for the whole tool instead.
 target_precompile_headers(roadprof PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)
+
+add_subdirectory(test)

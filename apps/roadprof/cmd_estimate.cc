@@ -20,8 +20,8 @@
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/run_data.h"
 #include "roadprof/road/iso8608.h"
-#include "roadprof/study/estimate_file.h"
-#include "roadprof/study/run_identity.h"
+#include "roadprof/score/estimate_file.h"
+#include "roadprof/score/run_identity.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
 

@@ -7,9 +7,9 @@
 #include "roadprof/io/csv.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/road/track_file.h"
-#include "roadprof/study/estimate_file.h"
-#include "roadprof/study/evaluation.h"
-#include "roadprof/study/metrics.h"
+#include "roadprof/score/estimate_file.h"
+#include "roadprof/score/evaluation.h"
+#include "roadprof/score/metrics.h"
 #include "roadprof/vehicle/params.h"
 
 namespace roadprof::cli {

@@ -9,7 +9,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/study/definition.h"
-#include "roadprof/study/field_study.h"
+#include "roadprof/study/field_definition.h"
 #include "roadprof/study/reproduce.h"
 
 namespace roadprof::cli {

@@ -1,4 +1,6 @@
 // The field study's definition: defaults, validation, TOML in and out.
+#include "roadprof/study/field_definition.h"
+
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -10,7 +12,6 @@
 #include "roadprof/io/fields.h"
 #include "roadprof/io/toml_file.h"
 #include "roadprof/nn/delays.h"
-#include "roadprof/study/field_study.h"
 
 namespace roadprof::study {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "roadprof/field/field_model.h"
-#include "roadprof/study/field_study.h"
+#include "roadprof/study/field_definition.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::study {

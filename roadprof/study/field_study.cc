@@ -1,6 +1,4 @@
 // The field study: corpus, training, test rows, scores (field_study.h).
-#include "roadprof/study/field_study.h"
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,8 +16,9 @@
 #include "roadprof/nn/run_data.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/road/measured.h"
+#include "roadprof/score/metrics.h"
+#include "roadprof/study/field_definition.h"
 #include "roadprof/study/field_report.h"
-#include "roadprof/study/metrics.h"
 #include "roadprof/study/parallel.h"
 #include "roadprof/study/results_folder.h"
 #include "roadprof/vehicle/params.h"

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
+#include "roadprof/score/metrics.h"
 #include "roadprof/study/definition.h"
-#include "roadprof/study/metrics.h"
 #include "roadprof/train/trainer.h"
 
 namespace roadprof::study {

@@ -7,7 +7,7 @@
 
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/road/iso8608.h"
-#include "roadprof/study/metrics.h"
+#include "roadprof/score/metrics.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::kalman {

@@ -1,8 +1,6 @@
 // The field study: its definition (TOML in and out, refusals), the rows it
 // expands to, and a quick study end to end through the library and the
 // binary (reproduce, then estimate with the written field model).
-#include "roadprof/study/field_study.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +11,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/study/field_definition.h"
 #include "roadprof/testing/cli.h"
 
 namespace roadprof::study {

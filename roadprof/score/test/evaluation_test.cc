@@ -1,13 +1,13 @@
 // The estimate file's one reader and writer (estimate_file.h) and the truth
 // under an estimate (evaluation.h).
-#include "roadprof/study/evaluation.h"
+#include "roadprof/score/evaluation.h"
 
 #include <gtest/gtest.h>
 
 #include "roadprof/common/error.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
-#include "roadprof/study/estimate_file.h"
+#include "roadprof/score/estimate_file.h"
 #include "roadprof/testing/cli.h"
 
 namespace roadprof::study {

@@ -1,4 +1,4 @@
-#include "roadprof/study/run_identity.h"
+#include "roadprof/score/run_identity.h"
 
 #include <bit>
 #include <cstdio>

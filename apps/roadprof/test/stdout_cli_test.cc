@@ -7,7 +7,7 @@
 #include <string>
 
 #include "roadprof/io/csv.h"
-#include "roadprof/study/estimate_file.h"
+#include "roadprof/score/estimate_file.h"
 #include "roadprof/testing/cli.h"
 
 namespace roadprof::study {

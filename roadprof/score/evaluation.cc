@@ -1,4 +1,4 @@
-#include "roadprof/study/evaluation.h"
+#include "roadprof/score/evaluation.h"
 
 #include <cmath>
 #include <stdexcept>

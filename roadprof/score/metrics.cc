@@ -1,4 +1,4 @@
-#include "roadprof/study/metrics.h"
+#include "roadprof/score/metrics.h"
 
 #include <algorithm>
 #include <cmath>

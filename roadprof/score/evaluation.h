@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
-#include "roadprof/study/estimate_file.h"
-#include "roadprof/study/metrics.h"
+#include "roadprof/score/estimate_file.h"
+#include "roadprof/score/metrics.h"
 
 namespace roadprof::study {
 

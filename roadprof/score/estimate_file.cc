@@ -1,4 +1,4 @@
-#include "roadprof/study/estimate_file.h"
+#include "roadprof/score/estimate_file.h"
 
 #include "roadprof/common/channels.h"
 #include "roadprof/io/csv.h"

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
-#include "roadprof/study/run_identity.h"
+#include "roadprof/score/run_identity.h"
 
 namespace roadprof::study {
 
