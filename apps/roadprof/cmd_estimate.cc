@@ -45,11 +45,11 @@ struct EstimateArgs {
   kalman::RoadSmootherOptions kalman;
 };
 
-study::RunIdentity IdentityOf(const std::vector<std::string>& channels, const Mat& acc) {
-  study::RunIdentity id;
+score::RunIdentity IdentityOf(const std::vector<std::string>& channels, const Mat& acc) {
+  score::RunIdentity id;
   id.channels = channels;
   id.rows = acc.rows();
-  id.hash = study::HashColumns(acc);
+  id.hash = score::HashColumns(acc);
   return id;
 }
 
@@ -61,13 +61,13 @@ std::vector<std::string> AccNames() {
 
 // Writes the estimate and, with --iri-out, the survey (IRI and class per
 // segment and track, from the front wheels' estimates in distance).
-void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
+void WriteOutputs(const EstimateArgs& a, const score::EstimateFile& f) {
   if (!a.iri_out.empty() && f.x_m.size() != f.t_s.size())
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
                      "--iri-out needs the run's x_m (IRI lives in distance)");
   std::vector<field::SurveySegment> segs;
   if (!a.iri_out.empty()) segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey);
-  study::WriteEstimateFile(a.out, f);
+  score::WriteEstimateFile(a.out, f);
   if (!a.iri_out.empty()) {
     field::WriteSurveyCsv(a.iri_out, segs,
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
@@ -106,7 +106,7 @@ void RunKalman(const EstimateArgs& a) {
                                     : field::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
   const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
-  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
+  score::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
                         e.road_m, {},      IdentityOf(AccNames(), run.acc)};
   f.comments = {"roadprof estimate --method kalman: vehicle " +
                     (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " +
@@ -126,7 +126,7 @@ void RunField(const EstimateArgs& a) {
   const field::FieldModel m = field::LoadField(a.model);
   const vehicle::Run run = vehicle::ReadRunCsv(a.data);
   const field::FieldEstimate e = field::EstimateField(m, run, a.data);
-  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
+  score::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
                         e.road_m, {},      IdentityOf(AccNames(), run.acc)};
   f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
                 "closed loop: estimated from the accelerations and speed alone, in distance; "
@@ -173,7 +173,7 @@ void Run(const EstimateArgs& a) {
                          std::to_string(need));
   const Mat y = a.open_loop ? nn::RunOpenLoop(model, d.inputs, d.outputs)
                             : nn::EstimateClosedLoop(model, d.inputs);
-  study::EstimateFile f{d.t_s, d.x_m, model.output_channels,
+  score::EstimateFile f{d.t_s, d.x_m, model.output_channels,
                         y,     {},    IdentityOf(model.input_channels, d.inputs)};
   f.open_loop = a.open_loop;
   f.comments = {

@@ -25,8 +25,8 @@ struct EvaluateArgs {
 
 // The scoring options from the command line, checked before any file is
 // read (a bad option is not the file's fault).
-study::ScoreOptions ScoreOptionsOf(const EvaluateArgs& a) {
-  study::ScoreOptions so;
+score::ScoreOptions ScoreOptionsOf(const EvaluateArgs& a) {
+  score::ScoreOptions so;
   std::tie(so.band_min_cycle_per_m, so.band_max_cycle_per_m) = road::ParseBand(a.band, "--band");
   so.segment_length = a.segment;
   try {
@@ -46,13 +46,13 @@ void Warn(const std::string& what) {
 }
 
 // The scores, with the library's field names turned into the options typed.
-study::WheelScores Score(const EvaluateArgs& a, const Mat& truth, const study::EstimateFile& est,
-                         const study::ScoreOptions& so) {
+score::WheelScores Score(const EvaluateArgs& a, const Mat& truth, const score::EstimateFile& est,
+                         const score::ScoreOptions& so) {
   const Vec& x = est.x_m;
   if (x[x.size() - 1] - x[0] - a.skip_m < 0)
     throw InputError({"", 0, "--skip-m"}, "is longer than the record");
   try {
-    return study::ScoreWheels(truth, est.road_m, x, a.skip_m, so);
+    return score::ScoreWheels(truth, est.road_m, x, a.skip_m, so);
   } catch (const InputError& err) {
     const std::string f = err.where().field;
     throw InputError({"", 0,
@@ -64,7 +64,7 @@ study::WheelScores Score(const EvaluateArgs& a, const Mat& truth, const study::E
   }
 }
 
-void PrintTable(std::FILE* out, const study::WheelScores& ws) {
+void PrintTable(std::FILE* out, const score::WheelScores& ws) {
   std::fprintf(out, "%-5s %8s %8s %8s %12s %8s %6s %12s %6s %12s\n", "wheel", "r_time", "r_logpsd",
                "r_linpsd", "rms_err_m", "rel_rms", "class", "Gd(n0)", "est", "Gd(n0)_est");
   for (const auto& s : ws.wheels)
@@ -84,12 +84,12 @@ void PrintTable(std::FILE* out, const study::WheelScores& ws) {
 }
 
 void Run(const EvaluateArgs& a) {
-  const study::ScoreOptions so = ScoreOptionsOf(a);
-  const study::EstimateFile est = study::ReadEstimateFile(a.estimate, /*require_x_m=*/true);
+  const score::ScoreOptions so = ScoreOptionsOf(a);
+  const score::EstimateFile est = score::ReadEstimateFile(a.estimate, /*require_x_m=*/true);
   io::RequireUniformSpacing(est.x_m, est.source, "x_m", 1e-4, est.line_of_row);
-  const study::Truth truth = study::TruthAt(a.truth, est, a.wheelbase_m);
+  const score::Truth truth = score::TruthAt(a.truth, est, a.wheelbase_m);
   for (const auto& w : truth.warnings) Warn(w);
-  const study::WheelScores ws = Score(a, truth.road_m, est, so);
+  const score::WheelScores ws = Score(a, truth.road_m, est, so);
   if (est.open_loop)
     Warn(a.estimate +
          " says it is an open-loop diagnostic (true profiles fed back), not an estimate from "
@@ -97,7 +97,7 @@ void Run(const EvaluateArgs& a) {
   // The table is the summary; with --json - the JSON is the data on stdout.
   PrintTable(SummaryStream({a.json}), ws);
   if (!a.json.empty())
-    io::WriteJsonFile(a.json, study::MetricsJson(a.truth, a.estimate, so, a.skip_m, ws));
+    io::WriteJsonFile(a.json, score::MetricsJson(a.truth, a.estimate, so, a.skip_m, ws));
 }
 
 void Setup(CLI::App& app) {

@@ -3,7 +3,7 @@
 #include "roadprof/common/channels.h"
 #include "roadprof/io/csv.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 
 const char kOpenLoopField[] =
     "feedback: truth (open-loop diagnostic: the true road profiles were fed back; not an "
@@ -65,4 +65,4 @@ EstimateFile ReadEstimateFile(const std::string& path, bool require_x_m) {
   return f;
 }
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

@@ -20,7 +20,7 @@
 #include "roadprof/common/types.h"
 #include "roadprof/score/run_identity.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 
 struct EstimateFile {
   Vec t_s;                            // [n] (read: empty if the file has no t_s)
@@ -51,4 +51,4 @@ void WriteEstimateFile(const std::string& path, const EstimateFile& file);
 // require_x_m; t_s and x_m are read when present.
 EstimateFile ReadEstimateFile(const std::string& path, bool require_x_m = false);
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

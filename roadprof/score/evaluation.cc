@@ -8,7 +8,7 @@
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 namespace {
 
 // Requires column `name` of the estimate to equal the truth's, row by row:
@@ -126,4 +126,4 @@ nlohmann::json MetricsJson(const std::string& truth_path, const std::string& est
   return j;
 }
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

@@ -10,7 +10,7 @@
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/metrics.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 
 struct Truth {
   Mat road_m;                         // [n x 4] fl, fr, rl, rr at the estimate's rows
@@ -32,4 +32,4 @@ Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, doubl
 nlohmann::json MetricsJson(const std::string& truth_path, const std::string& estimate_path,
                            const ScoreOptions& options, double skip_m, const WheelScores& scores);
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

@@ -9,7 +9,7 @@
 #include "roadprof/road/iri.h"
 #include "roadprof/signal/stats.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 
 void ScoreOptions::Validate() const {
   Require(band_min_cycle_per_m > 0 && band_max_cycle_per_m > band_min_cycle_per_m, "band",
@@ -203,4 +203,4 @@ WheelScore ScoreProfile(const Vec& truth, const Vec& estimate, double spacing_m,
   return s;
 }
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

@@ -34,7 +34,7 @@
 #include "roadprof/road/classify.h"
 #include "roadprof/signal/welch.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 
 struct ScoreOptions {
   double band_min_cycle_per_m = 0.1;  // PSD correlation and class-fit band
@@ -104,4 +104,4 @@ nlohmann::json MeansToJson(const WheelScores& scores);
 // The Welch options ScoreProfile uses for a record of n samples.
 signal::WelchOptions ScoreWelchOptions(int n, const ScoreOptions& options);
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

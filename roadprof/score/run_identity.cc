@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
-namespace roadprof::study {
+namespace roadprof::score {
 namespace {
 constexpr const char* kPrefix = "run identity: fnv1a64 ";
 }
@@ -55,4 +55,4 @@ std::optional<RunIdentity> FindRunIdentity(const std::vector<std::string>& comme
   return std::nullopt;
 }
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

@@ -15,7 +15,7 @@
 
 #include "roadprof/common/types.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 
 // FNV-1a 64 of the values of `columns` ([n x k]), row-major.
 std::uint64_t HashColumns(const Mat& columns);
@@ -35,4 +35,4 @@ std::string RunIdentityComment(const RunIdentity& identity);
 std::optional<RunIdentity> FindRunIdentity(const std::vector<std::string>& comments,
                                            bool* malformed = nullptr);
 
-}  // namespace roadprof::study
+}  // namespace roadprof::score

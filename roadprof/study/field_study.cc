@@ -196,15 +196,15 @@ FieldScore Score(const FieldStudyDefinition& s, const GridPair& g,
                  const std::vector<field::SurveySegment>& truth_segments, Vec* iri_true,
                  Vec* iri_est) {
   FieldScore f;
-  ScoreOptions so;
+  score::ScoreOptions so;
   so.band_min_cycle_per_m = s.band.band_min_cycle_per_m;
   so.band_max_cycle_per_m = s.band.band_max_cycle_per_m;
   so.iri_segment_m = s.iri_segment_m;
   double r = 0, db = 0;
   for (long w = 0; w < 4; ++w) {
-    const WheelScore ws =
-        ScoreProfile(g.truth_band.col(w).segment(g.first, g.count),
-                     g.estimate_band.col(w).segment(g.first, g.count), g.grid.spacing_m, so);
+    const score::WheelScore ws =
+        score::ScoreProfile(g.truth_band.col(w).segment(g.first, g.count),
+                            g.estimate_band.col(w).segment(g.first, g.count), g.grid.spacing_m, so);
     r += ws.time_correlation / 4;
     db += ws.psd_level_error_mean_db / 4;
     if (w == 0) {

@@ -88,7 +88,8 @@ plot::Figure TimeTraceFigure(const CombinationResult& c, const CombinationResult
 plot::Figure PsdFigure(const StudyResult& r, const CombinationResult& c,
                        const CombinationResult* paper) {
   const std::string id = std::to_string(c.combination.id);
-  signal::WelchOptions wo = ScoreWelchOptions(static_cast<int>(c.x_m.size()), ScoreOptions{});
+  signal::WelchOptions wo =
+      score::ScoreWelchOptions(static_cast<int>(c.x_m.size()), score::ScoreOptions{});
   const auto pt = signal::WelchPsd(c.truth_m.col(0), 1.0 / c.spacing_m, wo);
   const auto pe = signal::WelchPsd(c.estimate_m.col(0), 1.0 / c.spacing_m, wo);
   plot::Figure fig;

@@ -72,8 +72,8 @@ void WriteTable3CsvHeader(std::ostream& o) {
 // One row of table3.csv: a wheel's (or the wheel mean's) scores and those of
 // the null baseline, with the true and estimated class letters.
 void WriteTable3CsvRow(std::ostream& o, const CombinationResult& c, const std::string& wheel,
-                       const WheelScore& w, const WheelScore& n, const std::string& tcl,
-                       const std::string& ecl) {
+                       const score::WheelScore& w, const score::WheelScore& n,
+                       const std::string& tcl, const std::string& ecl) {
   o << c.network << "," << c.vehicle << "," << c.combination.id << ","
     << Join(c.combination.train_roads, "+") << "," << c.train_classes << ","
     << c.combination.test_road << "," << c.test_class << "," << wheel << ","
@@ -90,8 +90,8 @@ void WriteTable3CsvRow(std::ostream& o, const CombinationResult& c, const std::s
 }
 
 // The wheel-mean row: means of every score; no class letters of its own.
-WheelScore MeanOf(const WheelScores& s) {
-  WheelScore m;
+score::WheelScore MeanOf(const score::WheelScores& s) {
+  score::WheelScore m;
   const double k = 1.0 / std::max<size_t>(1, s.wheels.size());
   for (const auto& w : s.wheels) {
     m.rms_error_m += k * w.rms_error_m;
@@ -118,7 +118,7 @@ std::string Table3Csv(const StudyResult& r) {
   for (const CombinationResult* cp : AllRows(r)) {
     const CombinationResult& c = *cp;
     for (size_t k = 0; k < c.wheels.size(); ++k) {
-      const WheelScore& w = c.wheels[k];
+      const score::WheelScore& w = c.wheels[k];
       WriteTable3CsvRow(o, c, w.wheel, w, c.null_baseline.wheels.at(k),
                         std::string(1, w.truth_fit.road_class),
                         std::string(1, w.estimate_fit.road_class));
@@ -153,11 +153,12 @@ nlohmann::json CombinationJson(const CombinationResult& c) {
   jc["algorithm"] = c.algorithm;
   jc["paper"] = {{"time_correlation", c.combination.paper_time_correlation},
                  {"psd_correlation", c.combination.paper_psd_correlation}};
-  jc["mean"] = MeansToJson(c.scores);
-  for (const auto& w : c.wheels) jc["wheels"][w.wheel] = ToJson(w);
+  jc["mean"] = score::MeansToJson(c.scores);
+  for (const auto& w : c.wheels) jc["wheels"][w.wheel] = score::ToJson(w);
   jc["null_baseline"]["seed"] = c.null_seed;
-  jc["null_baseline"]["mean"] = MeansToJson(c.null_baseline);
-  for (const auto& w : c.null_baseline.wheels) jc["null_baseline"]["wheels"][w.wheel] = ToJson(w);
+  jc["null_baseline"]["mean"] = score::MeansToJson(c.null_baseline);
+  for (const auto& w : c.null_baseline.wheels)
+    jc["null_baseline"]["wheels"][w.wheel] = score::ToJson(w);
   jc["training"] = TrainingJson(c.training);
   if (c.closed_loop_training.epochs > 0)
     jc["training"]["closed_loop"] = TrainingJson(c.closed_loop_training);
@@ -458,8 +459,8 @@ void WriteNullBaselineTable(std::ostream& o, const std::vector<const Combination
   o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CombinationResult* cp : rows) {
     const CombinationResult& c = *cp;
-    const WheelScores& e = c.scores;
-    const WheelScores& n = c.null_baseline;
+    const score::WheelScores& e = c.scores;
+    const score::WheelScores& n = c.null_baseline;
     o << "| "
       << (c.network == "default"  ? "default"
           : c.network == "kalman" ? "Kalman"
@@ -489,8 +490,8 @@ NullBaselineSummary SummarizeNullBaseline(const StudyResult& r,
   NullBaselineSummary x;
   for (const CombinationResult* cp : rows) {
     const CombinationResult& c = *cp;
-    const WheelScores& e = c.scores;
-    const WheelScores& n = c.null_baseline;
+    const score::WheelScores& e = c.scores;
+    const score::WheelScores& n = c.null_baseline;
     x.null_log_min = std::min(x.null_log_min, n.mean_psd_log_correlation);
     x.null_log_max = std::max(x.null_log_max, n.mean_psd_log_correlation);
     x.null_lin_min = std::min(x.null_lin_min, n.mean_psd_linear_correlation);
@@ -503,8 +504,8 @@ NullBaselineSummary SummarizeNullBaseline(const StudyResult& r,
   }
   // How often the guess does as well as the estimate, score by score.
   for (const auto* cp : rows) {
-    const WheelScores& e = cp->scores;
-    const WheelScores& n = cp->null_baseline;
+    const score::WheelScores& e = cp->scores;
+    const score::WheelScores& n = cp->null_baseline;
     ++x.n_rows;
     x.null_psd += std::max(n.mean_psd_log_correlation, n.mean_psd_linear_correlation) >=
                   std::max(e.mean_psd_log_correlation, e.mean_psd_linear_correlation);

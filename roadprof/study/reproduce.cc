@@ -111,10 +111,10 @@ ComparisonRow MakeRow(const std::string& label, const NetworkSpec& net, const Co
 CombinationResult Score(const StudyDefinition& s, const vehicle::Run& test, const Mat& estimate,
                         const Combination& c) {
   const RoadSpec& road = s.Road(c.test_road);
-  ScoreOptions so;
+  score::ScoreOptions so;
   so.band_min_cycle_per_m = road.synthesis.n_min_cpm;
   so.band_max_cycle_per_m = road.synthesis.n_max_cpm;
-  const WheelScores ws = ScoreWheels(test.road, estimate, test.x_m, s.skip_m, so);
+  const score::WheelScores ws = score::ScoreWheels(test.road, estimate, test.x_m, s.skip_m, so);
   CombinationResult r;
   r.combination = c;
   r.scores = ws;
@@ -187,11 +187,12 @@ std::string FileStem(const std::string& path) {
 // The estimate file of a combination, with the test run's identity.
 void WriteEstimate(const std::string& path, const vehicle::Run& test, const Mat& estimate,
                    const std::string& what) {
-  RunIdentity id;
+  score::RunIdentity id;
   id.channels = nn::AccChannelNames();
   id.rows = test.acc.rows();
-  id.hash = HashColumns(test.acc);
-  WriteEstimateFile(path, {test.t_s, test.x_m, nn::RoadChannelNames(), estimate, {what}, id});
+  id.hash = score::HashColumns(test.acc);
+  score::WriteEstimateFile(path,
+                           {test.t_s, test.x_m, nn::RoadChannelNames(), estimate, {what}, id});
 }
 
 void SaveModel(const std::string& path, nn::NarxModel model) {
@@ -329,17 +330,17 @@ Nulls MakeNulls(const StudyDefinition& study, const Vehicles& v, const std::stri
   return nulls;
 }
 
-WheelScores NullScores(const StudyDefinition& study, const Nulls& nulls, const vehicle::Run& test,
-                       const Combination& c, bool other) {
+score::WheelScores NullScores(const StudyDefinition& study, const Nulls& nulls,
+                              const vehicle::Run& test, const Combination& c, bool other) {
   const Null& n = nulls.at(c.test_road);
   const Mat& null_road = other ? n.other_run.road : n.run.road;
   const RoadSpec& road = study.Road(c.test_road);
-  ScoreOptions so;
+  score::ScoreOptions so;
   so.band_min_cycle_per_m = road.synthesis.n_min_cpm;
   so.band_max_cycle_per_m = road.synthesis.n_max_cpm;
   const Eigen::Index rows = std::min(test.road.rows(), null_road.rows());
-  return ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
-                     study.skip_m, so);
+  return score::ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
+                            study.skip_m, so);
 }
 
 // ---------------------------------------------------------------------------

@@ -18,19 +18,19 @@ struct CombinationResult {
   // Which Table 3 row this is: "default" (roadprof's network) or
   // "paper_narx" (the paper's, open loop then closed loop).
   std::string network = "default";
-  std::string vehicle;             // the vehicle simulated (e.g. "jeep", "jeep_other_reading")
-  std::string train_classes;       // e.g. "E, F"
-  std::string test_class;          // e.g. "E"
-  std::string algorithm;           // trainer used
-  std::vector<WheelScore> wheels;  // fl, fr, rl, rr
+  std::string vehicle;        // the vehicle simulated (e.g. "jeep", "jeep_other_reading")
+  std::string train_classes;  // e.g. "E, F"
+  std::string test_class;     // e.g. "E"
+  std::string algorithm;      // trainer used
+  std::vector<score::WheelScore> wheels;  // fl, fr, rl, rr
   double mean_time_correlation = 0;
   double mean_psd_log_correlation = 0;
   double mean_psd_linear_correlation = 0;
-  WheelScores scores;  // the same wheels with every mean (PSD level, IRI)
+  score::WheelScores scores;  // the same wheels with every mean (PSD level, IRI)
   // The null baseline: an independent road of the test road's class and
   // length (seed null_seed, used nowhere else) scored as if it were the
   // estimate. What a guess of the right class scores.
-  WheelScores null_baseline;
+  score::WheelScores null_baseline;
   std::uint64_t null_seed = 0;
   train::TrainSummary training;
   train::TrainSummary closed_loop_training;  // epochs 0 if none

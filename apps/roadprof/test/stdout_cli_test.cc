@@ -60,9 +60,9 @@ TEST_F(StdoutCliTest, EvaluateJsonToStdoutIsCleanAndReadsTheOpenLoopField) {
   EXPECT_NE(r.err.find("r_time"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("open-loop"), std::string::npos) << r.err;
   // The same estimate marked open loop by the field: evaluate warns.
-  EstimateFile f = ReadEstimateFile(est);
+  score::EstimateFile f = score::ReadEstimateFile(est);
   f.open_loop = true;
-  WriteEstimateFile(dir_.File("open.csv"), f);
+  score::WriteEstimateFile(dir_.File("open.csv"), f);
   const auto o = RunCli({"evaluate", "--truth", run_, "--estimate", dir_.File("open.csv")});
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_NE(o.err.find("open-loop diagnostic"), std::string::npos) << o.err;

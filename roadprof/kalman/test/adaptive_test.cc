@@ -101,7 +101,7 @@ TEST(AirborneTest, InflatingTheWheelNoiseDoesNotHelpInBand) {
       o.airborne_inflation = remedy;
       const RoadEstimate e =
           EstimateRoad(p, run.acc, Vec::Constant(run.t_s.size(), 30.0), run.x_m, 200.0, o);
-      const study::WheelScores ws = study::ScoreWheels(run.road, e.road_m, run.x_m, 30, {});
+      const score::WheelScores ws = score::ScoreWheels(run.road, e.road_m, run.x_m, 30, {});
       r[remedy] = ws.mean_time_correlation;
       iri[remedy] = ws.mean_iri_mean_abs_error_pct;
       std::printf("seed %d remedy %d: r %.4f, IRI error %.1f %%, PSD level %+.2f dB; %s\n",

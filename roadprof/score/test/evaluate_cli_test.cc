@@ -10,7 +10,7 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/testing/cli.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 namespace {
 
 using roadprof::testing::RunCli;
@@ -161,4 +161,4 @@ TEST(EvaluateCliTest, RefusesAnotherRunsTruthByItsIdentity) {
 }
 
 }  // namespace
-}  // namespace roadprof::study
+}  // namespace roadprof::score

@@ -10,7 +10,7 @@
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/testing/cli.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 namespace {
 
 using roadprof::testing::TempDir;
@@ -152,4 +152,4 @@ TEST(EvaluationTest, MetricsJsonHoldsEveryWheelAndTheMeans) {
 }
 
 }  // namespace
-}  // namespace roadprof::study
+}  // namespace roadprof::score

@@ -7,7 +7,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/road/iso8608.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 namespace {
 
 road::RoadProfile ClassE(std::uint64_t seed) {
@@ -101,4 +101,4 @@ TEST(ScoreProfileTest, RefusesASegmentLongerThanTheRecordAndABandAboveNyquist) {
 }
 
 }  // namespace
-}  // namespace roadprof::study
+}  // namespace roadprof::score
