@@ -38,7 +38,7 @@ study::ReproduceOptions OptionsOf(const ReproduceArgs& a) {
   return o;
 }
 
-// A field study (study/field_study.h): one speed-aware model, robustness table.
+// A field study (study/field_definition.h): one speed-aware model, robustness table.
 void RunField(const ReproduceArgs& a) {
   const study::FieldStudyDefinition def = study::ReadFieldStudyToml(a.study_file);
   if (a.print_study) {

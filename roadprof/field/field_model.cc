@@ -10,6 +10,7 @@
 #include "roadprof/io/json_file.h"
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/run_data.h"
+#include "roadprof/vehicle/run_speed.h"
 
 namespace roadprof::field {
 
@@ -59,27 +60,6 @@ Mat Features(const Mat& acc, const Vec& speed, const TargetBand& b) {
   return f;
 }
 
-Vec RunSpeed(const vehicle::Run& run, const std::string& source) {
-  const long n = run.t_s.size();
-  Vec v(n);
-  if (run.speed_m_per_s.size() == n && n > 0) {
-    v = run.speed_m_per_s;
-  } else {
-    if (run.x_m.size() != n || n < 2)
-      throw InputError({source, 0, "speed_m_per_s"},
-                       "the speed is needed: give a speed_m_per_s (or x_m) column");
-    for (long k = 0; k < n; ++k) {
-      const long a = std::max(0L, k - 1), b = std::min(n - 1, k + 1);
-      v(k) = (run.x_m(b) - run.x_m(a)) / (run.t_s(b) - run.t_s(a));
-    }
-  }
-  for (long k = 0; k < n; ++k)
-    if (!(v(k) > 0))
-      throw InputError({source, 0, "speed_m_per_s"},
-                       "speed must be > 0 at every row (row " + std::to_string(k + 1) + ")");
-  return v;
-}
-
 namespace {
 
 struct OnGrid {
@@ -95,7 +75,7 @@ OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string
                      "the field model works in distance: the run needs x_m (and speed_m_per_s, or "
                      "speed from x_m)");
   OnGrid g;
-  g.run_speed = RunSpeed(run, source);
+  g.run_speed = vehicle::RunSpeed(run, source);
   const Vec& v = g.run_speed;
   g.grid = GridInside(run.x_m, band.spacing_m);
   if (g.grid.size < 64)

@@ -41,7 +41,7 @@
 // cycle/m, the upper limit below the simulate anti-alias cut-off of 80 Hz
 // at 30 m/s and 200 Hz). IRI's band (about 1.3-30 m) is inside. Training
 // targets are the true profiles band-passed to it, and scores are taken in
-// it (study/field_study.h).
+// it (study/field_definition.h).
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -70,12 +70,6 @@ std::vector<std::string> FeatureNames();
 // Features on `grid` from accelerations and speed already on the grid
 // ([g x 7] kAccChannels order, [g]).
 Mat Features(const Mat& acc_on_grid, const Vec& speed_on_grid, const TargetBand& band);
-
-// Speed per run row: the run's speed_m_per_s column when it has one, else
-// central differences of x_m over t_s (x = integral of v dt, so exact to
-// the sampling). Throws InputError (naming `source`) when the run has
-// neither, or a speed <= 0.
-Vec RunSpeed(const vehicle::Run& run, const std::string& source);
 
 struct FieldModel {
   TargetBand band;

@@ -428,4 +428,11 @@ std::string StudyToToml(const StudyDefinition& s) {
   return o.str();
 }
 
+nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s) {
+  nn::NarxOptions o = net;
+  o.skip_s = skip_s;
+  o.Validate();
+  return o;
+}
+
 }  // namespace roadprof::study

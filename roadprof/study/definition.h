@@ -92,6 +92,10 @@ void ReadNetwork(io::TomlSection& table, NetworkSpec* n);
 // MATLAB users train it: open loop, then the loop closed and retrained.
 NetworkSpec PaperNetwork();
 
+// The trainer options of a network spec (skip_s: start-up dropped per
+// sequence), validated.
+nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s);
+
 struct StudyDefinition {
   std::string name = "paper";
   std::vector<RoadSpec> roads;

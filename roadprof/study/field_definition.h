@@ -1,5 +1,5 @@
 #pragma once
-// The field study (issue 12): one speed-aware model (field/field_model.h)
+// The field study: one speed-aware model (field/field_model.h)
 // trained on a corpus of roads, speeds and sensor noise levels, then tested
 // on roads it never saw -- other speeds, a changing speed, a vehicle loaded
 // differently from the one it was trained on, the measured profile
@@ -28,11 +28,8 @@
 #include <string>
 #include <vector>
 
-#include "roadprof/common/types.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/study/definition.h"
-#include "roadprof/study/reproduce.h"
-#include "roadprof/train/trainer.h"
 
 namespace roadprof::study {
 
@@ -109,43 +106,5 @@ struct FieldRow {
   std::uint64_t seed = 0;
 };
 std::vector<FieldRow> ExpandTests(const FieldStudyDefinition& study);
-
-struct FieldScore {
-  double in_band_r = NAN;  // mean of the four wheels
-  double psd_level_error_db = NAN;
-  double iri_true_m_per_km = NAN, iri_estimate_m_per_km = NAN;  // means over segments
-  double iri_error_pct = NAN;  // mean |est - true| / true per segment and track
-  int segments = 0;
-  double class_right_share = NAN;          // segments whose estimated class is the true one
-  std::string true_class, estimate_class;  // of the whole scored run
-};
-
-struct FieldRowResult {
-  FieldRow row;
-  double speed_min_m_per_s = 0, speed_max_m_per_s = 0;
-  double airborne_fraction = 0;  // of samples with any tyre force <= 0
-  FieldScore network, kalman, null_baseline;
-  std::string warning;  // the field model's out-of-range warning
-  // For the figures: the left-front track in the target band on the grid.
-  Vec x_m, truth_m, network_m, kalman_m;
-  // Per segment (left then right track): true and estimated IRI.
-  Vec iri_true, iri_network, iri_kalman;
-};
-
-struct FieldStudyResult {
-  FieldStudyDefinition study;
-  train::TrainSummary training;
-  nn::NetworkHealth health;
-  bool healthy = true;
-  int train_samples = 0;
-  double trained_speed_min = 0, trained_speed_max = 0;
-  std::vector<FieldRowResult> rows;
-  double corpus_time_s = 0, train_time_s = 0, test_time_s = 0, total_time_s = 0;
-};
-
-// Writes into options.out_dir (whole at the end, results_folder.h):
-// models/field.json, runs/, estimates/, field_table.csv, field_table.json,
-// report.md, figures/, study.toml, timings.json.
-FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const ReproduceOptions& options);
 
 }  // namespace roadprof::study

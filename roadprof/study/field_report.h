@@ -1,12 +1,12 @@
 #pragma once
 // The field study's outputs: model, test runs, robustness table (CSV, JSON),
-// report.md with the targets of issue 12, figures (IRI per segment,
+// report.md with the field targets, figures (IRI per segment,
 // profile traces), study.toml, timings.json.
 #include <string>
 #include <vector>
 
 #include "roadprof/field/field_model.h"
-#include "roadprof/study/field_definition.h"
+#include "roadprof/study/field_results.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::study {

@@ -1,4 +1,4 @@
-// The field study: corpus, training, test rows, scores (field_study.h).
+// The field study: corpus, training, test rows, scores (reproduce.h, RunFieldStudy).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +19,9 @@
 #include "roadprof/score/metrics.h"
 #include "roadprof/study/field_definition.h"
 #include "roadprof/study/field_report.h"
+#include "roadprof/study/field_results.h"
 #include "roadprof/study/parallel.h"
+#include "roadprof/study/reproduce.h"
 #include "roadprof/study/results_folder.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"

@@ -1,13 +1,14 @@
-// The study's figures (report.h, WriteFigures): per combination a zoomed
+// The study's figures (figures.h, WriteFigures): per combination a zoomed
 // time trace and the PSDs of the left-front profile against the ISO 8608
 // bands (the paper's Figs. 26-35), training curves, the trainer comparison.
+#include "roadprof/study/figures.h"
+
 #include <cmath>
 #include <cstdio>
 
 #include "roadprof/plot/figure.h"
 #include "roadprof/plot/iso_bands.h"
 #include "roadprof/signal/welch.h"
-#include "roadprof/study/report.h"
 
 namespace roadprof::study {
 namespace {

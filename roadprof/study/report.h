@@ -12,10 +12,6 @@ namespace roadprof::study {
 
 std::string Table3Csv(const StudyResult& result);
 void WriteTable3(const StudyResult& result, const std::string& out_dir);
-// Figures (PNG and SVG) per combination: zoomed time trace and PSDs against
-// the ISO 8608 bands of the left-front wheel, training curves; and the
-// trainer-comparison curves. Returns the file stems written (for the report).
-std::vector<std::string> WriteFigures(const StudyResult& result, const std::string& out_dir);
 void WriteReport(const StudyResult& result, const std::string& out_dir);
 // timings.json: wall-clock times of the run (kept out of the other files so
 // that two runs of one study give identical results).

@@ -28,6 +28,8 @@
 
 #include "roadprof/nn/narx_trainer.h"
 #include "roadprof/study/definition.h"
+#include "roadprof/study/field_definition.h"
+#include "roadprof/study/field_results.h"
 #include "roadprof/study/results.h"
 
 namespace roadprof::study {
@@ -89,9 +91,6 @@ struct TrainingJobSummary {
 TrainingJobSummary RunTrainingJob(const StudyDefinition& study, const std::string& job,
                                   const ReproduceOptions& options);
 
-// The trainer options of a network spec (skip_s: start-up dropped per sequence).
-nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s);
-
 // Runs the study and writes every output into options.out_dir: roads/,
 // runs/, models/, estimates/ (CSV and JSON), table3.csv, table3.json,
 // figures/ (PNG and SVG), report.md, study.toml, timings.json (the only
@@ -100,5 +99,11 @@ nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s);
 // was; a second run into the same folder at the same time is refused.
 // Returns the results.
 StudyResult Reproduce(const StudyDefinition& study, const ReproduceOptions& options);
+
+// The field study (field_definition.h, field_study.cc), with the same options.
+// Writes into options.out_dir (whole at the end, results_folder.h):
+// models/field.json, runs/, estimates/, field_table.csv, field_table.json,
+// report.md, figures/, study.toml, timings.json.
+FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const ReproduceOptions& options);
 
 }  // namespace roadprof::study

@@ -90,12 +90,5 @@ TEST(FieldModelTest, OneNetworkEstimatesARoadItNeverSawAtASpeedBetweenItsTrainin
   for (const auto& s : segs) EXPECT_GT(s.iri_m_per_km, 0);
 }
 
-TEST(FieldModelTest, RefusesARunWithoutSpeedOrDistance) {
-  vehicle::Run run;
-  run.t_s = Vec::LinSpaced(100, 0, 0.495);
-  run.acc = Mat::Zero(100, 7);
-  EXPECT_THROW(RunSpeed(run, "r.csv"), InputError);
-}
-
 }  // namespace
 }  // namespace roadprof::field

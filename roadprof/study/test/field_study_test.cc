@@ -12,6 +12,7 @@
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/study/field_definition.h"
+#include "roadprof/study/reproduce.h"
 #include "roadprof/testing/cli.h"
 
 namespace roadprof::study {
