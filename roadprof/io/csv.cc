@@ -9,31 +9,10 @@
 
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
+#include "roadprof/io/text.h"
 
 namespace roadprof::io {
 namespace {
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
-// Splits text into lines (without terminators), keeping 1-based numbering.
-template <typename F>
-void ForEachLine(std::string_view text, F&& f) {
-  int line_no = 0;
-  size_t pos = 0;
-  while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    ++line_no;
-    if (!f(line_no, text.substr(pos, end - pos))) return;
-    pos = end + 1;
-  }
-}
 
 // Parses one cell as a finite double, or throws naming the place.
 double ParseCell(std::string_view cell, const std::string& source, int line,

@@ -16,22 +16,17 @@
 #include "roadprof/common/units.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/io/text.h"
 
 namespace roadprof::road {
 namespace {
+
+using io::Trim;
 
 std::string Upper(std::string_view s) {
   std::string r(s);
   for (char& c : r) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return r;
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
 }
 
 bool ParseDouble(std::string_view s, double& v) {

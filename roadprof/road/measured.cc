@@ -8,6 +8,7 @@
 #include "roadprof/common/format.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/io/text.h"
 #include "roadprof/road/crg.h"
 #include "roadprof/road/track_file.h"
 #include "roadprof/signal/stats.h"
@@ -19,50 +20,31 @@ namespace {
 // the text has a header (its first data line does not start with a number).
 int NumericColumns(std::string_view text) {
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-  size_t pos = 0;
-  while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    const size_t i = line.find_first_not_of(" \t\r");
-    if (i == std::string_view::npos || line[i] == '#') continue;
-    line.remove_prefix(i);
-    std::string_view first = line.substr(0, line.find_first_of(" \t,\r"));
-    if (!first.empty() && first.front() == '+') first.remove_prefix(1);
-    double v;
-    if (std::from_chars(first.data(), first.data() + first.size(), v).ec != std::errc()) return 0;
-    int n = 0;
-    size_t p = 0;
-    while (p < line.size()) {
-      while (p < line.size() &&
-             (line[p] == ' ' || line[p] == '\t' || line[p] == ',' || line[p] == '\r'))
-        ++p;
-      if (p >= line.size()) break;
-      ++n;
-      while (p < line.size() && line[p] != ' ' && line[p] != '\t' && line[p] != ',' &&
-             line[p] != '\r')
-        ++p;
-    }
-    return n;
+  const std::string_view line = io::FirstDataLine(text);
+  if (line.empty()) return 0;
+  std::string_view first = line.substr(0, line.find_first_of(" \t,\r"));
+  if (!first.empty() && first.front() == '+') first.remove_prefix(1);
+  double v;
+  if (std::from_chars(first.data(), first.data() + first.size(), v).ec != std::errc()) return 0;
+  int n = 0;
+  size_t p = 0;
+  while (p < line.size()) {
+    while (p < line.size() &&
+           (line[p] == ' ' || line[p] == '\t' || line[p] == ',' || line[p] == '\r'))
+      ++p;
+    if (p >= line.size()) break;
+    ++n;
+    while (p < line.size() && line[p] != ' ' && line[p] != '\t' && line[p] != ',' &&
+           line[p] != '\r')
+      ++p;
   }
-  return 0;
+  return n;
 }
 
-std::vector<int> DataLines(std::string_view text) {
-  std::vector<int> lines;
+int FirstDataLineNumber(std::string_view text) {
   int no = 0;
-  size_t pos = 0;
-  while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    ++no;
-    std::string_view line = text.substr(pos, end - pos);
-    const size_t i = line.find_first_not_of(" \t\r");
-    if (i != std::string_view::npos && line[i] != '#') lines.push_back(no);
-    pos = end + 1;
-  }
-  return lines;
+  io::FirstDataLine(text, &no);
+  return no;
 }
 
 void CheckSamples(const ProfileSamples& s, const std::string& x_field) {
@@ -147,7 +129,7 @@ ProfileSamples NumericTextSamples(const std::string& path, std::string_view text
                                   const MeasuredRoadOptions& o) {
   if (ncol != 2 && ncol != 3)
     throw InputError(
-        {path, DataLines(text).empty() ? 0 : DataLines(text)[0], ""},
+        {path, FirstDataLineNumber(text), ""},
         "headerless text needs 2 columns (x z) or 3 (x left right), found " + std::to_string(ncol));
   if (!o.columns.empty() && o.columns_for_text)
     throw InputError({path, 0, "--column"}, "headerless text has no column names");
@@ -155,7 +137,7 @@ ProfileSamples NumericTextSamples(const std::string& path, std::string_view text
   s.source = path;
   const Mat m = io::ParseNumericText(text, path, ncol);
   s.format = ncol == 2 ? "x z text" : "x left right text";
-  s.line_of_row = DataLines(text);
+  s.line_of_row = io::DataLines(text);
   s.x_m = m.col(0);
   s.left_m = m.col(1);
   s.right_m = m.col(ncol - 1);

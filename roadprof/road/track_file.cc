@@ -8,6 +8,7 @@
 #include "roadprof/common/format.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/io/text.h"
 #include "roadprof/road/profile.h"
 
 namespace roadprof::road {
@@ -15,38 +16,11 @@ namespace {
 
 // True if the first line that is not blank or a comment starts with a number.
 bool LooksHeaderless(const std::string& text) {
-  size_t pos = 0;
-  while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + pos, end - pos);
-    while (!line.empty() && (line.front() == ' ' || line.front() == '\t' || line.front() == '\r'))
-      line.remove_prefix(1);
-    if (!line.empty() && line.front() != '#') {
-      if (line.front() == '+') line.remove_prefix(1);
-      double v;
-      return std::from_chars(line.data(), line.data() + line.size(), v).ec == std::errc();
-    }
-    pos = end + 1;
-  }
-  return false;
-}
-
-// 1-based line numbers of the data lines (non-blank, non-comment) of text.
-std::vector<int> DataLines(const std::string& text) {
-  std::vector<int> lines;
-  int no = 0;
-  size_t pos = 0;
-  while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    ++no;
-    std::string_view line(text.data() + pos, end - pos);
-    size_t i = line.find_first_not_of(" \t\r");
-    if (i != std::string_view::npos && line[i] != '#') lines.push_back(no);
-    pos = end + 1;
-  }
-  return lines;
+  std::string_view line = io::FirstDataLine(text);
+  if (line.empty()) return false;
+  if (line.front() == '+') line.remove_prefix(1);
+  double v;
+  return std::from_chars(line.data(), line.data() + line.size(), v).ec == std::errc();
 }
 
 // Refuses values outside [-limit, limit], naming the first offending line.
@@ -89,7 +63,7 @@ Track ReadTrack(const std::string& path, const std::string& column, const std::s
   t.source = path;
   if (LooksHeaderless(text)) {
     const Mat m = io::ParseNumericText(text, path, 2);
-    const std::vector<int> lines = DataLines(text);
+    const std::vector<int> lines = io::DataLines(text);
     t.column = "z";
     t.axis = "x_m";
     t.spatial = true;
