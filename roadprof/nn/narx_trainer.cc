@@ -12,6 +12,7 @@
 #include "roadprof/nn/mlp.h"
 #include "roadprof/nn/narx_closed_problem.h"
 #include "roadprof/nn/narx_problem.h"
+#include "roadprof/train/summary_json.h"
 
 namespace roadprof::nn {
 
@@ -58,20 +59,12 @@ std::vector<int> Sorted(std::vector<int> v) {
   return v;
 }
 
+// The model file's record of a training: the summary without its
+// wall-clock time, so that a model file is the same bytes on every run.
 nlohmann::json SummaryJson(const train::TrainSummary& s) {
-  nlohmann::json h = nlohmann::json::array();
-  for (const auto& r : s.history)
-    h.push_back({r.epoch, r.train_error, r.validation_error, r.gradient_norm, r.mu});
-  return {{"algorithm", s.algorithm},
-          {"termination", train::TerminationName(s.termination)},
-          {"message", s.message},
-          {"epochs", s.epochs},
-          {"best_epoch", s.best_epoch},
-          {"initial_train_error", s.initial_train_error},
-          {"final_train_error", s.final_train_error},
-          {"best_validation_error", s.best_validation_error},
-          {"history_columns", {"epoch", "train_error", "validation_error", "gradient_norm", "mu"}},
-          {"history", h}};
+  nlohmann::json j = train::SummaryToJson(s);
+  j.erase("time_s");
+  return j;
 }
 
 }  // namespace
@@ -387,11 +380,10 @@ nlohmann::json TrainingJson(const NarxTrainResult& result,
   nlohmann::json restarts = nlohmann::json::array();
   for (size_t i = 0; i < result.restarts.size(); ++i) {
     const auto& s = result.restarts[i];
-    restarts.push_back({{"termination", train::TerminationName(s.termination)},
-                        {"epochs", s.epochs},
-                        {"final_train_error", s.final_train_error},
-                        {"best_validation_error", s.best_validation_error},
-                        {"health", HealthJson(healths[i])}});
+    nlohmann::json r = train::SummaryToJson(
+        s, {"termination", "epochs", "final_train_error", "best_validation_error"});
+    r["health"] = HealthJson(healths[i]);
+    restarts.push_back(r);
   }
   nlohmann::json t = SummaryJson(result.summary);
   t["error_units"] = "mean squared error of outputs scaled to [-1, 1]";

@@ -8,6 +8,7 @@
 #include "roadprof/common/format.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/json_file.h"
+#include "roadprof/train/summary_json.h"
 
 namespace roadprof::study {
 namespace {
@@ -130,14 +131,14 @@ std::string Table3Csv(const StudyResult& r) {
 
 namespace {
 
+// The training summary's record (train/summary_json.h) in part: no
+// history and no times (table3.json is the same bytes on every run).
 nlohmann::json TrainingJson(const train::TrainSummary& t) {
-  return nlohmann::json{{"summary", BriefWithoutTime(t)},
-                        {"termination", train::TerminationName(t.termination)},
-                        {"epochs", t.epochs},
-                        {"best_epoch", t.best_epoch},
-                        {"final_train_error", t.final_train_error},
-                        {"best_validation_error", t.best_validation_error},
-                        {"message", t.message}};
+  nlohmann::json j =
+      train::SummaryToJson(t, {"termination", "epochs", "best_epoch", "final_train_error",
+                               "best_validation_error", "message"});
+  j["summary"] = BriefWithoutTime(t);
+  return j;
 }
 
 // One Table 3 row set of table3.json.

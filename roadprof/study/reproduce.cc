@@ -41,9 +41,11 @@
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/run_identity.h"
 #include "roadprof/signal/stats.h"
+#include "roadprof/study/figures.h"
 #include "roadprof/study/parallel.h"
 #include "roadprof/study/report.h"
 #include "roadprof/study/results_folder.h"
+#include "roadprof/train/summary_json.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
 
@@ -484,70 +486,6 @@ Trained TrainJob(const StudyDefinition& study, const Simulation& sim, const Job&
 constexpr const char* kJobFormat = "roadprof.reproduce_job";
 constexpr int kJobFormatVersion = 1;
 
-// Doubles as JSON numbers (nlohmann writes the shortest text that reads
-// back to the same bits), the non-finite ones, which JSON lacks, as text.
-nlohmann::json Number(double v) {
-  if (std::isfinite(v)) return v;
-  return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
-}
-
-double NumberFrom(const nlohmann::json& j) {
-  if (j.is_string()) {
-    const std::string s = j.get<std::string>();
-    if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
-    if (s == "inf" || s == "-inf")
-      return (s[0] == '-' ? -1 : 1) * std::numeric_limits<double>::infinity();
-  }
-  return j.get<double>();  // throws nlohmann::json::type_error otherwise
-}
-
-nlohmann::json SummaryToJson(const train::TrainSummary& s) {
-  nlohmann::json h = nlohmann::json::array();
-  for (const auto& r : s.history)
-    h.push_back({r.epoch, Number(r.train_error), Number(r.validation_error),
-                 Number(r.gradient_norm), Number(r.mu)});
-  return {{"algorithm", s.algorithm},
-          {"termination", train::TerminationName(s.termination)},
-          {"message", s.message},
-          {"epochs", s.epochs},
-          {"best_epoch", s.best_epoch},
-          {"initial_train_error", Number(s.initial_train_error)},
-          {"final_train_error", Number(s.final_train_error)},
-          {"best_validation_error", Number(s.best_validation_error)},
-          {"time_s", Number(s.time_s)},
-          {"history_columns", {"epoch", "train_error", "validation_error", "gradient_norm", "mu"}},
-          {"history", h}};
-}
-
-train::TrainSummary SummaryFromJson(const nlohmann::json& j) {
-  train::TrainSummary s;
-  s.algorithm = j.at("algorithm").get<std::string>();
-  const std::string termination = j.at("termination").get<std::string>();
-  bool known = false;
-  for (int k = 0; k <= static_cast<int>(train::Termination::kUserStop) && !known; ++k) {
-    s.termination = static_cast<train::Termination>(k);
-    known = termination == train::TerminationName(s.termination);
-  }
-  if (!known) throw InputError({"", 0, "termination"}, "unknown: " + QuoteForMessage(termination));
-  s.message = j.at("message").get<std::string>();
-  s.epochs = j.at("epochs").get<int>();
-  s.best_epoch = j.at("best_epoch").get<int>();
-  s.initial_train_error = NumberFrom(j.at("initial_train_error"));
-  s.final_train_error = NumberFrom(j.at("final_train_error"));
-  s.best_validation_error = NumberFrom(j.at("best_validation_error"));
-  s.time_s = NumberFrom(j.at("time_s"));
-  for (const auto& r : j.at("history")) {
-    train::EpochReport e;
-    e.epoch = r.at(0).get<int>();
-    e.train_error = NumberFrom(r.at(1));
-    e.validation_error = NumberFrom(r.at(2));
-    e.gradient_norm = NumberFrom(r.at(3));
-    e.mu = NumberFrom(r.at(4));
-    s.history.push_back(e);
-  }
-  return s;
-}
-
 nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Trained& t) {
   return {{"format", kJobFormat},
           {"format_version", kJobFormatVersion},
@@ -557,9 +495,9 @@ nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Tra
           {"study_identity", StudyIdentity(study)},
           {"roadprof_version", kVersion},
           {"healthy", t.result.healthy},
-          {"train_time_s", Number(t.time_s)},
-          {"training", SummaryToJson(t.result.summary)},
-          {"closed_loop_training", SummaryToJson(t.result.closed_loop_summary)}};
+          {"train_time_s", train::JsonNumber(t.time_s)},
+          {"training", train::SummaryToJson(t.result.summary)},
+          {"closed_loop_training", train::SummaryToJson(t.result.closed_loop_summary)}};
 }
 
 // A file-name-safe host name, so that jobs on several machines sharing the
@@ -614,9 +552,9 @@ Trained ReadJobFolder(const std::string& folder, int combination_id) {
   Trained t;
   try {
     t.result.healthy = j.at("healthy").get<bool>();
-    t.time_s = NumberFrom(j.at("train_time_s"));
-    t.result.summary = SummaryFromJson(j.at("training"));
-    t.result.closed_loop_summary = SummaryFromJson(j.at("closed_loop_training"));
+    t.time_s = train::NumberFromJson(j.at("train_time_s"), "train_time_s");
+    t.result.summary = train::SummaryFromJson(j.at("training"));
+    t.result.closed_loop_summary = train::SummaryFromJson(j.at("closed_loop_training"));
   } catch (const nlohmann::json::exception& e) {
     throw InputError({path, 0, ""}, std::string("not a whole job record: ") + e.what());
   } catch (const InputError& e) {
@@ -872,13 +810,6 @@ void RunNetworks(Context& x, const std::vector<Job>& jobs,
 }
 
 }  // namespace
-
-nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s) {
-  nn::NarxOptions o = net;
-  o.skip_s = skip_s;
-  o.Validate();
-  return o;
-}
 
 void ReproduceOptions::Validate() const {
   Require(!out_dir.empty(), "--out", "must name a folder");

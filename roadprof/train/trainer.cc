@@ -31,6 +31,12 @@ const char* TerminationName(Termination t) {
   return "unknown";
 }
 
+Termination ParseTermination(std::string_view name, std::string_view field) {
+  for (int k = 0; k < kTerminationCount; ++k)
+    if (name == TerminationName(static_cast<Termination>(k))) return static_cast<Termination>(k);
+  throw InputError({"", 0, std::string(field)}, "unknown termination " + QuoteForMessage(name));
+}
+
 void CommonOptions::Validate() const {
   Require(max_epochs >= 1, "max_epochs", "must be >= 1, got " + std::to_string(max_epochs));
   Require(max_fail >= 1, "max_fail", "must be >= 1, got " + std::to_string(max_fail));

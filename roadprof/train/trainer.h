@@ -80,6 +80,8 @@ enum class Termination {
 // Number of Termination values (they run 0 .. kTerminationCount - 1).
 inline constexpr int kTerminationCount = static_cast<int>(Termination::kUserStop) + 1;
 const char* TerminationName(Termination t);  // "unknown" for a value outside the enum
+// The Termination of a TerminationName; throws InputError naming `field` otherwise.
+Termination ParseTermination(std::string_view name, std::string_view field);
 
 // Options every trainer shares. Errors are mean squared residuals E(w)/m.
 struct CommonOptions {
