@@ -23,6 +23,7 @@
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/run_identity.h"
 #include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/run_speed.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace {
@@ -44,14 +45,6 @@ struct EstimateArgs {
   std::string noise_rms = "1";  // m/s^2, or "auto"
   kalman::RoadSmootherOptions kalman;
 };
-
-score::RunIdentity IdentityOf(const std::vector<std::string>& channels, const Mat& acc) {
-  score::RunIdentity id;
-  id.channels = channels;
-  id.rows = acc.rows();
-  id.hash = score::HashColumns(acc);
-  return id;
-}
 
 std::vector<std::string> AccNames() {
   std::vector<std::string> n;
@@ -97,17 +90,19 @@ void RunKalman(const EstimateArgs& a) {
   }
   const vehicle::VehicleParams p =
       a.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(a.vehicle);
-  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  const io::CsvTable table = io::ReadCsv(a.data);
+  const vehicle::Run run = vehicle::RunFromCsvTable(table);
   if (a.gd_n0_m3 > 0)
     o.gd_n0_m3 = a.gd_n0_m3;
   else if (!a.road_class.empty())
     o.gd_n0_m3 = road::IsoClassOf(a.road_class, "--class").geometric_mean;
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
-                                    : field::RunSpeed(run, a.data);
+                                    : vehicle::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
   const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
   score::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
-                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+                        e.road_m, {},      score::RunIdentityOf(AccNames(), run.acc)};
+  f.road = score::FindRoadIdentity(table.comments);
   f.comments = {"roadprof estimate --method kalman: vehicle " +
                     (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " +
                     a.data,
@@ -124,10 +119,12 @@ void RunKalman(const EstimateArgs& a) {
 // A field model (field/field_model.h): one network for every speed, in distance.
 void RunField(const EstimateArgs& a) {
   const field::FieldModel m = field::LoadField(a.model);
-  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  const io::CsvTable table = io::ReadCsv(a.data);
+  const vehicle::Run run = vehicle::RunFromCsvTable(table);
   const field::FieldEstimate e = field::EstimateField(m, run, a.data);
   score::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
-                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+                        e.road_m, {},      score::RunIdentityOf(AccNames(), run.acc)};
+  f.road = score::FindRoadIdentity(table.comments);
   f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
                 "closed loop: estimated from the accelerations and speed alone, in distance; "
                 "target band " +
@@ -174,7 +171,8 @@ void Run(const EstimateArgs& a) {
   const Mat y = a.open_loop ? nn::RunOpenLoop(model, d.inputs, d.outputs)
                             : nn::EstimateClosedLoop(model, d.inputs);
   score::EstimateFile f{d.t_s, d.x_m, model.output_channels,
-                        y,     {},    IdentityOf(model.input_channels, d.inputs)};
+                        y,     {},    score::RunIdentityOf(model.input_channels, d.inputs)};
+  f.road = score::FindRoadIdentity(d.comments);
   f.open_loop = a.open_loop;
   f.comments = {
       "roadprof estimate: model " + a.model + ", data " + a.data,

@@ -12,6 +12,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
+#include "roadprof/score/run_identity.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
 
@@ -123,7 +124,9 @@ void RunSimulate(const SimulateArgs& args) {
   bool speed_file = false;
   const vehicle::SimulationOptions options = OptionsOf(args, &speed_file);
   const vehicle::Run run = SimulateRun(args, params, road, options);
-  const std::vector<std::string> comments = RunComments(args, params, options, speed_file, run);
+  std::vector<std::string> comments = RunComments(args, params, options, speed_file, run);
+  // Which road the wheels saw, so that `evaluate` can check a road file given as truth.
+  comments.push_back(score::RoadIdentityComment(score::RoadIdentityOf(road)));
   vehicle::WriteRunCsv(args.out, run, comments);
   std::fprintf(stderr, "roadprof simulate: %lld samples (%.3f s) at %g Hz -> %s\n",
                static_cast<long long>(run.t_s.size()),

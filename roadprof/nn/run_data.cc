@@ -16,6 +16,7 @@ RunData ReadRunFile(const std::string& path, const std::vector<std::string>& inp
   RunData d;
   d.path = path;
   d.header_line = table.header_line;
+  d.comments = table.comments;
   d.t_s = run.t_s;
   d.sample_rate_hz = 1.0 / io::RequireUniformSpacing(table, kTimeColumn);  // as before
   d.x_m = run.x_m;

@@ -20,7 +20,8 @@ struct RunData {
   Mat inputs;         // [n x inputs]
   Mat outputs;        // [n x outputs], or n x 0 if not read
   double sample_rate_hz = 0.0;
-  int header_line = 0;  // for messages
+  int header_line = 0;                // for messages
+  std::vector<std::string> comments;  // the file's '#' lines (what made it, its road's identity)
   long rows() const { return t_s.size(); }
 };
 

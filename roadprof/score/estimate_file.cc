@@ -40,6 +40,7 @@ void WriteEstimateFile(const std::string& path, const EstimateFile& f) {
   std::vector<std::string> comments = f.comments;
   if (f.open_loop) comments.emplace_back(kOpenLoopField);
   if (f.run) comments.push_back(RunIdentityComment(*f.run));
+  if (f.road) comments.push_back(RoadIdentityComment(*f.road));
   io::WriteCsv(path, names, cols, comments);
 }
 
@@ -57,9 +58,12 @@ EstimateFile ReadEstimateFile(const std::string& path, bool require_x_m) {
     f.road_m.col(static_cast<long>(w)) = t.Column(kRoadChannels[w]);
   }
   f.run = FindRunIdentity(t.comments, &f.run_identity_malformed);
+  f.road = FindRoadIdentity(t.comments, &f.road_identity_malformed);
   for (const std::string& c : t.comments) {
     if (IsOpenLoopLine(c)) f.open_loop = true;
-    if (StartsWith(c, "feedback: ") || (f.run && c == RunIdentityComment(*f.run))) continue;
+    if (StartsWith(c, "feedback: ") || (f.run && c == RunIdentityComment(*f.run)) ||
+        (f.road && c == RoadIdentityComment(*f.road)))
+      continue;
     f.comments.push_back(c);
   }
   return f;

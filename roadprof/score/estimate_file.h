@@ -12,7 +12,9 @@
 //    closed loop (own estimates fed back, or no feedback). Files written
 //    before this field are read as closed loop unless they carry the old
 //    "OPEN LOOP DIAGNOSTIC" comment of `roadprof estimate --open-loop`;
-//  - "run identity: ..." (run_identity.h).
+//  - "run identity: ..." (run_identity.h);
+//  - "road identity: ..." (run_identity.h): the road the run was driven
+//    over, copied from the run file when it has one.
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,20 +25,22 @@
 namespace roadprof::score {
 
 struct EstimateFile {
-  Vec t_s;                            // [n] (read: empty if the file has no t_s)
-  Vec x_m;                            // [n] or empty
-  std::vector<std::string> channels;  // output column names (road_fl..road_rr)
-  Mat road_m;                         // [n x channels]
-  std::vector<std::string> comments;  // what made it (without '#'), fields excluded
-  std::optional<RunIdentity> run;     // of the accelerations it came from
-  bool open_loop = false;             // the "feedback: truth" field (see above)
+  Vec t_s;                             // [n] (read: empty if the file has no t_s)
+  Vec x_m;                             // [n] or empty
+  std::vector<std::string> channels;   // output column names (road_fl..road_rr)
+  Mat road_m;                          // [n x channels]
+  std::vector<std::string> comments;   // what made it (without '#'), fields excluded
+  std::optional<RunIdentity> run;      // of the accelerations it came from
+  bool open_loop = false;              // the "feedback: truth" field (see above)
+  std::optional<RoadIdentity> road{};  // of the road under the run, if the run file said
 
   // Filled by the reader, for messages that name a file line (default
   // initialised, so that writers may leave them out).
   std::string source{};
   std::vector<int> line_of_row{};  // 1-based file line of each row
   int header_line = 0;
-  bool run_identity_malformed = false;  // a run identity line that did not parse
+  bool run_identity_malformed = false;   // a run identity line that did not parse
+  bool road_identity_malformed = false;  // a road identity line that did not parse
   int LineOf(int row) const;
 };
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "roadprof/common/channels.h"
 #include "roadprof/common/rng.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/iso8608.h"
@@ -31,18 +32,20 @@ Files Make(const TempDir& dir, double noise_m) {
   so.n_max_cpm = 1.0;
   const road::RoadProfile r = road::SynthesizeRoad(so);
   const int lag = 15, n = static_cast<int>(r.size()) - lag;
-  Mat run(n, 6), est(n, 6);
+  Mat run = Mat::Zero(n, 13), est(n, 6);
   Rng rng(3);
   for (int i = 0; i < n; ++i) {
     const int f = i + lag;
-    run.row(i) << i / 200.0, f * 0.15, r.left_m[f], r.right_m[f], r.left_m[i], r.right_m[i];
-    est.row(i) = run.row(i);
+    est.row(i) << i / 200.0, f * 0.15, r.left_m[f], r.right_m[f], r.left_m[i], r.right_m[i];
+    run.row(i).head(6) = est.row(i);
     for (int c = 2; c < 6; ++c) est(i, c) += noise_m * rng.Normal();
   }
   Files files{dir.File("road.csv"), dir.File("run.csv"), dir.File("est.csv")};
   road::WriteRoadCsv(files.road, r);
   const std::vector<std::string> names = {"t_s", "x_m", "road_fl", "road_fr", "road_rl", "road_rr"};
-  io::WriteCsv(files.run, names, run);
+  std::vector<std::string> run_names = names;  // the accelerations are zero
+  for (const auto& c : kAccChannels) run_names.emplace_back(c);
+  io::WriteCsv(files.run, run_names, run);
   io::WriteCsv(files.estimate, names, est);
   return files;
 }
@@ -158,6 +161,47 @@ TEST(EvaluateCliTest, RefusesAnotherRunsTruthByItsIdentity) {
       {"evaluate", "--truth", dir.File("run2.csv"), "--estimate", dir.Write("old.csv", text)});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("records no run identity"), std::string::npos) << r.err;
+}
+
+// A run file records the road it was driven over (its heights' identity),
+// the estimate carries it on, and evaluate refuses a road file as truth
+// that is another road: the Kalman estimate of a run on road 1 scored
+// against road 2 (same class, length and band) gave r 0.04 with exit 0.
+TEST(EvaluateCliTest, RefusesAnotherRoadAsTruthByTheRunsRoadIdentity) {
+  TempDir dir;
+  for (const char* seed : {"1", "2"}) {
+    ASSERT_EQ(RunCli({"road", "--class", "E", "--length", "150", "--band", "0.1,1", "--seed", seed,
+                      "--out", dir.File(std::string("road") + seed + ".csv")})
+                  .exit_code,
+              0);
+  }
+  ASSERT_EQ(
+      RunCli({"simulate", "--road", dir.File("road1.csv"), "--out", dir.File("run.csv")}).exit_code,
+      0);
+  EXPECT_NE(Slurp(dir.File("run.csv")).find("# road identity: fnv1a64 "), std::string::npos);
+  const auto e = RunCli({"estimate", "--method", "kalman", "--data", dir.File("run.csv"), "--out",
+                         dir.File("est.csv")});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_NE(Slurp(dir.File("est.csv")).find("# road identity: fnv1a64 "), std::string::npos);
+  auto r =
+      RunCli({"evaluate", "--truth", dir.File("road1.csv"), "--estimate", dir.File("est.csv")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  r = RunCli({"evaluate", "--truth", dir.File("road2.csv"), "--estimate", dir.File("est.csv"),
+              "--json", dir.File("o.json")});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("field 'road identity'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("another road than " + dir.File("road2.csv")), std::string::npos) << r.err;
+  EXPECT_FALSE(roadprof::testing::Exists(dir.File("o.json")));
+  // Without the road identity line (an estimate from an older run file):
+  // scored, with a warning that says so.
+  std::string text = Slurp(dir.File("est.csv"));
+  const size_t at = text.find("# road identity");
+  text.erase(at, text.find('\n', at) + 1 - at);
+  r = RunCli(
+      {"evaluate", "--truth", dir.File("road2.csv"), "--estimate", dir.Write("old.csv", text)});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("records no road identity"), std::string::npos) << r.err;
 }
 
 }  // namespace

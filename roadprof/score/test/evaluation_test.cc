@@ -8,6 +8,7 @@
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
 #include "roadprof/score/estimate_file.h"
+#include "roadprof/score/run_identity.h"
 #include "roadprof/testing/cli.h"
 
 namespace roadprof::score {
@@ -29,6 +30,7 @@ EstimateFile MakeEstimate(int n) {
   id.rows = n;
   id.hash = 12345;
   f.run = id;
+  f.road = RoadIdentity{9, 678};
   return f;
 }
 
@@ -46,6 +48,9 @@ TEST(EstimateFileTest, RoundTripsEveryField) {
     EXPECT_EQ(g.comments, f.comments);  // the fields are not comments
     ASSERT_TRUE(g.run.has_value());
     EXPECT_EQ(g.run->hash, 12345u);
+    ASSERT_TRUE(g.road.has_value());
+    EXPECT_EQ(g.road->hash, 678u);
+    EXPECT_EQ(g.road->rows, 9);
     EXPECT_EQ(g.open_loop, open_loop);
     EXPECT_EQ(g.LineOf(0), g.header_line + 1);
   }
@@ -94,7 +99,8 @@ TEST(EvaluationTest, TruthFromARoadFileIsInterpolatedUnderEachWheel) {
   road.left_m = Vec::LinSpaced(n, 0, (n - 1) * 0.05);  // height = x
   road.right_m = -road.left_m;
   road::WriteRoadCsv(dir.File("road.csv"), road);
-  const EstimateFile est = MakeEstimate(50);
+  EstimateFile est = MakeEstimate(50);
+  est.road = RoadIdentityOf(road);
   const Truth t = TruthAt(dir.File("road.csv"), est, /*wheelbase_m=*/2.0);
   ASSERT_EQ(t.road_m.rows(), 50);
   EXPECT_TRUE(t.warnings.empty());
@@ -104,22 +110,39 @@ TEST(EvaluationTest, TruthFromARoadFileIsInterpolatedUnderEachWheel) {
     EXPECT_NEAR(t.road_m(i, 2), est.x_m[i] - 2.0, 1e-9);
     EXPECT_NEAR(t.road_m(i, 3), 2.0 - est.x_m[i], 1e-9);
   }
-  // A position off the road is the estimate's fault, at its line.
-  EXPECT_THROW(TruthAt(dir.File("road.csv"), est, /*wheelbase_m=*/10.0), InputError);
+  // A position off the road is the estimate's fault, at its line (the
+  // first row: x = 5 m puts the rear wheels at -5 m).
+  try {
+    TruthAt(dir.File("road.csv"), est, /*wheelbase_m=*/10.0);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().line, est.LineOf(0));
+    EXPECT_EQ(e.where().field, "x_m");
+  }
+  // Another road's heights: refused; no road identity: a warning.
+  est.road->hash ^= 1;
+  EXPECT_THROW(TruthAt(dir.File("road.csv"), est, 2.0), InputError);
+  est.road.reset();
+  const Truth w = TruthAt(dir.File("road.csv"), est, 2.0);
+  ASSERT_EQ(w.warnings.size(), 1u);
+  EXPECT_NE(w.warnings[0].find("records no road identity"), std::string::npos) << w.warnings[0];
 }
 
 TEST(EvaluationTest, TruthFromARunFileMustBeTheEstimatesRun) {
   TempDir dir;
   const int n = 30;
-  Mat run(n, 7);
-  for (int i = 0; i < n; ++i) run.row(i) << i * 0.01, 5 + i * 0.1, 0.1 * i, 1, 2, 3, 4;
+  Mat run = Mat::Zero(n, 13);
+  for (int i = 0; i < n; ++i) run.row(i).head(7) << i * 0.01, 5 + i * 0.1, 0.1 * i, 1, 2, 3, 4;
   const std::string path = dir.File("run.csv");
-  io::WriteCsv(path, {"t_s", "x_m", "acc_fl", "road_fl", "road_fr", "road_rl", "road_rr"}, run);
+  io::WriteCsv(path,
+               {"t_s", "x_m", "acc_fl", "road_fl", "road_fr", "road_rl", "road_rr", "acc_fr",
+                "acc_rl", "acc_rr", "acc_bounce", "acc_pitch", "acc_roll"},
+               run);
   EstimateFile est = MakeEstimate(n);
   est.run->hash = HashColumns(run.col(2));
   const Truth t = TruthAt(path, est, 2.0);
   EXPECT_TRUE(t.warnings.empty());
-  EXPECT_EQ(t.road_m, run.rightCols(4));
+  EXPECT_EQ(t.road_m, run.middleCols(3, 4));
   // Another run's accelerations: refused.
   est.run->hash ^= 1;
   EXPECT_THROW(TruthAt(path, est, 2.0), InputError);
