@@ -42,13 +42,18 @@ static void BM_SynthesizeRoadAwkwardLength(benchmark::State& state) {
 }
 BENCHMARK(BM_SynthesizeRoadAwkwardLength)->Unit(benchmark::kMillisecond);
 
-// IRI of a 10 km track at 0.05 m (100 m segments).
-static void BM_Iri(benchmark::State& state) {
+// The track the IRI benchmarks measure: 10 km of class C at 0.05 m.
+static rr::RoadProfile TenKilometresOfClassC() {
   rr::SynthesisOptions o;
   o.road_class = 'C';
   o.length_m = 10000;
   o.tracks = 1;
-  const rr::RoadProfile r = rr::SynthesizeRoad(o);
+  return rr::SynthesizeRoad(o);
+}
+
+// IRI of a 10 km track at 0.05 m (100 m segments).
+static void BM_Iri(benchmark::State& state) {
+  const rr::RoadProfile r = TenKilometresOfClassC();
   for (auto _ : state) {
     const auto segs = rr::ComputeIri(r.left_m, 0.0, r.spacing_m, rr::IriOptions{});
     benchmark::DoNotOptimize(segs.data());
@@ -60,11 +65,7 @@ BENCHMARK(BM_Iri)->Unit(benchmark::kMillisecond);
 // The exact piecewise-linear IRI of the same 10 km track, at its even
 // positions (0) and with every position moved by up to +-40 % of a step (1).
 static void BM_IriUneven(benchmark::State& state) {
-  rr::SynthesisOptions o;
-  o.road_class = 'C';
-  o.length_m = 10000;
-  o.tracks = 1;
-  const rr::RoadProfile r = rr::SynthesizeRoad(o);
+  const rr::RoadProfile r = TenKilometresOfClassC();
   roadprof::Vec x = r.x_m();
   if (state.range(0) == 1)
     for (Eigen::Index i = 1; i + 1 < x.size(); ++i)

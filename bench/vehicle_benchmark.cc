@@ -31,11 +31,11 @@ roadprof::road::RoadProfile RandomRoad(double length_m, std::uint64_t seed) {
   return r;
 }
 
-void BM_SimulateJeep(benchmark::State& state) {
-  const auto road = RandomRoad(1000 + 2.28, 1);
-  const auto params = roadprof::vehicle::DefaultJeep();
-  roadprof::vehicle::SimulationOptions o;
-  o.max_step_s = 1e-3 * static_cast<double>(state.range(0)) / 4.0;  // arg: step in 1/4 ms
+// Simulates the run once per iteration; counts simulated seconds per wall
+// second ("realtime_x") and the force-law changes located ("events").
+void SimulateLoop(benchmark::State& state, const roadprof::vehicle::VehicleParams& params,
+                  const roadprof::road::RoadProfile& road,
+                  const roadprof::vehicle::SimulationOptions& o) {
   double simulated = 0;
   long events = 0;
   for (auto _ : state) {
@@ -45,13 +45,35 @@ void BM_SimulateJeep(benchmark::State& state) {
     events = run.located_events;
   }
   state.counters["realtime_x"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
-  state.counters["step_ms"] = o.max_step_s * 1e3;
   state.counters["events"] = static_cast<double>(events);
+}
+
+// One right-hand-side evaluation of the model per iteration.
+void DerivativeLoop(benchmark::State& state, const roadprof::vehicle::VehicleParams& params) {
+  const roadprof::vehicle::RideModel model(params);
+  roadprof::vehicle::State s{}, ds{};
+  roadprof::vehicle::RoadInput r{};
+  s[0] = 0.01;
+  s[7] = 0.1;
+  for (auto _ : state) {
+    model.Derivative(s, r, ds);
+    benchmark::DoNotOptimize(ds);
+    s[0] += 1e-12;
+  }
+}
+
+void BM_SimulateJeep(benchmark::State& state) {
+  const auto road = RandomRoad(1000 + 2.28, 1);
+  const auto params = roadprof::vehicle::DefaultJeep();
+  roadprof::vehicle::SimulationOptions o;
+  o.max_step_s = 1e-3 * static_cast<double>(state.range(0)) / 4.0;  // arg: step in 1/4 ms
+  SimulateLoop(state, params, road, o);
+  state.counters["step_ms"] = o.max_step_s * 1e3;
 }
 // 2.5 ms (the default), 1 ms, 0.5 ms (the internal step used is 1/(200 k)).
 BENCHMARK(BM_SimulateJeep)->Arg(10)->Arg(4)->Arg(2)->Unit(benchmark::kMillisecond);
 
-// The same road and step under a speed profile (issue 11.1: within a few
+// The same road and step under a speed profile (the goal: within a few
 // times the constant-speed cost): 202 rows 5 m apart, the speed swinging between 20
 // and 40 m/s every 100 m (mean 30 m/s, so about the same simulated time as
 // BM_SimulateJeep/10). Compare realtime_x.
@@ -67,13 +89,7 @@ void BM_SimulateJeepSpeedProfile(benchmark::State& state) {
     prof.speed_m_per_s[i] = 30 + 10 * std::sin(2 * 3.141592653589793 * prof.x_m[i] / 100);
   }
   o.speed_profile = prof;
-  double simulated = 0;
-  for (auto _ : state) {
-    const auto run = roadprof::vehicle::Simulate(params, road, o);
-    benchmark::DoNotOptimize(run.acc.data());
-    simulated += run.t_s[run.t_s.size() - 1];
-  }
-  state.counters["realtime_x"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  SimulateLoop(state, params, road, o);
 }
 BENCHMARK(BM_SimulateJeepSpeedProfile)->Unit(benchmark::kMillisecond);
 
@@ -90,52 +106,20 @@ void BM_SimulateJeepPaperRoadF(benchmark::State& state) {
   so.tracks = 2;
   so.seed = 104;
   const auto road = roadprof::road::SynthesizeRoad(so);
-  const auto params = roadprof::vehicle::DefaultJeep();
-  const roadprof::vehicle::SimulationOptions o;
-  double simulated = 0;
-  long events = 0;
-  for (auto _ : state) {
-    const auto run = roadprof::vehicle::Simulate(params, road, o);
-    benchmark::DoNotOptimize(run.acc.data());
-    simulated += run.t_s[run.t_s.size() - 1];
-    events = run.located_events;
-  }
-  state.counters["realtime_x"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
-  state.counters["events"] = static_cast<double>(events);
+  SimulateLoop(state, roadprof::vehicle::DefaultJeep(), road, {});
 }
 BENCHMARK(BM_SimulateJeepPaperRoadF)->Unit(benchmark::kMillisecond);
 
-// One right-hand-side evaluation of the nonlinear model.
+// One right-hand-side evaluation of the nonlinear model, and of the linear
+// variant (straight-line curves) for comparison.
 void BM_Derivative(benchmark::State& state) {
-  const roadprof::vehicle::RideModel model(roadprof::vehicle::DefaultJeep());
-  roadprof::vehicle::State s{}, ds{};
-  roadprof::vehicle::RoadInput r{};
-  s[0] = 0.01;
-  s[7] = 0.1;
-  for (auto _ : state) {
-    model.Derivative(s, r, ds);
-    benchmark::DoNotOptimize(ds);
-    s[0] += 1e-12;
-  }
+  DerivativeLoop(state, roadprof::vehicle::DefaultJeep());
 }
 BENCHMARK(BM_Derivative);
 
-}  // namespace
-
-namespace {
-// The same for the linear variant (straight-line curves), for comparison.
 void BM_DerivativeLinear(benchmark::State& state) {
-  const roadprof::vehicle::RideModel model(
-      roadprof::vehicle::Linearised(roadprof::vehicle::DefaultJeep()));
-  roadprof::vehicle::State s{}, ds{};
-  roadprof::vehicle::RoadInput r{};
-  s[0] = 0.01;
-  s[7] = 0.1;
-  for (auto _ : state) {
-    model.Derivative(s, r, ds);
-    benchmark::DoNotOptimize(ds);
-    s[0] += 1e-12;
-  }
+  DerivativeLoop(state, roadprof::vehicle::Linearised(roadprof::vehicle::DefaultJeep()));
 }
 BENCHMARK(BM_DerivativeLinear);
+
 }  // namespace

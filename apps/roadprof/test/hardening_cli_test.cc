@@ -1,6 +1,6 @@
-// Issue 9 through the real binary: each class of bad input or hostile
-// environment that once broke a command, now refused cleanly (exit 2, a
-// message naming the place, no output) or handled.
+// Hostile input through the real binary, across commands: each class of bad
+// input or hostile environment that once broke a command, now refused
+// cleanly (exit 2, a message naming the place, no output) or handled.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -15,7 +15,7 @@
 #include "roadprof/io/csv.h"
 #include "roadprof/testing/cli.h"
 
-namespace roadprof::road {
+namespace roadprof::cli {
 namespace {
 
 using roadprof::testing::Exists;
@@ -433,4 +433,4 @@ TEST(HardeningCliTest, RoadAmplitudesRandomByDefaultAndRecorded) {
 }
 
 }  // namespace
-}  // namespace roadprof::road
+}  // namespace roadprof::cli

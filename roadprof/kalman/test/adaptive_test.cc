@@ -32,7 +32,8 @@ road::RoadProfile Road(char cls, double length_m, std::uint64_t seed, bool fixed
 // The linear vehicle on a class C road at 20 m/s with 0.5 m/s^2 (rad/s^2)
 // of white sensor noise; the estimate starts 2 x too high and 10 x too low.
 // Measured over seeds 1-6: 0.472-0.501 on every channel from either start,
-// in 3 updates (threshold: within 30 % of 0.5, at most 10 updates).
+// in 3 updates (threshold: 0.5 +- 0.05, about twice the largest deviation
+// measured, 0.028; at most 10 updates).
 TEST(AdaptiveNoiseTest, EstimatesTheSensorNoiseOfTheLinearVehicle) {
   const vehicle::VehicleParams lin = vehicle::Linearised(Jeep());
   for (std::uint64_t seed : {1, 2}) {
@@ -52,7 +53,7 @@ TEST(AdaptiveNoiseTest, EstimatesTheSensorNoiseOfTheLinearVehicle) {
                   e.summary.BriefReport().c_str());
       EXPECT_LE(e.summary.noise_iterations, 10);
       for (int c = 0; c < 7; ++c)
-        EXPECT_NEAR(e.summary.noise_rms(c), 0.5, 0.15) << "seed " << seed << " channel " << c;
+        EXPECT_NEAR(e.summary.noise_rms(c), 0.5, 0.05) << "seed " << seed << " channel " << c;
     }
   }
 }

@@ -210,6 +210,28 @@ void QuarterCar(std::uint64_t seed, double duration_s, double fs, Mat* u, Mat* y
   }
 }
 
+// Two quarter-car runs on different roads (seeds from the test's seed
+// offset): 40 s to train on, 20 s to estimate; the trainer options the
+// quarter-car tests share.
+struct QuarterCarRoads {
+  double fs = 100.0;
+  std::uint64_t k = testutil::SeedOffset();
+  NarxSequence train{"train", {}, {}};
+  Mat u, y;  // the other road's accelerations and heights
+  QuarterCarRoads() {
+    QuarterCar(1 + 2 * k, 40.0, fs, &train.u, &train.y);
+    QuarterCar(2 + 2 * k, 20.0, fs, &u, &y);
+  }
+  NarxOptions Options() const {
+    NarxOptions o;
+    o.seed = 1 + k;
+    o.hidden = {6};
+    o.epochs = 200;
+    o.skip_s = 1.0;
+    return o;
+  }
+};
+
 double Correlation(const Vec& x, const Vec& y, long skip) {
   const Vec a = x.tail(x.size() - skip).array() - x.tail(x.size() - skip).mean();
   const Vec b = y.tail(y.size() - skip).array() - y.tail(y.size() - skip).mean();
@@ -226,17 +248,11 @@ double Correlation(const Vec& x, const Vec& y, long skip) {
 // car. (With one feedback delay, closed-loop r ranged -0.40..0.74 over ten
 // seeds: no property to test.)
 TEST(TrainNarxTest, InvertsAQuarterCarInClosedLoopOnAnotherRoad) {
-  const double fs = 100.0;
-  const std::uint64_t k = testutil::SeedOffset();
-  NarxSequence train_seq{"train", {}, {}};
-  QuarterCar(1 + 2 * k, 40.0, fs, &train_seq.u, &train_seq.y);
-  Mat u, y;
-  QuarterCar(2 + 2 * k, 20.0, fs, &u, &y);
-  NarxOptions o;
-  o.seed = 1 + k;
-  o.hidden = {6};
-  o.epochs = 200;
-  o.skip_s = 1.0;
+  const QuarterCarRoads q;
+  const double fs = q.fs;
+  const NarxSequence& train_seq = q.train;
+  const Mat &u = q.u, &y = q.y;
+  NarxOptions o = q.Options();
   o.input_delays = ParseDelays("-30:3:30", "input_delays");  // +-0.3 s: the 1 Hz content
   o.feedback_delays = {};
   const NarxTrainResult r = TrainNarx({train_seq}, fs, {"acc_body", "acc_wheel"}, {"road"}, o);
@@ -248,17 +264,11 @@ TEST(TrainNarxTest, InvertsAQuarterCarInClosedLoopOnAnotherRoad) {
 }
 
 TEST(TrainNarxTest, ClosedLoopFineTuningStopsThePaperConfigurationFromDrifting) {
-  const double fs = 100.0;
-  const std::uint64_t k = testutil::SeedOffset();
-  NarxSequence train_seq{"train", {}, {}};
-  QuarterCar(1 + 2 * k, 40.0, fs, &train_seq.u, &train_seq.y);
-  Mat u, y;
-  QuarterCar(2 + 2 * k, 20.0, fs, &u, &y);
-  NarxOptions o;
-  o.seed = 1 + k;
-  o.hidden = {6};
-  o.epochs = 200;
-  o.skip_s = 1.0;
+  const QuarterCarRoads q;
+  const double fs = q.fs;
+  const NarxSequence& train_seq = q.train;
+  const Mat &u = q.u, &y = q.y;
+  NarxOptions o = q.Options();
   o.input_delays = {0, 1, 2};  // the paper's configuration
   o.feedback_delays = {1, 2};
   o.restarts = 3;  // fine-tuning each, the best on closed-loop validation kept

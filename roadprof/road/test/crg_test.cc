@@ -182,7 +182,12 @@ TEST(MeasuredRoadTest, ShiftedRightTrackAndDetrend) {
   EXPECT_EQ(r.spacing_m, 0.25);
   EXPECT_EQ(r.size(), 2177 - 137 * 4);
   EXPECT_EQ(r.right_m[0], r.left_m[137 * 4]);
-  EXPECT_EQ(r.right_m[r.size() - 1], 583.1425 - 583.1425 + r.right_m[r.size() - 1]);
+  // The right track ends where the file does, the left one 137 m earlier:
+  // the heights of profile_1.txt's last line (1022.0000 583.0498) and of
+  // its first line (478.0000 583.1370).
+  EXPECT_EQ(r.right_m[r.size() - 1], 583.0498);
+  EXPECT_EQ(r.left_m[0], 583.1370);
+  EXPECT_EQ(r.x0_m, 478.0);
   o.right_shift_m = 0;
   o.detrend = signal::Detrend::kLinear;
   const RoadProfile d = ReadMeasuredRoad(kProfile1, o);

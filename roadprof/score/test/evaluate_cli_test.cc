@@ -97,8 +97,8 @@ TEST(EvaluateCliTest, RefusesBadInputNamingFileAndField) {
   EXPECT_NE(r.err.find("--skip-m"), std::string::npos) << r.err;
 }
 
-// Options are checked before the files (issue 9.9), and refused as psd and
-// classify refuse them (issue 9.7).
+// Options are checked before the files (a bad option is not the files'
+// fault), and refused as psd and classify refuse them.
 TEST(EvaluateCliTest, RefusesBadOptionsNamingTheOption) {
   TempDir dir;
   const Files f = Make(dir, 0.005);

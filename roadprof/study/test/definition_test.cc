@@ -23,12 +23,150 @@ TEST(StudyDefinitionTest, PaperStudyIsTables1And2) {
   EXPECT_DOUBLE_EQ(s.speed_m_per_s, 30.0);
 }
 
-TEST(StudyDefinitionTest, TomlRoundTrip) {
+// A study file written by hand, every key set away from its default: the
+// reader must see each value (a key the reader forgot would keep its
+// default and fail here), and the writer must write each back (a key the
+// writer forgot would read back as the default).
+constexpr const char* kHandWritten = R"(name = "hand"
+vehicle_file = "v.toml"
+speed_m_per_s = 25
+rate_hz = 400
+noise_rms_m_per_s2 = 0.25
+noise_seed = 9
+skip_m = 40.5
+
+[[roads]]
+name = "a"
+class = "D"
+length_m = 800
+spacing_m = 0.1
+band_min_cycle_per_m = 0.2
+band_max_cycle_per_m = 2
+seed = 11
+amplitudes = "random"
+role = "training"
+
+[[roads]]
+name = "b"
+class = "B"
+gd_n0_m3 = 3e-4
+length_m = 700
+spacing_m = 0.04
+band_min_cycle_per_m = 0.15
+band_max_cycle_per_m = 1.5
+seed = 12
+amplitudes = "fixed"
+role = "test"
+
+[network]
+hidden = [5, 4]
+input_delays = "0:3"
+feedback_delays = "none"
+algorithm = "scg"
+epochs = 77
+max_fail = 4
+restarts = 2
+seed = 5
+closed_loop_epochs = 3
+closed_loop_window_s = 4
+
+[paper_network]
+enabled = false
+hidden = [3]
+input_delays = "0:1"
+feedback_delays = "1"
+algorithm = "bfgs"
+epochs = 12
+max_fail = 3
+restarts = 1
+seed = 8
+closed_loop_epochs = 0
+closed_loop_window_s = 6
+
+[kalman]
+enabled = false
+noise_rms_m_per_s2 = 0.5
+
+[[combinations]]
+id = 1
+train = ["a"]
+test = "b"
+paper_time_correlation = 0.5
+paper_psd_correlation = 0.6
+
+[compare]
+algorithms = ["scg"]
+combination = 1
+paper_network = false
+
+[sensitivity]
+vehicle_file = "other.toml"
+combination = 1
+)";
+
+void ExpectHandWritten(const StudyDefinition& s) {
+  EXPECT_EQ(s.name, "hand");
+  EXPECT_EQ(s.vehicle_file, "v.toml");
+  EXPECT_EQ(s.speed_m_per_s, 25);
+  EXPECT_EQ(s.rate_hz, 400);
+  EXPECT_EQ(s.noise_rms_m_per_s2, 0.25);
+  EXPECT_EQ(s.noise_seed, 9u);
+  EXPECT_EQ(s.skip_m, 40.5);
+  ASSERT_EQ(s.roads.size(), 2u);
+  const RoadSpec& a = s.roads[0];
+  EXPECT_EQ(a.name, "a");
+  EXPECT_EQ(a.synthesis.road_class, 'D');
+  EXPECT_EQ(a.synthesis.length_m, 800);
+  EXPECT_EQ(a.synthesis.spacing_m, 0.1);
+  EXPECT_EQ(a.synthesis.n_min_cpm, 0.2);
+  EXPECT_EQ(a.synthesis.n_max_cpm, 2);
+  EXPECT_EQ(a.synthesis.seed, 11u);
+  EXPECT_EQ(a.synthesis.amplitudes, road::Amplitudes::kRandom);
+  EXPECT_EQ(a.role, "training");
+  const RoadSpec& b = s.roads[1];
+  EXPECT_EQ(b.synthesis.road_class, 'B');
+  EXPECT_EQ(b.synthesis.gd_n0_m3, 3e-4);
+  EXPECT_EQ(b.synthesis.length_m, 700);
+  EXPECT_EQ(b.synthesis.spacing_m, 0.04);
+  EXPECT_EQ(b.synthesis.n_min_cpm, 0.15);
+  EXPECT_EQ(b.synthesis.n_max_cpm, 1.5);
+  EXPECT_EQ(b.synthesis.seed, 12u);
+  EXPECT_EQ(b.synthesis.amplitudes, road::Amplitudes::kFixed);
+  EXPECT_EQ(b.role, "test");
+  for (const NetworkSpec* n : {&s.network, &s.paper_network}) {
+    const bool main = n == &s.network;
+    EXPECT_EQ(n->hidden, main ? std::vector<int>({5, 4}) : std::vector<int>({3}));
+    EXPECT_EQ(n->input_delays, main ? std::vector<int>({0, 1, 2, 3}) : std::vector<int>({0, 1}));
+    EXPECT_EQ(n->feedback_delays, main ? std::vector<int>{} : std::vector<int>({1}));
+    EXPECT_EQ(n->algorithm, main ? train::Trainer::kScg : train::Trainer::kBfgs);
+    EXPECT_EQ(n->epochs, main ? 77 : 12);
+    EXPECT_EQ(n->max_fail, main ? 4 : 3);
+    EXPECT_EQ(n->restarts, main ? 2 : 1);
+    EXPECT_EQ(n->seed, main ? 5u : 8u);
+    EXPECT_EQ(n->closed_loop_epochs, main ? 3 : 0);
+    EXPECT_EQ(n->closed_loop_window_s, main ? 4 : 6);
+  }
+  EXPECT_FALSE(s.paper_network_rows);
+  EXPECT_FALSE(s.kalman_rows);
+  EXPECT_EQ(s.kalman_noise_rms_m_per_s2, 0.5);
+  ASSERT_EQ(s.combinations.size(), 1u);
+  EXPECT_EQ(s.combinations[0].id, 1);
+  EXPECT_EQ(s.combinations[0].train_roads, std::vector<std::string>({"a"}));
+  EXPECT_EQ(s.combinations[0].test_road, "b");
+  EXPECT_EQ(s.combinations[0].paper_time_correlation, 0.5);
+  EXPECT_EQ(s.combinations[0].paper_psd_correlation, 0.6);
+  EXPECT_EQ(s.compare_algorithms, std::vector<train::Trainer>({train::Trainer::kScg}));
+  EXPECT_EQ(s.compare_combination, 1);
+  EXPECT_FALSE(s.compare_paper_network);
+  EXPECT_EQ(s.sensitivity_vehicle_file, "other.toml");
+  EXPECT_EQ(s.sensitivity_combination, 1);
+}
+
+TEST(StudyDefinitionTest, TomlReadsAHandWrittenFileAndWritesEveryFieldBack) {
   roadprof::testing::TempDir dir;
-  const StudyDefinition s = PaperStudy();
-  const std::string path = dir.Write("s.toml", StudyToToml(s));
-  const StudyDefinition back = ReadStudyToml(path);
-  EXPECT_EQ(StudyToToml(back), StudyToToml(s));
+  const StudyDefinition s = ReadStudyToml(dir.Write("hand.toml", kHandWritten));
+  ExpectHandWritten(s);
+  ExpectHandWritten(ReadStudyToml(dir.Write("back.toml", StudyToToml(s))));
 }
 
 TEST(StudyDefinitionTest, RefusesTestRoadAmongTrainingRoads) {

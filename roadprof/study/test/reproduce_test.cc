@@ -100,13 +100,16 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
     // seeds changed): default network r 0.42-0.92 per wheel (combination
     // 1: 0.78-0.92, combination 2: 0.42-0.73), PSD log r 0.89-0.98. The
     // paper's network with 25 + 5 closed-loop epochs ranges from collapse
-    // to 0.85 (r 0.005-0.85, PSD log r -0.27-0.97): only bounded here; the
-    // full study scores it.
+    // to 0.85 (r 0.005-0.85, PSD log r -0.27-0.97): it never anticorrelates
+    // (thresholds: r > -0.15, PSD log r > -0.5, margins of about 0.15 and
+    // 0.25 below the least measured); the full study scores it.
     // The Kalman smoother trains nothing (no seed): r 0.88-0.89 per wheel on
     // combination 1 (E), 0.57-0.58 on combination 2 (F, tyres often in the
     // air), PSD log r 0.96-0.97; it shares the default network's bounds.
     if (paper) {
-      EXPECT_LE(std::abs(r[i]), 1.0) << "row " << i;
+      EXPECT_GT(r[i], -0.15) << "row " << i;
+      EXPECT_LE(r[i], 1.0) << "row " << i;
+      EXPECT_GT(p[i], -0.5) << "row " << i;
     } else {
       EXPECT_GT(r[i], 0.3) << "row " << i;
       EXPECT_GT(p[i], 0.8) << "row " << i;

@@ -9,6 +9,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/units.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/roads.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::vehicle {
@@ -27,18 +28,14 @@ SpeedProfile Profile(std::initializer_list<double> x, std::initializer_list<doub
 // A smooth but not trivial road: two sines per track, wavelengths 3.7 to
 // 11 m (no two wheels see the same thing).
 road::RoadProfile SineRoad(double length_m) {
-  road::RoadProfile r;
-  r.x0_m = 0;
-  r.spacing_m = 0.05;
-  const Eigen::Index n = static_cast<Eigen::Index>(std::lround(length_m / r.spacing_m)) + 1;
-  r.left_m.resize(n);
-  r.right_m.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double x = static_cast<double>(i) * r.spacing_m;
-    r.left_m[i] = 0.01 * std::sin(2 * kPi * x / 7.3) + 0.004 * std::sin(2 * kPi * x / 3.7);
-    r.right_m[i] = 0.01 * std::cos(2 * kPi * x / 11.0) + 0.004 * std::sin(2 * kPi * x / 4.1);
-  }
-  return r;
+  return roadprof::testing::RoadFromFunctions(
+      0, 0.05, length_m,
+      [](double x) {
+        return 0.01 * std::sin(2 * kPi * x / 7.3) + 0.004 * std::sin(2 * kPi * x / 3.7);
+      },
+      [](double x) {
+        return 0.01 * std::cos(2 * kPi * x / 11.0) + 0.004 * std::sin(2 * kPi * x / 4.1);
+      });
 }
 
 // The road's left track, linear between samples (as the simulation reads it).

@@ -11,24 +11,16 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/units.h"
 #include "roadprof/io/atomic_file.h"
+#include "roadprof/testing/roads.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::vehicle {
 namespace {
 
+// Left track z(x), right track -z(x), from x0 = 10 m at 0.05 m.
 road::RoadProfile Road(double length_m, const std::function<double(double)>& z) {
-  road::RoadProfile r;
-  r.x0_m = 10;
-  r.spacing_m = 0.05;
-  const Eigen::Index n = static_cast<Eigen::Index>(std::lround(length_m / r.spacing_m)) + 1;
-  r.left_m.resize(n);
-  r.right_m.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double x = static_cast<double>(i) * r.spacing_m;
-    r.left_m[i] = z(x);
-    r.right_m[i] = -z(x);
-  }
-  return r;
+  return roadprof::testing::RoadFromFunctions(10, 0.05, length_m, z,
+                                              [&](double x) { return -z(x); });
 }
 
 TEST(TyreContactTest, AveragesOutAWavelengthOfTheContactLength) {
