@@ -189,12 +189,12 @@ std::string FileStem(const std::string& path) {
 // The estimate file of a combination, with the test run's identity.
 void WriteEstimate(const std::string& path, const vehicle::Run& test, const Mat& estimate,
                    const std::string& what) {
-  score::RunIdentity id;
-  id.channels = nn::AccChannelNames();
-  id.rows = test.acc.rows();
-  id.hash = score::HashColumns(test.acc);
-  score::WriteEstimateFile(path,
-                           {test.t_s, test.x_m, nn::RoadChannelNames(), estimate, {what}, id});
+  score::WriteEstimateFile(path, {test.t_s,
+                                  test.x_m,
+                                  nn::RoadChannelNames(),
+                                  estimate,
+                                  {what},
+                                  score::RunIdentityOf(nn::AccChannelNames(), test.acc)});
 }
 
 void SaveModel(const std::string& path, nn::NarxModel model) {
