@@ -50,6 +50,27 @@ Files Make(const TempDir& dir, double noise_m) {
   return files;
 }
 
+// `evaluate --truth truth --estimate estimate --json o.json` must refuse
+// (exit 2, the message naming `needle`, no o.json); then, with the comment
+// line that starts with `line` removed from the estimate, it scores with a
+// warning naming `warning`.
+void ExpectRefusedThenWarnedWithout(const TempDir& dir, const std::string& truth,
+                                    const std::string& estimate, const std::string& needle,
+                                    const std::string& line, const std::string& warning) {
+  auto r =
+      RunCli({"evaluate", "--truth", truth, "--estimate", estimate, "--json", dir.File("o.json")});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_FALSE(roadprof::testing::Exists(dir.File("o.json")));
+  std::string text = Slurp(estimate);
+  const size_t at = text.find(line);
+  ASSERT_NE(at, std::string::npos) << line;
+  text.erase(at, text.find('\n', at) + 1 - at);
+  r = RunCli({"evaluate", "--truth", truth, "--estimate", dir.Write("old.csv", text)});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find(warning), std::string::npos) << r.err;
+}
+
 TEST(EvaluateCliTest, ScoresAgainstARunAndARoadAlike) {
   TempDir dir;
   const Files f = Make(dir, 0.005);
@@ -148,19 +169,10 @@ TEST(EvaluateCliTest, RefusesAnotherRunsTruthByItsIdentity) {
   auto r = RunCli({"evaluate", "--truth", dir.File("run1.csv"), "--estimate", dir.File("est.csv")});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
-  r = RunCli({"evaluate", "--truth", dir.File("run2.csv"), "--estimate", dir.File("est.csv"),
-              "--json", dir.File("o.json")});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("another run than " + dir.File("run2.csv")), std::string::npos) << r.err;
-  EXPECT_FALSE(roadprof::testing::Exists(dir.File("o.json")));
-  // Without the identity line: scored, with a warning.
-  std::string text = Slurp(dir.File("est.csv"));
-  const size_t at = text.find("# run identity");
-  text.erase(at, text.find('\n', at) + 1 - at);
-  r = RunCli(
-      {"evaluate", "--truth", dir.File("run2.csv"), "--estimate", dir.Write("old.csv", text)});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("records no run identity"), std::string::npos) << r.err;
+  // Another run's truth: refused; without the identity line: scored, with a warning.
+  ExpectRefusedThenWarnedWithout(dir, dir.File("run2.csv"), dir.File("est.csv"),
+                                 "another run than " + dir.File("run2.csv"), "# run identity",
+                                 "records no run identity");
 }
 
 // A run file records the road it was driven over (its heights' identity),
@@ -187,21 +199,13 @@ TEST(EvaluateCliTest, RefusesAnotherRoadAsTruthByTheRunsRoadIdentity) {
       RunCli({"evaluate", "--truth", dir.File("road1.csv"), "--estimate", dir.File("est.csv")});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
-  r = RunCli({"evaluate", "--truth", dir.File("road2.csv"), "--estimate", dir.File("est.csv"),
-              "--json", dir.File("o.json")});
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("field 'road identity'"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("another road than " + dir.File("road2.csv")), std::string::npos) << r.err;
-  EXPECT_FALSE(roadprof::testing::Exists(dir.File("o.json")));
-  // Without the road identity line (an estimate from an older run file):
-  // scored, with a warning that says so.
-  std::string text = Slurp(dir.File("est.csv"));
-  const size_t at = text.find("# road identity");
-  text.erase(at, text.find('\n', at) + 1 - at);
-  r = RunCli(
-      {"evaluate", "--truth", dir.File("road2.csv"), "--estimate", dir.Write("old.csv", text)});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("records no road identity"), std::string::npos) << r.err;
+  // Another road: refused, naming the field; without the road identity line
+  // (an estimate from an older run file): scored, with a warning.
+  ExpectRefusedThenWarnedWithout(dir, dir.File("road2.csv"), dir.File("est.csv"),
+                                 "field 'road identity': the estimate's run was driven over "
+                                 "another road than " +
+                                     dir.File("road2.csv"),
+                                 "# road identity", "records no road identity");
 }
 
 }  // namespace
