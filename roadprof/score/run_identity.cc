@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "roadprof/io/text.h"
+
 namespace roadprof::score {
 namespace {
 
@@ -23,10 +25,10 @@ std::string Comment(std::string_view prefix, std::uint64_t hash, const std::stri
 std::optional<RunIdentity> Find(std::string_view prefix, const std::vector<std::string>& comments,
                                 bool* malformed) {
   if (malformed != nullptr) *malformed = false;
-  for (std::string c : comments) {
-    while (!c.empty() && c.front() == ' ') c.erase(c.begin());
-    if (c.rfind(prefix, 0) != 0) continue;
-    std::istringstream in(c.substr(prefix.size()));
+  for (const std::string& comment : comments) {
+    const std::string_view c = io::Trim(comment);
+    if (c.substr(0, prefix.size()) != prefix) continue;
+    std::istringstream in(std::string(c.substr(prefix.size())));
     std::string hex, of, names, over, rows_word;
     long rows = -1;
     RunIdentity id;
