@@ -20,9 +20,10 @@
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/run_data.h"
 #include "roadprof/road/iso8608.h"
-#include "roadprof/study/estimate_file.h"
-#include "roadprof/study/run_identity.h"
+#include "roadprof/score/estimate_file.h"
+#include "roadprof/score/run_identity.h"
 #include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/run_speed.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace {
@@ -45,14 +46,6 @@ struct EstimateArgs {
   kalman::RoadSmootherOptions kalman;
 };
 
-study::RunIdentity IdentityOf(const std::vector<std::string>& channels, const Mat& acc) {
-  study::RunIdentity id;
-  id.channels = channels;
-  id.rows = acc.rows();
-  id.hash = study::HashColumns(acc);
-  return id;
-}
-
 std::vector<std::string> AccNames() {
   std::vector<std::string> n;
   for (const auto& c : kAccChannels) n.emplace_back(c);
@@ -61,13 +54,13 @@ std::vector<std::string> AccNames() {
 
 // Writes the estimate and, with --iri-out, the survey (IRI and class per
 // segment and track, from the front wheels' estimates in distance).
-void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
+void WriteOutputs(const EstimateArgs& a, const score::EstimateFile& f) {
   if (!a.iri_out.empty() && f.x_m.size() != f.t_s.size())
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
                      "--iri-out needs the run's x_m (IRI lives in distance)");
   std::vector<field::SurveySegment> segs;
   if (!a.iri_out.empty()) segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey);
-  study::WriteEstimateFile(a.out, f);
+  score::WriteEstimateFile(a.out, f);
   if (!a.iri_out.empty()) {
     field::WriteSurveyCsv(a.iri_out, segs,
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
@@ -97,17 +90,19 @@ void RunKalman(const EstimateArgs& a) {
   }
   const vehicle::VehicleParams p =
       a.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(a.vehicle);
-  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  const io::CsvTable table = io::ReadCsv(a.data);
+  const vehicle::Run run = vehicle::RunFromCsvTable(table);
   if (a.gd_n0_m3 > 0)
     o.gd_n0_m3 = a.gd_n0_m3;
   else if (!a.road_class.empty())
     o.gd_n0_m3 = road::IsoClassOf(a.road_class, "--class").geometric_mean;
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
-                                    : field::RunSpeed(run, a.data);
+                                    : vehicle::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
   const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
-  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
-                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+  score::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
+                        e.road_m, {},      score::RunIdentityOf(AccNames(), run.acc)};
+  f.road = score::FindRoadIdentity(table.comments);
   f.comments = {"roadprof estimate --method kalman: vehicle " +
                     (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " +
                     a.data,
@@ -124,10 +119,12 @@ void RunKalman(const EstimateArgs& a) {
 // A field model (field/field_model.h): one network for every speed, in distance.
 void RunField(const EstimateArgs& a) {
   const field::FieldModel m = field::LoadField(a.model);
-  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  const io::CsvTable table = io::ReadCsv(a.data);
+  const vehicle::Run run = vehicle::RunFromCsvTable(table);
   const field::FieldEstimate e = field::EstimateField(m, run, a.data);
-  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
-                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+  score::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
+                        e.road_m, {},      score::RunIdentityOf(AccNames(), run.acc)};
+  f.road = score::FindRoadIdentity(table.comments);
   f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
                 "closed loop: estimated from the accelerations and speed alone, in distance; "
                 "target band " +
@@ -173,8 +170,9 @@ void Run(const EstimateArgs& a) {
                          std::to_string(need));
   const Mat y = a.open_loop ? nn::RunOpenLoop(model, d.inputs, d.outputs)
                             : nn::EstimateClosedLoop(model, d.inputs);
-  study::EstimateFile f{d.t_s, d.x_m, model.output_channels,
-                        y,     {},    IdentityOf(model.input_channels, d.inputs)};
+  score::EstimateFile f{d.t_s, d.x_m, model.output_channels,
+                        y,     {},    score::RunIdentityOf(model.input_channels, d.inputs)};
+  f.road = score::FindRoadIdentity(d.comments);
   f.open_loop = a.open_loop;
   f.comments = {
       "roadprof estimate: model " + a.model + ", data " + a.data,

@@ -1,6 +1,4 @@
-// The field study: corpus, training, test rows, scores (field_study.h).
-#include "roadprof/study/field_study.h"
-
+// The field study: corpus, training, test rows, scores (reproduce.h, RunFieldStudy).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,9 +16,12 @@
 #include "roadprof/nn/run_data.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/road/measured.h"
+#include "roadprof/score/metrics.h"
+#include "roadprof/study/field_definition.h"
 #include "roadprof/study/field_report.h"
-#include "roadprof/study/metrics.h"
+#include "roadprof/study/field_results.h"
 #include "roadprof/study/parallel.h"
+#include "roadprof/study/reproduce.h"
 #include "roadprof/study/results_folder.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
@@ -197,15 +198,15 @@ FieldScore Score(const FieldStudyDefinition& s, const GridPair& g,
                  const std::vector<field::SurveySegment>& truth_segments, Vec* iri_true,
                  Vec* iri_est) {
   FieldScore f;
-  ScoreOptions so;
+  score::ScoreOptions so;
   so.band_min_cycle_per_m = s.band.band_min_cycle_per_m;
   so.band_max_cycle_per_m = s.band.band_max_cycle_per_m;
   so.iri_segment_m = s.iri_segment_m;
   double r = 0, db = 0;
   for (long w = 0; w < 4; ++w) {
-    const WheelScore ws =
-        ScoreProfile(g.truth_band.col(w).segment(g.first, g.count),
-                     g.estimate_band.col(w).segment(g.first, g.count), g.grid.spacing_m, so);
+    const score::WheelScore ws =
+        score::ScoreProfile(g.truth_band.col(w).segment(g.first, g.count),
+                            g.estimate_band.col(w).segment(g.first, g.count), g.grid.spacing_m, so);
     r += ws.time_correlation / 4;
     db += ws.psd_level_error_mean_db / 4;
     if (w == 0) {

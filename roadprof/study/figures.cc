@@ -1,13 +1,14 @@
-// The study's figures (report.h, WriteFigures): per combination a zoomed
+// The study's figures (figures.h, WriteFigures): per combination a zoomed
 // time trace and the PSDs of the left-front profile against the ISO 8608
 // bands (the paper's Figs. 26-35), training curves, the trainer comparison.
+#include "roadprof/study/figures.h"
+
 #include <cmath>
 #include <cstdio>
 
 #include "roadprof/plot/figure.h"
 #include "roadprof/plot/iso_bands.h"
 #include "roadprof/signal/welch.h"
-#include "roadprof/study/report.h"
 
 namespace roadprof::study {
 namespace {
@@ -88,7 +89,8 @@ plot::Figure TimeTraceFigure(const CombinationResult& c, const CombinationResult
 plot::Figure PsdFigure(const StudyResult& r, const CombinationResult& c,
                        const CombinationResult* paper) {
   const std::string id = std::to_string(c.combination.id);
-  signal::WelchOptions wo = ScoreWelchOptions(static_cast<int>(c.x_m.size()), ScoreOptions{});
+  signal::WelchOptions wo =
+      score::ScoreWelchOptions(static_cast<int>(c.x_m.size()), score::ScoreOptions{});
   const auto pt = signal::WelchPsd(c.truth_m.col(0), 1.0 / c.spacing_m, wo);
   const auto pe = signal::WelchPsd(c.estimate_m.col(0), 1.0 / c.spacing_m, wo);
   plot::Figure fig;

@@ -39,12 +39,14 @@
 #include "roadprof/nn/run_data.h"
 #include "roadprof/plot/figure.h"
 #include "roadprof/road/iso8608.h"
+#include "roadprof/score/estimate_file.h"
+#include "roadprof/score/run_identity.h"
 #include "roadprof/signal/stats.h"
-#include "roadprof/study/estimate_file.h"
+#include "roadprof/study/figures.h"
 #include "roadprof/study/parallel.h"
 #include "roadprof/study/report.h"
 #include "roadprof/study/results_folder.h"
-#include "roadprof/study/run_identity.h"
+#include "roadprof/train/summary_json.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
 
@@ -112,10 +114,10 @@ ComparisonRow MakeRow(const std::string& label, const NetworkSpec& net, const Co
 CombinationResult Score(const StudyDefinition& s, const vehicle::Run& test, const Mat& estimate,
                         const Combination& c) {
   const RoadSpec& road = s.Road(c.test_road);
-  ScoreOptions so;
+  score::ScoreOptions so;
   so.band_min_cycle_per_m = road.synthesis.n_min_cpm;
   so.band_max_cycle_per_m = road.synthesis.n_max_cpm;
-  const WheelScores ws = ScoreWheels(test.road, estimate, test.x_m, s.skip_m, so);
+  const score::WheelScores ws = score::ScoreWheels(test.road, estimate, test.x_m, s.skip_m, so);
   CombinationResult r;
   r.combination = c;
   r.scores = ws;
@@ -188,11 +190,12 @@ std::string FileStem(const std::string& path) {
 // The estimate file of a combination, with the test run's identity.
 void WriteEstimate(const std::string& path, const vehicle::Run& test, const Mat& estimate,
                    const std::string& what) {
-  RunIdentity id;
-  id.channels = nn::AccChannelNames();
-  id.rows = test.acc.rows();
-  id.hash = HashColumns(test.acc);
-  WriteEstimateFile(path, {test.t_s, test.x_m, nn::RoadChannelNames(), estimate, {what}, id});
+  score::WriteEstimateFile(path, {test.t_s,
+                                  test.x_m,
+                                  nn::RoadChannelNames(),
+                                  estimate,
+                                  {what},
+                                  score::RunIdentityOf(nn::AccChannelNames(), test.acc)});
 }
 
 void SaveModel(const std::string& path, nn::NarxModel model) {
@@ -330,17 +333,17 @@ Nulls MakeNulls(const StudyDefinition& study, const Vehicles& v, const std::stri
   return nulls;
 }
 
-WheelScores NullScores(const StudyDefinition& study, const Nulls& nulls, const vehicle::Run& test,
-                       const Combination& c, bool other) {
+score::WheelScores NullScores(const StudyDefinition& study, const Nulls& nulls,
+                              const vehicle::Run& test, const Combination& c, bool other) {
   const Null& n = nulls.at(c.test_road);
   const Mat& null_road = other ? n.other_run.road : n.run.road;
   const RoadSpec& road = study.Road(c.test_road);
-  ScoreOptions so;
+  score::ScoreOptions so;
   so.band_min_cycle_per_m = road.synthesis.n_min_cpm;
   so.band_max_cycle_per_m = road.synthesis.n_max_cpm;
   const Eigen::Index rows = std::min(test.road.rows(), null_road.rows());
-  return ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
-                     study.skip_m, so);
+  return score::ScoreWheels(test.road.topRows(rows), null_road.topRows(rows), test.x_m.head(rows),
+                            study.skip_m, so);
 }
 
 // ---------------------------------------------------------------------------
@@ -502,70 +505,6 @@ std::string ContentHash(std::string_view bytes) {
   return hex;
 }
 
-// Doubles as JSON numbers (nlohmann writes the shortest text that reads
-// back to the same bits), the non-finite ones, which JSON lacks, as text.
-nlohmann::json Number(double v) {
-  if (std::isfinite(v)) return v;
-  return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
-}
-
-double NumberFrom(const nlohmann::json& j) {
-  if (j.is_string()) {
-    const std::string s = j.get<std::string>();
-    if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
-    if (s == "inf" || s == "-inf")
-      return (s[0] == '-' ? -1 : 1) * std::numeric_limits<double>::infinity();
-  }
-  return j.get<double>();  // throws nlohmann::json::type_error otherwise
-}
-
-nlohmann::json SummaryToJson(const train::TrainSummary& s) {
-  nlohmann::json h = nlohmann::json::array();
-  for (const auto& r : s.history)
-    h.push_back({r.epoch, Number(r.train_error), Number(r.validation_error),
-                 Number(r.gradient_norm), Number(r.mu)});
-  return {{"algorithm", s.algorithm},
-          {"termination", train::TerminationName(s.termination)},
-          {"message", s.message},
-          {"epochs", s.epochs},
-          {"best_epoch", s.best_epoch},
-          {"initial_train_error", Number(s.initial_train_error)},
-          {"final_train_error", Number(s.final_train_error)},
-          {"best_validation_error", Number(s.best_validation_error)},
-          {"time_s", Number(s.time_s)},
-          {"history_columns", {"epoch", "train_error", "validation_error", "gradient_norm", "mu"}},
-          {"history", h}};
-}
-
-train::TrainSummary SummaryFromJson(const nlohmann::json& j) {
-  train::TrainSummary s;
-  s.algorithm = j.at("algorithm").get<std::string>();
-  const std::string termination = j.at("termination").get<std::string>();
-  bool known = false;
-  for (int k = 0; k <= static_cast<int>(train::Termination::kUserStop) && !known; ++k) {
-    s.termination = static_cast<train::Termination>(k);
-    known = termination == train::TerminationName(s.termination);
-  }
-  if (!known) throw InputError({"", 0, "termination"}, "unknown: " + QuoteForMessage(termination));
-  s.message = j.at("message").get<std::string>();
-  s.epochs = j.at("epochs").get<int>();
-  s.best_epoch = j.at("best_epoch").get<int>();
-  s.initial_train_error = NumberFrom(j.at("initial_train_error"));
-  s.final_train_error = NumberFrom(j.at("final_train_error"));
-  s.best_validation_error = NumberFrom(j.at("best_validation_error"));
-  s.time_s = NumberFrom(j.at("time_s"));
-  for (const auto& r : j.at("history")) {
-    train::EpochReport e;
-    e.epoch = r.at(0).get<int>();
-    e.train_error = NumberFrom(r.at(1));
-    e.validation_error = NumberFrom(r.at(2));
-    e.gradient_norm = NumberFrom(r.at(3));
-    e.mu = NumberFrom(r.at(4));
-    s.history.push_back(e);
-  }
-  return s;
-}
-
 nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Trained& t,
                          const std::string& model_hash) {
   return {{"format", kJobFormat},
@@ -577,9 +516,9 @@ nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Tra
           {"roadprof_version", kVersion},
           {"model_hash", model_hash},  // ContentHash of model.json's bytes
           {"healthy", t.result.healthy},
-          {"train_time_s", Number(t.time_s)},
-          {"training", SummaryToJson(t.result.summary)},
-          {"closed_loop_training", SummaryToJson(t.result.closed_loop_summary)}};
+          {"train_time_s", train::JsonNumber(t.time_s)},
+          {"training", train::SummaryToJson(t.result.summary)},
+          {"closed_loop_training", train::SummaryToJson(t.result.closed_loop_summary)}};
 }
 
 // A file-name-safe host name, so that jobs on several machines sharing the
@@ -741,9 +680,9 @@ Trained ReadJobFolder(const std::string& folder, const Job& job, const StudyDefi
   try {
     model_hash = j.at("model_hash").get<std::string>();
     t.result.healthy = j.at("healthy").get<bool>();
-    t.time_s = NumberFrom(j.at("train_time_s"));
-    t.result.summary = SummaryFromJson(j.at("training"));
-    t.result.closed_loop_summary = SummaryFromJson(j.at("closed_loop_training"));
+    t.time_s = train::NumberFromJson(j.at("train_time_s"), "train_time_s");
+    t.result.summary = train::SummaryFromJson(j.at("training"));
+    t.result.closed_loop_summary = train::SummaryFromJson(j.at("closed_loop_training"));
   } catch (const nlohmann::json::exception& e) {
     throw InputError({path, 0, ""}, std::string("not a whole job record: ") + e.what());
   } catch (const InputError& e) {
@@ -999,13 +938,6 @@ void RunNetworks(Context& x, const std::vector<Job>& jobs,
 }
 
 }  // namespace
-
-nn::NarxOptions ToNarxOptions(const NetworkSpec& net, double skip_s) {
-  nn::NarxOptions o = net;
-  o.skip_s = skip_s;
-  o.Validate();
-  return o;
-}
 
 void ReproduceOptions::Validate() const {
   Require(!out_dir.empty(), "--out", "must name a folder");

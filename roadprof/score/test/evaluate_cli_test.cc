@@ -5,12 +5,13 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "roadprof/common/channels.h"
 #include "roadprof/common/rng.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/testing/cli.h"
 
-namespace roadprof::study {
+namespace roadprof::score {
 namespace {
 
 using roadprof::testing::RunCli;
@@ -31,20 +32,43 @@ Files Make(const TempDir& dir, double noise_m) {
   so.n_max_cpm = 1.0;
   const road::RoadProfile r = road::SynthesizeRoad(so);
   const int lag = 15, n = static_cast<int>(r.size()) - lag;
-  Mat run(n, 6), est(n, 6);
+  Mat run = Mat::Zero(n, 13), est(n, 6);
   Rng rng(3);
   for (int i = 0; i < n; ++i) {
     const int f = i + lag;
-    run.row(i) << i / 200.0, f * 0.15, r.left_m[f], r.right_m[f], r.left_m[i], r.right_m[i];
-    est.row(i) = run.row(i);
+    est.row(i) << i / 200.0, f * 0.15, r.left_m[f], r.right_m[f], r.left_m[i], r.right_m[i];
+    run.row(i).head(6) = est.row(i);
     for (int c = 2; c < 6; ++c) est(i, c) += noise_m * rng.Normal();
   }
   Files files{dir.File("road.csv"), dir.File("run.csv"), dir.File("est.csv")};
   road::WriteRoadCsv(files.road, r);
   const std::vector<std::string> names = {"t_s", "x_m", "road_fl", "road_fr", "road_rl", "road_rr"};
-  io::WriteCsv(files.run, names, run);
+  std::vector<std::string> run_names = names;  // the accelerations are zero
+  for (const auto& c : kAccChannels) run_names.emplace_back(c);
+  io::WriteCsv(files.run, run_names, run);
   io::WriteCsv(files.estimate, names, est);
   return files;
+}
+
+// `evaluate --truth truth --estimate estimate --json o.json` must refuse
+// (exit 2, the message naming `needle`, no o.json); then, with the comment
+// line that starts with `line` removed from the estimate, it scores with a
+// warning naming `warning`.
+void ExpectRefusedThenWarnedWithout(const TempDir& dir, const std::string& truth,
+                                    const std::string& estimate, const std::string& needle,
+                                    const std::string& line, const std::string& warning) {
+  auto r =
+      RunCli({"evaluate", "--truth", truth, "--estimate", estimate, "--json", dir.File("o.json")});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_FALSE(roadprof::testing::Exists(dir.File("o.json")));
+  std::string text = Slurp(estimate);
+  const size_t at = text.find(line);
+  ASSERT_NE(at, std::string::npos) << line;
+  text.erase(at, text.find('\n', at) + 1 - at);
+  r = RunCli({"evaluate", "--truth", truth, "--estimate", dir.Write("old.csv", text)});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find(warning), std::string::npos) << r.err;
 }
 
 TEST(EvaluateCliTest, ScoresAgainstARunAndARoadAlike) {
@@ -94,8 +118,8 @@ TEST(EvaluateCliTest, RefusesBadInputNamingFileAndField) {
   EXPECT_NE(r.err.find("--skip-m"), std::string::npos) << r.err;
 }
 
-// Options are checked before the files (issue 9.9), and refused as psd and
-// classify refuse them (issue 9.7).
+// Options are checked before the files (a bad option is not the files'
+// fault), and refused as psd and classify refuse them.
 TEST(EvaluateCliTest, RefusesBadOptionsNamingTheOption) {
   TempDir dir;
   const Files f = Make(dir, 0.005);
@@ -145,20 +169,44 @@ TEST(EvaluateCliTest, RefusesAnotherRunsTruthByItsIdentity) {
   auto r = RunCli({"evaluate", "--truth", dir.File("run1.csv"), "--estimate", dir.File("est.csv")});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
-  r = RunCli({"evaluate", "--truth", dir.File("run2.csv"), "--estimate", dir.File("est.csv"),
-              "--json", dir.File("o.json")});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("another run than " + dir.File("run2.csv")), std::string::npos) << r.err;
-  EXPECT_FALSE(roadprof::testing::Exists(dir.File("o.json")));
-  // Without the identity line: scored, with a warning.
-  std::string text = Slurp(dir.File("est.csv"));
-  const size_t at = text.find("# run identity");
-  text.erase(at, text.find('\n', at) + 1 - at);
-  r = RunCli(
-      {"evaluate", "--truth", dir.File("run2.csv"), "--estimate", dir.Write("old.csv", text)});
+  // Another run's truth: refused; without the identity line: scored, with a warning.
+  ExpectRefusedThenWarnedWithout(dir, dir.File("run2.csv"), dir.File("est.csv"),
+                                 "another run than " + dir.File("run2.csv"), "# run identity",
+                                 "records no run identity");
+}
+
+// A run file records the road it was driven over (its heights' identity),
+// the estimate carries it on, and evaluate refuses a road file as truth
+// that is another road: the Kalman estimate of a run on road 1 scored
+// against road 2 (same class, length and band) gave r 0.04 with exit 0.
+TEST(EvaluateCliTest, RefusesAnotherRoadAsTruthByTheRunsRoadIdentity) {
+  TempDir dir;
+  for (const char* seed : {"1", "2"}) {
+    ASSERT_EQ(RunCli({"road", "--class", "E", "--length", "150", "--band", "0.1,1", "--seed", seed,
+                      "--out", dir.File(std::string("road") + seed + ".csv")})
+                  .exit_code,
+              0);
+  }
+  ASSERT_EQ(
+      RunCli({"simulate", "--road", dir.File("road1.csv"), "--out", dir.File("run.csv")}).exit_code,
+      0);
+  EXPECT_NE(Slurp(dir.File("run.csv")).find("# road identity: fnv1a64 "), std::string::npos);
+  const auto e = RunCli({"estimate", "--method", "kalman", "--data", dir.File("run.csv"), "--out",
+                         dir.File("est.csv")});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_NE(Slurp(dir.File("est.csv")).find("# road identity: fnv1a64 "), std::string::npos);
+  auto r =
+      RunCli({"evaluate", "--truth", dir.File("road1.csv"), "--estimate", dir.File("est.csv")});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("records no run identity"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  // Another road: refused, naming the field; without the road identity line
+  // (an estimate from an older run file): scored, with a warning.
+  ExpectRefusedThenWarnedWithout(dir, dir.File("road2.csv"), dir.File("est.csv"),
+                                 "field 'road identity': the estimate's run was driven over "
+                                 "another road than " +
+                                     dir.File("road2.csv"),
+                                 "# road identity", "records no road identity");
 }
 
 }  // namespace
-}  // namespace roadprof::study
+}  // namespace roadprof::score
