@@ -3,16 +3,21 @@
 #include <charconv>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/flags.h"
+#include "apps/roadprof/sensor_flags.h"
 #include "apps/roadprof/variant_options.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
 #include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::cli {
@@ -27,6 +32,7 @@ struct SimulateArgs {
   bool has_start = false;
   vehicle::SimulationOptions options;
   VariantArgs variant;
+  SensorFlags sensor_flags;
 };
 
 // True (and `speed` set) when `text` is a number as a whole; otherwise it
@@ -114,6 +120,36 @@ std::vector<std::string> RunComments(const SimulateArgs& args, const vehicle::Ve
   return comments;
 }
 
+// The run with the sensor set's columns: the kinematics at each mount
+// point, each sensor's delay, bias and noise, and the speed the set's speed
+// sensor gives (held, noisy, x_m left out when it has none).
+void WriteWithSensors(const vehicle::SensorSet& set, const vehicle::VehicleParams& params,
+                      std::uint64_t seed, const vehicle::Run& run,
+                      std::vector<std::string>& comments, const std::string& out) {
+  vehicle::Run sensed;
+  sensed.t_s = run.t_s;
+  sensed.x_m = set.speed.write_x_m ? run.x_m : Vec();
+  const bool plain_speed = set.speed.update_hz == 0 && set.speed.noise_rms_m_per_s == 0;
+  sensed.speed_m_per_s = plain_speed
+                             ? run.speed_m_per_s
+                             : vehicle::SensedSpeed(set.speed, run.t_s, run.speed_m_per_s, seed);
+  sensed.acc = vehicle::SensorReadings(set, params, run, seed);
+  sensed.road = run.road;
+  std::string columns;
+  for (const auto& c : set.Columns()) columns += (columns.empty() ? "" : ",") + c;
+  comments[2] = "sensors " + set.name + " (" + set.source + "): " + columns +
+                "; each sensor's noise, bias and delay from the file, seed " + std::to_string(seed);
+  if (!plain_speed || !set.speed.write_x_m)
+    comments.push_back("speed_m_per_s as the sensor set's speed sensor gives it: updated at " +
+                       (set.speed.update_hz > 0 ? FormatNumber(set.speed.update_hz) + " Hz and held"
+                                                : std::string("every sample")) +
+                       ", noise RMS " + FormatNumber(set.speed.noise_rms_m_per_s) + " m/s" +
+                       (set.speed.write_x_m ? ""
+                                            : "; no x_m (as a user without a distance "
+                                              "measurement has none)"));
+  vehicle::WriteSensorRunCsv(out, set, sensed, comments);
+}
+
 void RunSimulate(const SimulateArgs& args) {
   vehicle::Variant variant;
   const vehicle::VehicleParams params = ApplyVariantOptions(
@@ -122,9 +158,20 @@ void RunSimulate(const SimulateArgs& args) {
   const road::RoadProfile road = road::ReadRoadCsv(args.road);
   bool speed_file = false;
   const vehicle::SimulationOptions options = OptionsOf(args, &speed_file);
+  std::optional<vehicle::SensorSet> sensors;
+  if (!args.sensor_flags.sensors.empty()) {
+    if (options.noise_rms_m_per_s2 != 0 || options.noise_rms_rad_per_s2 >= 0)
+      throw InputError({"", 0, "--noise-rms"},
+                       "with --sensors each sensor's noise comes from the sensor file");
+    sensors = vehicle::ReadSensorToml(args.sensor_flags.sensors);
+    sensors->Validate(params);
+  }
   const vehicle::Run run = SimulateRun(args, params, road, options);
-  const std::vector<std::string> comments = RunComments(args, params, options, speed_file, run);
-  vehicle::WriteRunCsv(args.out, run, comments);
+  std::vector<std::string> comments = RunComments(args, params, options, speed_file, run);
+  if (sensors)
+    WriteWithSensors(*sensors, params, options.seed, run, comments, args.out);
+  else
+    vehicle::WriteRunCsv(args.out, run, comments);
   std::fprintf(stderr, "roadprof simulate: %lld samples (%.3f s) at %g Hz -> %s\n",
                static_cast<long long>(run.t_s.size()),
                run.t_s.size() ? run.t_s[run.t_s.size() - 1] : 0.0, options.rate_hz,
@@ -170,7 +217,11 @@ void Setup(CLI::App& app) {
                  "Run length, s (0: until the front axle reaches the road's end)")
       ->capture_default_str();
   AddVariantOptions(app, args->variant);
-  app.callback([args] { RunSimulate(*args); });
+  auto convert = AddFlags(app, &args->sensor_flags);
+  app.callback([args, convert] {
+    convert();
+    RunSimulate(*args);
+  });
 }
 
 }  // namespace

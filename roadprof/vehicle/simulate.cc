@@ -301,6 +301,8 @@ long Integrate(const RideModel& model, const RoadUnderWheels& wheels, const Road
         run.tyre_force_N(j, c) = tf[c];
         run.deflection_m(j, c) = d[c];
       }
+      run.body_rate_rad_per_s(j, 0) = x[kNumDof + kBodyPitch];
+      run.body_rate_rad_per_s(j, 1) = x[kNumDof + kBodyRoll];
       // The first and the last window reach outside the run: the
       // instantaneous accelerations stand in for their means.
       if (j == 0 || j == n_out - 1) store(2 * j, dxdt);
@@ -376,6 +378,7 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
   run.road.resize(n_out, 4);
   run.tyre_force_N.resize(n_out, 4);
   run.deflection_m.resize(n_out, 4);
+  run.body_rate_rad_per_s.resize(n_out, 2);
   run.located_events = Integrate(model, wheels, &seen == &road ? wheels : truth, plan,
                                  options.rate_hz, pad, raw, run);
   FilterAndDecimate(aa, pad, n_win, raw, run);

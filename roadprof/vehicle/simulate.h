@@ -109,6 +109,9 @@ struct Run {
   // static at the springs (m), fl fr rl rr.
   Mat tyre_force_N;  // [n x 4]
   Mat deflection_m;  // [n x 4]
+  // Body pitch and roll rates (rad/s) at the output instants, unfiltered:
+  // what a gyro reads (vehicle/sensors.h). Not written to the run file.
+  Mat body_rate_rad_per_s;  // [n x 2]
   int internal_steps_per_sample = 1;
   long located_events = 0;  // force-law changes located inside internal steps
   double rate_hz() const;   // from t_s
