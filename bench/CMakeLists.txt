@@ -6,3 +6,5 @@ foreach(topic csv kalman nn road signal train vehicle)
   add_executable(bench_${topic} ${topic}_benchmark.cc)
   target_link_libraries(bench_${topic} PRIVATE ${ROADPROF_BENCH_DEPS} benchmark::benchmark benchmark::benchmark_main)
 endforeach()
+# The sensor-set benchmark reads data/sensors/.
+target_compile_definitions(bench_kalman PRIVATE ROADPROF_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

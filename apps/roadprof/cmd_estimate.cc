@@ -3,11 +3,14 @@
 // model-based Kalman filter + RTS smoother on the vehicle's ride model.
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/flags.h"
+#include "apps/roadprof/sensor_flags.h"
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
@@ -23,6 +26,7 @@
 #include "roadprof/study/estimate_file.h"
 #include "roadprof/study/run_identity.h"
 #include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace {
@@ -43,6 +47,7 @@ struct EstimateArgs {
   double speed_m_per_s = 0;     // 0: from the run's speed_m_per_s or x_m
   std::string noise_rms = "1";  // m/s^2, or "auto"
   kalman::RoadSmootherOptions kalman;
+  cli::SensorFlags sensor_flags;
 };
 
 study::RunIdentity IdentityOf(const std::vector<std::string>& channels, const Mat& acc) {
@@ -97,7 +102,16 @@ void RunKalman(const EstimateArgs& a) {
   }
   const vehicle::VehicleParams p =
       a.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(a.vehicle);
-  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  std::optional<vehicle::SensorSet> sensors;
+  if (!a.sensor_flags.sensors.empty()) {
+    if (o.airborne_inflation)
+      throw InputError({"", 0, "--airborne-inflate"}, "needs the seven channels, not --sensors");
+    sensors = vehicle::ReadSensorToml(a.sensor_flags.sensors);
+    sensors->Validate(p);
+  }
+  vehicle::RunSpeedInfo speed_info;
+  const vehicle::Run run = sensors ? vehicle::ReadSensorRunCsv(a.data, *sensors, &speed_info)
+                                   : vehicle::ReadRunCsv(a.data);
   if (a.gd_n0_m3 > 0)
     o.gd_n0_m3 = a.gd_n0_m3;
   else if (!a.road_class.empty())
@@ -105,9 +119,12 @@ void RunKalman(const EstimateArgs& a) {
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
                                     : field::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
-  const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
-  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
-                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+  const kalman::RoadEstimate e =
+      sensors ? kalman::EstimateRoad(p, *sensors, run.acc, v, run.x_m, run.rate_hz(), o)
+              : kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
+  study::EstimateFile f{
+      run.t_s,  run.x_m, nn::RoadChannelNames(),
+      e.road_m, {},      IdentityOf(sensors ? sensors->Columns() : AccNames(), run.acc)};
   f.comments = {"roadprof estimate --method kalman: vehicle " +
                     (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " +
                     a.data,
@@ -115,6 +132,13 @@ void RunKalman(const EstimateArgs& a) {
                 "ride model, road prior Gd(n0) = " +
                     std::to_string(o.gd_n0_m3) + " m^3",
                 e.summary.BriefReport()};
+  if (sensors) {
+    f.comments.push_back("sensors " + sensors->name + " (" + sensors->source +
+                         "): noise per sensor from the file, the model-error floor (--noise-rms) "
+                         "added in quadrature; estimated: " +
+                         kalman::WhatIsEstimated(*sensors));
+    if (!speed_info.Comment().empty()) f.comments.push_back(speed_info.Comment());
+  }
   WriteOutputs(a, f);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s\nestimated %ld samples (%s) -> %s\n",
                e.summary.BriefReport().c_str(), static_cast<long>(run.t_s.size()), a.data.c_str(),
@@ -124,16 +148,32 @@ void RunKalman(const EstimateArgs& a) {
 // A field model (field/field_model.h): one network for every speed, in distance.
 void RunField(const EstimateArgs& a) {
   const field::FieldModel m = field::LoadField(a.model);
-  const vehicle::Run run = vehicle::ReadRunCsv(a.data);
+  if (!a.sensor_flags.sensors.empty()) {
+    // The model knows its sensors; a --sensors file must be the same set.
+    const vehicle::SensorSet given = vehicle::ReadSensorToml(a.sensor_flags.sensors);
+    const std::vector<std::string> model_columns = m.sensors ? m.sensors->Columns() : AccNames();
+    if (given.Columns() != model_columns)
+      throw InputError({a.sensor_flags.sensors, 0, "sensor"},
+                       "the field model " + a.model + " was trained on other sensors (" +
+                           (m.sensors ? m.sensors->name : std::string("the seven channels")) + ")");
+  }
+  vehicle::RunSpeedInfo speed_info;
+  const vehicle::Run run = m.sensors ? vehicle::ReadSensorRunCsv(a.data, *m.sensors, &speed_info)
+                                     : vehicle::ReadRunCsv(a.data);
   const field::FieldEstimate e = field::EstimateField(m, run, a.data);
-  study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
-                        e.road_m, {},      IdentityOf(AccNames(), run.acc)};
+  study::EstimateFile f{
+      run.t_s,  run.x_m, nn::RoadChannelNames(),
+      e.road_m, {},      IdentityOf(m.sensors ? m.sensors->Columns() : AccNames(), run.acc)};
   f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
                 "closed loop: estimated from the accelerations and speed alone, in distance; "
                 "target band " +
                     FormatNumber(m.band.band_min_cycle_per_m) + ".." +
                     FormatNumber(m.band.band_max_cycle_per_m) +
                     " cycle/m (longer waves are not estimated)"};
+  if (m.sensors)
+    f.comments.push_back("sensors " + m.sensors->name +
+                         " (recorded in the model): " + kalman::WhatIsEstimated(*m.sensors));
+  if (!speed_info.Comment().empty()) f.comments.push_back(speed_info.Comment());
   if (!e.warning.empty()) {
     f.comments.push_back(e.warning);
     std::fprintf(stderr, "roadprof estimate: %s\n", e.warning.c_str());
@@ -146,6 +186,11 @@ void RunField(const EstimateArgs& a) {
 }
 
 void Run(const EstimateArgs& a) {
+  if (!a.sensor_flags.sensors.empty() && a.method != "kalman" &&
+      (a.model.empty() || !field::IsFieldModelFile(a.model)))
+    throw InputError({"", 0, "--sensors"},
+                     "a sensor set is read by --method kalman and field models; a NARX network "
+                     "knows its own channels");
   if (a.method == "kalman") {
     if (!a.model.empty() || a.open_loop)
       throw InputError({"", 0, "--model"}, "--model and --open-loop are for --method narx");
@@ -240,7 +285,11 @@ void Setup(CLI::App& app) {
   k->add_option("--high-cutoff", a->kalman.high_cutoff_cycle_per_m,
                 "Road prior's high corner, cycle/m")
       ->capture_default_str();
-  app.callback([a] { Run(*a); });
+  auto convert = cli::AddFlags(app, &a->sensor_flags);
+  app.callback([a, convert] {
+    convert();
+    Run(*a);
+  });
 }
 
 }  // namespace

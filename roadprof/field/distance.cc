@@ -77,20 +77,24 @@ Mat ToRunPositions(const DistanceGrid& grid, const Mat& columns, const Vec& x_m)
 }
 
 Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min, double n_max, int power) {
-  ROADPROF_CHECK(n_min > 0 && n_max > n_min && spacing_m > 0 && (power == 0 || power == 2),
-                 "BandIntegrate needs 0 < n_min < n_max and power 0 or 2");
+  ROADPROF_CHECK(n_min > 0 && n_max > n_min && spacing_m > 0 && power >= 0 && power <= 2,
+                 "BandIntegrate needs 0 < n_min < n_max and power 0, 1 or 2");
   const long n = columns.rows();
   long m = n + 2 * static_cast<long>(std::ceil(1.0 / (n_min * spacing_m)));
   while (!signal::IsSmoothLength(m)) ++m;
   signal::DftPlan forward(m, false), inverse(m, true);
   // The operator's response per bin (real: zero phase; (i 2 pi n)^-2 = -1/(2 pi n)^2).
   std::vector<double> h(m, 0.0);
+  // power 1: (i 2 pi n)^-1 = -i / (2 pi n), odd in n (its sign flips for
+  // the negative-frequency bins; the Nyquist bin, its own mirror, is 0).
+  std::vector<double> odd(power == 1 ? m : 0, 0.0);
   for (long k = 1; k < m; ++k) {
     const long kk = k <= m / 2 ? k : m - k;
     const double f = static_cast<double>(kk) / (static_cast<double>(m) * spacing_m);
     const double b = 1 / std::sqrt((1 + std::pow(n_min / f, 8)) * (1 + std::pow(f / n_max, 8)));
     const double w = 2 * M_PI * f;
     h[k] = power == 0 ? b : -b / (w * w);
+    if (power == 1) odd[k] = 2 * k == m ? 0.0 : (k < m - k ? -b / w : b / w);
   }
   std::vector<signal::Complex> in(m), spec;
   std::vector<signal::Complex> back;
@@ -100,7 +104,10 @@ Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min, double n_m
     std::fill(in.begin(), in.end(), signal::Complex(0, 0));
     for (long k = 0; k < n; ++k) in[k] = columns(k, c) - mean;
     forward.Execute(in, spec);
-    for (long k = 0; k < m; ++k) spec[k] *= h[k] / static_cast<double>(m);
+    if (power == 1)
+      for (long k = 0; k < m; ++k) spec[k] *= signal::Complex(0, odd[k] / static_cast<double>(m));
+    else
+      for (long k = 0; k < m; ++k) spec[k] *= h[k] / static_cast<double>(m);
     inverse.Execute(spec, back);
     for (long k = 0; k < n; ++k) out(k, c) = back[k].real();
   }

@@ -19,7 +19,8 @@
 //    Y(n) = B(n) (i 2 pi n)^-p X(n),
 //    B(n) = [1 + (n_min/n)^8]^-1/2 [1 + (n/n_max)^8]^-1/2
 // (the magnitude of 4th-order Butterworth high- and low-pass, no phase), p
-// = 0 band-passes, p = 2 integrates twice: a/v^2 ~ d^2z/dx^2 at the slow
+// = 0 band-passes, p = 1 integrates once (a gyro's rate / v to its angle),
+// p = 2 integrates twice: a/v^2 ~ d^2z/dx^2 at the slow
 // accelerations of a drive (a = v^2 z'' + (dv/dt) z', the second term is the
 // slope times the longitudinal acceleration, under 1 %). The zero padding
 // (at least two longest wavelengths) keeps the DFT's circular wrap off the
@@ -45,7 +46,7 @@ Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid);
 // outside the grid take the end values.
 Mat ToRunPositions(const DistanceGrid& grid, const Mat& columns, const Vec& x_m);
 
-// Y = B(n) (i 2 pi n)^-power X, per column; power 0 or 2. 0 < n_min < n_max.
+// Y = B(n) (i 2 pi n)^-power X, per column; power 0, 1 or 2. 0 < n_min < n_max.
 Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min_cycle_per_m,
                   double n_max_cycle_per_m, int power);
 

@@ -59,6 +59,42 @@ Mat Features(const Mat& acc, const Vec& speed, const TargetBand& b) {
   return f;
 }
 
+std::vector<std::string> FeatureNames(const vehicle::SensorSet& set) {
+  std::vector<std::string> n;
+  for (const auto& s : set.sensors) {
+    if (s.kind == vehicle::SensorKind::kGyro) {
+      n.push_back("i_" + s.column);
+      n.push_back("g_" + s.column);
+    } else {
+      n.push_back("z_" + s.column);
+      n.push_back("a_" + s.column);
+    }
+  }
+  n.emplace_back("speed");
+  return n;
+}
+
+Mat SensorFeatures(const vehicle::SensorSet& set, const Mat& y, const Vec& speed,
+                   const TargetBand& b) {
+  const Eigen::Index m = static_cast<Eigen::Index>(set.sensors.size());
+  // Per column: a / v^2 integrated twice, or a gyro's rate / v once.
+  Mat spatial(y.rows(), m);
+  for (Eigen::Index c = 0; c < m; ++c)
+    spatial.col(c) = set.sensors[c].kind == vehicle::SensorKind::kGyro
+                         ? Vec(y.col(c).array() / speed.array())
+                         : Vec(y.col(c).array() / speed.array().square());
+  const double lo = b.band_min_cycle_per_m, hi = b.band_max_cycle_per_m;
+  const Mat band = BandIntegrate(y, b.spacing_m, lo, hi, 0);
+  Mat f(y.rows(), 2 * m + 1);
+  for (Eigen::Index c = 0; c < m; ++c) {
+    const int power = set.sensors[c].kind == vehicle::SensorKind::kGyro ? 1 : 2;
+    f.col(2 * c) = BandIntegrate(spatial.col(c), b.spacing_m, lo, hi, power).col(0);
+    f.col(2 * c + 1) = band.col(c);
+  }
+  f.col(2 * m) = speed;
+  return f;
+}
+
 Vec RunSpeed(const vehicle::Run& run, const std::string& source) {
   const long n = run.t_s.size();
   Vec v(n);
@@ -89,7 +125,8 @@ struct OnGrid {
   Vec run_speed;  // at the run's rows
 };
 
-OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string& source) {
+OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string& source,
+              const std::optional<vehicle::SensorSet>& sensors) {
   if (run.x_m.size() != run.t_s.size())
     throw InputError({source, 0, std::string(kDistanceColumn)},
                      "the field model works in distance: the run needs x_m (and speed_m_per_s, or "
@@ -102,9 +139,16 @@ OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string
     throw InputError(
         {source, 0, std::string(kDistanceColumn)},
         "the run covers too little distance for the field model (under 64 grid steps)");
+  const Eigen::Index channels = sensors ? static_cast<Eigen::Index>(sensors->sensors.size()) : 7;
+  if (run.acc.cols() != channels)
+    throw InputError({source, 0, "acc"},
+                     "the run has " + std::to_string(run.acc.cols()) + " sensor columns, the " +
+                         (sensors ? "sensor set '" + sensors->name + "'" : std::string("model")) +
+                         " " + std::to_string(channels));
   const Mat acc = ToDistance(run.x_m, run.acc, g.grid);
   g.speed = ToDistance(run.x_m, v, g.grid).col(0);
-  g.features = Features(acc, g.speed, band);
+  g.features =
+      sensors ? SensorFeatures(*sensors, acc, g.speed, band) : Features(acc, g.speed, band);
   return g;
 }
 
@@ -191,7 +235,7 @@ FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
     const vehicle::Run& run = *runs[i];
     if (run.road.cols() != 4)
       throw InputError({names[i], 0, "road_fl"}, "a training run needs its true road columns");
-    const OnGrid g = ToGrid(run, o.band, names[i]);
+    const OnGrid g = ToGrid(run, o.band, names[i], o.sensors);
     const Mat road = ToDistance(run.x_m, run.road, g.grid);
     const Mat target = BandIntegrate(road, o.band.spacing_m, o.band.band_min_cycle_per_m,
                                      o.band.band_max_cycle_per_m, 0);
@@ -204,8 +248,10 @@ FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
   nn::NarxOptions narx = o.narx;
   narx.skip_s = 0;  // skipped above, in distance
   FieldTrainResult r;
-  r.network = nn::TrainNarx(seqs, 1.0 / o.band.spacing_m, FeatureNames(), nn::RoadChannelNames(),
-                            narx, callback);
+  r.network = nn::TrainNarx(seqs, 1.0 / o.band.spacing_m,
+                            o.sensors ? FeatureNames(*o.sensors) : FeatureNames(),
+                            nn::RoadChannelNames(), narx, callback);
+  r.model.sensors = o.sensors;
   r.model.band = o.band;
   r.model.wheelbase_m = o.wheelbase_m;
   r.model.speed_min_m_per_s = vmin;
@@ -218,10 +264,16 @@ FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
 FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run,
                             const std::string& source) {
   FieldEstimate e;
-  const OnGrid g = ToGrid(run, m.band, source);
+  const OnGrid g = ToGrid(run, m.band, source, m.sensors);
   e.grid = g.grid;
   e.road_on_grid_m = nn::EstimateClosedLoop(m.network, g.features);
   TieFrontRear(e.road_on_grid_m, e.grid, m.wheelbase_m);
+  if (m.sensors && !m.sensors->SeparatesLeftRight())
+    for (int axle = 0; axle < 2; ++axle) {  // what the set can tell: the tracks' mean
+      const Vec mean = 0.5 * (e.road_on_grid_m.col(2 * axle) + e.road_on_grid_m.col(2 * axle + 1));
+      e.road_on_grid_m.col(2 * axle) = mean;
+      e.road_on_grid_m.col(2 * axle + 1) = mean;
+    }
   e.speed_on_grid = g.speed;
   for (long j = 0; j < e.grid.size; ++j) e.road_on_grid_m.row(j) *= m.GainAt(g.speed(j));
   e.road_m = ToRunPositions(e.grid, e.road_on_grid_m, run.x_m);
@@ -242,18 +294,21 @@ FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run,
 }
 
 nlohmann::json FieldToJson(const FieldModel& m) {
-  return {{"format", kFieldFormat},
-          {"format_version", kFieldFormatVersion},
-          {"spacing_m", m.band.spacing_m},
-          {"band_min_cycle_per_m", m.band.band_min_cycle_per_m},
-          {"band_max_cycle_per_m", m.band.band_max_cycle_per_m},
-          {"wheelbase_m", m.wheelbase_m},
-          {"speed_min_m_per_s", m.speed_min_m_per_s},
-          {"speed_max_m_per_s", m.speed_max_m_per_s},
-          {"calibration_speeds_m_per_s", m.calibration_speeds_m_per_s},
-          {"calibration_gains", m.calibration_gains},
-          {"features", FeatureNames()},
-          {"network", nn::NarxToJson(m.network)}};
+  nlohmann::json j = {{"format", kFieldFormat},
+                      {"format_version", kFieldFormatVersion},
+                      {"spacing_m", m.band.spacing_m},
+                      {"band_min_cycle_per_m", m.band.band_min_cycle_per_m},
+                      {"band_max_cycle_per_m", m.band.band_max_cycle_per_m},
+                      {"wheelbase_m", m.wheelbase_m},
+                      {"speed_min_m_per_s", m.speed_min_m_per_s},
+                      {"speed_max_m_per_s", m.speed_max_m_per_s},
+                      {"calibration_speeds_m_per_s", m.calibration_speeds_m_per_s},
+                      {"calibration_gains", m.calibration_gains},
+                      {"features", m.sensors ? FeatureNames(*m.sensors) : FeatureNames()},
+                      {"network", nn::NarxToJson(m.network)}};
+  // The sensor set as its own file's text (read back by the same reader).
+  if (m.sensors) j["sensors_toml"] = vehicle::SensorSetToToml(*m.sensors);
+  return j;
 }
 
 FieldModel FieldFromJson(const nlohmann::json& j, const std::string& source) {
@@ -302,7 +357,13 @@ FieldModel FieldFromJson(const nlohmann::json& j, const std::string& source) {
     throw InputError({source, 0, "speed_min_m_per_s"}, "wheelbase and speed range must be > 0");
   if (!j.contains("network")) throw InputError({source, 0, "network"}, "missing");
   m.network = nn::NarxFromJson(j["network"], source);
-  if (m.network.input_channels != FeatureNames() ||
+  if (j.contains("sensors_toml")) {
+    if (!j["sensors_toml"].is_string())
+      throw InputError({source, 0, "sensors_toml"}, "must be the sensor file's text");
+    m.sensors =
+        vehicle::ParseSensorToml(j["sensors_toml"].get<std::string>(), source + " (sensors_toml)");
+  }
+  if (m.network.input_channels != (m.sensors ? FeatureNames(*m.sensors) : FeatureNames()) ||
       m.network.output_channels != nn::RoadChannelNames())
     throw InputError({source, 0, "network.input_channels"},
                      "the network's channels are not the field features and road_fl..road_rr");

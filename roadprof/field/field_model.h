@@ -44,6 +44,7 @@
 // it (study/field_study.h).
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,7 @@
 #include "roadprof/field/distance.h"
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/narx_trainer.h"
+#include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::field {
@@ -71,6 +73,15 @@ std::vector<std::string> FeatureNames();
 // ([g x 7] kAccChannels order, [g]).
 Mat Features(const Mat& acc_on_grid, const Vec& speed_on_grid, const TargetBand& band);
 
+// The feature columns of a sensor set (vehicle/sensors.h), from what is
+// there: per accelerometer or angular accelerometer z_<column> (a / v^2
+// integrated twice over the band) and a_<column> (band-passed); per gyro
+// i_<column> (rate / v integrated once: the angle in distance) and
+// g_<column> (band-passed); then speed.
+std::vector<std::string> FeatureNames(const vehicle::SensorSet& sensors);
+Mat SensorFeatures(const vehicle::SensorSet& sensors, const Mat& on_grid, const Vec& speed_on_grid,
+                   const TargetBand& band);
+
 // Speed per run row: the run's speed_m_per_s column when it has one, else
 // central differences of x_m over t_s (x = integral of v dt, so exact to
 // the sampling). Throws InputError (naming `source`) when the run has
@@ -84,6 +95,9 @@ struct FieldModel {
   // Calibration (see above): gains at increasing speeds; empty: gain 1.
   std::vector<double> calibration_speeds_m_per_s, calibration_gains;
   nn::NarxModel network;
+  // The sensor set the model was trained on (its run columns and features);
+  // unset: the seven channels and FeatureNames().
+  std::optional<vehicle::SensorSet> sensors;
   double GainAt(double speed_m_per_s) const;  // held at the ends        // inputs FeatureNames(),
                                               // outputs road_fl..road_rr; rate = 1/spacing
 };
@@ -103,6 +117,8 @@ struct FieldTrainOptions {
   double wheelbase_m = 2.28;
   double skip_m = 40;    // dropped at each end of every run (start-up, DFT edges)
   nn::NarxOptions narx;  // input delays in grid samples; feedback must be empty
+  // The runs' columns are this set's (run.acc [n x m]); unset: the seven channels.
+  std::optional<vehicle::SensorSet> sensors;
   void Validate() const;
 };
 

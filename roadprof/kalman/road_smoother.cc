@@ -19,26 +19,52 @@ namespace roadprof::kalman {
 namespace {
 
 constexpr int kN = 22;  // states
-constexpr int kY = 7;   // measurements
 constexpr int kZ = 14;  // first road-height state
 constexpr int kP = 18;  // first road-slope state
 using MatN = Eigen::Matrix<double, kN, kN>;
 using VecN = Eigen::Matrix<double, kN, 1>;
-using MatYN = Eigen::Matrix<double, kY, kN>;
-using MatY = Eigen::Matrix<double, kY, kY>;
-using VecY = Eigen::Matrix<double, kY, 1>;
-using MatNY = Eigen::Matrix<double, kN, kY>;
 
-// The discrete model at one speed.
-struct SpeedModel {
-  MatN F, Q;
-  MatYN H;
+// The measurement dimension Y: 7 (the paper's channels, fixed size as
+// before) or Eigen::Dynamic for a sensor set, with at most kMaxSensors rows
+// so that every matrix stays on the stack (no allocation per sample).
+template <int Y>
+struct Dims {
+  static constexpr int kMaxY = Y == Eigen::Dynamic ? vehicle::kMaxSensors : Y;
+  using MatYN = Eigen::Matrix<double, Y, kN, 0, kMaxY, kN>;
+  using MatY = Eigen::Matrix<double, Y, Y, 0, kMaxY, kMaxY>;
+  using VecY = Eigen::Matrix<double, Y, 1, 0, kMaxY, 1>;
+  using MatNY = Eigen::Matrix<double, kN, Y, 0, kN, kMaxY>;
+  using CountY = Eigen::Matrix<long, Y, 1, 0, kMaxY, 1>;
+  using OutY = Eigen::Matrix<double, Y, 7, 0, kMaxY, 7>;
 };
 
+// What the channels measure and how their noise is estimated: reading =
+// out q'' + rate q' (rate nonzero only for gyros); matched[c]: the noise
+// estimate matches channel c's variance; copy_from[c] >= 0: channel c takes
+// that channel's variance instead (-1: kept).
+template <int Y>
+struct Channels {
+  typename Dims<Y>::OutY out;
+  Mat rate;                       // [m x 7] on q' (empty: no gyro)
+  typename Dims<Y>::VecY r_diag;  // initial variances
+  std::vector<bool> matched;
+  std::vector<int> copy_from;
+  int size() const { return static_cast<int>(out.rows()); }
+};
+
+// The discrete model at one speed.
+template <int Y>
+struct SpeedModel {
+  MatN F, Q;
+  typename Dims<Y>::MatYN H;
+};
+
+template <int Y>
 class ModelCache {
  public:
-  ModelCache(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& o, double dt)
-      : lin_(vehicle), o_(o), dt_(dt) {
+  ModelCache(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& o,
+             const Channels<Y>& ch, double dt)
+      : lin_(vehicle), o_(o), ch_(ch), dt_(dt) {
     minv_ = lin_.M().inverse();
     const double n0 = 0.1;  // ISO 8608 reference, cycle/m
     b_ = 2 * M_PI * o.high_cutoff_cycle_per_m;
@@ -46,7 +72,7 @@ class ModelCache {
     q_x_ = 2 * M_PI * M_PI * n0 * n0 * b_ * b_ * o.gd_n0_m3;
   }
 
-  const SpeedModel& At(double v) {
+  const SpeedModel<Y>& At(double v) {
     const long key = std::lround(v / o_.speed_step_m_per_s);
     auto it = cache_.find(key);
     if (it != cache_.end()) return it->second;
@@ -55,7 +81,7 @@ class ModelCache {
   int size() const { return static_cast<int>(cache_.size()); }
 
  private:
-  SpeedModel Build(double v) const {
+  SpeedModel<Y> Build(double v) const {
     MatN A = MatN::Zero();
     A.block<7, 7>(0, 7).setIdentity();
     A.block<7, 7>(7, 0) = -minv_ * lin_.K();
@@ -73,33 +99,37 @@ class ModelCache {
     vl.block<4, 4>(kP, kN + kP) = v * q_x_ * dt_ * Eigen::Matrix4d::Identity();
     vl.bottomRightCorner<kN, kN>() = A.transpose() * dt_;
     const Eigen::MatrixXd e = vl.exp();
-    SpeedModel m;
+    SpeedModel<Y> m;
     m.F = e.bottomRightCorner<kN, kN>().transpose();
     m.Q = m.F * e.topRightCorner<kN, kN>();
     m.Q = 0.5 * (m.Q + m.Q.transpose()).eval();
-    m.H = lin_.Out() * A.middleRows<7>(7);
+    m.H = ch_.out * A.middleRows<7>(7);
+    // A gyro reads a rate state directly.
+    if (ch_.rate.size() > 0) m.H.middleCols(7, 7) += ch_.rate;
     return m;
   }
 
   vehicle::LinearModel lin_;
   Eigen::Matrix<double, 7, 7> minv_;
   RoadSmootherOptions o_;
+  Channels<Y> ch_;
   double dt_, a_ = 0, b_ = 0, q_x_ = 0;
-  std::map<long, SpeedModel> cache_;
+  std::map<long, SpeedModel<Y>> cache_;
 };
 
 MatN Symmetric(const MatN& p) { return 0.5 * (p + p.transpose()); }
 
 // Converged: every element changed by at most 1e-7 of its scale
 // sqrt(b_ii b_jj) (scale-free: the states span metres to rad/s).
-bool Converged(const MatN& a, const MatN& b) {
+bool Converged(const MatN& a, const MatN& b, double tolerance = 1e-7) {
   const VecN d = b.diagonal().cwiseAbs().cwiseSqrt();
-  return ((a - b).cwiseAbs().array() <= 1e-7 * (d * d.transpose()).array()).all();
+  return ((a - b).cwiseAbs().array() <= tolerance * (d * d.transpose()).array()).all();
 }
 
 // Stationary covariance of the model at its first speed: the start needs a
 // prior that knows how rough the road is and how the vehicle moves on it.
-MatN StationaryCovariance(const SpeedModel& m) {
+template <int Y>
+MatN StationaryCovariance(const SpeedModel<Y>& m) {
   MatN p = MatN::Zero();
   // Doubling: P_{2k} = P_k + F^k P_k F^kT converges in log2(steps) rounds.
   MatN f = m.F;
@@ -128,24 +158,35 @@ std::vector<std::uint8_t> AirborneMask(const Mat& acc, const RoadSmootherOptions
 
 // The forward (filter) pass and the innovation statistics the noise
 // estimate needs.
+template <int Y>
 struct Forward {
-  std::vector<VecN> xf;                  // [n] filtered means
-  std::vector<int> p_index;              // [n] filtered covariance of sample k: pf[p_index[k]]
-  std::deque<MatN> pf;                   // distinct filtered covariances (no copies on growth)
-  std::vector<const SpeedModel*> model;  // [n]
-  Vec nis;                               // [n]
-  VecY nu2 = VecY::Zero();               // sum over samples of e_c^2 (channel not inflated)
-  VecY s_cc = VecY::Zero();              // sum over the same samples of S_cc
-  Eigen::Matrix<long, kY, 1> count;      // samples in that sum
+  using VecY = typename Dims<Y>::VecY;
+  explicit Forward(int m) : nu2(VecY::Zero(m)), s_cc(VecY::Zero(m)), count(m) {}
+  std::vector<VecN> xf;                     // [n] filtered means
+  std::vector<int> p_index;                 // [n] filtered covariance of sample k: pf[p_index[k]]
+  std::deque<MatN> pf;                      // distinct filtered covariances (no copies on growth)
+  std::vector<const SpeedModel<Y>*> model;  // [n]
+  Vec nis;                                  // [n]
+  VecY nu2;                                 // sum over samples of e_c^2 (channel not inflated)
+  VecY s_cc;                                // sum over the same samples of S_cc
+  typename Dims<Y>::CountY count;           // samples in that sum
 };
+
+template <int Y>
+bool SteadyPrediction(const SpeedModel<Y>& m, const typename Dims<Y>::VecY& r_diag, MatN* x);
 
 // Forward pass. At a steady speed and contact pattern the covariance
 // converges within a few hundred samples; from then on it is kept (not
 // recomputed), which makes the pass matrix-vector work and stores one
 // covariance for the stretch.
-void RunForward(ModelCache& models, const Mat& acc, const Vec& speed, const VecY& r_diag,
-                const std::vector<std::uint8_t>& airborne, double factor, Forward& f) {
+template <int Y>
+void RunForward(ModelCache<Y>& models, const Mat& acc, const Vec& speed,
+                const typename Dims<Y>::VecY& r_diag, const std::vector<std::uint8_t>& airborne,
+                double factor, Forward<Y>& f) {
+  using MatY = typename Dims<Y>::MatY;
+  using VecY = typename Dims<Y>::VecY;
   const long n = acc.rows();
+  const int kY = static_cast<int>(r_diag.size());
   f.xf.resize(n);
   f.p_index.resize(n);
   f.pf.clear();
@@ -157,13 +198,17 @@ void RunForward(ModelCache& models, const Mat& acc, const Vec& speed, const VecY
   VecN x = VecN::Zero();
   MatN P = StationaryCovariance(models.At(speed(0)));
   const MatN I = MatN::Identity();
-  MatNY K;
-  MatY R = MatY::Zero();
-  VecY s_diag = VecY::Zero();
-  Eigen::LLT<MatY> llt;
+  typename Dims<Y>::MatNY K(kN, kY);
+  MatY R = MatY::Zero(kY, kY);
+  VecY s_diag = VecY::Zero(kY);
+  Eigen::LLT<MatY> llt(kY);
   bool steady = false;
+  long run = 0;  // samples on the same model
+  const SpeedModel<Y>* steady_for = nullptr;
+  bool have_steady = false;
+  MatN steady_pp;
   for (long k = 0; k < n; ++k) {
-    const SpeedModel& m = models.At(speed(k));
+    const SpeedModel<Y>& m = models.At(speed(k));
     f.model[k] = &m;
     const bool same = k > 0 && f.model[k - 1] == &m && airborne[k - 1] == airborne[k];
     steady = steady && same;
@@ -174,13 +219,33 @@ void RunForward(ModelCache& models, const Mat& acc, const Vec& speed, const VecY
         if (airborne[k] & (1 << w)) R(w, w) *= factor * factor;
       MatN pp = P;
       if (k > 0) pp = Symmetric(m.F * P * m.F.transpose() + m.Q);
+      run = same ? run + 1 : 0;
+      bool jump = false;
+      if constexpr (Y == Eigen::Dynamic) {
+        // A sensor set may observe a state only weakly (a phone's roll
+        // angle, through the roll rate alone): its covariance then nears the
+        // steady state like 1/k and never meets the tolerance. After 256
+        // samples (1.3 s at 200 Hz) on one model, the steady-state
+        // prediction covariance (Riccati equation by doubling) is taken: the
+        // steady-state filter from there on.
+        if (run >= 256 && !airborne[k]) {
+          if (steady_for != &m) {
+            steady_for = &m;
+            have_steady = SteadyPrediction(m, r_diag, &steady_pp);
+          }
+          if (have_steady) {
+            pp = steady_pp;
+            jump = true;
+          }
+        }
+      }
       const MatY S = m.H * pp * m.H.transpose() + R;
       s_diag = S.diagonal();
       llt.compute(S);
       K = llt.solve(m.H * pp).transpose();  // P H^T S^-1 (S, P symmetric)
       const MatN ikh = I - K * m.H;
       const MatN pn = Symmetric(ikh * pp * ikh.transpose() + K * R * K.transpose());
-      steady = same && Converged(pn, P);
+      steady = same && (jump || Converged(pn, P));
       P = pn;
       if (!steady) f.pf.push_back(P);
     }
@@ -248,7 +313,8 @@ void TieFrontRear(const Vec& x_m, double wheelbase_m, RoadEstimate& r) {
 // W = I + G_k X_k, A_k+1 = A_k W^-1 A_k, G_k+1 = G_k + A_k W^-1 G_k A_k^T,
 // X_k+1 = X_k + A_k^T X_k W^-1 A_k; quadratic convergence. False if it did
 // not converge in 60 doublings.
-bool SteadyPrediction(const SpeedModel& m, const VecY& r_diag, MatN* x) {
+template <int Y>
+bool SteadyPrediction(const SpeedModel<Y>& m, const typename Dims<Y>::VecY& r_diag, MatN* x) {
   MatN a = m.F.transpose();
   MatN g = m.H.transpose() * r_diag.cwiseInverse().asDiagonal() * m.H;
   MatN h = m.Q;
@@ -273,15 +339,18 @@ bool SteadyPrediction(const SpeedModel& m, const VecY& r_diag, MatN* x) {
 // innovation statistics: one speed, no inflated channels. The first
 // `skip` samples (start-up from x = 0) are left out of the statistics.
 // False where the steady state was not found (then a full pass is used).
-bool SteadyStatistics(const SpeedModel& m, const Mat& acc, const VecY& r_diag, long skip,
-                      Forward& f) {
+template <int Y>
+bool SteadyStatistics(const SpeedModel<Y>& m, const Mat& acc, const typename Dims<Y>::VecY& r_diag,
+                      long skip, Forward<Y>& f) {
+  using MatY = typename Dims<Y>::MatY;
+  using VecY = typename Dims<Y>::VecY;
   MatN xp;
   if (!SteadyPrediction(m, r_diag, &xp)) return false;
   MatY S = m.H * xp * m.H.transpose();
   S.diagonal() += r_diag;
   const Eigen::LLT<MatY> llt(S);
   if (llt.info() != Eigen::Success) return false;
-  const MatNY K = llt.solve(m.H * xp).transpose();
+  const typename Dims<Y>::MatNY K = llt.solve(m.H * xp).transpose();
   f.nu2.setZero();
   f.s_cc.setZero();
   f.count.setZero();
@@ -298,6 +367,64 @@ bool SteadyStatistics(const SpeedModel& m, const Mat& acc, const VecY& r_diag, l
   return true;
 }
 
+// The seven channels of the paper: the model's output matrix, the noise
+// of the options, bounce, pitch and roll matched, the wheels taking the
+// bounce channel's variance.
+Channels<7> PaperChannels(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& o) {
+  Channels<7> ch;
+  ch.out = vehicle::LinearModel(vehicle).Out();
+  const double ra = o.noise_rms_m_per_s2;
+  const double rr = o.noise_rms_rad_per_s2 < 0 ? ra : o.noise_rms_rad_per_s2;
+  for (int c = 0; c < 7; ++c) ch.r_diag(c) = (c < 5 ? ra * ra : rr * rr);
+  ch.matched = {false, false, false, false, true, true, true};
+  ch.copy_from = {4, 4, 4, 4, -1, -1, -1};
+  return ch;
+}
+
+// A sensor set: each reading's row on q'' (the sensor map on the seven
+// outputs, times the output matrix) and, for a gyro, on q'; the variance
+// the sensor's own noise plus the model-error floor of its kind, in
+// quadrature. The noise estimate matches the body sensors; an axle
+// accelerometer takes the first body accelerometer's variance (white noise
+// on it cannot be told from the road's short waves) or, with none, keeps
+// its own.
+Channels<Eigen::Dynamic> SensorChannels(const vehicle::VehicleParams& vehicle,
+                                        const vehicle::SensorSet& sensors,
+                                        const RoadSmootherOptions& o) {
+  const int m = static_cast<int>(sensors.sensors.size());
+  Require(m >= 1 && m <= vehicle::kMaxSensors, "sensors",
+          "needs 1 to " + std::to_string(vehicle::kMaxSensors) + " sensors");
+  const vehicle::SensorMap map = vehicle::MapSensors(sensors, vehicle);
+  Channels<Eigen::Dynamic> ch;
+  ch.out = map.acc * vehicle::LinearModel(vehicle).Out();
+  bool gyro = false;
+  ch.r_diag.resize(m);
+  ch.matched.assign(m, false);
+  ch.copy_from.assign(m, -1);
+  int first_body = -1;
+  for (int c = 0; c < m; ++c) {
+    const vehicle::SensorSpec& s = sensors.sensors[c];
+    const double ra = o.noise_rms_m_per_s2;
+    const double floor = s.kind == vehicle::SensorKind::kGyro ? o.noise_rms_rad_per_s
+                         : s.kind == vehicle::SensorKind::kAngularAccelerometer
+                             ? (o.noise_rms_rad_per_s2 < 0 ? ra : o.noise_rms_rad_per_s2)
+                             : ra;
+    ch.r_diag(c) = floor * floor + s.noise_rms * s.noise_rms;
+    gyro = gyro || s.kind == vehicle::SensorKind::kGyro;
+    ch.matched[c] = s.mount == vehicle::SensorMount::kBody;
+    if (first_body < 0 && ch.matched[c] && s.kind == vehicle::SensorKind::kAccelerometer)
+      first_body = c;
+  }
+  for (int c = 0; c < m; ++c)
+    if (!ch.matched[c]) ch.copy_from[c] = first_body;
+  if (gyro) {
+    ch.rate = Mat::Zero(m, 7);
+    ch.rate.col(vehicle::kBodyPitch) = map.rate.col(0);
+    ch.rate.col(vehicle::kBodyRoll) = map.rate.col(1);
+  }
+  return ch;
+}
+
 }  // namespace
 
 void RoadSmootherOptions::Validate() const {
@@ -308,6 +435,8 @@ void RoadSmootherOptions::Validate() const {
           "high_cutoff_cycle_per_m", "must be above twice the low cut-off");
   Require(positive(noise_rms_m_per_s2) && noise_rms_m_per_s2 < 1e3, "noise_rms_m_per_s2",
           "must be in (0, 1000) m/s^2 (a floor > 0 stands for model error)");
+  Require(positive(noise_rms_rad_per_s) && noise_rms_rad_per_s < 1e3, "noise_rms_rad_per_s",
+          "must be in (0, 1000) rad/s");
   Require(std::isfinite(noise_rms_rad_per_s2) && noise_rms_rad_per_s2 != 0 &&
               noise_rms_rad_per_s2 < 1e3,
           "noise_rms_rad_per_s2", "must be positive (or negative: same as the linear value)");
@@ -342,17 +471,27 @@ std::string RoadSmootherSummary::BriefReport() const {
 DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& options,
                          double speed_m_per_s, double dt_s) {
   options.Validate();
-  ModelCache cache(vehicle, options, dt_s);
-  const SpeedModel& m = cache.At(speed_m_per_s);
+  ModelCache<7> cache(vehicle, options, PaperChannels(vehicle, options), dt_s);
+  const SpeedModel<7>& m = cache.At(speed_m_per_s);
+  return {m.F, m.Q, m.H};
+}
+
+DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const vehicle::SensorSet& sensors,
+                         const RoadSmootherOptions& options, double speed_m_per_s, double dt_s) {
+  options.Validate();
+  ModelCache<Eigen::Dynamic> cache(vehicle, options, SensorChannels(vehicle, sensors, options),
+                                   dt_s);
+  const SpeedModel<Eigen::Dynamic>& m = cache.At(speed_m_per_s);
   return {m.F, m.Q, m.H};
 }
 
 namespace {
 
-void RequireEstimateInputs(const Mat& acc, const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
-                           const RoadSmootherOptions& o) {
+void RequireEstimateInputs(const Mat& acc, int channels, const Vec& speed_m_per_s, const Vec& x_m,
+                           double rate_hz, const RoadSmootherOptions& o) {
   const long n = acc.rows();
-  Require(acc.cols() == kY, "acc", "needs the seven acceleration channels");
+  Require(acc.cols() == channels, "acc",
+          channels == 7 ? "needs the seven acceleration channels" : "needs one column per sensor");
   Require(n >= 2, "acc", "needs at least two samples");
   Require(speed_m_per_s.size() == n, "speed_m_per_s", "needs one speed per sample");
   Require(std::isfinite(rate_hz) && rate_hz > 0, "rate_hz", "must be positive");
@@ -360,15 +499,6 @@ void RequireEstimateInputs(const Mat& acc, const Vec& speed_m_per_s, const Vec& 
     Require(std::isfinite(speed_m_per_s(k)) && speed_m_per_s(k) >= 0.5 && speed_m_per_s(k) <= 100,
             "speed_m_per_s", "must be within 0.5..100 m/s at every sample");
   Require(!o.tie_front_rear || x_m.size() == n, "x_m", "needed for the front/rear tie");
-}
-
-// The measurement noise variances R (diagonal) given in the options.
-VecY InitialNoise(const RoadSmootherOptions& o) {
-  const double ra = o.noise_rms_m_per_s2;
-  const double rr = o.noise_rms_rad_per_s2 < 0 ? ra : o.noise_rms_rad_per_s2;
-  VecY r_diag;
-  for (int c = 0; c < kY; ++c) r_diag(c) = (c < 5 ? ra * ra : rr * rr);
-  return r_diag;
 }
 
 // True if every sample falls in the speed model of the first one.
@@ -381,19 +511,21 @@ bool OneSpeedModel(const Vec& speed_m_per_s, double speed_step_m_per_s) {
 }
 
 // Covariance matching on the last pass's innovations: R_cc + mean(e_c^2) -
-// mean(S_cc), kept above 1e-6 of the innovations' mean square; the wheels
-// take the bounce channel's value. Returns the largest relative change of
-// an rms.
-double MatchNoise(const Forward& f, VecY& r_diag) {
+// mean(S_cc), kept above 1e-6 of the innovations' mean square, on the
+// matched channels; the others take their copy_from channel's value.
+// Returns the largest relative change of an rms.
+template <int Y>
+double MatchNoise(const Forward<Y>& f, const Channels<Y>& ch, typename Dims<Y>::VecY& r_diag) {
   double change = 0;
-  for (int c = 4; c < kY; ++c) {
-    if (f.count(c) == 0) continue;
+  for (int c = 0; c < ch.size(); ++c) {
+    if (!ch.matched[c] || f.count(c) == 0) continue;
     const double nu2 = f.nu2(c) / f.count(c);
     const double r = std::max(r_diag(c) + nu2 - f.s_cc(c) / f.count(c), 1e-6 * nu2);
     change = std::max(change, std::abs(std::sqrt(r / r_diag(c)) - 1));
     r_diag(c) = r;
   }
-  r_diag.head<4>().setConstant(r_diag(4));
+  for (int c = 0; c < ch.size(); ++c)
+    if (ch.copy_from[c] >= 0) r_diag(c) = r_diag(ch.copy_from[c]);
   return change;
 }
 
@@ -401,7 +533,8 @@ double MatchNoise(const Forward& f, VecY& r_diag) {
 // out.road_std_m. The gain J depends only on the filtered covariance and
 // the model, so it is reused while both stay the same; the smoothed
 // covariance is recomputed until it converges likewise.
-void SmoothBackward(const Forward& f, long n, RoadEstimate& out) {
+template <int Y>
+void SmoothBackward(const Forward<Y>& f, long n, RoadEstimate& out) {
   out.road_m.resize(n, 4);
   out.road_std_m.resize(n, 4);
   VecN xs = f.xf[n - 1];
@@ -413,10 +546,10 @@ void SmoothBackward(const Forward& f, long n, RoadEstimate& out) {
   record(n - 1);
   MatN J, pp;
   int j_index = -1;
-  const SpeedModel* j_model = nullptr;
+  const SpeedModel<Y>* j_model = nullptr;
   bool ps_steady = false;
   for (long k = n - 2; k >= 0; --k) {
-    const SpeedModel& m = *f.model[k + 1];
+    const SpeedModel<Y>& m = *f.model[k + 1];
     const bool same = f.p_index[k] == j_index && &m == j_model;
     if (!same) {
       const MatN& p = f.pf[f.p_index[k]];
@@ -436,21 +569,20 @@ void SmoothBackward(const Forward& f, long n, RoadEstimate& out) {
   }
 }
 
-}  // namespace
-
-RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
-                          const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
-                          const RoadSmootherOptions& o) {
-  o.Validate();
-  RequireEstimateInputs(acc, speed_m_per_s, x_m, rate_hz, o);
+// The whole estimate for the channels `ch`.
+template <int Y>
+RoadEstimate Estimate(const vehicle::VehicleParams& vehicle, const Channels<Y>& ch, const Mat& acc,
+                      const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                      const RoadSmootherOptions& o) {
+  RequireEstimateInputs(acc, ch.size(), speed_m_per_s, x_m, rate_hz, o);
   const long n = acc.rows();
-  ModelCache models(vehicle, o, 1.0 / rate_hz);
-  VecY r_diag = InitialNoise(o);
+  ModelCache<Y> models(vehicle, o, ch, 1.0 / rate_hz);
+  typename Dims<Y>::VecY r_diag = ch.r_diag;
   // Flagged airborne samples (all clear unless airborne_inflation).
   const std::vector<std::uint8_t> airborne =
       o.airborne_inflation ? AirborneMask(acc, o) : std::vector<std::uint8_t>(n, 0);
 
-  Forward f;
+  Forward<Y> f(ch.size());
   // Passes of the noise estimate before the last need only the innovation
   // statistics: with one speed and no inflated channels the steady-state
   // filter gives them at matrix-vector cost (its start-up, the first tenth
@@ -469,7 +601,7 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
     // update R from the last pass's innovations, then pass again.
     for (iterations = 1; iterations <= o.noise_iterations; ++iterations) {
       const bool last =
-          MatchNoise(f, r_diag) < o.noise_tolerance || iterations == o.noise_iterations;
+          MatchNoise(f, ch, r_diag) < o.noise_tolerance || iterations == o.noise_iterations;
       pass(last);
       if (last) break;
     }
@@ -490,6 +622,49 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
   out.summary.airborne_inflated = o.airborne_inflation;
   if (o.tie_front_rear) TieFrontRear(x_m, vehicle.wheelbase_m, out);
   return out;
+}
+
+}  // namespace
+
+RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
+                          const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                          const RoadSmootherOptions& o) {
+  o.Validate();
+  return Estimate<7>(vehicle, PaperChannels(vehicle, o), acc, speed_m_per_s, x_m, rate_hz, o);
+}
+
+RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const vehicle::SensorSet& sensors,
+                          const Mat& acc, const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                          const RoadSmootherOptions& o) {
+  o.Validate();
+  Require(!o.airborne_inflation, "airborne_inflation",
+          "needs the seven channels of the paper (its flag reads the wheel channels)");
+  RoadEstimate e = Estimate<Eigen::Dynamic>(vehicle, SensorChannels(vehicle, sensors, o), acc,
+                                            speed_m_per_s, x_m, rate_hz, o);
+  if (!sensors.SeparatesLeftRight()) {
+    // Nothing tells the tracks apart: the estimate of their mean is what is
+    // estimated, written under both wheels of each axle.
+    for (int axle = 0; axle < 2; ++axle) {
+      const Vec mean = 0.5 * (e.road_m.col(2 * axle) + e.road_m.col(2 * axle + 1));
+      e.road_m.col(2 * axle) = mean;
+      e.road_m.col(2 * axle + 1) = mean;
+    }
+  }
+  return e;
+}
+
+std::string WhatIsEstimated(const vehicle::SensorSet& sensors) {
+  std::string s = sensors.SeparatesLeftRight()
+                      ? "left and right tracks"
+                      : "the mean of the left and right tracks (no roll sensor and no two "
+                        "accelerometers across the vehicle: the tracks cannot be told apart), "
+                        "written under both wheels";
+  s += sensors.HasWheelChannels()
+           ? "; front and rear from their own axles' channels, then tied (the rear rolls over the "
+             "front's track a wheelbase later)"
+           : "; front and rear through the body's bounce and pitch only, the rear tied to the "
+             "front's track a wheelbase later";
+  return s;
 }
 
 }  // namespace roadprof::kalman

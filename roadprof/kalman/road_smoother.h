@@ -114,6 +114,7 @@
 
 #include "roadprof/common/types.h"
 #include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/sensors.h"
 
 namespace roadprof::kalman {
 
@@ -130,6 +131,10 @@ struct RoadSmootherOptions {
   // scored better in band than 0.05 or 0.2 in all but one of 12 cases.
   double noise_rms_m_per_s2 = 1.0;
   double noise_rms_rad_per_s2 = -1;
+  // On a gyro of a sensor set (rad/s), the same kind of floor: a model
+  // error of about 1 rad/s^2 at the wheel-hop frequencies (8-12 Hz) is
+  // about 0.02 rad/s of rate.
+  double noise_rms_rad_per_s = 0.02;
   double speed_step_m_per_s = 0.05;  // speed rounding for the F, Q cache
   // Estimate the noise variances from the data (adaptive, innovation based;
   // see "Estimated noise" above): the noise_rms values are then the start.
@@ -153,8 +158,9 @@ struct RoadSmootherSummary {
   long samples = 0;
   double mean_nis = 0;   // mean normalised innovation squared (7 if consistent)
   int speed_models = 0;  // distinct (F, Q) pairs computed
-  // Noise RMS used per channel (kAccChannels order; m/s^2, rad/s^2 for pitch
-  // and roll): the options' values, or the estimate with estimate_noise.
+  // Noise RMS used per channel (kAccChannels order, or the sensor set's;
+  // m/s^2, rad/s^2 for pitch and roll, rad/s for a gyro): the options'
+  // values, or the estimate with estimate_noise.
   Vec noise_rms = Vec::Zero(7);
   int noise_iterations = 0;  // updates of R, each followed by a filter pass (0: not estimated)
   // With airborne_inflation: the share of the wheel samples (4 n) whose
@@ -176,10 +182,17 @@ struct RoadEstimate {
 struct DiscreteModel {
   Mat F;  // [22 x 22]
   Mat Q;  // [22 x 22]
-  Mat H;  // [7 x 22]
+  Mat H;  // [7 x 22] (a sensor set: [m x 22])
 };
 DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const RoadSmootherOptions& options,
                          double speed_m_per_s, double dt_s);
+
+// The same with the measurements of a sensor set (vehicle/sensors.h): H
+// row per sensor (an accelerometer's point on the body or an axle, a gyro's
+// rate state), noise from the file with the options' floor of its kind in
+// quadrature (noise_rms_m_per_s2, noise_rms_rad_per_s2, noise_rms_rad_per_s).
+DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const vehicle::SensorSet& sensors,
+                         const RoadSmootherOptions& options, double speed_m_per_s, double dt_s);
 
 // Estimates the road under each wheel from accelerations acc ([n x 7],
 // kAccChannels order) sampled at rate_hz, at speed speed_m_per_s ([n], > 0;
@@ -189,5 +202,19 @@ DiscreteModel Discretise(const vehicle::VehicleParams& vehicle, const RoadSmooth
 RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const Mat& acc,
                           const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
                           const RoadSmootherOptions& options);
+
+// The same from the columns of a sensor set (acc [n x m], the set's order).
+// Where the set cannot tell the left track from the right (one body point,
+// no roll sensor), their mean is written under both wheels. The noise
+// estimate (estimate_noise) matches the body sensors; axle accelerometers
+// take the first body accelerometer's value or keep their own.
+// airborne_inflation is refused (it reads the wheel channels).
+RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const vehicle::SensorSet& sensors,
+                          const Mat& acc, const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
+                          const RoadSmootherOptions& options);
+
+// One line for the estimate's comments: what a sensor set's estimate is
+// (which tracks are told apart, how front and rear are found).
+std::string WhatIsEstimated(const vehicle::SensorSet& sensors);
 
 }  // namespace roadprof::kalman

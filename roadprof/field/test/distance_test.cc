@@ -59,6 +59,18 @@ TEST(DistanceTest, BandIntegrateTwiceInvertsTheSecondDerivativeInBand) {
   }
 }
 
+TEST(DistanceTest, BandIntegrateOnceInvertsTheFirstDerivativeInBand) {
+  // z = sin(2 pi x / 8): z' = k cos(k x); its single integral in band is z
+  // (a sign or a quarter-wave error would show as -z or cos).
+  const long n = 8000;
+  const double dx = 0.1, k = 2 * M_PI / 8;
+  Mat slope(n, 1);
+  for (long j = 0; j < n; ++j) slope(j, 0) = k * std::cos(k * dx * static_cast<double>(j));
+  const Mat back = BandIntegrate(slope, dx, 0.025, 2.0, 1);
+  for (long j = 1000; j < n - 1000; ++j)
+    EXPECT_NEAR(back(j, 0), std::sin(k * dx * static_cast<double>(j)), 0.01);
+}
+
 TEST(DistanceTest, BandPassRemovesWavesOutsideTheBand) {
   const long n = 8000;
   const double dx = 0.1;
