@@ -7,5 +7,5 @@ roadprof_module(study
 roadprof_test(study_test CLI
   SOURCES test/definition_test.cc test/metrics_test.cc test/reproduce_test.cc test/evaluate_cli_test.cc
           test/evaluation_test.cc test/stdout_cli_test.cc
-          test/field_study_test.cc test/field_cli_test.cc
+          test/field_study_test.cc test/field_cli_test.cc test/field_sensors_test.cc
   DEPS roadprof::study)

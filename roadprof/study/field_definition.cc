@@ -80,7 +80,7 @@ void FieldStudyDefinition::Validate() const {
   // Training and test roads never the same: disjoint seed ranges.
   const std::uint64_t rows = 64 + test.classes.size() * (test.speeds_m_per_s.size() + 1) +
                              test.speed_profiles.size() * test.classes.size() +
-                             test.noise_rows_m_per_s2.size() + test.payload_fractions.size();
+                             test.noise_rows_m_per_s2.size() + test.payload_fractions.size() + 2;
   const bool disjoint = corpus.seed + static_cast<std::uint64_t>(corpus.runs) <= test.seed ||
                         test.seed + rows <= corpus.seed;
   if (!disjoint)
@@ -89,6 +89,11 @@ void FieldStudyDefinition::Validate() const {
                                                std::to_string(corpus.seed + corpus.runs - 1));
   if (!(skip_m >= 0 && iri_segment_m >= 10))
     throw InputError({"", 0, "iri_segment_m"}, "skip_m >= 0 and iri_segment_m >= 10 m");
+  if (!(test.gps_update_hz >= 0 && test.gps_update_hz <= 100))
+    throw InputError({"", 0, "test.gps_update_hz"}, "must be in [0, 100] Hz (0: no GPS rows)");
+  if (!(test.gps_noise_rms_m_per_s >= 0 && test.gps_noise_rms_m_per_s < 5))
+    throw InputError({"", 0, "test.gps_noise_rms_m_per_s"}, "must be in [0, 5) m/s");
+  truth_variant.Validate();
   if (!(kalman_noise_floor_m_per_s2 > 0))
     throw InputError({"", 0, "kalman_noise_floor_m_per_s2"}, "must be > 0");
   ToNarxOptions(network, 0);  // validates the network
@@ -163,6 +168,8 @@ void ReadTest(io::TomlSection& t, FieldTestSpec* s) {
   s->payload_fractions = t.NumberArray("payload_fractions", s->payload_fractions);
   s->length_m = t.Number("length_m", s->length_m);
   s->seed = t.Seed("seed", s->seed);
+  s->gps_update_hz = t.Number("gps_update_hz", s->gps_update_hz);
+  s->gps_noise_rms_m_per_s = t.Number("gps_noise_rms_m_per_s", s->gps_noise_rms_m_per_s);
   if (t.Has("measured")) {
     s->measured.clear();
     for (auto& m : t.TableArray("measured")) {
@@ -187,6 +194,22 @@ FieldStudyDefinition ReadFieldStudyToml(const std::string& path) {
   if (top.String("kind") != "field") top.Fail("kind", "a field study has kind = \"field\"");
   s.name = top.String("name", s.name);
   s.vehicle_file = top.String("vehicle_file", s.vehicle_file);
+  s.sensors_file = top.String("sensors_file", s.sensors_file);
+  if (auto* truth = table.get_as<toml::table>("truth_vehicle")) {
+    // contact_length_m is the truth's own key; the rest are a variant's.
+    toml::table variant = *truth;
+    if (const auto* c = truth->get("contact_length_m")) {
+      const auto v = c->value<double>();
+      if (!v || !(*v >= 0 && *v <= 0.5))
+        throw InputError(
+            {path, static_cast<int>(c->source().begin.line), "truth_vehicle.contact_length_m"},
+            "must be a number in [0, 0.5] m");
+      s.truth_contact_length_m = *v;
+      variant.erase("contact_length_m");
+    }
+    s.truth_variant = vehicle::ReadVariantToml(variant, path, "truth_vehicle");
+    top.Table("truth_vehicle");  // read above
+  }
   s.rate_hz = top.Number("rate_hz", s.rate_hz);
   s.skip_m = top.Number("skip_m", s.skip_m);
   s.iri_segment_m = top.Number("iri_segment_m", s.iri_segment_m);
@@ -232,8 +255,10 @@ std::string List(const std::vector<std::string>& v) {
 std::string FieldStudyToToml(const FieldStudyDefinition& s) {
   std::ostringstream o;
   o << "kind = \"field\"\nname = \"" << s.name << "\"\nvehicle_file = \"" << s.vehicle_file
-    << "\"\nrate_hz = " << FormatNumber(s.rate_hz, 17)
-    << "\nskip_m = " << FormatNumber(s.skip_m, 17)
+    << "\"\n";
+  // Written only when set: the seven-channel study's file stays as it was.
+  if (!s.sensors_file.empty()) o << "sensors_file = " << io::TomlQuote(s.sensors_file) << "\n";
+  o << "rate_hz = " << FormatNumber(s.rate_hz, 17) << "\nskip_m = " << FormatNumber(s.skip_m, 17)
     << "\niri_segment_m = " << FormatNumber(s.iri_segment_m, 17)
     << "\n\n[target_band]\nspacing_m = " << FormatNumber(s.band.spacing_m, 17)
     << "\nband_min_cycle_per_m = " << FormatNumber(s.band.band_min_cycle_per_m, 17)
@@ -263,6 +288,18 @@ std::string FieldStudyToToml(const FieldStudyDefinition& s) {
     << "\nnoise_rows_m_per_s2 = " << List(t.noise_rows_m_per_s2)
     << "\npayload_fractions = " << List(t.payload_fractions)
     << "\nlength_m = " << FormatNumber(t.length_m, 17) << "\nseed = " << t.seed << "\n";
+  if (t.gps_update_hz > 0)
+    o << "gps_update_hz = " << FormatNumber(t.gps_update_hz, 17)
+      << "\ngps_noise_rms_m_per_s = " << FormatNumber(t.gps_noise_rms_m_per_s, 17) << "\n";
+  const vehicle::Variant& v = s.truth_variant;
+  if (!v.is_identity() || s.truth_contact_length_m > 0)
+    o << "\n[truth_vehicle]\npayload_kg = " << FormatNumber(v.payload_kg, 17)
+      << "\npayload_x_m = " << FormatNumber(v.payload_x_m, 17)
+      << "\npayload_y_m = " << FormatNumber(v.payload_y_m, 17)
+      << "\npayload_z_m = " << FormatNumber(v.payload_z_m, 17)
+      << "\ntyre_stiffness_factor = " << FormatNumber(v.tyre_stiffness_factor, 17)
+      << "\ndamper_factor = " << FormatNumber(v.damper_factor, 17)
+      << "\ncontact_length_m = " << FormatNumber(s.truth_contact_length_m, 17) << "\n";
   for (const auto& m : t.measured)
     o << "\n[[test.measured]]\nfile = \"" << m.file
       << "\"\nspeed_m_per_s = " << FormatNumber(m.speed_m_per_s, 17)
@@ -311,6 +348,22 @@ std::vector<FieldRow> ExpandTests(const FieldStudyDefinition& s) {
          m.file,
          m.right_shift_m,
          0});
+  }
+  if (t.gps_update_hz > 0) {
+    // After every other row, so the other rows keep their seeds.
+    std::vector<FieldRow> gps = {{"C 20 m/s, GPS speed", "gps", "C", {20}, -1, 0, "", 0, 0}};
+    if (!t.speed_profiles.empty()) {
+      std::string knots;
+      for (size_t i = 0; i < t.speed_profiles[0].size(); ++i)
+        knots += (i ? "->" : "") + FormatNumber(t.speed_profiles[0][i]);
+      gps.push_back(
+          {"C " + knots + " m/s, GPS speed", "gps", "C", t.speed_profiles[0], -1, 0, "", 0, 0});
+    }
+    for (FieldRow& r : gps) {
+      r.gps_update_hz = t.gps_update_hz;
+      r.gps_noise_rms_m_per_s = t.gps_noise_rms_m_per_s;
+      add(r);
+    }
   }
   return rows;
 }

@@ -8,6 +8,7 @@
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/plot/figure.h"
+#include "roadprof/vehicle/sensors.h"
 
 namespace roadprof::study {
 namespace {
@@ -226,10 +227,16 @@ void WriteFieldResults(const FieldStudyResult& r, const field::FieldModel& model
   field::FieldModel m = model;
   m.network.training = nlohmann::json::object();  // times would differ between runs
   field::SaveField(dir + "/models/field.json", m);
-  for (size_t i = 0; i < test_runs.size(); ++i)
-    vehicle::WriteRunCsv(dir + "/runs/" + run_names[i] + ".csv", test_runs[i],
-                         {"roadprof field study " + r.study.name + ": test row " +
-                          std::to_string(i + 1) + " (" + r.rows[i].row.label + ")"});
+  for (size_t i = 0; i < test_runs.size(); ++i) {
+    const std::vector<std::string> comments = {"roadprof field study " + r.study.name +
+                                               ": test row " + std::to_string(i + 1) + " (" +
+                                               r.rows[i].row.label + ")"};
+    const std::string path = dir + "/runs/" + run_names[i] + ".csv";
+    if (model.sensors)
+      vehicle::WriteSensorRunCsv(path, *model.sensors, test_runs[i], comments);
+    else
+      vehicle::WriteRunCsv(path, test_runs[i], comments);
+  }
   io::WriteFileAtomic(dir + "/field_table.csv", FieldTableCsv(r));
   nlohmann::json j = {{"study", r.study.name}, {"rows", nlohmann::json::array()}};
   for (size_t i = 0; i < r.rows.size(); ++i) {

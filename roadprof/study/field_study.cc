@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <thread>
 
 #include "roadprof/common/clock.h"
@@ -23,6 +24,7 @@
 #include "roadprof/study/parallel.h"
 #include "roadprof/study/results_folder.h"
 #include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 #include "roadprof/vehicle/variant.h"
 
@@ -37,7 +39,23 @@ struct DriveSpec {
   double noise_rms = 0;
   std::uint64_t noise_seed = 1;
   double payload_fraction = 0;
+  bool truth = false;  // a test run: simulated with the truth vehicle
 };
+
+// The vehicles and sensors of a study's runs.
+struct Fleet {
+  vehicle::VehicleParams nominal;  // the vehicle file: the corpus and the estimators
+  vehicle::VehicleParams truth;    // the test runs' vehicle
+  std::optional<vehicle::SensorSet> sensors;
+};
+
+// A sensor set with every noise scaled by `factor` (field_study.h).
+vehicle::SensorSet ScaledNoise(const vehicle::SensorSet& set, double factor) {
+  vehicle::SensorSet s = set;
+  for (auto& x : s.sensors) x.noise_rms *= factor;
+  return s;
+}
+constexpr double kSensorNoiseReference = 0.1;  // m/s^2: the level that is the file's noise
 
 road::RoadProfile Broadband(const std::string& cls, double gd_n0_m3, double length_m,
                             std::uint64_t seed) {
@@ -61,16 +79,17 @@ road::RoadProfile MeasuredRoad(const std::string& path, double right_shift_m) {
   return road::ReadMeasuredRoad(path, o);
 }
 
-vehicle::Run Drive(const vehicle::VehicleParams& nominal, const DriveSpec& d, double rate_hz) {
-  vehicle::VehicleParams p = nominal;
+vehicle::Run Drive(const Fleet& fleet, const DriveSpec& d, double rate_hz) {
+  const vehicle::VehicleParams& base = d.truth ? fleet.truth : fleet.nominal;
+  vehicle::VehicleParams p = base;
   if (d.payload_fraction != 0) {
     vehicle::Variant v;
-    v.payload_kg = d.payload_fraction * nominal.sprung_mass_kg();
-    p = vehicle::ApplyVariant(nominal, v);
+    v.payload_kg = d.payload_fraction * base.sprung_mass_kg();
+    p = vehicle::ApplyVariant(base, v);
   }
   vehicle::SimulationOptions o;
   o.rate_hz = rate_hz;
-  o.noise_rms_m_per_s2 = d.noise_rms;
+  o.noise_rms_m_per_s2 = fleet.sensors ? 0 : d.noise_rms;
   o.seed = d.noise_seed;
   o.speed_m_per_s = d.knots.front();
   if (d.knots.size() > 1) {
@@ -82,7 +101,33 @@ vehicle::Run Drive(const vehicle::VehicleParams& nominal, const DriveSpec& d, do
     sp.speed_m_per_s = Eigen::Map<const Vec>(d.knots.data(), k);
     o.speed_profile = sp;
   }
-  return vehicle::Simulate(p, d.road, o);
+  vehicle::Run run = vehicle::Simulate(p, d.road, o);
+  if (fleet.sensors)
+    run.acc = vehicle::SensorReadings(
+        ScaledNoise(*fleet.sensors, d.noise_rms / kSensorNoiseReference), p, run, d.noise_seed);
+  return run;
+}
+
+// A GPS row's run as its file would be: the speed a GPS receiver gives
+// (held, noisy) and no x_m. Other rows: the run itself.
+vehicle::Run RecordedRun(const FieldRow& row, const vehicle::Run& run) {
+  if (row.gps_update_hz <= 0) return run;
+  vehicle::Run rec = run;
+  vehicle::SpeedSensorSpec gps;
+  gps.update_hz = row.gps_update_hz;
+  gps.noise_rms_m_per_s = row.gps_noise_rms_m_per_s;
+  rec.speed_m_per_s =
+      vehicle::SensedSpeed(gps, run.t_s, run.speed_m_per_s, Rng::Derive(row.seed, 11));
+  rec.x_m.resize(0);
+  return rec;
+}
+
+// The run as the estimators get it: a recorded run read as a reader does
+// (a held speed interpolated, x from the speed).
+vehicle::Run SeenRun(const vehicle::Run& recorded) {
+  vehicle::Run seen = recorded;
+  vehicle::PrepareSensedSpeed(&seen);
+  return seen;
 }
 
 std::vector<DriveSpec> CorpusDrives(const FieldStudyDefinition& s, double wheelbase_m) {
@@ -126,6 +171,7 @@ DriveSpec TestDrive(const FieldStudyDefinition& s, const FieldRow& r, double whe
   d.noise_rms = r.noise_rms_m_per_s2;
   d.noise_seed = Rng::Derive(r.seed, 7);
   d.payload_fraction = r.payload_fraction;
+  d.truth = true;
   return d;
 }
 
@@ -239,12 +285,21 @@ FieldScore NullScore(const FieldStudyDefinition& s, const GridPair& g,
   return f;
 }
 
-Mat KalmanEstimate(const FieldStudyDefinition& s, const vehicle::VehicleParams& p,
-                   const vehicle::Run& run, double noise_rms, double gd_n0_m3) {
+Mat KalmanEstimate(const FieldStudyDefinition& s, const Fleet& fleet, const vehicle::Run& run,
+                   double noise_rms, double gd_n0_m3) {
   kalman::RoadSmootherOptions o;
   o.gd_n0_m3 = gd_n0_m3;
+  if (fleet.sensors) {
+    // The floor here, each sensor's own noise (as the row scales it) from the set.
+    o.noise_rms_m_per_s2 = s.kalman_noise_floor_m_per_s2;
+    return kalman::EstimateRoad(fleet.nominal,
+                                ScaledNoise(*fleet.sensors, noise_rms / kSensorNoiseReference),
+                                run.acc, run.speed_m_per_s, run.x_m, s.rate_hz, o)
+        .road_m;
+  }
   o.noise_rms_m_per_s2 = std::hypot(s.kalman_noise_floor_m_per_s2, noise_rms);
-  return kalman::EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, s.rate_hz, o).road_m;
+  return kalman::EstimateRoad(fleet.nominal, run.acc, run.speed_m_per_s, run.x_m, s.rate_hz, o)
+      .road_m;
 }
 
 // The Kalman prior: the training corpus's roughness (geometric mean of its
@@ -268,13 +323,12 @@ int Threads(const ReproduceOptions& o) {
                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-std::vector<vehicle::Run> DriveAll(const vehicle::VehicleParams& p,
-                                   const std::vector<DriveSpec>& drives, double rate_hz,
-                                   int threads) {
+std::vector<vehicle::Run> DriveAll(const Fleet& fleet, const std::vector<DriveSpec>& drives,
+                                   double rate_hz, int threads) {
   std::vector<vehicle::Run> runs(drives.size());
   std::vector<std::function<void()>> tasks;
   for (size_t i = 0; i < drives.size(); ++i)
-    tasks.push_back([&, i] { runs[i] = Drive(p, drives[i], rate_hz); });
+    tasks.push_back([&, i] { runs[i] = Drive(fleet, drives[i], rate_hz); });
   RunParallel(tasks, threads);
   return runs;
 }
@@ -282,6 +336,7 @@ std::vector<vehicle::Run> DriveAll(const vehicle::VehicleParams& p,
 field::FieldTrainResult TrainOnCorpus(const FieldStudyDefinition& s,
                                       const std::vector<vehicle::Run>& runs,
                                       const std::vector<DriveSpec>& drives, double wheelbase_m,
+                                      const std::optional<vehicle::SensorSet>& sensors,
                                       const ReproduceOptions& o) {
   std::vector<const vehicle::Run*> ptrs;
   std::vector<std::string> names;
@@ -293,6 +348,7 @@ field::FieldTrainResult TrainOnCorpus(const FieldStudyDefinition& s,
   t.band = s.band;
   t.wheelbase_m = wheelbase_m;
   t.skip_m = s.skip_m;
+  t.sensors = sensors;
   t.narx = ToNarxOptions(s.network, 0);
   t.narx.threads = Threads(o);  // one network: its JᵀJ over every core (same result for any count)
   auto last = std::chrono::steady_clock::now();
@@ -306,9 +362,10 @@ field::FieldTrainResult TrainOnCorpus(const FieldStudyDefinition& s,
   });
 }
 
-FieldRowResult TestRow(const FieldStudyDefinition& s, const vehicle::VehicleParams& p,
+// `run` holds the truth (positions, road); `seen` what the estimators get.
+FieldRowResult TestRow(const FieldStudyDefinition& s, const Fleet& fleet,
                        const field::FieldModel& model, const FieldRow& row, const vehicle::Run& run,
-                       double prior_gd) {
+                       const vehicle::Run& seen, double prior_gd) {
   FieldRowResult r;
   r.row = row;
   r.speed_min_m_per_s = run.speed_m_per_s.minCoeff();
@@ -317,7 +374,7 @@ FieldRowResult TestRow(const FieldStudyDefinition& s, const vehicle::VehiclePara
     r.airborne_fraction =
         static_cast<double>((run.tyre_force_N.rowwise().minCoeff().array() <= 0).count()) /
         static_cast<double>(run.tyre_force_N.rows());
-  const field::FieldEstimate fe = field::EstimateField(model, run, row.label);
+  const field::FieldEstimate fe = field::EstimateField(model, seen, row.label);
   r.warning = fe.warning;
   const GridPair gn = OnGrid(s, run, fe.road_m);
   const auto truth_segments = ScoredSegments(s, gn, gn.truth.leftCols(2));
@@ -327,7 +384,8 @@ FieldRowResult TestRow(const FieldStudyDefinition& s, const vehicle::VehiclePara
   r.truth_m = gn.truth_band.col(0).segment(gn.first, gn.count);
   r.network_m = gn.estimate_band.col(0).segment(gn.first, gn.count);
   if (s.kalman_rows) {
-    const GridPair gk = OnGrid(s, run, KalmanEstimate(s, p, run, row.noise_rms_m_per_s2, prior_gd));
+    const GridPair gk =
+        OnGrid(s, run, KalmanEstimate(s, fleet, seen, row.noise_rms_m_per_s2, prior_gd));
     r.kalman = Score(s, gk, truth_segments, nullptr, &r.iri_kalman);
     r.kalman_m = gk.estimate_band.col(0).segment(gk.first, gk.count);
   }
@@ -347,15 +405,25 @@ FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const Reproduc
   const vehicle::VehicleParams p = study.vehicle_file.empty()
                                        ? vehicle::DefaultJeep()
                                        : vehicle::ReadVehicleToml(study.vehicle_file);
+  Fleet fleet{p, vehicle::ApplyVariant(p, study.truth_variant), std::nullopt};
+  if (study.truth_contact_length_m > 0)
+    fleet.truth.tyre.contact_length_m = study.truth_contact_length_m;
+  if (!study.sensors_file.empty()) {
+    namespace fs = std::filesystem;
+    fs::path f(study.sensors_file);
+    if (f.is_relative() && !study.source_dir.empty()) f = fs::path(study.source_dir) / f;
+    fleet.sensors = vehicle::ReadSensorToml(f.string());
+    fleet.sensors->Validate(p);
+  }
   const int threads = Threads(options);
   const std::vector<DriveSpec> drives = CorpusDrives(study, p.wheelbase_m);
   Progress(options, "field study: driving " + std::to_string(drives.size()) + " training roads");
-  const std::vector<vehicle::Run> runs = DriveAll(p, drives, study.rate_hz, threads);
+  const std::vector<vehicle::Run> runs = DriveAll(fleet, drives, study.rate_hz, threads);
   res.corpus_time_s = SecondsSince(t0);
   const auto t1 = std::chrono::steady_clock::now();
   Progress(options, "field study: training the field network");
   const field::FieldTrainResult trained =
-      TrainOnCorpus(study, runs, drives, p.wheelbase_m, options);
+      TrainOnCorpus(study, runs, drives, p.wheelbase_m, fleet.sensors, options);
   res.train_time_s = SecondsSince(t1);
   res.training = trained.network.summary;
   res.health = trained.network.health;
@@ -370,19 +438,26 @@ FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const Reproduc
   std::vector<DriveSpec> tests;
   for (const auto& row : rows) tests.push_back(TestDrive(study, row, p.wheelbase_m));
   Progress(options, "field study: " + std::to_string(rows.size()) + " test rows");
-  const std::vector<vehicle::Run> test_runs = DriveAll(p, tests, study.rate_hz, threads);
+  const std::vector<vehicle::Run> test_runs = DriveAll(fleet, tests, study.rate_hz, threads);
+  std::vector<vehicle::Run> recorded_runs, seen_runs;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    recorded_runs.push_back(RecordedRun(rows[i], test_runs[i]));
+    seen_runs.push_back(rows[i].gps_update_hz > 0 ? SeenRun(recorded_runs[i]) : test_runs[i]);
+  }
   res.rows.resize(rows.size());
   const double prior = CorpusGd(study.corpus);
   std::vector<std::function<void()>> tasks;
   for (size_t i = 0; i < rows.size(); ++i)
-    tasks.push_back(
-        [&, i] { res.rows[i] = TestRow(study, p, trained.model, rows[i], test_runs[i], prior); });
+    tasks.push_back([&, i] {
+      res.rows[i] =
+          TestRow(study, fleet, trained.model, rows[i], test_runs[i], seen_runs[i], prior);
+    });
   RunParallel(tasks, threads);
   res.test_time_s = SecondsSince(t2);
   res.total_time_s = SecondsSince(t0);
   std::vector<std::string> names;
   for (const auto& t : tests) names.push_back(t.name);
-  WriteFieldResults(res, trained.model, names, test_runs, dir, options.write_figures);
+  WriteFieldResults(res, trained.model, names, recorded_runs, dir, options.write_figures);
   folder.Commit();
   return res;
 }

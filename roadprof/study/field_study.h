@@ -33,6 +33,7 @@
 #include "roadprof/study/definition.h"
 #include "roadprof/study/reproduce.h"
 #include "roadprof/train/trainer.h"
+#include "roadprof/vehicle/variant.h"
 
 namespace roadprof::study {
 
@@ -70,12 +71,28 @@ struct FieldTestSpec {
   std::vector<MeasuredRoadSpec> measured = {MeasuredRoadSpec{}};
   double length_m = 500;
   std::uint64_t seed = 5000;
+  // Rows with the speed a GPS receiver gives: updated at gps_update_hz and
+  // held, each update with white noise gps_noise_rms_m_per_s, and no x_m
+  // (the estimators integrate the speed; scores use the true positions):
+  // class C at 20 m/s and at the first speed profile. 0: no such rows.
+  double gps_update_hz = 0;
+  double gps_noise_rms_m_per_s = 0.1;
 };
 
 struct FieldStudyDefinition {
   std::string name = "field";
   std::string source_dir;    // folder of the study file (relative paths), empty: cwd
   std::string vehicle_file;  // empty: the built-in jeep
+  // The sensors of every run (vehicle/sensors.h); relative: to the study
+  // file; empty: the seven channels. With a set, a noise level L (corpus
+  // and test rows) scales each sensor's own noise_rms by L / 0.1 m/s^2, so
+  // the test rows' base level 0.1 is the file's noise.
+  std::string sensors_file;
+  // The vehicle the TEST runs are simulated with: the vehicle file changed
+  // as real vehicles differ from their files (payload, tyres, dampers, tyre
+  // contact length). The corpus and both estimators keep the vehicle file.
+  vehicle::Variant truth_variant;
+  double truth_contact_length_m = 0;  // > 0: the truth's tyres envelop over this length
   double rate_hz = 200;
   field::TargetBand band;
   CorpusSpec corpus;
@@ -107,6 +124,8 @@ struct FieldRow {
   std::string measured_file;
   double right_shift_m = 0;
   std::uint64_t seed = 0;
+  double gps_update_hz = 0;  // > 0: the estimators get a GPS-like speed and no x_m
+  double gps_noise_rms_m_per_s = 0;
 };
 std::vector<FieldRow> ExpandTests(const FieldStudyDefinition& study);
 
