@@ -94,6 +94,34 @@ TEST_F(SensorsCliTest, KalmanEstimatesFromThePhone) {
   EXPECT_FALSE(testing::Exists(dir_.File("bad.csv")));
 }
 
+// A phone with a 1 Hz GPS speed and no distance: simulate writes the held
+// speed and no x_m; estimate integrates the speed and says so.
+TEST_F(SensorsCliTest, AGpsSpeedWithoutDistanceIsReadAndSaidSo) {
+  const std::string sensors = dir_.Write(
+      "gps.toml", testing::Slurp(kSensors + "phone.toml") +
+                      "\n[speed]\nupdate_hz = 1\nnoise_rms_m_per_s = 0.1\nwrite_x_m = false\n");
+  const std::string run = dir_.File("run.csv"), est = dir_.File("est.csv");
+  ASSERT_EQ(
+      RunCli({"simulate", "--road", road_, "--speed", "20", "--sensors", sensors, "--out", run})
+          .exit_code,
+      0);
+  const io::CsvTable t = io::ReadCsv(run);
+  EXPECT_FALSE(t.Has("x_m"));
+  const Vec v = t.Column("speed_m_per_s");
+  EXPECT_EQ(v(0), v(199));  // held for a second at 200 Hz
+  EXPECT_NE(v(0), v(200));
+  const auto r = RunCli({"estimate", "--method", "kalman", "--class", "D", "--sensors", sensors,
+                         "--data", run, "--out", est});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  bool held = false, integrated = false;
+  for (const auto& c : io::ReadCsv(est).comments) {
+    held = held || c.find("as from a GPS receiver") != std::string::npos;
+    integrated = integrated || c.find("integral of its speed") != std::string::npos;
+  }
+  EXPECT_TRUE(held);
+  EXPECT_TRUE(integrated);
+}
+
 TEST_F(SensorsCliTest, BadSensorFilesAreRefusedAtTheirKey) {
   struct Case {
     std::string text, where;
