@@ -6,5 +6,5 @@ roadprof_module(study
        roadprof::score nlohmann_json::nlohmann_json)
 roadprof_test(study_test CLI
   SOURCES test/definition_test.cc test/reproduce_test.cc test/results_folder_test.cc
-          test/field_study_test.cc test/field_cli_test.cc
+          test/field_study_test.cc test/field_cli_test.cc test/field_sensors_test.cc
   DEPS roadprof::study)
