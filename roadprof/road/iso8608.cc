@@ -60,6 +60,8 @@ void SynthesisOptions::Validate() const {
   Require(std::isfinite(waviness) && waviness > 0.0 && waviness < 10.0, "waviness",
           "must be in (0, 10)");
   Require(std::isfinite(length_m) && length_m > 0.0, "length", "must be positive");
+  Require(length_m <= kMaxRoadLength_m, "length",
+          "must be at most " + FormatNumber(kMaxRoadLength_m) + " m (roadprof's limit for a road)");
   Require(std::isfinite(spacing_m) && spacing_m > 0.0, "spacing", "must be positive");
   Require(length_m / spacing_m >= 8.0, "spacing", "must give at least 8 samples over the length");
   Require(length_m / spacing_m <= kMaxSynthesisSamples, "length",

@@ -106,12 +106,12 @@ std::string AmplitudesName(Amplitudes a);
 // a boulder field: its rms height over 0.01..10 cycle/m is a metre).
 inline constexpr double kMinGdN0_m3 = 1e-10;
 inline constexpr double kMaxGdN0_m3 = 1.0;
-// At most 4e6 samples per track (200 km at 0.05 m), so that the road CSV
-// (about 56 bytes a row) stays below the readers' 256 MiB input limit and
-// can be read back. Measured at the cap (199 999 m at 0.05 m, two tracks):
+// At most kMaxRoadSamples = 4e6 samples per track (200 km at 0.05 m; the
+// road's limit, profile.h), so that the road CSV stays below the readers'
+// 256 MiB input limit and can be read back. Measured at the cap (199 999 m at 0.05 m, two tracks):
 // 1.1 GB peak memory for `roadprof road`, a 216 MB file, 0.5 GB to read it
 // back with `roadprof psd`.
-inline constexpr double kMaxSynthesisSamples = 4e6;
+inline constexpr double kMaxSynthesisSamples = kMaxRoadSamples;
 
 struct SynthesisOptions {
   double gd_n0_m3 = 0.0;         // Gd(n0), m^3; 0 means "use road_class"

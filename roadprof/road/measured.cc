@@ -72,10 +72,12 @@ void CheckSamples(const ProfileSamples& s, const std::string& x_field) {
   };
   if (s.x_m.size() < 2) throw InputError({s.source, line(0), x_field}, "need at least two samples");
   for (Eigen::Index i = 0; i < s.x_m.size(); ++i)
-    if (!(std::abs(s.x_m[i]) <= kMaxTrackAxis))
-      throw InputError({s.source, line(i), x_field},
-                       "distance " + FormatNumber(s.x_m[i]) + " m is outside +-1e12 m");
+    if (!(std::abs(s.x_m[i]) <= kMaxRoadAbsX_m))
+      throw InputError({s.source, line(i), x_field}, "distance " + FormatNumber(s.x_m[i]) +
+                                                         " m is outside +-" +
+                                                         FormatNumber(kMaxRoadAbsX_m) + " m");
   io::RequireIncreasing(s.x_m, s.source, x_field, lines);
+  RequireRoadPositions(s.x_m, s.source, lines, x_field);
   for (int t = 0; t < 2; ++t) {
     const Vec& z = t == 0 ? s.left_m : s.right_m;
     const std::string& name = t == 0 || s.right_name.empty() ? s.left_name : s.right_name;
@@ -104,8 +106,10 @@ void Detrend(Vec& z, double x0, double dx, signal::Detrend d) {
 
 void MeasuredRoadOptions::Validate() const {
   Require(
-      std::isnan(spacing_m) || (spacing_m >= kMinTrackSpacing_m && spacing_m <= kMaxTrackSpacing_m),
-      "spacing", "must be in 1e-6..1e4 m");
+      std::isnan(spacing_m) || (spacing_m >= kMinRoadSpacing_m && spacing_m <= kMaxRoadSpacing_m),
+      "spacing",
+      "must be in " + FormatNumber(kMinRoadSpacing_m) + ".." + FormatNumber(kMaxRoadSpacing_m) +
+          " m");
   Require(std::isfinite(left_offset_m) && std::isfinite(right_offset_m), "offsets",
           "must be finite");
   Require(columns.size() <= 2, "column", "give one or two columns");
@@ -283,9 +287,10 @@ double SampleCount(const ProfileSamples& s, double spacing_m, double shift) {
                          ") is shorter than one sample spacing of " + FormatNumber(spacing_m) +
                          " m");
   const double count = std::floor(usable / spacing_m + 1e-9) + 1.0;
-  if (count > 4e7)
+  if (count - 1 > kMaxRoadSamples)
     throw InputError({s.source, 0, "--spacing"},
-                     FormatNumber(count) + " samples: more than roadprof's road files hold");
+                     FormatNumber(count) + " samples per track, above roadprof's limit of " +
+                         FormatNumber(kMaxRoadSamples) + " for a road (widen --spacing)");
   return count;
 }
 
@@ -318,6 +323,9 @@ RoadProfile ToRoadProfile(const ProfileSamples& s, const MeasuredRoadOptions& o,
   }
   Detrend(r.left_m, x0, r.spacing_m, o.detrend);
   Detrend(r.right_m, x0, r.spacing_m, o.detrend);
+  // The road as written must read back (road limits, profile.h).
+  RequireRoadLimits(r, s.source, keep ? s.line_of_row : std::vector<int>{},
+                    keep ? "x" : "--spacing");
   if (info) {
     info->samples_summary.source = s.source;
     info->samples_summary.format = s.format;

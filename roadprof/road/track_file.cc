@@ -77,6 +77,7 @@ void CheckTrack(const Track& t, const Vec& axis, const std::vector<int>& lines,
                      "sample spacing " + FormatNumber(t.spacing) + (t.spatial ? " m" : " s") +
                          " is outside the plausible range " + FormatNumber(lo) + ".." +
                          FormatNumber(hi));
+  if (t.spatial) RequireRoadPositions(axis, t.source, lines, axis_field);
 }
 
 }  // namespace

@@ -14,17 +14,21 @@
 // (so that no result overflows to inf or NaN):
 //  - profile heights (spatial tracks): |z| <= kMaxRoadHeight_m = 1e4 m;
 //  - other columns (time series): |v| <= kMaxTrackValue = 1e100;
-//  - the axis: |x| <= 1e12 (m or s), spacing 1e-6..1e4 m or 1e-9..1e6 s.
+//  - the axis: |x| <= 1e12 (m or s), spacing 1e-6..1e4 m or 1e-9..1e6 s;
+//  - a spatial track within the road's limits (profile.h): length <= 1e7 m.
 #include <string>
 #include <utility>
 
 #include "roadprof/common/types.h"
+#include "roadprof/road/profile.h"
 
 namespace roadprof::road {
 
 inline constexpr double kMaxTrackValue = 1e100;
 inline constexpr double kMaxTrackAxis = 1e12;
-inline constexpr double kMinTrackSpacing_m = 1e-6, kMaxTrackSpacing_m = 1e4;
+// A spatial track is a road's: its spacing range is the road's (profile.h).
+inline constexpr double kMinTrackSpacing_m = kMinRoadSpacing_m,
+                        kMaxTrackSpacing_m = kMaxRoadSpacing_m;
 inline constexpr double kMinTrackSpacing_s = 1e-9, kMaxTrackSpacing_s = 1e6;
 
 struct Track {
