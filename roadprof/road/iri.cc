@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -478,19 +479,44 @@ UnevenSegments LayOutUnevenSegments(double x0, double length, const IriOptions& 
 
 // Breakpoints, increasing: where the averaged slope changes its law (the
 // samples shifted by +-w, or the samples themselves without averaging), and
-// the segment boundaries, where the integral is read.
-std::vector<double> Breakpoints(const Vec& x, double w, const UnevenSegments& s) {
+// the segment boundaries, where the integral is read. `law` lists the
+// first kind, increasing (the slope is linear between two of them, so the
+// car's transient starts only there).
+struct BreakpointList {
   std::vector<double> pts;
+  std::vector<double> law;
+};
+
+BreakpointList Breakpoints(const Vec& x, double w, const UnevenSegments& s) {
+  BreakpointList b;
+  std::vector<double>& pts = b.pts;
   pts.reserve(static_cast<size_t>(2 * x.size() + 2 * s.count + 2));
   for (Eigen::Index i = 0; i < x.size(); ++i)
     for (double d : {-w, w})
       if (x[i] + d > s.begin && x[i] + d < s.finish) pts.push_back(x[i] + d);
+  b.law = pts;
+  b.law.push_back(s.begin);  // where the simulation starts
+  std::sort(b.law.begin(), b.law.end());
   pts.insert(pts.end(), s.bounds.begin(), s.bounds.end());
   pts.push_back(s.begin);
   pts.push_back(s.finish);
   std::sort(pts.begin(), pts.end());
   pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-  return pts;
+  return b;
+}
+
+// The distance after which the golden car's transient has decayed to 1e-17
+// of its start (e^{Re(lambda) t} for the slowest mode, t = distance / v):
+// from there on, on a linear slope, Z1 - Z3 is the steady response, itself
+// linear in distance (the particular solution -c s / lambda - c s' /
+// lambda^2 of q' = lambda q + c s), so one exact step and the exact
+// integral of a linear |d| replace the 2 cm sub-steps. About 290 m at 80
+// km/h. This bounds the work by the samples and segments, not by the
+// profile's length over 2 cm.
+double SettleDistance(const Modes& m, double speed_m_per_s) {
+  double slowest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k) slowest = std::min(slowest, -m.lambda[k].real());
+  return speed_m_per_s * std::log(1e17) / slowest;
 }
 
 // The step factors of the last few sub-step lengths: evenly spaced
@@ -523,9 +549,13 @@ class FactorCache {
 // Runs the golden car (in modal coordinates) over the averaged profile from
 // pts.front() to pts.back(); returns the integral of |Z1 - Z3| dx from the
 // first breakpoint to each.
-std::vector<double> IntegrateModes(const AveragedPolyline& a, const std::vector<double>& pts,
+std::vector<double> IntegrateModes(const AveragedPolyline& a, const BreakpointList& breaks,
                                    double length, const IriOptions& o) {
+  const std::vector<double>& pts = breaks.pts;
   const Modes m = Decompose(o.car);
+  const double settle_m = SettleDistance(m, o.car.speed_m_per_s);
+  size_t next_law = 0;  // breaks.law[next_law] is the first law change after the piece's start
+  double law_start = pts.front();
   const double begin = pts.front();
   const double init_len = std::min(o.init_length_m, length - begin);
   const double s_init = (a.Height(begin + init_len) - a.Height(begin)) / init_len;
@@ -541,18 +571,35 @@ std::vector<double> IntegrateModes(const AveragedPolyline& a, const std::vector<
   FactorCache cache(m, o.car.speed_m_per_s);
   for (size_t j = 0; j + 1 < pts.size(); ++j) {
     const double p = pts[j], e = pts[j + 1];
+    while (next_law < breaks.law.size() && breaks.law[next_law] <= p)
+      law_start = breaks.law[next_law++];
     const double h = e - p;
     double s0, s1;
     a.PieceSlopes(p, e, s0, s1);
-    const int sub = std::max(1, static_cast<int>(std::ceil(h / kMaxSubStep_m - 1e-9)));
-    const double hs = h / sub;
-    const StepFactors& f = cache.For(hs);
-    for (int k = 0; k < sub; ++k) {
-      const double ua = s0 + (s1 - s0) * static_cast<double>(k) / sub;
-      const double ub = s0 + (s1 - s0) * static_cast<double>(k + 1) / sub;
-      q = f.e.cwiseProduct(q) + m.c.cwiseProduct(f.phi1 * ua + f.phi2 * (ub - ua));
+    // The part of the piece within settle_m of the last law change is
+    // sub-stepped; the rest (settled, SettleDistance) is one exact step.
+    const double settled_at = law_start + settle_m;
+    const double pe = std::clamp(settled_at, p, e);
+    const double se = pe == e ? s1 : s0 + (s1 - s0) * (pe - p) / h;
+    if (pe > p) {
+      const double hp = pe - p;
+      const int sub = std::max(1, static_cast<int>(std::ceil(hp / kMaxSubStep_m - 1e-9)));
+      const double hs = hp / sub;
+      const StepFactors& f = cache.For(hs);
+      for (int k = 0; k < sub; ++k) {
+        const double ua = s0 + (se - s0) * static_cast<double>(k) / sub;
+        const double ub = s0 + (se - s0) * static_cast<double>(k + 1) / sub;
+        q = f.e.cwiseProduct(q) + m.c.cwiseProduct(f.phi1 * ua + f.phi2 * (ub - ua));
+        const double dn = (m.g.transpose() * q).real()(0);
+        total += AbsIntegral(d, dn, hs);
+        d = dn;
+      }
+    }
+    if (pe < e) {
+      const StepFactors f = Factors(m, (e - pe) / o.car.speed_m_per_s);
+      q = f.e.cwiseProduct(q) + m.c.cwiseProduct(f.phi1 * se + f.phi2 * (s1 - se));
       const double dn = (m.g.transpose() * q).real()(0);
-      total += AbsIntegral(d, dn, hs);
+      total += AbsIntegral(d, dn, e - pe);
       d = dn;
     }
     cum[j + 1] = total;
@@ -572,8 +619,9 @@ std::vector<IriSegment> ComputeIriUneven(const Vec& x_in, const Vec& y, const Ir
   const UnevenSegments segments = LayOutUnevenSegments(x0, length, o);
   const Polyline poly(x, y);
   const AveragedPolyline averaged{x, y, poly, 0.5 * o.moving_average_m};
-  const std::vector<double> pts = Breakpoints(x, averaged.w, segments);
-  const std::vector<double> cum = IntegrateModes(averaged, pts, length, o);
+  const BreakpointList breaks = Breakpoints(x, averaged.w, segments);
+  const std::vector<double>& pts = breaks.pts;
+  const std::vector<double> cum = IntegrateModes(averaged, breaks, length, o);
   auto cum_at = [&](double p) {
     const auto it = std::lower_bound(pts.begin(), pts.end(), p);
     return cum[static_cast<size_t>(it - pts.begin())];

@@ -150,6 +150,43 @@ TEST(IriUnevenTest, StraightLineSinusoidAndChainage) {
   }
 }
 
+// Long gaps: past the golden car's transient (about 290 m after a
+// breakpoint) the method takes one exact step instead of 2 cm sub-steps.
+// The same polyline with collinear samples added every 5 m (the transient
+// never settles between them, so every step is a sub-step) must give the
+// same IRI: the two ways of integrating agree.
+TEST(IriUnevenTest, OneStepPastTheTransientMatchesTheSubSteps) {
+  // Kinks every 1000 m, heights of a few cm: slopes of 1e-4..1e-5.
+  const std::vector<double> kx = {0, 1000, 2000, 3000, 4000, 5000, 6000};
+  const std::vector<double> kz = {0, 0.05, -0.02, 0.03, 0.03, -0.04, 0.01};
+  Vec sparse_x(7), sparse_y(7);
+  for (int i = 0; i < 7; ++i) {
+    sparse_x[i] = kx[static_cast<size_t>(i)];
+    sparse_y[i] = kz[static_cast<size_t>(i)];
+  }
+  const Eigen::Index n = 6000 / 5 + 1;
+  Vec dense_x(n), dense_y(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x = 5.0 * static_cast<double>(i);
+    const size_t k = std::min<size_t>(static_cast<size_t>(x / 1000), 5);
+    dense_x[i] = x;
+    dense_y[i] = kz[k] + (kz[k + 1] - kz[k]) * (x - kx[k]) / 1000;
+  }
+  for (double segment : {100.0, 1000.0, 6000.0}) {
+    IriOptions o;
+    o.segment_m = segment;
+    const auto a = ComputeIriUneven(sparse_x, sparse_y, o);
+    const auto b = ComputeIriUneven(dense_x, dense_y, o);
+    ASSERT_EQ(a.size(), b.size());
+    double largest = 0;
+    for (const auto& s : b) largest = std::max(largest, s.iri_m_per_km);
+    ASSERT_GT(largest, 0.01);  // the kinks excite the car
+    for (size_t k = 0; k < a.size(); ++k)
+      EXPECT_NEAR(a[k].iri_m_per_km, b[k].iri_m_per_km, 1e-6 * largest + 1e-12)
+          << "segment " << k << " of " << segment << " m";
+  }
+}
+
 TEST(IriUnevenTest, RefusesBadProfiles) {
   IriOptions o;
   o.segment_m = 1;
