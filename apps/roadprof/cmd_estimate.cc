@@ -66,7 +66,7 @@ void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
                      "--iri-out needs the run's x_m (IRI lives in distance)");
   std::vector<field::SurveySegment> segs;
-  if (!a.iri_out.empty()) segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey);
+  if (!a.iri_out.empty()) segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey, a.data);
   study::WriteEstimateFile(a.out, f);
   if (!a.iri_out.empty()) {
     field::WriteSurveyCsv(a.iri_out, segs,
@@ -75,6 +75,22 @@ void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
                            a.out + " (front wheels, resampled to 0.1 m in distance)"});
     std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
                  segs.size(), a.iri_out.c_str());
+  }
+}
+
+// The smoother's refusals of the run's own columns (a speed outside the
+// range it models, too few samples) name the run file, or --speed.
+kalman::RoadEstimate EstimateRoadOfRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
+                                       const vehicle::Run& run, const Vec& v,
+                                       const kalman::RoadSmootherOptions& o) {
+  try {
+    return kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
+  } catch (const InputError& e) {
+    const std::string& f = e.where().field;
+    if (!e.where().file.empty() || (f != "speed_m_per_s" && f != "acc" && f != "x_m")) throw;
+    if (f == "speed_m_per_s" && a.speed_m_per_s > 0)
+      throw InputError({"", 0, "--speed"}, e.bare_message());
+    throw InputError({a.data, 0, f}, e.bare_message());
   }
 }
 
@@ -105,7 +121,7 @@ void RunKalman(const EstimateArgs& a) {
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
                                     : field::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
-  const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
+  const kalman::RoadEstimate e = EstimateRoadOfRun(a, p, run, v, o);
   study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
                         e.road_m, {},      IdentityOf(AccNames(), run.acc)};
   f.comments = {"roadprof estimate --method kalman: vehicle " +

@@ -5,16 +5,25 @@
 #include <vector>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/signal/fft.h"
 
 namespace roadprof::field {
 
-DistanceGrid GridInside(const Vec& x_m, double spacing_m) {
+DistanceGrid GridInside(const Vec& x_m, double spacing_m, const std::string& source) {
   DistanceGrid g;
   g.spacing_m = spacing_m;
   if (x_m.size() < 2 || !(spacing_m > 0)) return g;
   g.x0_m = x_m(0) + spacing_m / 2;
-  g.size = static_cast<long>(std::floor((x_m(x_m.size() - 1) - x_m(0)) / spacing_m * (1 + 1e-12)));
+  const double span = x_m(x_m.size() - 1) - x_m(0);
+  const double points = std::floor(span / spacing_m * (1 + 1e-12));
+  if (!(points <= kMaxGridPoints))
+    throw InputError({source, 0, "x_m"}, "the run covers " + FormatNumber(span) + " m: at " +
+                                             FormatNumber(spacing_m) + " m that is " +
+                                             FormatNumber(points) +
+                                             " grid points, above roadprof's limit of " +
+                                             FormatNumber(kMaxGridPoints) + " (a road's samples)");
+  g.size = static_cast<long>(points);
   return g;
 }
 
@@ -80,7 +89,13 @@ Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min, double n_m
   ROADPROF_CHECK(n_min > 0 && n_max > n_min && spacing_m > 0 && (power == 0 || power == 2),
                  "BandIntegrate needs 0 < n_min < n_max and power 0 or 2");
   const long n = columns.rows();
-  long m = n + 2 * static_cast<long>(std::ceil(1.0 / (n_min * spacing_m)));
+  const double padded = static_cast<double>(n) + 2 * std::ceil(1.0 / (n_min * spacing_m));
+  if (!(padded <= kMaxBandDftLength))
+    throw InputError({"", 0, "band_min_cycle_per_m"},
+                     "a band from " + FormatNumber(n_min) + " cycle/m over " + std::to_string(n) +
+                         " grid points needs a DFT of " + FormatNumber(padded) +
+                         " points, above roadprof's limit of " + FormatNumber(kMaxBandDftLength));
+  long m = static_cast<long>(padded);
   while (!signal::IsSmoothLength(m)) ++m;
   signal::DftPlan forward(m, false), inverse(m, true);
   // The operator's response per bin (real: zero phase; (i 2 pi n)^-2 = -1/(2 pi n)^2).

@@ -24,9 +24,19 @@
 // slope times the longitudinal acceleration, under 1 %). The zero padding
 // (at least two longest wavelengths) keeps the DFT's circular wrap off the
 // record.
+#include <string>
+
 #include "roadprof/common/types.h"
+#include "roadprof/road/profile.h"
 
 namespace roadprof::field {
+
+// Sizes that follow from a run, checked before anything is allocated: a
+// grid holds at most a road's samples (road::kMaxRoadSamples, 400 km at
+// 0.1 m), and BandIntegrate's padded DFT at most 2^23 points (three complex
+// buffers of 128 MiB).
+inline constexpr double kMaxGridPoints = road::kMaxRoadSamples;
+inline constexpr double kMaxBandDftLength = 8388608;
 
 struct DistanceGrid {
   double x0_m = 0;         // first grid point
@@ -36,7 +46,9 @@ struct DistanceGrid {
 };
 
 // The grid of whole bins inside [x.front(), x.back()] (x increasing).
-DistanceGrid GridInside(const Vec& x_m, double spacing_m);
+// InputError naming `source` and x_m if it would hold more than
+// kMaxGridPoints.
+DistanceGrid GridInside(const Vec& x_m, double spacing_m, const std::string& source = "");
 
 // columns [n x c] at positions x_m [n] (strictly increasing) -> [grid.size x c].
 Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid);
@@ -46,6 +58,8 @@ Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid);
 Mat ToRunPositions(const DistanceGrid& grid, const Mat& columns, const Vec& x_m);
 
 // Y = B(n) (i 2 pi n)^-power X, per column; power 0 or 2. 0 < n_min < n_max.
+// InputError naming band_min_cycle_per_m if the padded record would be
+// longer than kMaxBandDftLength.
 Mat BandIntegrate(const Mat& columns, double spacing_m, double n_min_cycle_per_m,
                   double n_max_cycle_per_m, int power);
 

@@ -97,7 +97,7 @@ OnGrid ToGrid(const vehicle::Run& run, const TargetBand& band, const std::string
   OnGrid g;
   g.run_speed = RunSpeed(run, source);
   const Vec& v = g.run_speed;
-  g.grid = GridInside(run.x_m, band.spacing_m);
+  g.grid = GridInside(run.x_m, band.spacing_m, source);
   if (g.grid.size < 64)
     throw InputError(
         {source, 0, std::string(kDistanceColumn)},

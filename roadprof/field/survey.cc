@@ -19,6 +19,24 @@ void SurveyOptions::Validate() const {
     throw InputError({"", 0, "--class-band"}, "class band needs 0 < min < max");
 }
 
+namespace {
+
+// The class of one segment; a segment too short for the class band is the
+// segment length's fault (--segment), whatever the class fit calls it.
+road::ClassFit FitSegmentClass(const Vec& z, double spacing_m, const signal::WelchOptions& w,
+                               const road::ClassFitOptions& fit) {
+  try {
+    return road::FitIsoClass(signal::WelchPsd(z, 1 / spacing_m, w), fit);
+  } catch (const InputError& e) {
+    throw InputError(
+        {"", 0, "--segment"},
+        "a segment of " + std::to_string(z.size()) +
+            " grid samples is too short to fit its ISO 8608 class: " + e.bare_message());
+  }
+}
+
+}  // namespace
+
 std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
                                   const SurveyOptions& o) {
   o.Validate();
@@ -47,8 +65,7 @@ std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
       road::ClassFitOptions fit;
       fit.n_min_cpm = o.class_band_min_cycle_per_m;
       fit.n_max_cpm = o.class_band_max_cycle_per_m;
-      const road::ClassFit f =
-          road::FitIsoClass(signal::WelchPsd(z.segment(first, len), 1 / grid.spacing_m, w), fit);
+      const road::ClassFit f = FitSegmentClass(z.segment(first, len), grid.spacing_m, w, fit);
       seg.gd_n0_m3 = f.gd_n0_m3;
       seg.iso_class = road::ClassOfGd(f.gd_n0_m3);
       out.push_back(seg);
@@ -58,9 +75,15 @@ std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
 }
 
 std::vector<SurveySegment> SurveyRunEstimate(const Vec& x_m, const Mat& road_m, double spacing_m,
-                                             const SurveyOptions& options) {
-  const DistanceGrid grid = GridInside(x_m, spacing_m);
-  return Survey(grid, ToDistance(x_m, road_m.leftCols(2), grid), options);
+                                             const SurveyOptions& options,
+                                             const std::string& source) {
+  const DistanceGrid grid = GridInside(x_m, spacing_m, source);
+  try {
+    return Survey(grid, ToDistance(x_m, road_m.leftCols(2), grid), options);
+  } catch (const InputError& e) {  // the run's name on what its survey refused
+    if (!e.where().file.empty() || source.empty()) throw;
+    throw InputError({source, e.where().line, e.where().field}, e.bare_message());
+  }
 }
 
 void WriteSurveyCsv(const std::string& path, const std::vector<SurveySegment>& segments,

@@ -42,8 +42,10 @@ std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
 
 // From an estimate at a run's rows (road_fl..road_rr [n x 4], front axle at
 // x_m): the front wheels' columns moved to a grid of `spacing_m`.
+// `source` names the run in messages (a grid too large for it, GridInside).
 std::vector<SurveySegment> SurveyRunEstimate(const Vec& x_m, const Mat& road_m, double spacing_m,
-                                             const SurveyOptions& options);
+                                             const SurveyOptions& options,
+                                             const std::string& source = "");
 
 // CSV: track,start_m,end_m,iri_m_per_km,gd_n0_m3,iso_class; written atomically.
 void WriteSurveyCsv(const std::string& path, const std::vector<SurveySegment>& segments,

@@ -139,6 +139,21 @@ struct Forward {
   Eigen::Matrix<long, kY, 1> count;      // samples in that sum
 };
 
+// The forward pass keeps a filtered covariance for every sample until the
+// filter settles (after each change of speed model or contact pattern); a
+// run whose speed never settles would keep one per sample (7.2 KB each).
+// At most 2^16 (472 MB) are kept: a run that needs more is refused.
+constexpr size_t kMaxStoredCovariances = size_t{1} << 16;
+
+void StoreCovariance(const MatN& p, Forward& f) {
+  if (f.pf.size() >= kMaxStoredCovariances)
+    throw InputError({"", 0, "speed_m_per_s"},
+                     "the speed changes too often for the smoother: more than " +
+                         std::to_string(kMaxStoredCovariances) +
+                         " samples without a settled filter (split the run, or smooth its speed)");
+  f.pf.push_back(p);
+}
+
 // Forward pass. At a steady speed and contact pattern the covariance
 // converges within a few hundred samples; from then on it is kept (not
 // recomputed), which makes the pass matrix-vector work and stores one
@@ -182,7 +197,7 @@ void RunForward(ModelCache& models, const Mat& acc, const Vec& speed, const VecY
       const MatN pn = Symmetric(ikh * pp * ikh.transpose() + K * R * K.transpose());
       steady = same && Converged(pn, P);
       P = pn;
-      if (!steady) f.pf.push_back(P);
+      if (!steady) StoreCovariance(P, f);
     }
     const VecY e = acc.row(k).transpose() - m.H * x;
     x += K * e;

@@ -465,6 +465,9 @@ Run RunFromCsvTable(const io::CsvTable& t) {
         throw InputError({path, t.LineOf(i), std::string(kSpeedColumn)},
                          "must be > 0 m/s, got " + FormatNumber(run.speed_m_per_s[i]));
   }
+  // x_m must be the distance the speed gives (bounds every distance grid later).
+  if (run.x_m.size() == run.t_s.size())
+    RequireDistanceFollowsSpeed(run.t_s, run.x_m, run.speed_m_per_s, path, t.line_of_row);
   run.acc.resize(t.rows(), 7);
   for (int c = 0; c < 7; ++c) run.acc.col(c) = t.Column(kAccChannels[c]);
   int road_cols = 0;

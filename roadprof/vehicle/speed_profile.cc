@@ -57,6 +57,43 @@ SpeedProfile ReadSpeedProfileCsv(const std::string& path) {
   return p;
 }
 
+void RequireDistanceFollowsSpeed(const Vec& t, const Vec& x, const Vec& v,
+                                 const std::string& source, const std::vector<int>& line_of_row) {
+  const Eigen::Index n = x.size();
+  const bool with_speed = v.size() == n;
+  auto line = [&](Eigen::Index i) {
+    return i < static_cast<Eigen::Index>(line_of_row.size()) ? line_of_row[static_cast<size_t>(i)]
+                                                             : 0;
+  };
+  if (with_speed)
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!(v[i] <= kMaxSpeed_m_per_s))
+        throw InputError({source, line(i), "speed_m_per_s"},
+                         FormatNumber(v[i]) + " m/s is above roadprof's limit of " +
+                             FormatNumber(kMaxSpeed_m_per_s) + " m/s for a vehicle's speed");
+  double integral = 0;  // of the speed (or of the limit) from row 0, trapezoids
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (!(x[i] >= x[i - 1]))
+      throw InputError({source, line(i), "x_m"},
+                       "x_m decreases from " + FormatNumber(x[i - 1], 10) + " to " +
+                           FormatNumber(x[i], 10) + " m: a run's distance never goes back");
+    const double dt = t[i] - t[i - 1];
+    integral += with_speed ? 0.5 * (v[i] + v[i - 1]) * dt : kMaxSpeed_m_per_s * dt;
+    const double travelled = x[i] - x[0];
+    const double tol = kRunDistanceRelTol * integral + kRunDistanceAbsTol_m;
+    if (with_speed && !(std::abs(travelled - integral) <= tol))
+      throw InputError({source, line(i), "x_m"},
+                       "x_m has advanced " + FormatNumber(travelled) + " m from the first row, " +
+                           "but speed_m_per_s integrated over t_s gives " + FormatNumber(integral) +
+                           " m (allowed: 2 % + 1 m)");
+    if (!with_speed && !(travelled <= integral + tol))
+      throw InputError({source, line(i), "x_m"},
+                       "x_m has advanced " + FormatNumber(travelled) + " m in " +
+                           FormatNumber(t[i] - t[0]) + " s, faster than roadprof's limit of " +
+                           FormatNumber(kMaxSpeed_m_per_s) + " m/s for a vehicle's speed");
+  }
+}
+
 DriveKinematics::DriveKinematics(double start_m, double speed_m_per_s)
     : x_(Vec::Constant(1, start_m)),
       v_(Vec::Constant(1, speed_m_per_s)),

@@ -12,6 +12,7 @@
 // one exp: there is no integration error in x(t), and x_m in a run is the
 // integral of its speed column to round-off.
 #include <string>
+#include <vector>
 
 #include "roadprof/common/types.h"
 
@@ -29,6 +30,24 @@ struct SpeedProfile {
   double min_speed() const { return speed_m_per_s.minCoeff(); }
   double max_speed() const { return speed_m_per_s.maxCoeff(); }
 };
+
+// How far a run's x_m may stray from the distance its speed gives: the
+// trapezoid integral of speed_m_per_s over t_s from the first row, within
+// kRunDistanceRelTol of that integral plus kRunDistanceAbsTol_m (2 % plus
+// 1 m: a wheel-speed odometer's calibration error, a GPS fix's metre). A
+// simulated run agrees to round-off.
+inline constexpr double kRunDistanceRelTol = 0.02;
+inline constexpr double kRunDistanceAbsTol_m = 1.0;
+
+// Checks a run's distance against its time and speed (the run reader calls
+// it): x_m [n] must not decrease; with speeds ([n], > 0) each speed must be
+// at most kMaxSpeed_m_per_s and x_m - x_m[0] must agree with the integral of
+// the speed as above; without them (speed empty) x_m may advance at most as
+// kMaxSpeed_m_per_s would carry it (same tolerance). Throws InputError
+// naming `source`, the first offending line (row i is on line_of_row[i]) and
+// the column.
+void RequireDistanceFollowsSpeed(const Vec& t_s, const Vec& x_m, const Vec& speed_m_per_s,
+                                 const std::string& source, const std::vector<int>& line_of_row);
 
 // Reads a CSV with columns x_m and speed_m_per_s ('#' comments at the top,
 // other columns ignored). Errors name the file, line and field.
