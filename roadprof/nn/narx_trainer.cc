@@ -273,15 +273,27 @@ struct Problems {
   train::ValidationFunction validate, cl_validate;
 };
 
-void RequireEnoughValues(const NarxProblem& problem, const NarxModel& model,
+// The training samples the division will give (DivideBlocks alone: nothing
+// is allocated), so that a network too large for the data is refused before
+// its problems are built (their workspaces grow with the weights).
+long CountTrainSamples(const NarxModel& model, const NarxOptions& options,
+                       const std::vector<Mat>& us) {
+  long samples = 0;
+  for (const Mat& u : us)
+    samples +=
+        train::DivideBlocks(NumUsableSamples(model, u.rows()), options.division).train.size();
+  return samples;
+}
+
+void RequireEnoughValues(long train_samples, const NarxModel& model,
                          const std::vector<NarxSequence>& sequences, long skip) {
-  Require(problem.num_samples() > 0, "data", "no training samples after division");
+  Require(train_samples > 0, "data", "no training samples after division");
   const long ny = static_cast<long>(model.output_channels.size());
-  const long values = static_cast<long>(problem.num_samples()) * ny;
+  const long values = train_samples * ny;
   if (values >= static_cast<long>(kMinValuesPerWeight) * model.shape.num_parameters()) return;
   throw InputError(
       {sequences.size() == 1 ? sequences[0].name : std::string(), 0, "data"},
-      std::to_string(problem.num_samples()) + " training samples" +
+      std::to_string(train_samples) + " training samples" +
           (skip ? " (after skipping " + std::to_string(skip) + " per file)" : std::string()) +
           " x " + std::to_string(ny) + " outputs = " + std::to_string(values) +
           " values are too few for a network of " + std::to_string(model.shape.num_parameters()) +
@@ -434,10 +446,14 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
   const long skip = std::lround(options.skip_s * sample_rate_hz);
   std::vector<Mat> us, ys;
   DropTransients(sequences, model, skip, &us, &ys);
+  const long train_samples = CountTrainSamples(model, options, us);
+  RequireEnoughValues(train_samples, model, sequences, skip);
+  train::RequireDenseParameters(options.algorithm, model.shape.num_parameters());
   FitScaling(us, ys, &model);
   model.weights = Vec::Zero(model.shape.num_parameters());
   Problems problems(model, DivideSequences(model, options, sample_rate_hz, &us, &ys), options);
-  RequireEnoughValues(problems.train, model, sequences, skip);
+  ROADPROF_CHECK(problems.train.num_samples() == train_samples,
+                 "the division counted before the problems were built");
   const NarxRegressors health_rows = problems.train.SampleRows(2000);
   NarxTrainResult result;
   result.train_samples = problems.train.num_samples();

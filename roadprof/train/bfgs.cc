@@ -266,8 +266,9 @@ TrainSummary TrainBfgs(LeastSquaresProblem& problem, Vec* w, const BfgsOptions& 
                        const ValidationFunction& validation, const EpochCallback& callback) {
   options.Validate();
   const int p = problem.num_parameters();
-  Require(w != nullptr && w->size() == p, "weights",
-          "start weights must have num_parameters() = " + std::to_string(p) + " entries");
+  ROADPROF_CHECK(w != nullptr && w->size() == p,
+                 "start weights must have num_parameters() = " + std::to_string(p) + " entries");
+  RequireDenseParameters(Trainer::kBfgs, p);
   BfgsMinimizer bfgs(problem, w, options);
   internal::EpochMonitor monitor("bfgs", options, problem.num_residuals(), validation, callback);
   if (!monitor.Start(*w, bfgs.sse(), bfgs.gradient_norm())) bfgs.Run(monitor);

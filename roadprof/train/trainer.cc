@@ -31,6 +31,16 @@ const char* TerminationName(Termination t) {
   return "unknown";
 }
 
+void RequireDenseParameters(Trainer trainer, long num_parameters) {
+  if (trainer == Trainer::kScg || num_parameters <= kMaxDenseParameters) return;
+  throw InputError({"", 0, "hidden"},
+                   "a network of " + std::to_string(num_parameters) + " weights is above the " +
+                       std::to_string(kMaxDenseParameters) + " that " + TrainerName(trainer) +
+                       " can train (it keeps " + std::to_string(num_parameters) + " x " +
+                       std::to_string(num_parameters) +
+                       " matrices): use fewer delays or neurons, or the scg trainer");
+}
+
 void CommonOptions::Validate() const {
   Require(max_epochs >= 1, "max_epochs", "must be >= 1, got " + std::to_string(max_epochs));
   Require(max_fail >= 1, "max_fail", "must be >= 1, got " + std::to_string(max_fail));

@@ -132,6 +132,15 @@ struct TrainSummary {
   std::string BriefReport() const;      // one line
 };
 
+// LM keeps J^T J and its damped factor, BFGS its inverse Hessian: p x p
+// matrices. At most 8192 weights for them (two matrices of 512 MiB); SCG
+// keeps vectors only and has no such limit. RequireDenseParameters throws
+// InputError naming "hidden" (the network's size is the user's choice) when
+// `trainer` keeps p x p matrices and `num_parameters` is above the limit;
+// the trainers check it before allocating, callers may check it earlier.
+inline constexpr long kMaxDenseParameters = 8192;
+void RequireDenseParameters(Trainer trainer, long num_parameters);
+
 TrainSummary TrainLevenbergMarquardt(LeastSquaresProblem& problem, Vec* w, const LmOptions& options,
                                      const ValidationFunction& validation = {},
                                      const EpochCallback& callback = {});
