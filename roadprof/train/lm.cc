@@ -71,6 +71,95 @@ class DampedSolver {
 #endif
 };
 
+// One LM run: the weights, J^T J and J^T r at them, mu and the workspace
+// (sized once: the epochs do not allocate).
+class LmMinimizer {
+ public:
+  LmMinimizer(LeastSquaresProblem& problem, Vec* w, const LmOptions& options)
+      : problem_(problem),
+        options_(options),
+        w_(*w),
+        m_(problem.num_residuals()),
+        jtj_(problem.num_parameters(), problem.num_parameters()),
+        solver_(problem.num_parameters()),
+        jtr_(problem.num_parameters()),
+        dw_(problem.num_parameters()),
+        w_trial_(problem.num_parameters()),
+        r_(m_),
+        mu_(options.mu) {
+    sse_ = problem_.NormalEquations(w_, &jtj_, &jtr_);
+  }
+
+  double sse() const { return sse_; }
+  double mu() const { return mu_; }
+  // ||dE/dw||_2 / m with dE/dw = 2 J^T r.
+  double gradient_norm() const { return 2.0 * jtr_.norm() / std::max(m_, 1); }
+
+  // Epochs until the monitor stops them or no damping up to mu_max gives a
+  // decrease.
+  void Run(internal::EpochMonitor& monitor) {
+    while (true) {
+      if (!FindDecrease()) return StopAtMuMax(monitor);
+      AcceptTrial();
+      if (monitor.EndEpoch(w_, sse_, gradient_norm(), mu_)) return;
+    }
+  }
+
+ private:
+  // Raises mu (by mu_inc) from its current value until a damped step
+  // decreases E; false once mu passes mu_max.
+  bool FindDecrease() {
+    while (mu_ <= options_.mu_max) {
+      if (TryStep()) return true;
+      mu_ *= options_.mu_inc;
+    }
+    return false;
+  }
+
+  // Solves for the step at the current mu and evaluates E at w - dw (into
+  // w_trial_); true if E decreased. A failed Cholesky or a non-finite E is a
+  // failed step.
+  bool TryStep() {
+    if (!solver_.Solve(jtj_, mu_, jtr_, &dw_)) return false;
+    w_trial_ = w_ - dw_;
+    const double sse_trial = problem_.Residuals(w_trial_, &r_);
+    return std::isfinite(sse_trial) && sse_trial < sse_;
+  }
+
+  // Moves to the trial, lowers mu (floored at kMinMu) and forms the normal
+  // equations at the new weights.
+  void AcceptTrial() {
+    w_.swap(w_trial_);  // exchanges buffers: no allocation
+    mu_ = std::max(mu_ * options_.mu_dec, kMinMu);
+    sse_ = problem_.NormalEquations(w_, &jtj_, &jtr_);
+  }
+
+  // The last epoch, counted with the weights unchanged. mu is a product of
+  // factors, so it can exceed mu_max by an ulp (1.0000000000000002e10 >
+  // 1e10, as in MATLAB): print enough digits.
+  void StopAtMuMax(internal::EpochMonitor& monitor) {
+    char a[32], b[32], msg[128];
+    std::snprintf(a, sizeof a, "%.3g", mu_);
+    std::snprintf(b, sizeof b, "%.3g", options_.mu_max);
+    if (std::string_view(a) == b) std::snprintf(a, sizeof a, "%.17g", mu_);
+    std::snprintf(msg, sizeof msg, "mu %s > mu_max %s: no step decreases E", a, b);
+    monitor.EndEpoch(w_, sse_, gradient_norm(), mu_, Termination::kMuMax, msg);
+  }
+
+  LeastSquaresProblem& problem_;
+  const LmOptions& options_;
+  Vec& w_;  // [p] the weights being trained
+  const int m_;
+  Mat jtj_;              // [p x p] J^T J at w
+  DampedSolver solver_;  // J^T J + mu I and its factor
+  Vec jtr_;              // [p] J^T r at w
+  Vec dw_;               // [p] step, w_trial = w - dw
+  Vec w_trial_;          // [p]
+  Vec r_;                // [m] residuals at the trial
+  double mu_;
+  double sse_ = 0.0;  // E at w
+};
+
 }  // namespace
 
 TrainSummary TrainLevenbergMarquardt(LeastSquaresProblem& problem, Vec* w, const LmOptions& options,
@@ -78,55 +167,12 @@ TrainSummary TrainLevenbergMarquardt(LeastSquaresProblem& problem, Vec* w, const
                                      const EpochCallback& callback) {
   options.Validate();
   const int p = problem.num_parameters();
-  const int m = problem.num_residuals();
-  Require(w != nullptr && w->size() == p, "weights",
-          "start weights must have num_parameters() = " + std::to_string(p) + " entries");
-
-  // Workspace, sized once: the epochs below do not allocate.
-  Mat jtj(p, p);  // [p x p] J^T J at w
-  DampedSolver solver(p);
-  Vec jtr(p);      // [p] J^T r at w
-  Vec dw(p);       // [p] step, w_new = w - dw
-  Vec w_trial(p);  // [p]
-  Vec r(m);        // [m] residuals at the trial
-  // ||dE/dw||_2 / m with dE/dw = 2 J^T r.
-  const auto gradient_norm = [&] { return 2.0 * jtr.norm() / std::max(m, 1); };
-
-  double mu = options.mu;
-  double sse = problem.NormalEquations(*w, &jtj, &jtr);
-  internal::EpochMonitor monitor("lm", options, m, validation, callback);
-  if (!monitor.Start(*w, sse, gradient_norm(), mu)) {
-    while (true) {
-      bool accepted = false;
-      while (mu <= options.mu_max) {
-        if (solver.Solve(jtj, mu, jtr, &dw)) {
-          w_trial = *w - dw;
-          const double sse_trial = problem.Residuals(w_trial, &r);
-          if (std::isfinite(sse_trial) && sse_trial < sse) {
-            accepted = true;
-            break;
-          }
-        }
-        mu *= options.mu_inc;
-      }
-      if (accepted) {
-        w->swap(w_trial);  // exchanges buffers: no allocation
-        mu = std::max(mu * options.mu_dec, kMinMu);
-        sse = problem.NormalEquations(*w, &jtj, &jtr);
-        if (monitor.EndEpoch(*w, sse, gradient_norm(), mu)) break;
-      } else {
-        // mu is a product of factors, so it can exceed mu_max by an ulp
-        // (1.0000000000000002e10 > 1e10, as in MATLAB): print enough digits.
-        char a[32], b[32], msg[128];
-        std::snprintf(a, sizeof a, "%.3g", mu);
-        std::snprintf(b, sizeof b, "%.3g", options.mu_max);
-        if (std::string_view(a) == b) std::snprintf(a, sizeof a, "%.17g", mu);
-        std::snprintf(msg, sizeof msg, "mu %s > mu_max %s: no step decreases E", a, b);
-        monitor.EndEpoch(*w, sse, gradient_norm(), mu, Termination::kMuMax, msg);
-        break;
-      }
-    }
-  }
+  ROADPROF_CHECK(w != nullptr && w->size() == p,
+                 "start weights must have num_parameters() = " + std::to_string(p) + " entries");
+  RequireDenseParameters(Trainer::kLm, p);
+  LmMinimizer lm(problem, w, options);
+  internal::EpochMonitor monitor("lm", options, problem.num_residuals(), validation, callback);
+  if (!monitor.Start(*w, lm.sse(), lm.gradient_norm(), lm.mu())) lm.Run(monitor);
   return monitor.Finish(w);
 }
 
