@@ -72,7 +72,7 @@ nn::NarxEpochCallback ProgressLines(const TrainArgs& a) {
 
 void RequireHealthy(const nn::NarxTrainResult& res) {
   if (res.healthy) return;
-  throw std::runtime_error(
+  throw ComputationError(
       "training collapsed: every one of " + std::to_string(res.restarts.size()) +
       " restarts ended with a dead network (" + FormatNumber(100 * res.health.saturated_share, 3) +
       " % of hidden neurons saturated, output variance " +

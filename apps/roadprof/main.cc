@@ -1,6 +1,8 @@
 // roadprof: road profile estimation from vehicle accelerations.
-// Exit codes: 0 success, 1 failure while running, 2 bad input or usage, 3 an
-// internal error (a failed ROADPROF_CHECK: a bug in roadprof).
+// Exit codes (roadprof/common/error.h; printed by --help): 0 success, 2 bad
+// input or usage (InputError), 3 an internal error (a failed ROADPROF_CHECK:
+// a bug in roadprof), 4 a sound computation that gave no usable result
+// (ComputationError), 1 anything else (out of memory, the system).
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -17,6 +19,11 @@ int main(int argc, char** argv) {
       "roadprof"};
   app.set_version_flag("--version", std::string("roadprof ") + roadprof::kVersion);
   app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 success; 2 bad input or usage (the message names the file, line and field, "
+      "or the option); 3 internal error (a bug in roadprof: please report it); 4 a computation "
+      "on sound input gave no usable result (e.g. every training restart collapsed); 1 any other "
+      "failure (out of memory, the system).");
   app.get_formatter()->column_width(40);
 
   auto& commands = roadprof::cli::Commands();
@@ -60,6 +67,9 @@ int main(int argc, char** argv) {
                  "it with the command line): %s\n",
                  e.what());
     return 3;
+  } catch (const roadprof::ComputationError& e) {
+    std::fprintf(stderr, "roadprof: failed: %s\n", e.what());
+    return 4;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "roadprof: failed: out of memory\n");
     return 1;

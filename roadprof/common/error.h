@@ -1,10 +1,17 @@
 #pragma once
-// Errors. roadprof throws exceptions only for bad input (Drake's rule):
-// a file, an option or a parameter that cannot be used. Expected outcomes of
-// algorithms (iteration limits, early stops) are results, not exceptions.
-// A broken invariant of roadprof's own code (a bug, not bad input) is
-// ROADPROF_CHECK's InternalError: the CLI says "internal error", where, and
-// exits 3, so that a bug is never reported as the user's bad input (exit 2).
+// Errors: three outcomes besides success, each with its type and exit code.
+//  - Bad input (InputError, exit 2): a file, an option or a parameter that
+//    cannot be used (Drake's rule: exceptions report bad input). Whatever a
+//    user's value can cause is this.
+//  - A sound computation that failed (ComputationError, exit 4): valid
+//    input, working code, no usable result - every restart of a training
+//    collapsed, a result overflowed to a non-finite number. Expected
+//    outcomes of algorithms (iteration limits, early stops) are results,
+//    not exceptions; this is for the case where no result can be written.
+//  - A broken invariant of roadprof's own code (a bug, not bad input):
+//    ROADPROF_CHECK's InternalError, exit 3: the CLI says "internal error"
+//    and where, so that a bug is never reported as the user's bad input.
+// Anything else (std::bad_alloc, an error of the system) exits 1.
 //
 // InputError carries where the problem is (file, line, field) so that the CLI
 // can print one precise line:
@@ -55,6 +62,13 @@ std::string QuoteForMessage(std::string_view text);
 inline void Require(bool condition, std::string_view field, std::string_view message) {
   if (!condition) throw InputError(InputLocation{"", 0, std::string(field)}, message);
 }
+
+// A sound computation on valid input that gave no usable result (see the
+// top of this file); the CLI prints "failed: ..." and exits 4.
+class ComputationError : public std::runtime_error {
+ public:
+  explicit ComputationError(const std::string& what) : std::runtime_error(what) {}
+};
 
 // A failed ROADPROF_CHECK: what failed and where in roadprof's source.
 class InternalError : public std::logic_error {

@@ -256,11 +256,11 @@ namespace {
 void WriteCsvTo(std::ostream& out, const std::string& source, const std::vector<std::string>& names,
                 const Mat& columns, const std::vector<std::string>& comments) {
   if (static_cast<Eigen::Index>(names.size()) != columns.cols())
-    throw std::logic_error("FormatCsv: names and columns differ in number");
+    FailCheck("names.size() == columns.cols()", "one column name per column", __FILE__, __LINE__);
   for (Eigen::Index c = 0; c < columns.cols(); ++c)
     for (Eigen::Index r = 0; r < columns.rows(); ++r)
       if (!std::isfinite(columns(r, c)))
-        throw std::runtime_error(
+        throw ComputationError(
             "refusing to write " + std::string(std::isnan(columns(r, c)) ? "NaN" : "an infinity") +
             " in column '" + names[static_cast<size_t>(c)] + "', data row " +
             std::to_string(r + 1) + (source.empty() ? "" : " of " + source) +

@@ -12,7 +12,7 @@
 // numbers. Cells echoed in messages are cut to 40 characters.
 //
 // Writing: every number is checked to be finite first; a NaN or an infinity
-// is refused (std::runtime_error naming the column and row), so that no
+// is refused (ComputationError, exit 4, naming the column and row), so that no
 // command can write a file the readers would refuse. Comment lines have their
 // control characters escaped (a line break in a name stays in its comment).
 #include <string>

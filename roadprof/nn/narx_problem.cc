@@ -80,8 +80,8 @@ NarxProblem::NarxProblem(const MlpShape& shape, NarxRegressors data,
       m_(data.rows()),
       chunk_(options.chunk),
       data_(std::move(data)) {
-  Require(data_.z.cols() == shape_.num_inputs(), "regressors", "width does not match the network");
-  Require(data_.t.cols() == ny_ && data_.t.rows() == m_, "targets", "size does not match");
+  ROADPROF_CHECK(data_.z.cols() == shape_.num_inputs(), "regressor width must match the network");
+  ROADPROF_CHECK(data_.t.cols() == ny_ && data_.t.rows() == m_, "one target row per regressor row");
   Init(options);
 }
 
@@ -99,12 +99,13 @@ NarxProblem::NarxProblem(const NarxModel& model, std::vector<NarxBlock> blocks,
   long m = 0;
   source_start_.push_back(0);
   for (const NarxBlock& b : sources_) {
-    Require(
+    ROADPROF_CHECK(
         b.us && b.ys && b.us->cols() == nu && b.ys->cols() == ny_ && b.us->rows() == b.ys->rows(),
-        "blocks", "sequence sizes do not match the network");
-    Require(b.range.begin >= 0 && b.range.size() >= 0 &&
-                history_ + static_cast<long>(b.range.end) + model.lookahead() <= b.us->rows(),
-            "blocks", "range outside the sequence's usable samples");
+        "block sequence sizes must match the network");
+    ROADPROF_CHECK(
+        b.range.begin >= 0 && b.range.size() >= 0 &&
+            history_ + static_cast<long>(b.range.end) + model.lookahead() <= b.us->rows(),
+        "block range must lie inside the sequence's usable samples");
     m += b.range.size();
     source_start_.push_back(m);
   }

@@ -1,9 +1,9 @@
 #include "roadprof/signal/fft.h"
 
 #include <cmath>
-#include <stdexcept>
 #include <unsupported/Eigen/FFT>
 
+#include "roadprof/common/error.h"
 #include "roadprof/common/units.h"
 
 namespace roadprof::signal {
@@ -26,9 +26,9 @@ struct DftPlan::Impl {
 };
 
 DftPlan::DftPlan(long n, bool inverse) : n_(n), impl_(new Impl) {
-  if (n < 1) {
+  if (n < 1) {  // every caller sizes its transform from a validated length
     delete impl_;
-    throw std::invalid_argument("DftPlan: length must be positive");
+    FailCheck("n >= 1", "a DFT length must be positive", __FILE__, __LINE__);
   }
   Impl& p = *impl_;
   p.inverse = inverse;
@@ -57,7 +57,7 @@ DftPlan::DftPlan(long n, bool inverse) : n_(n), impl_(new Impl) {
 DftPlan::~DftPlan() { delete impl_; }
 
 void DftPlan::Execute(const std::vector<Complex>& in, std::vector<Complex>& out) {
-  if (static_cast<long>(in.size()) != n_) throw std::invalid_argument("DftPlan: wrong input size");
+  ROADPROF_CHECK(static_cast<long>(in.size()) == n_, "the input must have the plan's length");
   out.resize(n_);
   Impl& p = *impl_;
   if (p.smooth) {

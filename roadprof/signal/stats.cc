@@ -9,10 +9,11 @@
 
 namespace roadprof::signal {
 namespace {
+// The callers (metrics.cc's ScoreProfile, the fits) check their inputs'
+// sizes first: a mismatch here is a bug.
 void RequireSameSize(const Vec& a, const Vec& b) {
-  Require(
-      a.size() == b.size(), "size",
-      "signals differ in length: " + std::to_string(a.size()) + " and " + std::to_string(b.size()));
+  ROADPROF_CHECK(a.size() == b.size(), "signals differ in length: " + std::to_string(a.size()) +
+                                           " and " + std::to_string(b.size()));
 }
 }  // namespace
 
@@ -41,7 +42,7 @@ double RelativeRmsError(const Vec& estimate, const Vec& truth) {
 
 double PearsonCorrelation(const Vec& a, const Vec& b) {
   RequireSameSize(a, b);
-  Require(a.size() >= 2, "size", "need at least two samples");
+  ROADPROF_CHECK(a.size() >= 2, "a correlation needs at least two samples");
   const Eigen::ArrayXd da = a.array() - a.mean();
   const Eigen::ArrayXd db = b.array() - b.mean();
   const double saa = da.square().sum(), sbb = db.square().sum();
@@ -51,11 +52,11 @@ double PearsonCorrelation(const Vec& a, const Vec& b) {
 
 LineFit FitLine(const Vec& x, const Vec& y) {
   RequireSameSize(x, y);
-  Require(x.size() >= 2, "size", "need at least two points for a line");
+  ROADPROF_CHECK(x.size() >= 2, "a line needs at least two points");
   const double mx = x.mean(), my = y.mean();
   const Eigen::ArrayXd dx = x.array() - mx, dy = y.array() - my;
   const double sxx = dx.square().sum();
-  Require(sxx > 0.0, "x", "all abscissae are equal");
+  ROADPROF_CHECK(sxx > 0.0, "a line needs two distinct abscissae");
   LineFit f;
   f.slope = (dx * dy).sum() / sxx;
   f.intercept = my - f.slope * mx;

@@ -134,10 +134,11 @@ Spectrum WelchPsd(const Vec& x, double sample_rate, const WelchOptions& options)
 
 double SpectrumCorrelation(const Spectrum& a, const Spectrum& b, double f_lo, double f_hi,
                            bool log10) {
-  Require(a.size() == b.size() && a.size() > 0 &&
-              std::abs(a.frequency[a.size() - 1] - b.frequency[b.size() - 1]) <=
-                  1e-9 * std::abs(a.frequency[a.size() - 1]),
-          "spectrum", "the spectra have different frequency grids");
+  // Both spectra come from one set of Welch options (metrics.cc): a bug otherwise.
+  ROADPROF_CHECK(a.size() == b.size() && a.size() > 0 &&
+                     std::abs(a.frequency[a.size() - 1] - b.frequency[b.size() - 1]) <=
+                         1e-9 * std::abs(a.frequency[a.size() - 1]),
+                 "the spectra must share one frequency grid");
   std::vector<double> xa, xb;
   for (Eigen::Index k = 0; k < a.size(); ++k) {
     if (a.frequency[k] < f_lo || a.frequency[k] > f_hi) continue;

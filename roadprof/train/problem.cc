@@ -1,11 +1,16 @@
 #include "roadprof/train/problem.h"
 
-#include <stdexcept>
+#include "roadprof/common/error.h"
 
 namespace roadprof::train {
 
+// A problem used with a trainer that needs J must give it (or override
+// NormalEquations and Gradient): calling this is roadprof's own bug.
 void LeastSquaresProblem::Jacobian(const Vec&, Mat*) {
-  throw std::logic_error("LeastSquaresProblem::Jacobian not implemented by this problem");
+  FailCheck("Jacobian overridden",
+            "this problem has no Jacobian: override Jacobian, or "
+            "NormalEquations and Gradient",
+            __FILE__, __LINE__);
 }
 
 double LeastSquaresProblem::NormalEquations(const Vec& w, Mat* JtJ, Vec* Jtr) {

@@ -162,8 +162,8 @@ TrainSummary TrainScg(LeastSquaresProblem& problem, Vec* w, const ScgOptions& op
                       const ValidationFunction& validation, const EpochCallback& callback) {
   options.Validate();
   const int p = problem.num_parameters();
-  Require(w != nullptr && w->size() == p, "weights",
-          "start weights must have num_parameters() = " + std::to_string(p) + " entries");
+  ROADPROF_CHECK(w != nullptr && w->size() == p,
+                 "start weights must have num_parameters() = " + std::to_string(p) + " entries");
   ScgMinimizer scg(problem, w, options);
   internal::EpochMonitor monitor("scg", options, problem.num_residuals(), validation, callback);
   if (!monitor.Start(*w, scg.sse(), scg.gradient_norm())) scg.Run(monitor);

@@ -2,14 +2,16 @@
 
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+
+#include "roadprof/common/error.h"
 
 namespace roadprof::vehicle {
 
 PiecewiseLinearCurve::PiecewiseLinearCurve(std::vector<double> x, std::vector<double> y)
     : x_(std::move(x)), y_(std::move(y)) {
-  if (x_.size() < 2 || x_.size() != y_.size())
-    throw std::invalid_argument("PiecewiseLinearCurve: need >= 2 points of equal count");
+  // The vehicle reader's ValidateCurve (params.cc) has refused other curves.
+  ROADPROF_CHECK(x_.size() >= 2 && x_.size() == y_.size(),
+                 "a curve needs at least two points, as many forces as positions");
   slope_.resize(x_.size() - 1);
   for (std::size_t i = 0; i + 1 < x_.size(); ++i)
     slope_[i] = (y_[i + 1] - y_[i]) / (x_[i + 1] - x_[i]);

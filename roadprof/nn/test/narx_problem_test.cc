@@ -159,7 +159,7 @@ TEST(NarxProblemTest, RowsGatheredFromBlocksEqualMaterialisedRows) {
     }
   }
   // A range past the sequence's usable samples is refused.
-  EXPECT_THROW(NarxProblem(m, {{su2, sy2, {0, n2 + 1}}}, NarxProblemOptions{}), InputError);
+  EXPECT_THROW(NarxProblem(m, {{su2, sy2, {0, n2 + 1}}}, NarxProblemOptions{}), InternalError);
 }
 
 TEST(NarxProblemTest, OptionsAreValidated) {

@@ -278,7 +278,7 @@ TEST_F(NnCliTest, RefusesToWriteACollapsedNetwork) {
   const std::string m = dir_.File("m.json");
   const auto r = RunCli({"train", "--data", noise, "--hidden", "2", "--input-delays", "0",
                          "--epochs", "30", "--quiet", "--out", m});
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.exit_code, 4) << r.err;  // a sound computation that failed
   EXPECT_TRUE(Has(r.err, "collapsed")) << r.err;
   EXPECT_TRUE(Has(r.err, "no model written")) << r.err;
   EXPECT_FALSE(roadprof::testing::Exists(m));

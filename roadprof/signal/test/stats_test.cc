@@ -22,7 +22,7 @@ TEST(StatsTest, PearsonCorrelation) {
   EXPECT_NEAR(PearsonCorrelation(a, 10 * b + Vec::Constant(5, 3.0)), PearsonCorrelation(a, b),
               1e-14);
   EXPECT_TRUE(std::isnan(PearsonCorrelation(a, Vec::Constant(5, 1.0))));
-  EXPECT_THROW(PearsonCorrelation(a, Vec::Zero(4)), InputError);
+  EXPECT_THROW(PearsonCorrelation(a, Vec::Zero(4)), InternalError);  // callers check sizes
 }
 
 TEST(StatsTest, RmsAndErrors) {
@@ -43,7 +43,7 @@ TEST(StatsTest, FitLine) {
   EXPECT_NEAR(f.slope, 3.0, 1e-12);
   EXPECT_NEAR(f.intercept, -2.0, 1e-12);
   EXPECT_NEAR(f.r_squared, 1.0, 1e-12);
-  EXPECT_THROW(FitLine(Vec::Constant(3, 1.0), Vec::Zero(3)), InputError);
+  EXPECT_THROW(FitLine(Vec::Constant(3, 1.0), Vec::Zero(3)), InternalError);
 }
 
 }  // namespace

@@ -79,7 +79,7 @@ TEST(FftTest, PlanIsReusable) {
   plan.Execute(x, y);  // same answer the second time
   for (int k = 0; k < 97; ++k)
     EXPECT_NEAR(std::abs(y[k] - std::polar(1.0, -2 * kPi * k / 97)), 0.0, 1e-12);
-  EXPECT_THROW(plan.Execute(std::vector<Complex>(5), y), std::invalid_argument);
+  EXPECT_THROW(plan.Execute(std::vector<Complex>(5), y), InternalError);
 }
 
 TEST(WelchTest, SinusoidPowerInTheRightBin) {
@@ -132,7 +132,7 @@ TEST(WelchTest, SpectrumCorrelation) {
   EXPECT_LT(SpectrumCorrelation(a, w, 0.01, 0.5, true), 0.5);
   Spectrum c = a;
   c.frequency *= 2.0;
-  EXPECT_THROW(SpectrumCorrelation(a, c, 0.01, 0.5, true), InputError);
+  EXPECT_THROW(SpectrumCorrelation(a, c, 0.01, 0.5, true), InternalError);
   EXPECT_THROW(SpectrumCorrelation(a, b, 0.2, 0.201, true), InputError);
 }
 

@@ -224,10 +224,10 @@ TYPED_TEST(TrainerTest, BriefReportIsOneInformativeLine) {
   EXPECT_NE(line.find(" s"), std::string::npos);
 }
 
-TYPED_TEST(TrainerTest, RefusesWeightsOfTheWrongSize) {
+TYPED_TEST(TrainerTest, WeightsOfTheWrongSizeAreTheCallersBug) {
   auto problem = Misra1a();
   Vec w = Vec::Zero(3);
-  EXPECT_THROW(TypeParam::Train(problem, &w, typename TypeParam::Options{}), InputError);
+  EXPECT_THROW(TypeParam::Train(problem, &w, typename TypeParam::Options{}), InternalError);
 }
 
 TYPED_TEST(TrainerTest, RefusesBadOptionsBeforeTouchingTheProblem) {
