@@ -231,7 +231,11 @@ class CrgParser {
   // '#:FMT', 'U:...' or 'D:name,unit' in $KD_DEFINITION.
   void ReadDefinition(std::string_view line) {
     if (line.substr(0, 2) == "#:") {
-      format_read_ = ParseCrgFormat(Trim(line.substr(2)).substr(0, 4), "#:");
+      try {
+        format_read_ = ParseCrgFormat(Trim(line.substr(2)).substr(0, 4), "#:");
+      } catch (const InputError& e) {  // the file's own key: name the file and line
+        Fail(line_no_, "#:", e.bare_message());
+      }
     } else if (Upper(line.substr(0, 2)) == "U:") {
       // A virtual channel: not part of the data.
     } else if (Upper(line.substr(0, 2)) == "D:") {
