@@ -156,9 +156,9 @@ TEST(IriUnevenTest, StraightLineSinusoidAndChainage) {
 // never settles between them, so every step is a sub-step) must give the
 // same IRI: the two ways of integrating agree.
 TEST(IriUnevenTest, OneStepPastTheTransientMatchesTheSubSteps) {
-  // Kinks every 1000 m, heights of a few cm: slopes of 1e-4..1e-5.
+  // Kinks every 1000 m, heights of some dm: slope changes of about 1e-3.
   const std::vector<double> kx = {0, 1000, 2000, 3000, 4000, 5000, 6000};
-  const std::vector<double> kz = {0, 0.05, -0.02, 0.03, 0.03, -0.04, 0.01};
+  const std::vector<double> kz = {0, 0.5, -0.2, 0.3, 0.3, -0.4, 0.1};
   Vec sparse_x(7), sparse_y(7);
   for (int i = 0; i < 7; ++i) {
     sparse_x[i] = kx[static_cast<size_t>(i)];
@@ -180,7 +180,7 @@ TEST(IriUnevenTest, OneStepPastTheTransientMatchesTheSubSteps) {
     ASSERT_EQ(a.size(), b.size());
     double largest = 0;
     for (const auto& s : b) largest = std::max(largest, s.iri_m_per_km);
-    ASSERT_GT(largest, 0.01);  // the kinks excite the car
+    ASSERT_GT(largest, 1e-3);  // the kinks excite the car (0.0064 m/km at 1000 m)
     for (size_t k = 0; k < a.size(); ++k)
       EXPECT_NEAR(a[k].iri_m_per_km, b[k].iri_m_per_km, 1e-6 * largest + 1e-12)
           << "segment " << k << " of " << segment << " m";
