@@ -72,7 +72,43 @@ class TempDir {
   std::string path_;
 };
 
+// True in a build with AddressSanitizer, which reserves terabytes of address
+// space: `ulimit -v` cannot be used there (the binary would not start).
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kAddressSanitizer = true;
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+
 #ifdef ROADPROF_CLI
+// Runs `roadprof args...` with at most `memory_kib` KiB of address space
+// (ulimit -v; not under AddressSanitizer) and, if `timeout_s` > 0, killed
+// after that many seconds (timeout -s KILL). exit_code is 128 + the signal
+// if a signal ended it (the kill of the timeout included).
+inline CliResult RunCliLimited(long memory_kib, int timeout_s,
+                               const std::vector<std::string>& args) {
+  TempDir io;
+  std::string cmd;
+  if (!kAddressSanitizer) cmd = "ulimit -v " + std::to_string(memory_kib) + " && ";
+  cmd += "exec ";
+  if (timeout_s > 0) cmd += "timeout -s KILL " + std::to_string(timeout_s) + " ";
+  cmd += ShellQuote(ROADPROF_CLI);
+  for (const auto& a : args) cmd += " " + ShellQuote(a);
+  cmd += " >" + ShellQuote(io.File("out")) + " 2>" + ShellQuote(io.File("err")) + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = Slurp(io.File("out"));
+  r.err = Slurp(io.File("err"));
+  return r;
+}
+
 // Runs `roadprof args...` and captures its outputs.
 inline CliResult RunCli(const std::vector<std::string>& args) {
   TempDir io;

@@ -7,7 +7,9 @@
 // samples.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,7 +25,6 @@ namespace {
 using roadprof::testing::CliResult;
 using roadprof::testing::Exists;
 using roadprof::testing::RunCli;
-using roadprof::testing::ShellQuote;
 using roadprof::testing::Slurp;
 using roadprof::testing::TempDir;
 
@@ -33,16 +34,7 @@ bool Has(const std::string& haystack, const std::string& needle) {
 
 // Runs `roadprof args...` with at most `kib` KiB of address space.
 CliResult RunCliCapped(long kib, const std::vector<std::string>& args) {
-  TempDir io;
-  std::string cmd = "ulimit -v " + std::to_string(kib) + " && exec " + ShellQuote(ROADPROF_CLI);
-  for (const auto& a : args) cmd += " " + ShellQuote(a);
-  cmd += " >" + ShellQuote(io.File("out")) + " 2>" + ShellQuote(io.File("err")) + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  r.out = Slurp(io.File("out"));
-  r.err = Slurp(io.File("err"));
-  return r;
+  return roadprof::testing::RunCliLimited(kib, 0, args);
 }
 
 // A road and a run over it (front axle from the road's start).

@@ -12,10 +12,11 @@
 // AddressSanitizer, where the binary is about 5x slower and ulimit -v cannot
 // be used: ASan reserves terabytes of address space).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
+#include <signal.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
@@ -27,21 +28,10 @@ namespace roadprof::cli {
 namespace {
 
 using roadprof::testing::RunCli;
-using roadprof::testing::ShellQuote;
 using roadprof::testing::Slurp;
 using roadprof::testing::TempDir;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
+constexpr bool kSanitized = roadprof::testing::kAddressSanitizer;
 
 // 1.5 GB of address space, and 60 s (the slowest accepted input measured
 // here takes under 2 s; the cap is for a hang, not a measurement).
@@ -54,29 +44,22 @@ int RunsPerTarget() {
 }
 
 struct Outcome {
-  int exit_code = -1;  // -1 if not exited normally
-  int signal = 0;      // the signal that ended it, if any
+  int exit_code = -1;  // the exit code, if the binary ended normally
+  int signal = 0;      // the signal that ended it, if any (SIGKILL for the timeout)
   std::string err;
 };
 
 // Runs `roadprof args...` under the memory cap and timeout.
-Outcome RunCapped(const std::vector<std::string>& args, const TempDir& io) {
-  std::string cmd;
-  if (!kSanitized) cmd = "ulimit -v " + std::to_string(kMemoryCapKiB) + " && ";
-  cmd += "exec timeout -s KILL " + std::to_string(kTimeoutS) + " " + ShellQuote(ROADPROF_CLI);
-  for (const auto& a : args) cmd += " " + ShellQuote(a);
-  cmd +=
-      " >" + ShellQuote(io.File("stdout")) + " 2>" + ShellQuote(io.File("stderr")) + " </dev/null";
-  const int status = std::system(cmd.c_str());
+Outcome RunCapped(const std::vector<std::string>& args) {
+  const testing::CliResult r = roadprof::testing::RunCliLimited(kMemoryCapKiB, kTimeoutS, args);
   Outcome o;
-  if (WIFSIGNALED(status)) {
-    o.signal = WTERMSIG(status);
-  } else if (WIFEXITED(status)) {
-    o.exit_code = WEXITSTATUS(status);
-    if (o.exit_code > 128) o.signal = o.exit_code - 128;  // a shell's report of a signal
-    if (o.exit_code == 124) o.signal = SIGKILL;           // timeout's own code
-  }
-  o.err = Slurp(io.File("stderr"));
+  o.err = r.err;
+  if (r.exit_code > 128)
+    o.signal = r.exit_code - 128;  // a signal (the shell's report of one, or the timeout's KILL)
+  else if (r.exit_code == 124)
+    o.signal = SIGKILL;  // timeout's own code
+  else
+    o.exit_code = r.exit_code;
   return o;
 }
 
@@ -373,7 +356,7 @@ TEST_F(FuzzCliTest, MutatedInputsAreReadOrRefusedNamingTheFile) {
       const std::string path = work.Write(target.name, text);
       const auto& command = target.commands[static_cast<size_t>(i) % target.commands.size()];
       const std::vector<std::string> args = command(path, work.path());
-      const Outcome o = RunCapped(args, work);
+      const Outcome o = RunCapped(args);
       ++tried;
       std::string what;
       if (o.signal != 0)
@@ -387,13 +370,12 @@ TEST_F(FuzzCliTest, MutatedInputsAreReadOrRefusedNamingTheFile) {
         std::string line = target.name + " mutation " + std::to_string(i) + " (kind " +
                            std::to_string(i % 14) + "), roadprof";
         for (const auto& a : args) line += " " + a;
+        // Keep the input for a look (its folder goes at the end of the scope).
+        const std::string kept =
+            ::testing::TempDir() + "fuzz_" + target.name + "_" + std::to_string(i);
+        std::ofstream(kept, std::ios::binary) << text;
+        line += " (input kept in " + kept + ")";
         failures.push_back(line + ": " + what + ": " + o.err.substr(0, 300));
-        // Keep the input for a look (the folder goes at the end of the scope).
-        std::system(
-            ("cp " + ShellQuote(path) + " " +
-             ShellQuote(::testing::TempDir() + "fuzz_" + target.name + "_" + std::to_string(i)) +
-             " 2>/dev/null")
-                .c_str());
       }
     }
   }
