@@ -175,6 +175,22 @@ struct Forward {
 template <int Y>
 bool SteadyPrediction(const SpeedModel<Y>& m, const typename Dims<Y>::VecY& r_diag, MatN* x);
 
+// The forward pass keeps a filtered covariance for every sample until the
+// filter settles (after each change of speed model or contact pattern); a
+// run whose speed never settles would keep one per sample (7.2 KB each).
+// At most 2^16 (472 MB) are kept: a run that needs more is refused.
+constexpr size_t kMaxStoredCovariances = size_t{1} << 16;
+
+template <int Y>
+void StoreCovariance(const MatN& p, Forward<Y>& f) {
+  if (f.pf.size() >= kMaxStoredCovariances)
+    throw InputError({"", 0, "speed_m_per_s"},
+                     "the speed changes too often for the smoother: more than " +
+                         std::to_string(kMaxStoredCovariances) +
+                         " samples without a settled filter (split the run, or smooth its speed)");
+  f.pf.push_back(p);
+}
+
 // Forward pass. At a steady speed and contact pattern the covariance
 // converges within a few hundred samples; from then on it is kept (not
 // recomputed), which makes the pass matrix-vector work and stores one
@@ -247,7 +263,7 @@ void RunForward(ModelCache<Y>& models, const Mat& acc, const Vec& speed,
       const MatN pn = Symmetric(ikh * pp * ikh.transpose() + K * R * K.transpose());
       steady = same && (jump || Converged(pn, P));
       P = pn;
-      if (!steady) f.pf.push_back(P);
+      if (!steady) StoreCovariance(P, f);
     }
     const VecY e = acc.row(k).transpose() - m.H * x;
     x += K * e;

@@ -1,5 +1,7 @@
-# Tests of the tool as a whole, through the real binary: what crosses
-# commands (hardening against hostile input, clean stdout for pipes).
+# Tests of the tool as a whole, through the binary: what crosses every
+# command (hardening against hostile input, mutated inputs for every reader,
+# the bounds on what inputs may make the tool allocate or compute, clean
+# stdout for pipes).
 roadprof_test(cli_test CLI
-  SOURCES hardening_cli_test.cc stdout_cli_test.cc
-  DEPS roadprof::io roadprof::score)
+  SOURCES hardening_cli_test.cc stdout_cli_test.cc fuzz_cli_test.cc bounds_cli_test.cc
+  DEPS roadprof::common roadprof::io roadprof::vehicle roadprof::field roadprof::score)
