@@ -11,6 +11,7 @@
 #include "roadprof/io/toml_file.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/simulate.h"
+#include "roadprof/vehicle/speed_profile.h"
 
 namespace roadprof::vehicle {
 namespace {
@@ -446,6 +447,9 @@ Run SensorRunFromCsvTable(const io::CsvTable& t, const SensorSet& set, RunSpeedI
                          "must be > 0 m/s, got " + FormatNumber(run.speed_m_per_s[i]));
   }
   if (t.Has(kDistanceColumn)) run.x_m = t.Column(kDistanceColumn);
+  // As the seven-channel reader: a given x_m must follow the given speed.
+  if (run.x_m.size() > 0)
+    RequireDistanceFollowsSpeed(run.t_s, run.x_m, run.speed_m_per_s, path, t.line_of_row);
   in = PrepareSensedSpeed(&run);
   run.acc.resize(t.rows(), static_cast<Eigen::Index>(set.sensors.size()));
   for (size_t c = 0; c < set.sensors.size(); ++c)
