@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
+#include "roadprof/io/fields.h"
 
 namespace roadprof::cli {
 
@@ -27,40 +29,31 @@ std::FILE* SummaryStream(std::initializer_list<std::string> data_paths) {
 
 namespace {
 
-bool AllDigits(std::string_view s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+// "" if `text` is a number of the kind, else the reason (the messages of
+// io::ParseNumberText and its kin, the one reader of numbers as text).
+template <class Parse>
+std::string Why(Parse parse) {
+  try {
+    parse();
+  } catch (const InputError& e) {
+    return e.bare_message();
+  }
+  return "";
 }
 
-// "" if `text` is a decimal integer in [0, 2^64 - 1], else the reason.
 std::string CheckUnsigned(const std::string& text) {
-  std::uint64_t v = 0;
-  if (!AllDigits(text))
-    return "must be a whole number >= 0 written in digits, got " + QuoteForMessage(text);
-  const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || p != text.data() + text.size())
-    return "must be at most 18446744073709551615 (2^64 - 1), got " + QuoteForMessage(text);
-  return "";
+  return Why([&] { io::ParseSeedText(text, ""); });
 }
 
 std::string CheckSigned(const std::string& text) {
-  std::string_view s = text;
-  if (!s.empty() && s.front() == '-') s.remove_prefix(1);
-  if (!AllDigits(s))
-    return "must be a whole number written in digits, got " + QuoteForMessage(text);
-  return "";
+  return Why([&] {
+    io::ParseIntegerText(text, std::numeric_limits<long long>::min(),
+                         std::numeric_limits<long long>::max(), "");
+  });
 }
 
 std::string CheckFinite(const std::string& text) {
-  std::string_view s = text;
-  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  double v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec == std::errc::result_out_of_range || (ec == std::errc() && !std::isfinite(v)))
-    return "not a finite number: " + QuoteForMessage(text);
-  if (ec != std::errc() || p != s.data() + s.size())
-    return "not a number: " + QuoteForMessage(text);
-  return "";
+  return Why([&] { io::ParseNumberText(text, ""); });
 }
 
 int EditDistance(const std::string& a, const std::string& b) {
@@ -89,11 +82,7 @@ std::string Normalise(std::string s) {
 }  // namespace
 
 std::uint64_t ParseSeed(const std::string& text, const std::string& field) {
-  const std::string why = CheckUnsigned(text);
-  if (!why.empty()) throw InputError({"", 0, field}, why);
-  std::uint64_t v = 0;
-  std::from_chars(text.data(), text.data() + text.size(), v);
-  return v;
+  return io::ParseSeedText(text, field);
 }
 
 void HardenNumberOptions(CLI::App& app) {
@@ -118,7 +107,14 @@ void HardenNumberOptions(CLI::App& app) {
         check = CheckFinite;
       else
         continue;
-      opt->check(CLI::Validator([check](std::string& v) { return check(v); }, ""));
+      // Spaces around a number are dropped first (" 5" and "5 " read alike),
+      // in place, so that CLI11 converts the same text that was checked.
+      opt->transform(CLI::Validator(
+          [check, is_path](std::string& v) {
+            if (!is_path) v = std::string(io::TrimSpaces(v));
+            return check(v);
+          },
+          ""));
     }
     HardenNumberOptions(*sub);
   }

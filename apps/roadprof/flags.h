@@ -2,11 +2,15 @@
 // Command-line flags from an options struct's field list (roadprof/io/fields.h):
 // one flag per field in the io::kOnCommandLine scope, named "--" + key with
 // '_' read as '-', its help the field's, its default the struct's own value
-// (shown in --help). Fields with a text form (enums, delay lists) and integer
-// lists ("6,6") are bound as text and converted by the function AddFlags
-// returns, which the command calls first in its callback; a bad value names
-// the flag.
+// (shown in --help). Every flag but a switch (bool) is bound as text and
+// converted by the function AddFlags returns, which the command calls first
+// in its callback: numbers by io::ParseNumberText and its kin (" 5" and
+// "5 " alike, no hexadecimal), checked against the field's range or
+// integer bounds; integer lists ("6,6") and text forms (enums, delay lists)
+// by their parsers. A bad value names the flag. A nested table's fields
+// become flags of their own keys.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <functional>
@@ -39,11 +43,9 @@ inline std::vector<int> ParseIntList(const std::string& text, const io::FieldInf
     const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), n);
     if (part.empty() || ec != std::errc() || end != part.data() + part.size() || n < f.min ||
         n > f.max)
-      throw InputError({"", 0, flag}, "expected " +
-                                          (f.min == 1 ? std::string("positive integers")
-                                                      : "integers in [" + std::to_string(f.min) +
-                                                            ", " + std::to_string(f.max) + "]") +
-                                          " separated by commas, like 6,6: \"" + text + "\"");
+      throw InputError({"", 0, flag}, "expected integers in [" + std::to_string(f.min) + ", " +
+                                          std::to_string(f.max) +
+                                          "] separated by commas, like 6,6: \"" + text + "\"");
     v.push_back(static_cast<int>(n));
     start = comma + 1;
   }
@@ -57,28 +59,62 @@ inline std::string FormatIntList(const std::vector<int>& v) {
 
 class FlagAdder {
  public:
-  explicit FlagAdder(CLI::App& app) : app_(app) {}
+  // Flags for the fields whose keys are not in `keys` (only: those in it).
+  explicit FlagAdder(CLI::App& app, std::vector<std::string_view> keys = {}, bool only = false)
+      : app_(app), keys_(std::move(keys)), only_(only) {}
 
   template <class T>
   void operator()(const io::FieldInfo& f, T& value) {
-    if ((f.scope & io::kOnCommandLine) == 0) return;
-    const std::string flag = OptionName(std::string(f.key));
-    if constexpr (std::is_same_v<T, std::vector<int>>) {
-      std::string& text = texts_->emplace_back(FormatIntList(value));
-      app_.add_option(flag, text, std::string(f.help))->capture_default_str();
-      conversions_.push_back([&text, &value, f, flag] { value = ParseIntList(text, f, flag); });
+    if (!Wanted(f)) return;
+    const std::string flag = OptionName(std::string(f.FlagKey()));
+    if constexpr (std::is_same_v<T, bool>) {
+      app_.add_flag(flag, value, std::string(f.help));
+    } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+      Bind(f, flag, FormatIntList(value), "TEXT",
+           [&value, f, flag](const std::string& t) { value = ParseIntList(t, f, flag); });
+    } else if constexpr (std::is_same_v<T, double>) {
+      // A value that means "not given" (omit_empty) is no default to show.
+      Bind(f, flag, f.omit_empty && value == 0 ? "" : io::ShortestNumber(value), "FLOAT",
+           [&value, f, flag](const std::string& t) {
+             const double v = io::ParseNumberText(t, flag);
+             RequireIn(v, f.range, flag);
+             value = v;
+           });
+    } else if constexpr (std::is_same_v<T, int>) {
+      Bind(f, flag, std::to_string(value), "INT", [&value, f, flag](const std::string& t) {
+        value = static_cast<int>(io::ParseIntegerText(t, f.min, f.max, flag));
+      });
+    } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+      Bind(f, flag, std::to_string(value), "UINT",
+           [&value, flag](const std::string& t) { value = io::ParseSeedText(t, flag); });
     } else {
+      static_assert(std::is_same_v<T, std::string>, "no flag for this field type");
       app_.add_option(flag, value, std::string(f.help))->capture_default_str();
     }
   }
 
   template <class T, class Parse, class Format>
   void Text(const io::FieldInfo& f, T& value, Parse parse, Format format) {
+    if (!Wanted(f)) return;
+    const std::string flag = OptionName(std::string(f.FlagKey()));
+    Bind(f, flag, format(value), "TEXT",
+         [&value, parse, flag](const std::string& t) { value = parse(t, flag); });
+  }
+
+  template <class Sub>
+  void Table(const io::FieldInfo& f, Sub&& sub) {
     if ((f.scope & io::kOnCommandLine) == 0) return;
-    const std::string flag = OptionName(std::string(f.key));
-    std::string& text = texts_->emplace_back(format(value));
-    app_.add_option(flag, text, std::string(f.help))->capture_default_str();
-    conversions_.push_back([&text, &value, parse, flag] { value = parse(text, flag); });
+    sub.VisitFields(*this);
+  }
+
+  // Lists of tables and of text values live in files only.
+  template <class T, class Parse, class Format>
+  void TextList(const io::FieldInfo& f, std::vector<T>&, Parse, Format) {
+    ROADPROF_CHECK((f.scope & io::kOnCommandLine) == 0, "a list field has no flag");
+  }
+  template <class E>
+  void TableArray(const io::FieldInfo& f, std::vector<E>&) {
+    ROADPROF_CHECK((f.scope & io::kOnCommandLine) == 0, "a list field has no flag");
   }
 
   // Converts the text flags into their fields (the texts stay alive with it).
@@ -89,28 +125,112 @@ class FlagAdder {
   }
 
  private:
+  bool Wanted(const io::FieldInfo& f) const {
+    const bool listed = std::find(keys_.begin(), keys_.end(), f.key) != keys_.end();
+    return (f.scope & io::kOnCommandLine) != 0 && listed == only_;
+  }
+
+  // A flag read as text and converted only when given (a default stays the
+  // struct's own value, bit for bit).
+  void Bind(const io::FieldInfo& f, const std::string& flag, std::string shown, const char* type,
+            std::function<void(const std::string&)> convert) {
+    std::string& text = texts_->emplace_back();
+    // A number's range is shown with its help (the limit every reader checks).
+    const std::string help =
+        std::string(f.help) +
+        (std::string_view(type) == "FLOAT" && f.range.Bounded() ? ", in " + f.range.Text() : "");
+    CLI::Option* opt = app_.add_option(flag, text, help);
+    opt->type_name(type);
+    if (!shown.empty()) opt->default_str(shown);
+    conversions_.push_back([&text, opt, convert] {
+      if (opt->count() > 0) convert(text);
+    });
+  }
+
   CLI::App& app_;
+  std::vector<std::string_view> keys_;
+  bool only_;
   std::shared_ptr<std::list<std::string>> texts_ = std::make_shared<std::list<std::string>>();
   std::vector<std::function<void()>> conversions_;
 };
 
-// Adds the flags of *options (which must outlive the app's callback);
+// Adds the flags of *options (which must outlive the app's callback), but
+// those whose keys are in `skip` (a command that has no use for them);
 // returns the converter to call at the start of the callback.
 template <class Options>
-std::function<void()> AddFlags(CLI::App& app, Options* options) {
-  FlagAdder adder(app);
+std::function<void()> AddFlags(CLI::App& app, Options* options,
+                               std::vector<std::string_view> skip = {}) {
+  FlagAdder adder(app, std::move(skip));
   options->VisitFields(adder);
   return adder.Converter();
 }
 
+// The flags of the fields of *options whose keys are in `keys` only (a
+// command that places its own flags between them in --help).
+template <class Options>
+std::function<void()> AddFlagsOnly(CLI::App& app, Options* options,
+                                   std::vector<std::string_view> keys) {
+  FlagAdder adder(app, std::move(keys), /*only=*/true);
+  options->VisitFields(adder);
+  return adder.Converter();
+}
+
+// Runs each converter in turn (flags added in several groups).
+inline std::function<void()> Converters(std::vector<std::function<void()>> all) {
+  return [all = std::move(all)] {
+    for (const auto& convert : all) convert();
+  };
+}
+
+// The flag of the field whose key is `key` in the list of Options ("" if
+// none): a visit that only compares keys.
+class FlagFinder {
+ public:
+  explicit FlagFinder(std::string_view key) : key_(key) {}
+  template <class T>
+  void operator()(const io::FieldInfo& f, T&) {
+    Match(f);
+  }
+  template <class T, class Parse, class Format>
+  void Text(const io::FieldInfo& f, T&, Parse, Format) {
+    Match(f);
+  }
+  template <class Sub>
+  void Table(const io::FieldInfo& f, Sub&& sub) {
+    if ((f.scope & io::kOnCommandLine) != 0) sub.VisitFields(*this);
+  }
+  template <class T, class Parse, class Format>
+  void TextList(const io::FieldInfo&, std::vector<T>&, Parse, Format) {}
+  template <class E>
+  void TableArray(const io::FieldInfo&, std::vector<E>&) {}
+  const std::string& flag() const { return flag_; }
+
+ private:
+  void Match(const io::FieldInfo& f) {
+    if ((f.scope & io::kOnCommandLine) != 0 && f.key == key_ && flag_.empty())
+      flag_ = OptionName(std::string(f.FlagKey()));
+  }
+  std::string_view key_;
+  std::string flag_;
+};
+
+template <class Options>
+std::string FlagOf(const Options& options, const std::string& key) {
+  FlagFinder finder(key);
+  const_cast<Options&>(options).VisitFields(finder);
+  return finder.flag().empty() ? OptionName(key) : finder.flag();
+}
+
 // Re-raises a Validate() error of an options struct under the flag of its
-// field ("max_fail" -> "--max-fail").
+// field (the key's flag in the field list: "max_fail" -> "--max-fail",
+// "length_m" -> "--length").
 template <class Options>
 void ValidateFlags(const Options& options) {
   try {
     options.Validate();
   } catch (const InputError& e) {
-    throw InputError({"", 0, OptionName(e.where().field)}, e.bare_message());
+    if (!e.where().file.empty()) throw;
+    throw InputError({"", 0, FlagOf(options, e.where().field)}, e.bare_message());
   }
 }
 
