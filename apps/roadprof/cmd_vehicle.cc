@@ -23,23 +23,6 @@ struct VehicleArgs {
   VariantArgs variant;
 };
 
-nlohmann::json CurveJson(const vehicle::CurveParams& c) {
-  return {{"x", c.x}, {"force_N", c.force_N}};
-}
-
-nlohmann::json AxleJson(const vehicle::AxleParams& a) {
-  return {{"load_mass_kg", a.load_mass_kg},
-          {"unsprung_mass_kg", a.unsprung_mass_kg},
-          {"roll_inertia_kg_m2", a.roll_inertia_kg_m2},
-          {"track_m", a.track_m},
-          {"spring_spacing_m", a.spring_spacing_m},
-          {"damper_spacing_m", a.damper_spacing_m},
-          {"spring", CurveJson(a.spring)},
-          {"damper", CurveJson(a.damper)},
-          {"bump_travel_m", a.bump_travel_m},
-          {"rebound_travel_m", a.rebound_travel_m}};
-}
-
 // What a variant changed: axle loads, sprung mass and CG, inertias, stop
 // travels, before -> after.
 std::string VariantChanges(const vehicle::VehicleParams& b, const vehicle::VehicleParams& p,
@@ -183,26 +166,6 @@ void PrintModes(std::ostream& o, const VehicleAnalysis& a) {
   o << "\n";
 }
 
-nlohmann::json ParamsJson(const vehicle::VehicleParams& p) {
-  nlohmann::json j;
-  j["params"] = {{"name", p.name},
-                 {"wheelbase_m", p.wheelbase_m},
-                 {"pitch_inertia_kg_m2", p.pitch_inertia_kg_m2},
-                 {"roll_inertia_kg_m2", p.roll_inertia_kg_m2},
-                 {"yaw_inertia_kg_m2", p.yaw_inertia_kg_m2},
-                 {"front", AxleJson(p.front)},
-                 {"rear", AxleJson(p.rear)},
-                 {"tyre",
-                  {{"stiffness_N_per_m", p.tyre.stiffness_N_per_m},
-                   {"damping_N_s_per_m", p.tyre.damping_N_s_per_m},
-                   {"lift_off", p.tyre.lift_off},
-                   {"contact_length_m", p.tyre.contact_length_m}}},
-                 {"stops",
-                  {{"bump_stiffness_N_per_m", p.stops.bump_stiffness_N_per_m},
-                   {"rebound_stiffness_N_per_m", p.stops.rebound_stiffness_N_per_m}}}};
-  return j["params"];
-}
-
 nlohmann::json StaticsJson(const VehicleAnalysis& a) {
   const vehicle::VehicleStatics& s = a.s;
   nlohmann::json j;
@@ -265,7 +228,7 @@ void WriteVehicleJson(const std::string& path, const vehicle::Variant& variant,
                   {"payload_z_m", variant.payload_z_m},
                   {"tyre_stiffness_factor", variant.tyre_stiffness_factor},
                   {"damper_factor", variant.damper_factor}};
-  j["params"] = ParamsJson(a.p);
+  j["params"] = vehicle::VehicleToJson(a.p);
   j["statics"] = StaticsJson(a);
   AddModesJson(j, a);
   io::WriteJsonFile(path, j);
@@ -295,8 +258,11 @@ void Setup(CLI::App& app) {
                  "Vehicle TOML file (default: the built-in jeep, = data/vehicles/jeep.toml)");
   app.add_option("--json", args->json,
                  "Also write parameters, statics and modes to this JSON file");
-  AddVariantOptions(app, args->variant);
-  app.callback([args] { RunVehicle(*args); });
+  const std::function<void()> convert = AddVariantOptions(app, args->variant);
+  app.callback([args, convert] {
+    convert();
+    RunVehicle(*args);
+  });
 }
 
 }  // namespace

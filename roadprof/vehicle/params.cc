@@ -7,6 +7,7 @@
 #include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
 #include "roadprof/io/atomic_file.h"
+#include "roadprof/io/fields.h"
 #include "roadprof/io/toml_file.h"
 #include "roadprof/vehicle/force_elements.h"
 
@@ -33,14 +34,15 @@ void ValidateCurve(const CurveParams& c, const std::string& x_field, const std::
   for (std::size_t i = 0; i < c.x.size(); ++i) {
     Require(std::isfinite(c.x[i]), x_field, "point " + std::to_string(i) + " is not finite");
     Require(std::isfinite(c.force_N[i]), f_field, "point " + std::to_string(i) + " is not finite");
-    // Plausible for a road vehicle (issue 9.6): finite forces and rates a
-    // suspension can have, so the model stays integrable.
-    Require(std::abs(c.x[i]) <= (strict ? 2.0 : 20.0), x_field,
-            "point " + std::to_string(i) + " (" + FormatNumber(c.x[i]) + ") is beyond " +
-                (strict ? "2 m" : "20 m/s"));
-    Require(
-        std::abs(c.force_N[i]) <= 1e7, f_field,
-        "point " + std::to_string(i) + " (" + FormatNumber(c.force_N[i]) + " N) is beyond 1e7 N");
+    // Plausible for a road vehicle: finite forces and rates a suspension
+    // can have, so the model stays integrable.
+    const Range& x_range = strict ? kSpringDeflectionRange : kDamperVelocityRange;
+    Require(x_range.Contains(c.x[i]), x_field,
+            "point " + std::to_string(i) + " (" + FormatNumber(c.x[i]) + ") is outside " +
+                x_range.Text());
+    Require(kForceRange.Contains(c.force_N[i]), f_field,
+            "point " + std::to_string(i) + " (" + FormatNumber(c.force_N[i]) + " N) is outside " +
+                kForceRange.Text());
     if (i > 0) {
       const double slope = (c.force_N[i] - c.force_N[i - 1]) / (c.x[i] - c.x[i - 1]);
       Require(slope <= (strict ? 1e8 : 1e6), f_field,
@@ -64,13 +66,13 @@ void ValidateCurve(const CurveParams& c, const std::string& x_field, const std::
 }
 
 void ValidateAxle(const AxleParams& a, const std::string& s) {
-  RequireRange(a.load_mass_kg, 0, 1e5, s + ".load_mass_kg", "kg");
+  RequireIn(a.load_mass_kg, kAxleMassRange, s + ".load_mass_kg");
   RequireRange(a.unsprung_mass_kg, 0, a.load_mass_kg, s + ".unsprung_mass_kg",
                "kg (less than the axle load)");
   Require(a.unsprung_mass_kg < a.load_mass_kg, s + ".unsprung_mass_kg",
           "must be less than " + s + ".load_mass_kg (" + FormatNumber(a.load_mass_kg) + " kg)");
-  RequireRange(a.roll_inertia_kg_m2, 0, 1e4, s + ".roll_inertia_kg_m2", "kg m^2");
-  RequireRange(a.track_m, 0.3, 4, s + ".track_m", "m");
+  RequireIn(a.roll_inertia_kg_m2, kAxleRollInertiaRange, s + ".roll_inertia_kg_m2");
+  RequireIn(a.track_m, kTrackRange, s + ".track_m");
   RequireRange(a.spring_spacing_m, 0, a.track_m, s + ".spring_spacing_m", "m (at most the track)");
   RequireRange(a.damper_spacing_m, 0, a.track_m, s + ".damper_spacing_m", "m (at most the track)");
   ValidateCurve(a.spring, s + ".spring_deflection_m", s + ".spring_force_N", true);
@@ -89,8 +91,8 @@ void ValidateAxle(const AxleParams& a, const std::string& s) {
           "must contain 0 m/s with points on both sides (rebound < 0 < bump)");
   Require(a.damper.force_N[j] == 0.0, s + ".damper_force_N",
           "must be 0 N at 0 m/s, got " + FormatNumber(a.damper.force_N[j]));
-  RequireRange(a.bump_travel_m, 0, 1, s + ".bump_travel_m", "m");
-  RequireRange(a.rebound_travel_m, 0, 1, s + ".rebound_travel_m", "m");
+  RequireIn(a.bump_travel_m, kStopTravelRange, s + ".bump_travel_m");
+  RequireIn(a.rebound_travel_m, kStopTravelRange, s + ".rebound_travel_m");
 }
 
 void StaticsOfAxle(const AxleParams& a, double& wheel_load, double& spring_load, double& deflection,
@@ -122,16 +124,16 @@ void VehicleParams::Validate() const {
     Require(static_cast<unsigned char>(ch) >= 0x20 && ch != 0x7f, "name",
             "must not contain control characters (a newline would break the run file's "
             "comment lines)");
-  RequireRange(wheelbase_m, 0.5, 8, "body.wheelbase_m", "m");
-  RequireRange(pitch_inertia_kg_m2, 0, 1e6, "body.pitch_inertia_kg_m2", "kg m^2");
-  RequireRange(roll_inertia_kg_m2, 0, 1e6, "body.roll_inertia_kg_m2", "kg m^2");
-  RequireRange(yaw_inertia_kg_m2, 0, 1e6, "body.yaw_inertia_kg_m2", "kg m^2");
-  RequireRange(tyre.stiffness_N_per_m, 0, 1e8, "tyre.stiffness_N_per_m", "N/m");
-  RequireRange(tyre.damping_N_s_per_m, 0, 1e6, "tyre.damping_N_s_per_m", "N s/m", false);
-  RequireRange(tyre.contact_length_m, 0, 1, "tyre.contact_length_m", "m (0: point contact)", false);
-  RequireRange(stops.bump_stiffness_N_per_m, 0, 1e8, "stops.bump_stiffness_N_per_m", "N/m", false);
-  RequireRange(stops.rebound_stiffness_N_per_m, 0, 1e8, "stops.rebound_stiffness_N_per_m", "N/m",
-               false);
+  RequireIn(wheelbase_m, kWheelbaseRange, "body.wheelbase_m");
+  RequireIn(pitch_inertia_kg_m2, kBodyInertiaRange, "body.pitch_inertia_kg_m2");
+  RequireIn(roll_inertia_kg_m2, kBodyInertiaRange, "body.roll_inertia_kg_m2");
+  RequireIn(yaw_inertia_kg_m2, kBodyInertiaRange, "body.yaw_inertia_kg_m2");
+  RequireIn(tyre.stiffness_N_per_m, kTyreStiffnessRange, "tyre.stiffness_N_per_m");
+  RequireIn(tyre.damping_N_s_per_m, kTyreDampingRange, "tyre.damping_N_s_per_m");
+  RequireIn(tyre.contact_length_m, kContactLengthRange, "tyre.contact_length_m");
+  RequireIn(stops.bump_stiffness_N_per_m, kStopStiffnessRange, "stops.bump_stiffness_N_per_m");
+  RequireIn(stops.rebound_stiffness_N_per_m, kStopStiffnessRange,
+            "stops.rebound_stiffness_N_per_m");
   ValidateAxle(front, "front");
   ValidateAxle(rear, "rear");
   // Radii of gyration a road vehicle can have: an inertia of 1e-300 kg m^2
@@ -226,64 +228,11 @@ VehicleParams DefaultJeep() {
   return p;
 }
 
-namespace {
-
-AxleParams ReadAxle(io::TomlSection& s) {
-  AxleParams a;
-  a.load_mass_kg = s.Number("load_mass_kg");
-  a.unsprung_mass_kg = s.Number("unsprung_mass_kg");
-  a.roll_inertia_kg_m2 = s.Number("roll_inertia_kg_m2");
-  a.track_m = s.Number("track_m");
-  a.spring_spacing_m = s.Number("spring_spacing_m");
-  a.damper_spacing_m = s.Number("damper_spacing_m");
-  auto array = [&](const char* key) {
-    if (!s.Has(key)) s.Fail("", "missing required key '" + std::string(key) + "'");
-    return s.NumberArray(key, {});
-  };
-  a.spring.x = array("spring_deflection_m");
-  a.spring.force_N = array("spring_force_N");
-  a.damper.x = array("damper_velocity_m_per_s");
-  a.damper.force_N = array("damper_force_N");
-  a.bump_travel_m = s.Number("bump_travel_m");
-  a.rebound_travel_m = s.Number("rebound_travel_m");
-  s.RejectUnknown();
-  return a;
-}
-
-io::TomlSection RequireTable(io::TomlSection& top, const char* key) {
-  auto t = top.Table(key);
-  if (!t) top.Fail("", "missing required table [" + std::string(key) + "]");
-  return *t;
-}
-
-}  // namespace
-
 VehicleParams ParseVehicleToml(const std::string& text, const std::string& source) {
   const toml::table table = io::ParseTomlText(text, source);
   io::TomlSection top(table, source);
   VehicleParams p;
-  p.name = top.String("name");
-  io::TomlSection body = RequireTable(top, "body");
-  p.wheelbase_m = body.Number("wheelbase_m");
-  p.pitch_inertia_kg_m2 = body.Number("pitch_inertia_kg_m2");
-  p.roll_inertia_kg_m2 = body.Number("roll_inertia_kg_m2");
-  p.yaw_inertia_kg_m2 = body.Number("yaw_inertia_kg_m2");
-  body.RejectUnknown();
-  io::TomlSection front = RequireTable(top, "front");
-  p.front = ReadAxle(front);
-  io::TomlSection rear = RequireTable(top, "rear");
-  p.rear = ReadAxle(rear);
-  io::TomlSection tyre = RequireTable(top, "tyre");
-  p.tyre.stiffness_N_per_m = tyre.Number("stiffness_N_per_m");
-  p.tyre.damping_N_s_per_m = tyre.Number("damping_N_s_per_m");
-  if (!tyre.Has("lift_off")) tyre.Fail("", "missing required key 'lift_off'");
-  p.tyre.lift_off = tyre.Bool("lift_off", true);
-  p.tyre.contact_length_m = tyre.Number("contact_length_m", 0);  // optional
-  tyre.RejectUnknown();
-  io::TomlSection stops = RequireTable(top, "stops");
-  p.stops.bump_stiffness_N_per_m = stops.Number("bump_stiffness_N_per_m");
-  p.stops.rebound_stiffness_N_per_m = stops.Number("rebound_stiffness_N_per_m");
-  stops.RejectUnknown();
+  io::ReadTomlFields(top, &p);
   top.RejectUnknown();
   try {
     p.Validate();
@@ -294,6 +243,23 @@ VehicleParams ParseVehicleToml(const std::string& text, const std::string& sourc
     if (const toml::node* n = table.at_path(field).node())
       line = static_cast<int>(n->source().begin.line);
     throw InputError({source, line, field}, e.bare_message());
+  }
+  return p;
+}
+
+std::string VehicleToToml(const VehicleParams& p) {
+  return "# roadprof vehicle\n" + io::WriteTomlFields(p);
+}
+
+nlohmann::json VehicleToJson(const VehicleParams& p) { return io::WriteJsonFields(p); }
+
+VehicleParams VehicleFromJson(const nlohmann::json& j, const std::string& source) {
+  VehicleParams p;
+  io::ReadJsonFields(j, source, &p);
+  try {
+    p.Validate();
+  } catch (const InputError& e) {
+    throw InputError({source, 0, e.where().field}, e.bare_message());
   }
   return p;
 }

@@ -19,8 +19,13 @@
 // Sign conventions: suspension deflection and velocity are positive in
 // compression; spring curves give force against deflection from the spring's
 // free length; damper curves give force against compression velocity.
+#include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "roadprof/common/quantities.h"
+#include "roadprof/io/field_info.h"
 
 namespace roadprof::vehicle {
 
@@ -31,6 +36,28 @@ struct CurveParams {
   std::vector<double> force_N;  // [k] force, increasing
   bool operator==(const CurveParams&) const = default;
 };
+
+// A curve's fields under its table's keys: flat in the axle's TOML table
+// (x_key, force_key: "spring_deflection_m", "spring_force_N"), an object
+// {"x", "force_N"} in JSON (json_key: "spring").
+template <class V>
+void VisitCurve(V& v, CurveParams& c, std::string_view json_key, std::string_view x_key,
+                std::string_view x_help, const Range& x_range, std::string_view force_key) {
+  using io::FieldInfo;
+  v.Table(
+      FieldInfo{.key = "", .help = x_help, .json_key = json_key}, io::FieldGroup{[&](auto& w) {
+        w(
+            FieldInfo{
+                .key = x_key, .help = x_help, .required = true, .range = x_range, .json_key = "x"},
+            c.x);
+        w(FieldInfo{.key = force_key,
+                    .help = "force at each point, N",
+                    .required = true,
+                    .range = kForceRange,
+                    .json_key = "force_N"},
+          c.force_N);
+      }});
+}
 
 struct AxleParams {
   double load_mass_kg = 0;        // static axle load as a mass (load in kgf)
@@ -44,6 +71,57 @@ struct AxleParams {
   double bump_travel_m = 0;       // compression from static to bump-stop contact
   double rebound_travel_m = 0;    // extension from static to rebound-stop contact
   bool operator==(const AxleParams&) const = default;
+
+  // The keys of a [front] or [rear] table, every one required.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo;
+    v(FieldInfo{.key = "load_mass_kg",
+                .help = "static axle load as a mass, kg",
+                .required = true,
+                .range = kAxleMassRange},
+      load_mass_kg);
+    v(FieldInfo{.key = "unsprung_mass_kg",
+                .help = "axle, wheels, tyres, brakes, half the links, kg",
+                .required = true,
+                .range = kAxleMassRange},
+      unsprung_mass_kg);
+    v(FieldInfo{.key = "roll_inertia_kg_m2",
+                .help = "axle assembly about its centre, kg m^2",
+                .required = true,
+                .range = kAxleRollInertiaRange},
+      roll_inertia_kg_m2);
+    v(FieldInfo{.key = "track_m",
+                .help = "between the tyre contact centres, m",
+                .required = true,
+                .range = kTrackRange},
+      track_m);
+    v(FieldInfo{.key = "spring_spacing_m",
+                .help = "between the two springs, m",
+                .required = true,
+                .range = kSpacingRange},
+      spring_spacing_m);
+    v(FieldInfo{.key = "damper_spacing_m",
+                .help = "between the two dampers, m",
+                .required = true,
+                .range = kSpacingRange},
+      damper_spacing_m);
+    VisitCurve(v, spring, "spring", "spring_deflection_m",
+               "one spring's deflection from free length, m", kSpringDeflectionRange,
+               "spring_force_N");
+    VisitCurve(v, damper, "damper", "damper_velocity_m_per_s",
+               "one damper's compression velocity, m/s", kDamperVelocityRange, "damper_force_N");
+    v(FieldInfo{.key = "bump_travel_m",
+                .help = "compression from static to bump-stop contact, m",
+                .required = true,
+                .range = kStopTravelRange},
+      bump_travel_m);
+    v(FieldInfo{.key = "rebound_travel_m",
+                .help = "extension from static to rebound-stop contact, m",
+                .required = true,
+                .range = kStopTravelRange},
+      rebound_travel_m);
+  }
 };
 
 struct TyreParams {
@@ -54,12 +132,47 @@ struct TyreParams {
   // the tyre sees the road's moving average over it. 0: point contact.
   double contact_length_m = 0;
   bool operator==(const TyreParams&) const = default;
+
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo;
+    v(FieldInfo{.key = "stiffness_N_per_m",
+                .help = "vertical, per tyre, N/m",
+                .required = true,
+                .range = kTyreStiffnessRange},
+      stiffness_N_per_m);
+    v(FieldInfo{.key = "damping_N_s_per_m",
+                .help = "vertical, per tyre, N s/m",
+                .required = true,
+                .range = kTyreDampingRange},
+      damping_N_s_per_m);
+    v(FieldInfo{.key = "lift_off", .help = "force clipped at zero", .required = true}, lift_off);
+    v(FieldInfo{.key = "contact_length_m",
+                .help = "contact patch length, m (0: point contact; optional)",
+                .range = kContactLengthRange},
+      contact_length_m);
+  }
 };
 
 struct StopParams {
   double bump_stiffness_N_per_m = 0;     // each bump stop, linear beyond contact; 0: none
   double rebound_stiffness_N_per_m = 0;  // each rebound stop; 0: none
   bool operator==(const StopParams&) const = default;
+
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo;
+    v(FieldInfo{.key = "bump_stiffness_N_per_m",
+                .help = "each bump stop, N/m (0: none)",
+                .required = true,
+                .range = kStopStiffnessRange},
+      bump_stiffness_N_per_m);
+    v(FieldInfo{.key = "rebound_stiffness_N_per_m",
+                .help = "each rebound stop, N/m (0: none)",
+                .required = true,
+                .range = kStopStiffnessRange},
+      rebound_stiffness_N_per_m);
+  }
 };
 
 struct VehicleParams {
@@ -76,6 +189,42 @@ struct VehicleParams {
   // Throws InputError naming the field (dotted, as in the TOML file, e.g.
   // "front.unsprung_mass_kg") and the violated bound.
   void Validate() const;
+
+  // The keys of a vehicle file, every table and key required but
+  // tyre.contact_length_m: TOML (data/vehicles/jeep.toml) with a [body]
+  // table; JSON (`roadprof vehicle --json`) with the body's keys at the top.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo;
+    v(FieldInfo{.key = "name", .help = "vehicle name", .required = true}, name);
+    v.Table(
+        FieldInfo{.key = "body", .help = "sprung body", .required = true, .json_key = ""},
+        io::FieldGroup{[this](auto& w) {
+          w(
+              FieldInfo{
+                  .key = "wheelbase_m", .help = "m", .required = true, .range = kWheelbaseRange},
+              wheelbase_m);
+          w(FieldInfo{.key = "pitch_inertia_kg_m2",
+                      .help = "sprung body about its CG, kg m^2",
+                      .required = true,
+                      .range = kBodyInertiaRange},
+            pitch_inertia_kg_m2);
+          w(FieldInfo{.key = "roll_inertia_kg_m2",
+                      .help = "sprung body about its CG, kg m^2",
+                      .required = true,
+                      .range = kBodyInertiaRange},
+            roll_inertia_kg_m2);
+          w(FieldInfo{.key = "yaw_inertia_kg_m2",
+                      .help = "not used by the ride model, kg m^2",
+                      .required = true,
+                      .range = kBodyInertiaRange},
+            yaw_inertia_kg_m2);
+        }});
+    v.Table(FieldInfo{.key = "front", .help = "front axle", .required = true}, front);
+    v.Table(FieldInfo{.key = "rear", .help = "rear axle", .required = true}, rear);
+    v.Table(FieldInfo{.key = "tyre", .help = "tyres", .required = true}, tyre);
+    v.Table(FieldInfo{.key = "stops", .help = "bump and rebound stops", .required = true}, stops);
+  }
 
   double total_mass_kg() const { return front.load_mass_kg + rear.load_mass_kg; }
   double sprung_mass_kg() const {
@@ -122,5 +271,12 @@ VehicleParams Linearised(const VehicleParams& p);
 // file, line and key.
 VehicleParams ReadVehicleToml(const std::string& path);
 VehicleParams ParseVehicleToml(const std::string& text, const std::string& source);
+// The TOML text of a vehicle (ParseVehicleToml reads it back field for field).
+std::string VehicleToToml(const VehicleParams& p);
+// The JSON object of a vehicle's parameters (as `roadprof vehicle --json`
+// writes them under "params"), and its reader (every key checked as in a
+// file; unknown keys refused).
+nlohmann::json VehicleToJson(const VehicleParams& p);
+VehicleParams VehicleFromJson(const nlohmann::json& j, const std::string& source);
 
 }  // namespace roadprof::vehicle

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "roadprof/common/error.h"
@@ -140,6 +141,69 @@ TEST(ParamsTest, BadValuesAreRefusedNamingFileLineAndKey) {
   ExpectRefused("spring_spacing_m = 1.0", "spring_spacing_m = 2.0",
                 LineOf("spring_spacing_m = 1.0"), "front.spring_spacing_m");
   ExpectRefused("bump_travel_m = 0.09", "", 0, "front");  // missing key
+}
+
+// Every field changed from the jeep's, so that a field the writer or the
+// reader forgot shows.
+VehicleParams EveryFieldChanged() {
+  VehicleParams p = DefaultJeep();
+  p.name = "changed \"van\"";
+  p.wheelbase_m = 2.5;
+  p.pitch_inertia_kg_m2 = 2000;
+  p.roll_inertia_kg_m2 = 600;
+  p.yaw_inertia_kg_m2 = 2500;
+  for (AxleParams* a : {&p.front, &p.rear}) {
+    a->load_mass_kg += 10;
+    a->unsprung_mass_kg += 1;
+    a->roll_inertia_kg_m2 += 1;
+    a->track_m += 0.01;
+    a->spring_spacing_m += 0.01;
+    a->damper_spacing_m += 0.01;
+    a->spring.force_N.back() += 100;
+    a->spring.x.back() += 0.01;
+    a->damper.force_N.back() += 1;
+    a->damper.x.back() += 0.1;
+    a->bump_travel_m += 0.001;
+    a->rebound_travel_m += 0.001;
+  }
+  p.tyre.stiffness_N_per_m = 250e3;
+  p.tyre.damping_N_s_per_m = 200;
+  p.tyre.lift_off = false;
+  p.tyre.contact_length_m = 0.2;
+  p.stops.bump_stiffness_N_per_m = 1e5;
+  p.stops.rebound_stiffness_N_per_m = 3e5;
+  p.Validate();
+  return p;
+}
+
+TEST(ParamsTest, TomlAndJsonWriteEveryFieldAndReadItBack) {
+  const VehicleParams p = EveryFieldChanged();
+  EXPECT_TRUE(ParseVehicleToml(VehicleToToml(p), "v.toml") == p) << VehicleToToml(p);
+  EXPECT_TRUE(VehicleFromJson(VehicleToJson(p), "v.json") == p) << VehicleToJson(p).dump(1);
+  // The jeep file, written by hand, and its writer's copy read alike.
+  EXPECT_TRUE(ParseVehicleToml(VehicleToToml(DefaultJeep()), "v.toml") == ReadVehicleToml(kJeep));
+}
+
+// `roadprof vehicle --json`'s layout: the body's keys at the top, each curve
+// an object {x, force_N}.
+TEST(ParamsTest, JsonLayoutKeepsTheBodyAtTheTopAndCurvesAsObjects) {
+  const nlohmann::json j = VehicleToJson(DefaultJeep());
+  EXPECT_EQ(j["wheelbase_m"], 2.28);
+  EXPECT_FALSE(j.contains("body"));
+  EXPECT_EQ(j["front"]["spring"]["force_N"][1], 7875.0);
+  EXPECT_EQ(j["rear"]["damper"]["x"].size(), 5u);
+  EXPECT_EQ(j["tyre"]["lift_off"], true);
+  EXPECT_EQ(j["stops"].size(), 2u);
+  EXPECT_EQ(j.size(), 9u);  // name, 4 body keys, front, rear, tyre, stops
+  nlohmann::json bad = j;
+  bad["front"]["track_m"] = 40;
+  try {
+    VehicleFromJson(bad, "v.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "front.track_m");
+    EXPECT_EQ(e.bare_message(), "must be in (0.3, 4] m, got 40");
+  }
 }
 
 }  // namespace
