@@ -1,13 +1,15 @@
 // roadprof simulate: drive the vehicle over a road and record the seven
 // accelerations and the true road under each wheel (a run file).
-#include <charconv>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/flags.h"
 #include "apps/roadprof/variant_options.h"
 #include "roadprof/common/error.h"
 #include "roadprof/io/csv.h"
@@ -29,41 +31,27 @@ struct SimulateArgs {
   VariantArgs variant;
 };
 
-// True (and `speed` set) when `text` is a number as a whole; otherwise it
-// names a speed profile file.
+// True (and `speed` set) when `text` is a number as a whole (io's one
+// reader of numbers as text); otherwise it names a speed profile file. A
+// number beyond a double (1e400) is refused as a number, not opened.
 bool ParseSpeed(const std::string& text, double& speed) {
-  std::string_view s = text;
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  double v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || s.empty()) return false;
-  speed = v;  // nan and inf parse, and Validate refuses them
+  try {
+    speed = io::ParseNumberText(text, "--speed");
+  } catch (const InputError& e) {
+    if (e.bare_message().rfind("not a finite number", 0) == 0) throw;
+    return false;
+  }
   return true;
 }
 
 // The simulation options from the command line: the speed a number or a
-// speed profile file (speed_file), checked with the options' names.
+// speed profile file (speed_file), checked with the flags' names.
 vehicle::SimulationOptions OptionsOf(const SimulateArgs& args, bool* speed_file) {
   vehicle::SimulationOptions options = args.options;
   if (args.has_start) options.start_m = args.start_m;
   *speed_file = !ParseSpeed(args.speed, options.speed_m_per_s);
   if (*speed_file) options.speed_profile = vehicle::ReadSpeedProfileCsv(args.speed);
-  try {
-    options.Validate();
-  } catch (const InputError& e) {
-    // Name the option the user typed, not the struct field behind it.
-    static const std::pair<const char*, const char*> kOptionOf[] = {
-        {"speed_m_per_s", "--speed"},
-        {"rate_hz", "--rate"},
-        {"max_step_s", "--max-step"},
-        {"noise_rms_m_per_s2", "--noise-rms"},
-        {"noise_rms_rad_per_s2", "--noise-rms-angular"},
-        {"duration_s", "--duration"},
-        {"start_m", "--start"}};
-    for (const auto& [field, option] : kOptionOf)
-      if (e.where().field == field) throw InputError({"", 0, option}, e.bare_message());
-    throw;
-  }
+  cli::ValidateFlags(options);
   return options;
 }
 
@@ -149,28 +137,18 @@ void Setup(CLI::App& app) {
                  "have at most 5e6 output samples and 2e8 internal steps")
       ->type_name("NUMBER|FILE")
       ->capture_default_str();
-  app.add_option("--rate", o.rate_hz, "Output sample rate, Hz")->capture_default_str();
-  app.add_option(
-         "--max-step", o.max_step_s,
-         "Largest internal RK4 step, s (used: 1/(rate k), k the smallest multiple of 4 meeting "
-         "it); tyre lift-off, stop contacts and curve knees are located inside a step")
-      ->capture_default_str();
-  app.add_option("--noise-rms", o.noise_rms_m_per_s2,
-                 "Sensor noise RMS on the wheel and bounce channels, m/s^2 (0: none)")
-      ->capture_default_str();
-  app.add_option(
-         "--noise-rms-angular", o.noise_rms_rad_per_s2,
-         "Sensor noise RMS on pitch and roll, rad/s^2 (negative: same number as --noise-rms)")
-      ->capture_default_str();
-  app.add_option("--seed", o.seed, "Seed of the sensor noise")->capture_default_str();
+  std::vector<std::function<void()>> converters = {AddFlags(app, &o, {"duration"})};
   app.add_option("--start", args->start_m,
                  "Front axle position at t = 0, m (default: road start + wheelbase)")
       ->each([args](const std::string&) { args->has_start = true; });
-  app.add_option("--duration", o.duration_s,
-                 "Run length, s (0: until the front axle reaches the road's end)")
-      ->capture_default_str();
-  AddVariantOptions(app, args->variant);
-  app.callback([args] { RunSimulate(*args); });
+  converters.push_back(AddFlagsOnly(app, &o, {"duration"}));
+  const std::function<void()> convert = Converters(std::move(converters));
+  const std::function<void()> convert_variant = AddVariantOptions(app, args->variant);
+  app.callback([args, convert, convert_variant] {
+    convert();
+    convert_variant();
+    RunSimulate(*args);
+  });
 }
 
 }  // namespace

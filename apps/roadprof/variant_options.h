@@ -2,9 +2,11 @@
 // The vehicle-variant flags shared by `roadprof vehicle` and `roadprof
 // simulate` (issue 11.4): --payload, --tyre-factor, --damper-factor.
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <memory>
 #include <string>
 
+#include "apps/roadprof/flags.h"
 #include "roadprof/common/error.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/variant.h"
@@ -15,18 +17,33 @@ struct VariantArgs {
   std::string payload;  // KG[@X[,Y,Z]]
   double tyre_factor = 1;
   double damper_factor = 1;
+
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kOnCommandLine;
+    v(FieldInfo{.key = "payload",
+                .help = "Payload on the sprung body: KG (at its CG), KG@X or KG@X,Y,Z with X "
+                        "forward, Y left, Z up from the sprung CG, m (e.g. 150@-0.3; negative KG "
+                        "removes mass, at most half the sprung mass; Y and Z enter the inertias "
+                        "only)",
+                .scope = kOnCommandLine},
+      payload);
+    v(FieldInfo{.key = "tyre_factor",
+                .help = "Tyre vertical stiffness factor (a pressure change)",
+                .scope = kOnCommandLine,
+                .range = kTyreFactorRange},
+      tyre_factor);
+    v(FieldInfo{.key = "damper_factor",
+                .help = "Factor on every damper force",
+                .scope = kOnCommandLine,
+                .range = kDamperFactorRange},
+      damper_factor);
+  }
 };
 
-inline void AddVariantOptions(CLI::App& app, VariantArgs& v) {
-  app.add_option("--payload", v.payload,
-                 "Payload on the sprung body: KG (at its CG), KG@X or KG@X,Y,Z with X forward, Y "
-                 "left, Z up from the sprung CG, m (e.g. 150@-0.3; negative KG removes mass, "
-                 "at most half the sprung mass; Y and Z enter the inertias only)");
-  app.add_option("--tyre-factor", v.tyre_factor,
-                 "Tyre vertical stiffness factor (a pressure change), in [0.25, 4]")
-      ->capture_default_str();
-  app.add_option("--damper-factor", v.damper_factor, "Factor on every damper force, in (0, 10]")
-      ->capture_default_str();
+// Adds the variant flags; returns the converter to call first in the callback.
+inline std::function<void()> AddVariantOptions(CLI::App& app, VariantArgs& v) {
+  return AddFlags(app, &v);
 }
 
 // The variant of `base` the flags ask for (base itself when none). Errors

@@ -147,26 +147,21 @@ int StepsPerHalfWindow(const SimulationOptions& o) {
 }  // namespace
 
 void SimulationOptions::Validate() const {
-  Require(std::isfinite(speed_m_per_s) && speed_m_per_s > 0 && speed_m_per_s <= 100,
-          "speed_m_per_s", "must be in (0, 100] m/s, got " + FormatNumber(speed_m_per_s));
-  Require(std::isfinite(rate_hz) && rate_hz >= 1 && rate_hz <= 1e5, "rate_hz",
-          "must be in [1, 1e5] Hz, got " + FormatNumber(rate_hz));
-  Require(std::isfinite(max_step_s) && max_step_s > 0 && max_step_s <= 0.01, "max_step_s",
-          "must be in (0, 0.01] s, got " + FormatNumber(max_step_s));
-  Require(std::isfinite(noise_rms_m_per_s2) && noise_rms_m_per_s2 >= 0, "noise_rms_m_per_s2",
-          "must be >= 0 m/s^2, got " + FormatNumber(noise_rms_m_per_s2));
-  Require(std::isfinite(noise_rms_rad_per_s2), "noise_rms_rad_per_s2", "must be finite");
-  if (start_m) Require(std::isfinite(*start_m), "start_m", "must be finite");
+  RequireIn(speed_m_per_s, kSpeedRange, "speed");
+  RequireIn(rate_hz, kSampleRateRange, "rate");
+  RequireIn(max_step_s, kMaxStepRange, "max_step");
+  RequireIn(noise_rms_m_per_s2, kNoiseRmsRange, "noise_rms");
+  RequireIn(noise_rms_rad_per_s2, kAngularNoiseRmsRange, "noise_rms_angular");
+  if (start_m) RequireIn(*start_m, kPositionRange, "start");
   if (speed_profile) speed_profile->Validate();
-  Require(std::isfinite(duration_s) && duration_s >= 0, "duration_s",
-          "must be >= 0 s (0: the whole road), got " + FormatNumber(duration_s));
+  RequireIn(duration_s, kDurationRange, "duration");
   Require(anti_alias_order >= 1 && anti_alias_order <= 16, "anti_alias_order",
           "must be in [1, 16], got " + std::to_string(anti_alias_order));
   Require(anti_alias_cutoff_fraction > 0 && anti_alias_cutoff_fraction < 1,
           "anti_alias_cutoff_fraction",
           "must be in (0, 1), got " + FormatNumber(anti_alias_cutoff_fraction));
   const double k = 4 * std::ceil(1.0 / (4.0 * rate_hz * max_step_s) - 1e-9);
-  Require(k <= 1e4, "max_step_s", "gives more than 10^4 internal steps per output sample");
+  Require(k <= 1e4, "max_step", "gives more than 10^4 internal steps per output sample");
 }
 
 double Run::rate_hz() const {

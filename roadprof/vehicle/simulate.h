@@ -53,8 +53,10 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/common/quantities.h"
 #include "roadprof/common/types.h"
 #include "roadprof/io/csv.h"
+#include "roadprof/io/field_info.h"
 #include "roadprof/road/profile.h"
 #include "roadprof/vehicle/model.h"
 #include "roadprof/vehicle/params.h"
@@ -93,8 +95,45 @@ struct SimulationOptions {
   double duration_s = 0;
   int anti_alias_order = 4;                 // Butterworth order, 1..16
   double anti_alias_cutoff_fraction = 0.8;  // of the output Nyquist frequency
-  // Throws InputError naming the option and the violated bound.
+  // Throws InputError naming the option (its key in VisitFields) and the
+  // violated bound.
   void Validate() const;
+
+  // The fields `roadprof simulate` sets by flag (the speed, a number or a
+  // speed profile file, and the start are the command's).
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kOnCommandLine;
+    v(FieldInfo{.key = "rate",
+                .help = "Output sample rate, Hz",
+                .scope = kOnCommandLine,
+                .range = kSampleRateRange},
+      rate_hz);
+    v(FieldInfo{.key = "max_step",
+                .help = "Largest internal RK4 step, s (used: 1/(rate k), k the smallest multiple "
+                        "of 4 meeting it); tyre lift-off, stop contacts and curve knees are "
+                        "located inside a step",
+                .scope = kOnCommandLine,
+                .range = kMaxStepRange},
+      max_step_s);
+    v(FieldInfo{.key = "noise_rms",
+                .help = "Sensor noise RMS on the wheel and bounce channels, m/s^2 (0: none)",
+                .scope = kOnCommandLine,
+                .range = kNoiseRmsRange},
+      noise_rms_m_per_s2);
+    v(FieldInfo{.key = "noise_rms_angular",
+                .help = "Sensor noise RMS on pitch and roll, rad/s^2 (negative: same number as "
+                        "--noise-rms)",
+                .scope = kOnCommandLine,
+                .range = kAngularNoiseRmsRange},
+      noise_rms_rad_per_s2);
+    v(FieldInfo{.key = "seed", .help = "Seed of the sensor noise", .scope = kOnCommandLine}, seed);
+    v(FieldInfo{.key = "duration",
+                .help = "Run length, s (0: until the front axle reaches the road's end)",
+                .scope = kOnCommandLine,
+                .range = kDurationRange},
+      duration_s);
+  }
 };
 
 // A simulated (or read) run, sampled at rate_hz.

@@ -33,8 +33,8 @@ void Variant::Validate() const {
   RequireIn(payload_x_m, -10, 10, false, "payload_x_m", " m");
   RequireIn(payload_y_m, -2, 2, false, "payload_y_m", " m");
   RequireIn(payload_z_m, -2, 2, false, "payload_z_m", " m");
-  RequireIn(tyre_stiffness_factor, 0.25, 4, false, "tyre_stiffness_factor", "");
-  RequireIn(damper_factor, 0, 10, true, "damper_factor", "");
+  roadprof::RequireIn(tyre_stiffness_factor, kTyreFactorRange, "tyre_stiffness_factor");
+  roadprof::RequireIn(damper_factor, kDamperFactorRange, "damper_factor");
 }
 
 std::string Variant::Describe() const {
