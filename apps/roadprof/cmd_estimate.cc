@@ -3,11 +3,13 @@
 // model-based Kalman filter + RTS smoother on the vehicle's ride model.
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/flags.h"
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
@@ -29,6 +31,24 @@ namespace {
 
 using namespace roadprof;
 
+// The Kalman smoother's measurement noise: a number or "auto" (estimated).
+struct NoiseRms {
+  bool automatic = false;
+  double m_per_s2 = kalman::RoadSmootherOptions{}.noise_rms_m_per_s2;
+};
+
+NoiseRms ParseNoiseRms(std::string_view text, std::string_view flag) {
+  if (io::TrimSpaces(text) == "auto") return {true, NoiseRms{}.m_per_s2};
+  const double v = io::ParseNumberText(text, flag);
+  RequireIn(v, kNoiseRmsRange, flag);
+  Require(v > 0, flag, "must be > 0 m/s^2 (a floor > 0 stands for model error) or 'auto'");
+  return {false, v};
+}
+
+std::string NoiseRmsText(const NoiseRms& n) {
+  return n.automatic ? "auto" : io::ShortestNumber(n.m_per_s2);
+}
+
 struct EstimateArgs {
   std::string method = "narx";
   std::string model, data, out;
@@ -37,12 +57,44 @@ struct EstimateArgs {
   std::string iri_out;
   field::SurveyOptions survey;
   // kalman
-  std::string vehicle;  // empty: the built-in jeep
-  std::string road_class;
-  double gd_n0_m3 = 0;
-  double speed_m_per_s = 0;     // 0: from the run's speed_m_per_s or x_m
-  std::string noise_rms = "1";  // m/s^2, or "auto"
+  std::string vehicle;       // empty: the built-in jeep
+  char road_class = 0;       // 0: not given
+  double gd_n0_m3 = 0;       // 0: not given
+  double speed_m_per_s = 0;  // 0: from the run's speed_m_per_s or x_m
+  NoiseRms noise_rms;
   kalman::RoadSmootherOptions kalman;
+
+  // The Kalman flags that are the command's own (the prior's roughness as a
+  // class or a number, a constant speed, the noise or "auto"); the others
+  // are kalman::RoadSmootherOptions's.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kOnCommandLine;
+    v.Text(FieldInfo{.key = "class",
+                     .help = "ISO 8608 class of the road prior (A..H; default E's Gd(n0) = "
+                             "4096e-6 m^3)",
+                     .scope = kOnCommandLine},
+           road_class, road::ParseIsoClass, [](char c) { return c ? std::string(1, c) : ""; });
+    v(FieldInfo{.key = "gd_n0",
+                .help = "Road prior Gd(n0), m^3 (overrides --class)",
+                .scope = kOnCommandLine,
+                .omit_empty = true,
+                .range = kGdN0Range},
+      gd_n0_m3);
+    v(FieldInfo{.key = "speed",
+                .help = "Constant speed, m/s (default: the run's speed_m_per_s, else from x_m)",
+                .scope = kOnCommandLine,
+                .omit_empty = true,
+                .range = kSpeedRange},
+      speed_m_per_s);
+    v.Text(FieldInfo{.key = "noise_rms",
+                     .help = "Sensor noise RMS, m/s^2 (and rad/s^2); also stands for model error. "
+                             "'auto': estimated from the data (innovation covariance matching on "
+                             "the bounce, pitch and roll channels, the wheel channels taking the "
+                             "bounce value; printed)",
+                     .scope = kOnCommandLine},
+           noise_rms, ParseNoiseRms, NoiseRmsText);
+  }
 };
 
 study::RunIdentity IdentityOf(const std::vector<std::string>& channels, const Mat& acc) {
@@ -81,27 +133,16 @@ void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
 void RunKalman(const EstimateArgs& a) {
   // Options first, before any file is read (a bad option is not the file's fault).
   kalman::RoadSmootherOptions o = a.kalman;
-  if (a.noise_rms == "auto") {
-    o.estimate_noise = true;  // from the default start
-  } else {
-    size_t used = 0;
-    double v = NAN;
-    try {
-      v = std::stod(a.noise_rms, &used);
-    } catch (const std::exception&) {
-    }
-    if (used != a.noise_rms.size() || !std::isfinite(v) || v <= 0 || v >= 1e3)
-      throw InputError({"", 0, "--noise-rms"},
-                       "must be a number in (0, 1000) m/s^2 or 'auto', not '" + a.noise_rms + "'");
-    o.noise_rms_m_per_s2 = v;
-  }
+  o.estimate_noise = a.noise_rms.automatic;  // from the default start
+  o.noise_rms_m_per_s2 = a.noise_rms.m_per_s2;
+  if (a.gd_n0_m3 > 0)
+    o.gd_n0_m3 = a.gd_n0_m3;
+  else if (a.road_class != 0)
+    o.gd_n0_m3 = road::IsoClassOf(std::string(1, a.road_class), "--class").geometric_mean;
+  cli::ValidateFlags(o);
   const vehicle::VehicleParams p =
       a.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(a.vehicle);
   const vehicle::Run run = vehicle::ReadRunCsv(a.data);
-  if (a.gd_n0_m3 > 0)
-    o.gd_n0_m3 = a.gd_n0_m3;
-  else if (!a.road_class.empty())
-    o.gd_n0_m3 = road::IsoClassOf(a.road_class, "--class").geometric_mean;
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
                                     : field::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
@@ -215,34 +256,17 @@ void Setup(CLI::App& app) {
   app.add_option("--iri-out", a->iri_out,
                  "Also write IRI (m/km) and ISO 8608 class per segment and wheel track (left, "
                  "right) of the estimate to this CSV; needs x_m in --data");
-  app.add_option("--segment", a->survey.segment_m, "Survey segment length for --iri-out, m")
-      ->capture_default_str();
+  std::vector<std::function<void()>> converters = {cli::AddFlags(app, &a->survey)};
   auto* k = app.add_option_group("kalman", "Options of --method kalman");
   k->add_option("--vehicle", a->vehicle, "Vehicle TOML (default: the built-in jeep)")
       ->check(CLI::ExistingFile);
-  k->add_option("--class", a->road_class,
-                "ISO 8608 class of the road prior (A..H; default E's Gd(n0) = 4096e-6 m^3)");
-  k->add_option("--gd-n0", a->gd_n0_m3, "Road prior Gd(n0), m^3 (overrides --class)");
-  k->add_option("--speed", a->speed_m_per_s,
-                "Constant speed, m/s (default: the run's speed_m_per_s, else from x_m)");
-  k->add_option("--noise-rms", a->noise_rms,
-                "Sensor noise RMS, m/s^2 (and rad/s^2); also stands for model error. 'auto': "
-                "estimated from the data (innovation covariance matching on the bounce, pitch "
-                "and roll channels, the wheel channels taking the bounce value; printed)")
-      ->capture_default_str();
-  k->add_flag("--airborne-inflate", a->kalman.airborne_inflation,
-              "Where a wheel's acceleration is below -0.8 g (airborne?), inflate its channel's "
-              "noise x 100. Measured NOT to help on F roads at 30 m/s (in-band r 0.71-0.73 -> "
-              "0.65-0.67; docs/kalman.md), so off by default");
-  k->add_option("--low-cutoff", a->kalman.low_cutoff_cycle_per_m,
-                "Road prior's low corner, cycle/m (long waves the accelerations cannot see)")
-      ->capture_default_str();
-  k->add_option("--high-cutoff", a->kalman.high_cutoff_cycle_per_m,
-                "Road prior's high corner, cycle/m")
-      ->capture_default_str();
-  app.callback([a] { Run(*a); });
+  converters.push_back(cli::AddFlags(*k, a.get()));
+  converters.push_back(cli::AddFlags(*k, &a->kalman));
+  app.callback([a, converters] {
+    for (const auto& convert : converters) convert();
+    Run(*a);
+  });
 }
-
 }  // namespace
 
 ROADPROF_COMMAND(50, "estimate",

@@ -13,8 +13,7 @@
 namespace roadprof::field {
 
 void SurveyOptions::Validate() const {
-  if (!(segment_m > 0 && segment_m <= 1e6))
-    throw InputError({"", 0, "--segment"}, "segment length must be in (0, 1e6] m");
+  RequireIn(segment_m, kSurveySegmentRange, "--segment");
   if (!(class_band_min_cycle_per_m > 0 && class_band_max_cycle_per_m > class_band_min_cycle_per_m))
     throw InputError({"", 0, "--class-band"}, "class band needs 0 < min < max");
 }

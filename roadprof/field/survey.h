@@ -12,8 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/common/quantities.h"
 #include "roadprof/common/types.h"
 #include "roadprof/field/distance.h"
+#include "roadprof/io/field_info.h"
 
 namespace roadprof::field {
 
@@ -25,7 +27,18 @@ struct SurveyOptions {
   double start_m = NAN;
   double class_band_min_cycle_per_m = 0.1;
   double class_band_max_cycle_per_m = 1.0;
+  // Throws InputError naming the flag of the field.
   void Validate() const;
+
+  // The survey's settings that `roadprof estimate --iri-out` takes by flag.
+  template <class V>
+  void VisitFields(V& v) {
+    v(io::FieldInfo{.key = "segment",
+                    .help = "Survey segment length for --iri-out, m",
+                    .scope = io::kOnCommandLine,
+                    .range = kSurveySegmentRange},
+      segment_m);
+  }
 };
 
 struct SurveySegment {

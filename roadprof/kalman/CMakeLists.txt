@@ -1,6 +1,6 @@
 roadprof_module(kalman
   SOURCES road_smoother.cc
-  DEPS roadprof::common roadprof::vehicle Eigen3::Eigen)
+  DEPS roadprof::common roadprof::io roadprof::vehicle Eigen3::Eigen)
 roadprof_test(kalman_test CLI
   SOURCES test/road_smoother_test.cc test/adaptive_test.cc test/kalman_cli_test.cc
   DEPS roadprof::kalman roadprof::road roadprof::signal roadprof::study)

@@ -302,12 +302,14 @@ bool SteadyStatistics(const SpeedModel& m, const Mat& acc, const VecY& r_diag, l
 
 void RoadSmootherOptions::Validate() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0; };
-  Require(positive(gd_n0_m3) && gd_n0_m3 < 1, "gd_n0_m3", "must be in (0, 1) m^3");
-  Require(positive(low_cutoff_cycle_per_m), "low_cutoff_cycle_per_m", "must be positive");
-  Require(positive(high_cutoff_cycle_per_m) && high_cutoff_cycle_per_m > 2 * low_cutoff_cycle_per_m,
-          "high_cutoff_cycle_per_m", "must be above twice the low cut-off");
-  Require(positive(noise_rms_m_per_s2) && noise_rms_m_per_s2 < 1e3, "noise_rms_m_per_s2",
-          "must be in (0, 1000) m/s^2 (a floor > 0 stands for model error)");
+  RequireIn(gd_n0_m3, kGdN0Range, "gd_n0");
+  RequireIn(low_cutoff_cycle_per_m, kWavenumberRange, "low_cutoff");
+  RequireIn(high_cutoff_cycle_per_m, kWavenumberRange, "high_cutoff");
+  Require(high_cutoff_cycle_per_m > 2 * low_cutoff_cycle_per_m, "high_cutoff",
+          "must be above twice the low cut-off");
+  RequireIn(noise_rms_m_per_s2, kNoiseRmsRange, "noise_rms");
+  Require(noise_rms_m_per_s2 > 0, "noise_rms",
+          "must be > 0 m/s^2 (a floor > 0 stands for model error)");
   Require(std::isfinite(noise_rms_rad_per_s2) && noise_rms_rad_per_s2 != 0 &&
               noise_rms_rad_per_s2 < 1e3,
           "noise_rms_rad_per_s2", "must be positive (or negative: same as the linear value)");

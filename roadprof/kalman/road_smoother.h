@@ -112,7 +112,9 @@
 #include <cstdint>
 #include <string>
 
+#include "roadprof/common/quantities.h"
 #include "roadprof/common/types.h"
+#include "roadprof/io/field_info.h"
 #include "roadprof/vehicle/params.h"
 
 namespace roadprof::kalman {
@@ -145,8 +147,32 @@ struct RoadSmootherOptions {
   double airborne_noise_factor = 100;
   int airborne_margin_samples = 2;
   bool tie_front_rear = true;
-  // Throws InputError naming the option.
+  // Throws InputError naming the option (its key in VisitFields).
   void Validate() const;
+
+  // The fields `roadprof estimate --method kalman` sets by flag (the prior's
+  // roughness and the noise are the command's: a class or a number, "auto").
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kOnCommandLine;
+    v(FieldInfo{.key = "airborne_inflate",
+                .help = "Where a wheel's acceleration is below -0.8 g (airborne?), inflate its "
+                        "channel's noise x 100. Measured NOT to help on F roads at 30 m/s (in-band "
+                        "r 0.71-0.73 -> 0.65-0.67; docs/kalman.md), so off by default",
+                .scope = kOnCommandLine},
+      airborne_inflation);
+    v(FieldInfo{.key = "low_cutoff",
+                .help =
+                    "Road prior's low corner, cycle/m (long waves the accelerations cannot see)",
+                .scope = kOnCommandLine,
+                .range = kWavenumberRange},
+      low_cutoff_cycle_per_m);
+    v(FieldInfo{.key = "high_cutoff",
+                .help = "Road prior's high corner, cycle/m",
+                .scope = kOnCommandLine,
+                .range = kWavenumberRange},
+      high_cutoff_cycle_per_m);
+  }
 };
 
 struct RoadSmootherSummary {
