@@ -1,8 +1,10 @@
 // roadprof classify: ISO 8608 class of a profile from its Welch PSD.
 #include <cstdio>
+#include <functional>
 #include <memory>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/flags.h"
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/json_file.h"
@@ -16,9 +18,12 @@ struct ClassifyArgs {
   std::string in;
   std::string column = "left_m";
   std::string band = "0.1,1";
-  int segment = 0;
-  double overlap = 0.5;
-  std::string window = "hann";
+  // The Welch flags (no detrend: the mean's); segment 0: from the data.
+  roadprof::signal::WelchOptions welch = [] {
+    roadprof::signal::WelchOptions w;
+    w.segment_length = 0;
+    return w;
+  }();
   double waviness = 2.0;
   std::string json;
 };
@@ -35,19 +40,13 @@ nlohmann::json FitJson(const roadprof::road::ClassFit& f) {
           {"rms_log10_residual", f.rms_log10_residual}};
 }
 
-void AddClassifyOptions(CLI::App& app, ClassifyArgs* a) {
+std::function<void()> AddClassifyOptions(CLI::App& app, ClassifyArgs* a) {
   app.add_option("--in", a->in, "input: road CSV (x_m,...) or two-column text 'x z' (m)")
       ->required();
   app.add_option("--column", a->column, "profile column, m (ignored for two-column text)")
       ->capture_default_str();
   app.add_option("--band", a->band, "fit band NMIN,NMAX, cycle/m")->capture_default_str();
-  app.add_option("--segment", a->segment,
-                 "Welch segment length, samples; 0 = largest power of 2 <= samples/4, at most 4096")
-      ->capture_default_str();
-  app.add_option("--overlap", a->overlap, "Welch segment overlap, fraction in [0, 1)")
-      ->capture_default_str();
-  app.add_option("--window", a->window, "Welch window: hann, hamming or rectangular")
-      ->capture_default_str();
+  std::function<void()> convert = roadprof::cli::AddFlags(app, &a->welch, {"detrend"});
   app.add_option("--waviness", a->waviness, "w of the fixed-waviness fit, 1")
       ->capture_default_str();
   app.add_option("--json", a->json,
@@ -55,6 +54,7 @@ void AddClassifyOptions(CLI::App& app, ClassifyArgs* a) {
   app.footer(
       "Input limits: a regular file of at most 256 MiB; heights within +-1e4 m; x within +-1e12 m, "
       "spacing 1e-6..1e4 m.");
+  return convert;
 }
 
 namespace rs = roadprof::signal;
@@ -72,9 +72,8 @@ struct Classification {
 // The Welch and fit options from the command line, checked against the
 // profile's spacing.
 void SetOptions(const ClassifyArgs& a, Classification* c) {
-  c->w.overlap = a.overlap;
-  c->w.window = rs::ParseWindow(a.window, "--window");
-  c->w.segment_length = a.segment == 0 ? rs::DefaultSegmentLength(c->t.values.size()) : a.segment;
+  c->w = a.welch;
+  if (c->w.segment_length == 0) c->w.segment_length = rs::DefaultSegmentLength(c->t.values.size());
   std::tie(c->fo.n_min_cpm, c->fo.n_max_cpm) = rr::ParseBand(a.band, "--band");
   roadprof::Require(c->fo.n_max_cpm <= 0.5 / c->t.spacing, "--band",
                     "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
@@ -91,11 +90,8 @@ void Fit(const ClassifyArgs& a, Classification* c) {
     c->free = rr::FitIsoClass(c->psd, c->fo);
   } catch (const roadprof::InputError& e) {
     const std::string f = e.where().field;
-    throw roadprof::InputError({a.in, 0,
-                                f == "segment_length" ? "--segment"
-                                : f == "sample_rate"  ? c->t.axis
-                                                      : roadprof::cli::OptionName(f)},
-                               e.bare_message());
+    throw roadprof::InputError(
+        {a.in, 0, f == "sample_rate" ? c->t.axis : roadprof::cli::OptionName(f)}, e.bare_message());
   }
 }
 
@@ -148,8 +144,11 @@ void RunClassify(const ClassifyArgs& a) {
 
 void SetupClassify(CLI::App& app) {
   auto a = std::make_shared<ClassifyArgs>();
-  AddClassifyOptions(app, a.get());
-  app.callback([a] { RunClassify(*a); });
+  const std::function<void()> convert = AddClassifyOptions(app, a.get());
+  app.callback([a, convert] {
+    convert();
+    RunClassify(*a);
+  });
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
 // roadprof psd: Welch PSD of one or more columns, CSV and an optional figure.
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <sstream>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/flags.h"
 #include "roadprof/common/error.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
@@ -18,10 +20,12 @@ struct PsdArgs {
   std::string in;
   std::string columns = "left_m";
   std::string axis;
-  int segment = 0;
-  double overlap = 0.5;
-  std::string window = "hann";
-  std::string detrend = "mean";
+  // The Welch flags; segment 0: from the data (DefaultSegmentLength).
+  roadprof::signal::WelchOptions welch = [] {
+    roadprof::signal::WelchOptions w;
+    w.segment_length = 0;
+    return w;
+  }();
   std::string out;
   std::string plot;
   std::string title;
@@ -37,7 +41,7 @@ std::vector<std::string> SplitNames(const std::string& s) {
   return names;
 }
 
-void AddPsdOptions(CLI::App& app, PsdArgs* a) {
+std::function<void()> AddPsdOptions(CLI::App& app, PsdArgs* a) {
   app.add_option("--in", a->in, "input: roadprof CSV, or headerless two-column text 'x z' (m)")
       ->required();
   app.add_option("--column", a->columns,
@@ -46,15 +50,7 @@ void AddPsdOptions(CLI::App& app, PsdArgs* a) {
   app.add_option("--axis", a->axis,
                  "evenly spaced axis column: x_m (spatial PSD, cycle/m, u^2 m) or t_s (Hz, "
                  "u^2/Hz); default: x_m if present, else t_s");
-  app.add_option("--segment", a->segment,
-                 "Welch segment length, samples; 0 = largest power of 2 <= samples/4, at most 4096")
-      ->capture_default_str();
-  app.add_option("--overlap", a->overlap, "segment overlap, fraction in [0, 1)")
-      ->capture_default_str();
-  app.add_option("--window", a->window, "window: hann, hamming or rectangular")
-      ->capture_default_str();
-  app.add_option("--detrend", a->detrend, "per-segment detrend: none, mean or linear")
-      ->capture_default_str();
+  std::function<void()> convert = roadprof::cli::AddFlags(app, &a->welch);
   app.add_option("--out", a->out,
                  "output CSV: n_cpm (or f_hz) then psd_<column> (m^3, or u^2/Hz); default: stdout "
                  "unless --plot is given; - or /dev/stdout: standard output");
@@ -67,16 +63,14 @@ void AddPsdOptions(CLI::App& app, PsdArgs* a) {
                  "frequency range NMIN,NMAX of the figure, cycle/m or Hz; default: all bins");
   app.add_option("--title", a->title,
                  "figure title (gnuplot enhanced text); default: the input file name");
+  return convert;
 }
 
 namespace rs = roadprof::signal;
 
 rs::WelchOptions WelchOptionsOf(const PsdArgs& a, const roadprof::road::Track& t0) {
-  rs::WelchOptions w;
-  w.overlap = a.overlap;
-  w.window = rs::ParseWindow(a.window, "--window");
-  w.detrend = rs::ParseDetrend(a.detrend, "--detrend");
-  w.segment_length = a.segment == 0 ? rs::DefaultSegmentLength(t0.values.size()) : a.segment;
+  rs::WelchOptions w = a.welch;
+  if (w.segment_length == 0) w.segment_length = rs::DefaultSegmentLength(t0.values.size());
   return w;
 }
 
@@ -90,11 +84,8 @@ std::vector<rs::Spectrum> Spectra(const PsdArgs& a,
     for (const auto& t : tracks) spectra.push_back(rs::WelchPsd(t.values, 1.0 / t.spacing, w));
   } catch (const roadprof::InputError& e) {
     const std::string f = e.where().field;
-    throw roadprof::InputError({a.in, 0,
-                                f == "segment_length" ? "--segment"
-                                : f == "sample_rate"  ? t0.axis
-                                                      : roadprof::cli::OptionName(f)},
-                               e.bare_message());
+    throw roadprof::InputError(
+        {a.in, 0, f == "sample_rate" ? t0.axis : roadprof::cli::OptionName(f)}, e.bare_message());
   }
   for (size_t i = 0; i < spectra.size(); ++i)
     if (!spectra[i].density.allFinite())
@@ -187,8 +178,11 @@ void RunPsd(const PsdArgs& a) {
 
 void SetupPsd(CLI::App& app) {
   auto a = std::make_shared<PsdArgs>();
-  AddPsdOptions(app, a.get());
-  app.callback([a] { RunPsd(*a); });
+  const std::function<void()> convert = AddPsdOptions(app, a.get());
+  app.callback([a, convert] {
+    convert();
+    RunPsd(*a);
+  });
 }
 
 }  // namespace

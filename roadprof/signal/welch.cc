@@ -71,10 +71,10 @@ Vec MakeWindow(Window window, int length) {
 }
 
 void WelchOptions::Validate() const {
-  Require(segment_length >= 8, "segment_length",
-          "must be at least 8 samples, got " + std::to_string(segment_length));
-  Require(overlap >= 0.0 && overlap < 1.0, "overlap",
-          "must be in [0, 1), got " + std::to_string(overlap));
+  Require(segment_length >= 8 && segment_length <= kMaxSegmentLength, "segment",
+          "must be in [8, " + std::to_string(kMaxSegmentLength) + "] samples, got " +
+              std::to_string(segment_length));
+  RequireIn(overlap, kOverlapRange, "overlap");
   const int shift = segment_length - static_cast<int>(std::lround(overlap * segment_length));
   Require(shift >= 1, "overlap", "leaves no shift between segments");
 }
@@ -98,7 +98,7 @@ Spectrum WelchPsd(const Vec& x, double sample_rate, const WelchOptions& options)
   Require(std::isfinite(sample_rate) && sample_rate > 0.0, "sample_rate",
           "must be positive and finite");
   const int len = options.segment_length;
-  Require(x.size() >= len, "segment_length",
+  Require(x.size() >= len, "segment",
           "the signal has " + std::to_string(x.size()) + " samples, fewer than one segment of " +
               std::to_string(len));
   const int shift = len - static_cast<int>(std::lround(options.overlap * len));

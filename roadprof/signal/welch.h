@@ -23,7 +23,9 @@
 #include <string>
 #include <string_view>
 
+#include "roadprof/common/quantities.h"
 #include "roadprof/common/types.h"
+#include "roadprof/io/field_info.h"
 
 namespace roadprof::signal {
 
@@ -37,6 +39,10 @@ std::string WindowName(Window w);
 Detrend ParseDetrend(std::string_view name, std::string_view field = "detrend");
 std::string DetrendName(Detrend d);
 
+// The longest Welch segment a flag may ask for (2^26 samples: 512 MiB of
+// spectrum work, above any input the readers accept).
+inline constexpr int kMaxSegmentLength = 1 << 26;
+
 // The window's L samples.
 Vec MakeWindow(Window window, int length);
 
@@ -45,7 +51,35 @@ struct WelchOptions {
   double overlap = 0.5;       // fraction of a segment shared with the next, [0, 1)
   Window window = Window::kHann;
   Detrend detrend = Detrend::kMean;  // applied to each segment before windowing
+  // Throws InputError naming the field by its key (VisitFields).
   void Validate() const;
+
+  // The flags of `roadprof psd` and `roadprof classify`; a command may
+  // start segment_length at 0 for "from the data" (DefaultSegmentLength).
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kOnCommandLine;
+    v(FieldInfo{.key = "segment",
+                .help = "Welch segment length, samples; 0 = largest power of 2 <= samples/4, at "
+                        "most 4096",
+                .scope = kOnCommandLine,
+                .min = 0,
+                .max = kMaxSegmentLength},
+      segment_length);
+    v(FieldInfo{.key = "overlap",
+                .help = "Welch segment overlap, fraction",
+                .scope = kOnCommandLine,
+                .range = kOverlapRange},
+      overlap);
+    v.Text(FieldInfo{.key = "window",
+                     .help = "Welch window: hann, hamming or rectangular",
+                     .scope = kOnCommandLine},
+           window, ParseWindow, WindowName);
+    v.Text(FieldInfo{.key = "detrend",
+                     .help = "per-segment detrend: none, mean or linear",
+                     .scope = kOnCommandLine},
+           detrend, ParseDetrend, DetrendName);
+  }
 };
 
 struct Spectrum {
