@@ -3,11 +3,14 @@
 // for an --out ending in .crg, an OpenCRG file.
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "apps/roadprof/command.h"
+#include "apps/roadprof/flags.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
@@ -47,13 +50,17 @@ std::pair<double, double> ParseOffsets(const std::string& text) {
 }
 
 struct RoadArgs {
-  // The synthesis flags fill this directly, its defaults theirs; the class
-  // and Gd(n0) have none (one of them must be given).
-  roadprof::road::SynthesisOptions synthesis;
-  std::string road_class;
+  // The synthesis flags fill this directly (its field list), its defaults
+  // theirs; the class and Gd(n0) have none (one of them must be given).
+  roadprof::road::SynthesisOptions synthesis = [] {
+    roadprof::road::SynthesisOptions o;
+    o.road_class = '\0';
+    return o;
+  }();
+  // The command's own forms of two synthesis settings: Gd(n0) in 1e-6 m^3,
+  // the band as one NMIN,NMAX.
   double gd_n0_micro = 0.0;
   std::string band = BandText(synthesis);
-  std::string amplitudes = roadprof::road::AmplitudesName(synthesis.amplitudes);
   std::string out;
   std::string from;
   std::string offsets = "0.725,-0.725";
@@ -128,19 +135,19 @@ roadprof::road::SynthesisOptions SynthesisFromFlags(const RoadArgs& a) {
           "must be in the plausible range 1e-4..1e6 (1e-6 m^3): class H's geometric mean is "
           "262144");
     o.gd_n0_m3 = a.gd_n0_micro * roadprof::kMicro;
-  } else if (!a.road_class.empty()) {
-    o.road_class = rr::ParseIsoClass(a.road_class, "--class");
-  } else {
+  } else if (o.road_class == '\0') {
     throw roadprof::InputError({"", 0, "--class"},
                                "give --class A..H or --gd-n0 VALUE (or --from FILE)");
   }
   std::tie(o.n_min_cpm, o.n_max_cpm) = rr::ParseBand(a.band, "--band");
-  o.amplitudes = rr::ParseAmplitudes(a.amplitudes, "--amplitudes");
   try {
-    o.Validate();
+    roadprof::cli::ValidateFlags(o);
   } catch (const roadprof::InputError& e) {
-    throw roadprof::InputError({"", 0, roadprof::cli::OptionName(e.where().field)},
-                               e.bare_message());
+    // The two settings whose flags are the command's own.
+    const std::string& f = e.where().field;
+    if (f == "--gd-n0-m3") throw roadprof::InputError({"", 0, "--gd-n0"}, e.bare_message());
+    if (f.rfind("--band-", 0) == 0) throw roadprof::InputError({"", 0, "--band"}, e.bare_message());
+    throw;
   }
   return o;
 }
@@ -166,40 +173,26 @@ void Synthesize(const RoadArgs& a) {
                1e3 * std::sqrt(rr::SynthesisVariance(o)));
 }
 
-// The synthesis flags; returns --spacing (shared with --from).
-CLI::Option* AddSynthesisFlags(CLI::App& app, RoadArgs* a) {
-  auto* cls = app.add_option(
-      "--class", a->road_class,
+// The synthesis flags (SynthesisOptions's field list, and the command's
+// own --gd-n0 and --band); returns the converter.
+std::function<void()> AddSynthesisFlags(CLI::App& app, RoadArgs* a) {
+  namespace cli = roadprof::cli;
+  std::vector<std::function<void()>> convert = {cli::AddFlagsOnly(app, &a->synthesis, {"class"})};
+  auto* cls = app.get_option("--class");
+  cls->description(
       "ISO 8608 class A..H (Gd(n0) = class geometric mean); no default: give --class or --gd-n0");
   auto* gd =
       app.add_option("--gd-n0", a->gd_n0_micro,
                      "Gd(n0) at n0 = 0.1 cycle/m, 1e-6 m^3 (instead of --class; no default)");
   cls->excludes(gd);
   gd->excludes(cls);
-  roadprof::road::SynthesisOptions& o = a->synthesis;
-  app.add_option("--waviness", o.waviness, "waviness w of Gd(n) = Gd(n0)(n/n0)^-w, 1")
-      ->capture_default_str();
-  app.add_option("--length", o.length_m, "road length, m")->capture_default_str();
-  auto* spacing = app.add_option(
-      "--spacing", o.spacing_m,
-      "sample spacing, m (with --from: default the source's own if even, else 0.05; uneven "
-      "sources are resampled by linear interpolation)");
-  spacing->capture_default_str();
+  convert.push_back(cli::AddFlagsOnly(app, &a->synthesis, {"waviness", "length_m", "spacing_m"}));
   app.add_option("--band", a->band, "spatial-frequency band NMIN,NMAX, cycle/m")
       ->capture_default_str();
-  app.add_option("--tracks", o.tracks, "1 (right = left) or 2 tracks")->capture_default_str();
-  app.add_option("--coherence", o.coherence_n_cpm,
-                 "left/right coherence scale n_c, cycle/m: rho(n) = exp(-n/n_c); 0 = independent")
-      ->capture_default_str();
-  app.add_option(
-         "--amplitudes", a->amplitudes,
-         "random: Rayleigh amplitudes and uniform phases (a Gaussian road; two seeds differ "
-         "in their spectra too); fixed: amplitude sqrt(2 Gd dn) per bin, random phases only "
-         "(the paper study's choice)")
-      ->capture_default_str();
-  app.add_option("--seed", o.seed, "random seed, an integer in [0, 2^64-1] (same seed, same road)")
-      ->capture_default_str();
-  return spacing;
+  convert.push_back(
+      cli::AddFlagsOnly(app, &a->synthesis, {"tracks", "coherence_cycle_per_m", "amplitudes"}));
+  convert.push_back(cli::AddFlagsOnly(app, &a->synthesis, {"seed"}));
+  return cli::Converters(std::move(convert));
 }
 
 // The conversion flags (--from and what only it uses); returns --from.
@@ -231,7 +224,8 @@ CLI::Option* AddConversionFlags(CLI::App& app, RoadArgs* a) {
 
 void SetupRoad(CLI::App& app) {
   auto a = std::make_shared<RoadArgs>();
-  CLI::Option* spacing = AddSynthesisFlags(app, a.get());
+  const std::function<void()> convert = AddSynthesisFlags(app, a.get());
+  CLI::Option* spacing = app.get_option("--spacing");
   app.add_option("--out", a->out,
                  "output road CSV x_m,left_m,right_m (m); - or /dev/stdout: standard output; "
                  "a name ending in .crg: an OpenCRG file (--crg-format)")
@@ -251,7 +245,8 @@ void SetupRoad(CLI::App& app) {
   app.footer(
       "Limits: Gd(n0) in 1e-4..1e6 (1e-6 m^3); at most 4e6 samples (length/spacing) per track, "
       "so that the file stays below the readers' 256 MiB input limit.");
-  app.callback([a, spacing] {
+  app.callback([a, spacing, convert] {
+    convert();
     if (!a->from.empty())
       ConvertMeasured(*a, spacing->count() > 0);
     else

@@ -51,30 +51,29 @@ Amplitudes ParseAmplitudes(std::string_view name, std::string_view field) {
 std::string AmplitudesName(Amplitudes a) { return a == Amplitudes::kFixed ? "fixed" : "random"; }
 
 void SynthesisOptions::Validate() const {
-  Require(std::isfinite(gd_n0_m3) && gd_n0_m3 >= 0.0, "gd_n0",
+  Require(std::isfinite(gd_n0_m3) && gd_n0_m3 >= 0.0, "gd_n0_m3",
           "must be positive (or 0 to use the class)");
-  Require(gd_n0_m3 == 0.0 || (gd_n0_m3 >= kMinGdN0_m3 && gd_n0_m3 <= kMaxGdN0_m3), "gd_n0",
-          "must be in the plausible range " + FormatNumber(kMinGdN0_m3) + ".." +
-              FormatNumber(kMaxGdN0_m3) + " m^3 (class H's geometric mean is 0.262 m^3)");
+  Require(gd_n0_m3 == 0.0 || kGdN0Range.Contains(gd_n0_m3), "gd_n0_m3",
+          "must be in the plausible range " + kGdN0Range.Text() +
+              " (class H's geometric mean is 0.262 m^3)");
   if (gd_n0_m3 == 0.0) IsoClassOf(std::string_view(&road_class, 1), "class");
-  Require(std::isfinite(waviness) && waviness > 0.0 && waviness < 10.0, "waviness",
-          "must be in (0, 10)");
-  Require(std::isfinite(length_m) && length_m > 0.0, "length", "must be positive");
-  Require(std::isfinite(spacing_m) && spacing_m > 0.0, "spacing", "must be positive");
-  Require(length_m / spacing_m >= 8.0, "spacing", "must give at least 8 samples over the length");
-  Require(length_m / spacing_m <= kMaxSynthesisSamples, "length",
+  RequireIn(waviness, kWavinessRange, "waviness");
+  RequireIn(length_m, kRoadLengthRange, "length_m");
+  RequireIn(spacing_m, kRoadLengthRange, "spacing_m");
+  Require(length_m / spacing_m >= 8.0, "spacing_m", "must give at least 8 samples over the length");
+  Require(length_m / spacing_m <= kMaxSynthesisSamples, "length_m",
           "length / spacing = " + FormatNumber(length_m / spacing_m) +
               " samples per track, above roadprof's limit of " +
               FormatNumber(kMaxSynthesisSamples) + " (shorten the road or widen the spacing)");
-  Require(std::isfinite(n_min_cpm) && n_min_cpm > 0.0, "band", "n_min must be positive");
-  Require(std::isfinite(n_max_cpm) && n_max_cpm > n_min_cpm, "band", "n_max must exceed n_min");
-  Require(n_max_cpm <= 0.5 / spacing_m * (1.0 + 1e-12), "band",
-          "n_max exceeds the Nyquist frequency 1/(2 spacing) = " + std::to_string(0.5 / spacing_m) +
+  RequireIn(n_min_cpm, kWavenumberRange, "band_min_cycle_per_m");
+  RequireIn(n_max_cpm, kWavenumberRange, "band_max_cycle_per_m");
+  Require(n_max_cpm > n_min_cpm, "band_max_cycle_per_m", "n_max must exceed n_min");
+  Require(n_max_cpm <= 0.5 / spacing_m * (1.0 + 1e-12), "band_max_cycle_per_m",
+          "n_max exceeds the Nyquist frequency 1/(2 spacing) = " + FormatNumber(0.5 / spacing_m) +
               " cycle/m");
   Require(tracks == 1 || tracks == 2, "tracks", "must be 1 or 2");
-  Require(std::isfinite(coherence_n_cpm) && coherence_n_cpm >= 0.0, "coherence",
-          "must be >= 0 (0: independent tracks)");
-  Require(std::isfinite(x0_m), "x0", "must be finite");
+  RequireIn(coherence_n_cpm, kCoherenceRange, "coherence_cycle_per_m");
+  RequireIn(x0_m, kPositionRange, "x0_m");
 }
 
 double SynthesisOptions::EffectiveGd() const {

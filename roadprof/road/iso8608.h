@@ -63,7 +63,9 @@
 #include <string>
 #include <string_view>
 
+#include "roadprof/common/quantities.h"
 #include "roadprof/common/types.h"
+#include "roadprof/io/field_info.h"
 #include "roadprof/road/profile.h"
 
 namespace roadprof::road {
@@ -104,8 +106,8 @@ std::string AmplitudesName(Amplitudes a);
 // Plausible range of Gd(n0), m^3: from 1e-10 (1/160 000 of class A's mean)
 // to 1 (4x class H's geometric mean, 0.262 m^3; a road rougher than that is
 // a boulder field: its rms height over 0.01..10 cycle/m is a metre).
-inline constexpr double kMinGdN0_m3 = 1e-10;
-inline constexpr double kMaxGdN0_m3 = 1.0;
+inline constexpr double kMinGdN0_m3 = kGdN0Range.min;
+inline constexpr double kMaxGdN0_m3 = kGdN0Range.max;
 // At most 4e6 samples per track (200 km at 0.05 m), so that the road CSV
 // (about 56 bytes a row) stays below the readers' 256 MiB input limit and
 // can be read back. Measured at the cap (199 999 m at 0.05 m, two tracks):
@@ -126,9 +128,74 @@ struct SynthesisOptions {
   std::uint64_t seed = 1;
   Amplitudes amplitudes = Amplitudes::kRandom;
   double x0_m = 0.0;  // position of the first sample
+  // Throws InputError naming the field by its key (VisitFields).
   void Validate() const;
   // Gd(n0) actually used (gd_n0_m3 or the class's geometric mean).
   double EffectiveGd() const;
+
+  // The keys of a study road ([[roads]], in this order) and the flags of
+  // `roadprof road` (whose Gd(n0), in 1e-6 m^3, and band NMIN,NMAX are its
+  // own); the tracks, waviness and coherence are the command line's.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile, io::kOnCommandLine;
+    v.Text(FieldInfo{.key = "class",
+                     .help = "ISO 8608 class A..H (Gd(n0) = its geometric mean)",
+                     .omit_empty = true},
+           road_class, ParseIsoClass, IsoClassText);
+    v(FieldInfo{.key = "gd_n0_m3",
+                .help = "Gd(n0), m^3, > 0 overrides the class",
+                .scope = kInFile,
+                .omit_empty = true},
+      gd_n0_m3);
+    v(FieldInfo{.key = "waviness",
+                .help = "waviness w of Gd(n) = Gd(n0)(n/n0)^-w, 1",
+                .scope = kOnCommandLine,
+                .range = kWavinessRange},
+      waviness);
+    v(FieldInfo{.key = "length_m",
+                .help = "road length, m",
+                .range = kRoadLengthRange,
+                .flag = "length"},
+      length_m);
+    v(FieldInfo{.key = "spacing_m",
+                .help = "sample spacing, m (with --from: default the source's own if even, else "
+                        "0.05; uneven sources are resampled by linear interpolation)",
+                .range = kRoadLengthRange,
+                .flag = "spacing"},
+      spacing_m);
+    v(FieldInfo{.key = "band_min_cycle_per_m",
+                .help = "band, cycle/m",
+                .scope = kInFile,
+                .range = kWavenumberRange},
+      n_min_cpm);
+    v(FieldInfo{.key = "band_max_cycle_per_m",
+                .help = "band, cycle/m",
+                .scope = kInFile,
+                .range = kWavenumberRange},
+      n_max_cpm);
+    v(FieldInfo{.key = "tracks",
+                .help = "1 (right = left) or 2 tracks",
+                .scope = kOnCommandLine,
+                .min = 1,
+                .max = 2},
+      tracks);
+    v(FieldInfo{.key = "coherence_cycle_per_m",
+                .help = "left/right coherence scale n_c, cycle/m: rho(n) = exp(-n/n_c); 0 = "
+                        "independent",
+                .scope = kOnCommandLine,
+                .range = kCoherenceRange,
+                .flag = "coherence"},
+      coherence_n_cpm);
+    v(FieldInfo{.key = "seed",
+                .help = "random seed, an integer in [0, 2^64-1] (same seed, same road)"},
+      seed);
+    v.Text(FieldInfo{.key = "amplitudes",
+                     .help = "random: Rayleigh amplitudes and uniform phases (a Gaussian road; "
+                             "two seeds differ in their spectra too); fixed: amplitude sqrt(2 Gd "
+                             "dn) per bin, random phases only (the paper study's choice)"},
+           amplitudes, ParseAmplitudes, AmplitudesName);
+  }
 };
 
 // Number of cosines (bins) the synthesis sums; also the samples it returns

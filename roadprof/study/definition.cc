@@ -30,19 +30,12 @@ RoadSpec MakeRoad(std::string name, char cls, std::uint64_t seed, std::string ro
 }
 
 // Every limit of the synthesis (plausible Gd(n0), samples per track), under
-// the study file's key names (SynthesisOptions::Validate names its fields
-// by `roadprof road`'s flags).
+// the road's key: the synthesis names its fields by the keys study files use.
 void ValidateSynthesis(const road::SynthesisOptions& so, const std::string& f) {
   try {
     so.Validate();
   } catch (const InputError& e) {
-    const std::string& k = e.where().field;
-    const std::string key = k == "gd_n0"     ? "gd_n0_m3"
-                            : k == "length"  ? "length_m"
-                            : k == "spacing" ? "spacing_m"
-                            : k == "band"    ? "band_max_cycle_per_m"
-                                             : k;
-    throw InputError({"", 0, f + "." + key}, e.bare_message());
+    throw InputError({"", 0, f + "." + e.where().field}, e.bare_message());
   }
 }
 
@@ -122,12 +115,10 @@ void StudyDefinition::ValidateRun() const {
   // The name is shown in reports and CSV comments, never used as a path.
   Require(name.size() <= 200 && SanitizeForMessage(name) == name, "name",
           "must be at most 200 characters of printable UTF-8 text (no line breaks)");
-  Require(speed_m_per_s > 0 && speed_m_per_s < 100, "speed_m_per_s", "must be in (0, 100) m/s");
-  Require(rate_hz > 0 && rate_hz <= 10000, "rate_hz", "must be in (0, 10000] Hz");
-  Require(
-      std::isfinite(noise_rms_m_per_s2) && noise_rms_m_per_s2 >= 0 && noise_rms_m_per_s2 <= 1000,
-      "noise_rms_m_per_s2", "must be in [0, 1000] m/s^2 (1000 m/s^2 is 100 g)");
-  Require(std::isfinite(skip_m) && skip_m >= 0, "skip_m", "must be a finite number >= 0");
+  RequireIn(speed_m_per_s, kSpeedRange, "speed_m_per_s");
+  RequireIn(rate_hz, kSampleRateRange, "rate_hz");
+  RequireIn(noise_rms_m_per_s2, kNoiseRmsRange, "noise_rms_m_per_s2");
+  RequireIn(skip_m, kRoadLengthRangeWithZero, "skip_m");
 }
 
 void StudyDefinition::ValidateNetworks() const {
@@ -182,9 +173,9 @@ void StudyDefinition::ValidateComparisons() const {
           "must be 0 or the id of a combination");
   Require(sensitivity_vehicle_file.empty() || is_id(sensitivity_combination),
           "sensitivity.combination", "must be the id of a combination");
-  Require(std::isfinite(kalman_noise_rms_m_per_s2) && kalman_noise_rms_m_per_s2 > 0 &&
-              kalman_noise_rms_m_per_s2 < 1e3,
-          "kalman.noise_rms_m_per_s2", "must be in (0, 1000) m/s^2");
+  RequireIn(kalman_noise_rms_m_per_s2, kNoiseRmsRange, "kalman.noise_rms_m_per_s2");
+  Require(kalman_noise_rms_m_per_s2 > 0, "kalman.noise_rms_m_per_s2",
+          "must be > 0 m/s^2 (a floor > 0 stands for model error)");
 }
 
 void StudyDefinition::Validate() const {
@@ -273,72 +264,6 @@ int LineOf(const toml::table& table, const std::string& field) {
   return line;
 }
 
-void ReadTop(io::TomlSection& top, StudyDefinition* s) {
-  s->name = top.String("name", "study");
-  s->vehicle_file = top.String("vehicle_file", "");
-  s->speed_m_per_s = top.Number("speed_m_per_s", s->speed_m_per_s);
-  s->rate_hz = top.Number("rate_hz", s->rate_hz);
-  s->noise_rms_m_per_s2 = top.Number("noise_rms_m_per_s2", s->noise_rms_m_per_s2);
-  s->noise_seed = top.Seed("noise_seed", s->noise_seed);
-  s->skip_m = top.Number("skip_m", s->skip_m);
-}
-
-void ReadRoads(io::TomlSection& top, StudyDefinition* s) {
-  s->roads.clear();
-  for (auto& rs : top.TableArray("roads")) {
-    RoadSpec r;
-    io::ReadTomlFields(rs, &r);
-    rs.RejectUnknown();
-    s->roads.push_back(r);
-  }
-}
-
-void ReadCombinations(io::TomlSection& top, StudyDefinition* s) {
-  s->combinations.clear();
-  for (auto& cs : top.TableArray("combinations")) {
-    Combination c;
-    c.id = cs.Int("id", static_cast<int>(s->combinations.size() + 1), 1);
-    c.train_roads = cs.StringArray("train", {});
-    c.test_road = cs.String("test");
-    c.paper_time_correlation = cs.Number("paper_time_correlation", -1);
-    c.paper_psd_correlation = cs.Number("paper_psd_correlation", -1);
-    cs.RejectUnknown();
-    s->combinations.push_back(c);
-  }
-}
-
-void ReadCompare(io::TomlSection& cmp, StudyDefinition* s) {
-  std::vector<std::string> names;
-  for (train::Trainer t : s->compare_algorithms) names.push_back(train::TrainerName(t));
-  s->compare_algorithms.clear();
-  for (const std::string& a : cmp.StringArray("algorithms", names)) {
-    try {
-      s->compare_algorithms.push_back(train::ParseTrainer(a, "algorithms"));
-    } catch (const InputError& e) {
-      cmp.Fail("algorithms", e.bare_message());
-    }
-  }
-  s->compare_combination = cmp.Int("combination", s->compare_combination, 0);
-  s->compare_paper_network = cmp.Bool("paper_network", s->compare_paper_network);
-  cmp.RejectUnknown();
-}
-
-// The optional tables other than the network's: [sensitivity], [kalman], [compare].
-void ReadOptionalTables(io::TomlSection& top, StudyDefinition* s) {
-  if (auto sens = top.Table("sensitivity")) {
-    s->sensitivity_vehicle_file = sens->String("vehicle_file", "");
-    s->sensitivity_combination =
-        static_cast<int>(sens->Integer("combination", s->sensitivity_combination));
-    sens->RejectUnknown();
-  }
-  if (auto k = top.Table("kalman")) {
-    s->kalman_rows = k->Bool("enabled", s->kalman_rows);
-    s->kalman_noise_rms_m_per_s2 = k->Number("noise_rms_m_per_s2", s->kalman_noise_rms_m_per_s2);
-    k->RejectUnknown();
-  }
-  if (auto cmp = top.Table("compare")) ReadCompare(*cmp, s);
-}
-
 }  // namespace
 
 void ReadNetwork(io::TomlSection& net, NetworkSpec* n) {
@@ -350,16 +275,12 @@ StudyDefinition ReadStudyToml(const std::string& path) {
   const toml::table table = io::ParseTomlFile(path);
   io::TomlSection top(table, path);
   StudyDefinition s;
-  ReadTop(top, &s);
-  ReadRoads(top, &s);
-  if (auto net = top.Table("network")) ReadNetwork(*net, &s.network);
-  if (auto net = top.Table("paper_network")) {
-    s.paper_network_rows = net->Bool("enabled", s.paper_network_rows);
-    ReadNetwork(*net, &s.paper_network);
-  }
-  ReadOptionalTables(top, &s);
-  ReadCombinations(top, &s);
+  s.name = "study";  // a file's study without a name
+  io::ReadTomlFields(top, &s);
   top.RejectUnknown();
+  // A combination's id left out is its place in the file.
+  for (size_t i = 0; i < s.combinations.size(); ++i)
+    if (s.combinations[i].id == 0) s.combinations[i].id = static_cast<int>(i + 1);
   try {
     s.Validate();
   } catch (const InputError& e) {
@@ -369,63 +290,8 @@ StudyDefinition ReadStudyToml(const std::string& path) {
   return s;
 }
 
-namespace {
-
-using io::ShortestNumber;
-using io::TomlQuote;
-
-const char* Bool(bool b) { return b ? "true" : "false"; }
-
-void WriteTop(const StudyDefinition& s, std::ostringstream& o) {
-  o << "# roadprof study definition\n";
-  o << "name = " << TomlQuote(s.name) << "\n";
-  if (!s.vehicle_file.empty()) o << "vehicle_file = " << TomlQuote(s.vehicle_file) << "\n";
-  o << "speed_m_per_s = " << ShortestNumber(s.speed_m_per_s) << "\n";
-  o << "rate_hz = " << ShortestNumber(s.rate_hz) << "\n";
-  o << "noise_rms_m_per_s2 = " << ShortestNumber(s.noise_rms_m_per_s2) << "\n";
-  o << "noise_seed = " << s.noise_seed << "\n";
-  o << "skip_m = " << ShortestNumber(s.skip_m) << "\n\n";
-}
-
-void WriteCombinations(const StudyDefinition& s, std::ostringstream& o) {
-  for (const auto& c : s.combinations) {
-    o << "[[combinations]]\nid = " << c.id << "\ntrain = [";
-    for (size_t i = 0; i < c.train_roads.size(); ++i)
-      o << (i ? ", " : "") << TomlQuote(c.train_roads[i]);
-    o << "]\ntest = " << TomlQuote(c.test_road) << "\n";
-    if (c.paper_time_correlation >= 0)
-      o << "paper_time_correlation = " << ShortestNumber(c.paper_time_correlation) << "\n";
-    if (c.paper_psd_correlation >= 0)
-      o << "paper_psd_correlation = " << ShortestNumber(c.paper_psd_correlation) << "\n";
-    o << "\n";
-  }
-}
-
-void WriteCompareAndSensitivity(const StudyDefinition& s, std::ostringstream& o) {
-  o << "[compare]\nalgorithms = [";
-  for (size_t i = 0; i < s.compare_algorithms.size(); ++i)
-    o << (i ? ", " : "") << TomlQuote(train::TrainerName(s.compare_algorithms[i]));
-  o << "]\ncombination = " << s.compare_combination
-    << "\npaper_network = " << Bool(s.compare_paper_network) << "\n";
-  if (!s.sensitivity_vehicle_file.empty())
-    o << "\n[sensitivity]\nvehicle_file = " << TomlQuote(s.sensitivity_vehicle_file)
-      << "\ncombination = " << s.sensitivity_combination << "\n";
-}
-
-}  // namespace
-
 std::string StudyToToml(const StudyDefinition& s) {
-  std::ostringstream o;
-  WriteTop(s, o);
-  for (const auto& r : s.roads) o << "[[roads]]\n" << io::WriteTomlFields(r) << "\n";
-  o << "[network]\n" << io::WriteTomlFields(s.network) << "\n";
-  o << "[paper_network]\nenabled = " << Bool(s.paper_network_rows) << "\n"
-    << io::WriteTomlFields(s.paper_network) << "\n";
-  o << "[kalman]\nenabled = " << Bool(s.kalman_rows)
-    << "\nnoise_rms_m_per_s2 = " << ShortestNumber(s.kalman_noise_rms_m_per_s2) << "\n\n";
-  WriteCombinations(s, o);
-  WriteCompareAndSensitivity(s, o);
-  return o.str();
+  return "# roadprof study definition\n" + io::WriteTomlFields(s);
 }
 
 }  // namespace roadprof::study

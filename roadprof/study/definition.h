@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/common/quantities.h"
 #include "roadprof/io/fields.h"
 #include "roadprof/io/toml_file.h"
 #include "roadprof/nn/narx_trainer.h"
@@ -29,32 +30,14 @@ struct RoadSpec {
   road::SynthesisOptions synthesis = StudyRoadSynthesis();
   std::string role;  // "training" or "test" (Table 1), informative
 
-  // The [[roads]] keys, in the order study files write them.
+  // The [[roads]] keys, in the order study files write them: the name,
+  // the synthesis's own file keys (road/iso8608.h), the role.
   template <class V>
   void VisitFields(V& v) {
     using io::FieldInfo, io::kInFile;
     v(FieldInfo{.key = "name", .help = "unique road name", .scope = kInFile, .required = true},
       name);
-    v.Text(FieldInfo{.key = "class",
-                     .help = "ISO 8608 class A..H (its geometric-mean Gd(n0))",
-                     .scope = kInFile,
-                     .omit_empty = true},
-           synthesis.road_class, road::ParseIsoClass, road::IsoClassText);
-    v(FieldInfo{.key = "gd_n0_m3",
-                .help = "Gd(n0), m^3, > 0 overrides the class",
-                .scope = kInFile,
-                .omit_empty = true},
-      synthesis.gd_n0_m3);
-    v(FieldInfo{.key = "length_m", .help = "road length, m", .scope = kInFile}, synthesis.length_m);
-    v(FieldInfo{.key = "spacing_m", .help = "synthesis spacing, m", .scope = kInFile},
-      synthesis.spacing_m);
-    v(FieldInfo{.key = "band_min_cycle_per_m", .help = "band, cycle/m", .scope = kInFile},
-      synthesis.n_min_cpm);
-    v(FieldInfo{.key = "band_max_cycle_per_m", .help = "band, cycle/m", .scope = kInFile},
-      synthesis.n_max_cpm);
-    v(FieldInfo{.key = "seed", .help = "synthesis seed", .scope = kInFile}, synthesis.seed);
-    v.Text(FieldInfo{.key = "amplitudes", .help = "random or fixed", .scope = kInFile},
-           synthesis.amplitudes, road::ParseAmplitudes, road::AmplitudesName);
+    v.Table(FieldInfo{.key = "", .help = "synthesis", .scope = kInFile}, synthesis);
     v(FieldInfo{.key = "role",
                 .help = "training or test (Table 1)",
                 .scope = kInFile,
@@ -69,6 +52,29 @@ struct Combination {
   std::string test_road;                 // name; must not be among train_roads
   double paper_time_correlation = -1;    // Table 3, -1 if none
   double paper_psd_correlation = -1;
+
+  // The [[combinations]] keys; an id left out is the combination's place
+  // in the file (ReadStudyToml).
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    v(FieldInfo{.key = "id", .help = "1-based, as in Table 2", .scope = kInFile, .min = 1}, id);
+    v(FieldInfo{.key = "train", .help = "training road names", .scope = kInFile}, train_roads);
+    v(FieldInfo{.key = "test", .help = "test road name", .scope = kInFile, .required = true},
+      test_road);
+    v(FieldInfo{.key = "paper_time_correlation",
+                .help = "Table 3's r in time (-1: none)",
+                .scope = kInFile,
+                .range = kCorrelationRange,
+                .omit_negative = true},
+      paper_time_correlation);
+    v(FieldInfo{.key = "paper_psd_correlation",
+                .help = "Table 3's r of the PSDs (-1: none)",
+                .scope = kInFile,
+                .range = kCorrelationRange,
+                .omit_negative = true},
+      paper_psd_correlation);
+  }
 };
 
 // The network and its trainer: nn::NarxOptions, the one owner of its
@@ -130,6 +136,82 @@ struct StudyDefinition {
   double kalman_noise_rms_m_per_s2 = 1.0;  // its measurement noise (and model-error) floor
   // Throws InputError naming the field (and the source, when from a file).
   void Validate() const;
+
+  // The keys of a study file, in the order StudyToToml writes them.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    v(FieldInfo{.key = "name", .help = "study name (reports, CSV comments)", .scope = kInFile},
+      name);
+    v(FieldInfo{.key = "vehicle_file",
+                .help = "vehicle TOML (left out: the built-in jeep)",
+                .scope = kInFile,
+                .omit_empty = true},
+      vehicle_file);
+    v(FieldInfo{.key = "speed_m_per_s", .help = "m/s", .scope = kInFile, .range = kSpeedRange},
+      speed_m_per_s);
+    v(FieldInfo{.key = "rate_hz", .help = "Hz", .scope = kInFile, .range = kSampleRateRange},
+      rate_hz);
+    v(FieldInfo{.key = "noise_rms_m_per_s2",
+                .help = "sensor noise on the accelerations, m/s^2",
+                .scope = kInFile,
+                .range = kNoiseRmsRange},
+      noise_rms_m_per_s2);
+    v(FieldInfo{.key = "noise_seed", .help = "seed of the sensor noise", .scope = kInFile},
+      noise_seed);
+    v(FieldInfo{.key = "skip_m",
+                .help = "start-up transient dropped, m",
+                .scope = kInFile,
+                .range = kRoadLengthRangeWithZero},
+      skip_m);
+    v.TableArray(FieldInfo{.key = "roads", .help = "Table 1", .scope = kInFile}, roads);
+    v.Table(FieldInfo{.key = "network", .help = "roadprof's network", .scope = kInFile}, network);
+    v.Table(FieldInfo{.key = "paper_network", .help = "the paper's network", .scope = kInFile},
+            io::FieldGroup{[this](auto& w) {
+              w(FieldInfo{.key = "enabled", .help = "its Table 3 rows", .scope = kInFile},
+                paper_network_rows);
+              paper_network.VisitFields(w);
+            }});
+    v.Table(FieldInfo{.key = "kalman", .help = "the Kalman rows", .scope = kInFile},
+            io::FieldGroup{[this](auto& w) {
+              w(FieldInfo{.key = "enabled", .help = "its Table 3 rows", .scope = kInFile},
+                kalman_rows);
+              w(FieldInfo{.key = "noise_rms_m_per_s2",
+                          .help = "its measurement noise floor, m/s^2",
+                          .scope = kInFile,
+                          .range = kNoiseRmsRange},
+                kalman_noise_rms_m_per_s2);
+            }});
+    v.TableArray(FieldInfo{.key = "combinations", .help = "Table 2", .scope = kInFile},
+                 combinations);
+    v.Table(
+        FieldInfo{.key = "compare", .help = "trainers compared", .scope = kInFile},
+        io::FieldGroup{[this](auto& w) {
+          w.TextList(FieldInfo{.key = "algorithms", .help = "lm, bfgs, scg", .scope = kInFile},
+                     compare_algorithms, train::ParseTrainer,
+                     [](train::Trainer t) { return std::string(train::TrainerName(t)); });
+          w(FieldInfo{.key = "combination",
+                      .help = "its combination (0: none)",
+                      .scope = kInFile,
+                      .min = 0},
+            compare_combination);
+          w(FieldInfo{.key = "paper_network", .help = "also the paper's network", .scope = kInFile},
+            compare_paper_network);
+        }});
+    // Written only with a vehicle file (its first field).
+    v.Table(
+        FieldInfo{
+            .key = "sensitivity", .help = "another vehicle", .scope = kInFile, .omit_empty = true},
+        io::FieldGroup{[this](auto& w) {
+          w(FieldInfo{.key = "vehicle_file",
+                      .help = "vehicle TOML",
+                      .scope = kInFile,
+                      .omit_empty = true},
+            sensitivity_vehicle_file);
+          w(FieldInfo{.key = "combination", .help = "its combination", .scope = kInFile},
+            sensitivity_combination);
+        }});
+  }
   const RoadSpec& Road(const std::string& name) const;
 
  private:

@@ -116,5 +116,139 @@ TEST(StudyDefinitionTest, ShippedStudyFilesMatchTheDefault) {
   EXPECT_EQ(StudyToToml(ReadStudyToml(dir + "paper_noise.toml")), StudyToToml(noisy));
 }
 
+// Written by hand, every key given a value other than the default: the
+// reader must take each (a key both the writer and the reader forgot would
+// pass a writer-to-reader round trip, not this).
+constexpr const char* kEveryKey = R"(name = "every key"
+vehicle_file = "v.toml"
+speed_m_per_s = 25
+rate_hz = 250
+noise_rms_m_per_s2 = 0.25
+noise_seed = 9
+skip_m = 20
+
+[[roads]]
+name = "a"
+class = "D"
+length_m = 800
+spacing_m = 0.1
+band_min_cycle_per_m = 0.2
+band_max_cycle_per_m = 2
+seed = 11
+amplitudes = "random"
+role = "training"
+
+[[roads]]
+name = "b"
+gd_n0_m3 = 0.001
+length_m = 700
+spacing_m = 0.05
+band_min_cycle_per_m = 0.1
+band_max_cycle_per_m = 1
+seed = 12
+amplitudes = "fixed"
+
+[network]
+hidden = [5]
+input_delays = "-4:2:4"
+feedback_delays = "none"
+algorithm = "scg"
+epochs = 40
+max_fail = 3
+restarts = 2
+seed = 5
+closed_loop_epochs = 2
+closed_loop_window_s = 3
+
+[paper_network]
+enabled = false
+epochs = 7
+
+[kalman]
+enabled = false
+noise_rms_m_per_s2 = 0.5
+
+[[combinations]]
+train = ["a"]
+test = "b"
+paper_time_correlation = 0.5
+
+[[combinations]]
+id = 7
+train = ["a", "b"]
+test = "a"
+paper_psd_correlation = 0.25
+
+[compare]
+algorithms = ["bfgs"]
+combination = 7
+paper_network = false
+
+[sensitivity]
+vehicle_file = "other.toml"
+combination = 1
+)";
+
+TEST(StudyDefinitionTest, ReadsEveryKeyOfAnIndependentlyWrittenFile) {
+  roadprof::testing::TempDir dir;
+  std::string text = kEveryKey;
+  // Combination 7 trains on road a and tests on a: refused; test on b.
+  text.replace(text.find("test = \"a\""), 10, "test = \"b\"");
+  const StudyDefinition s = ReadStudyToml(dir.Write("s.toml", text));
+  EXPECT_EQ(s.name, "every key");
+  EXPECT_EQ(s.vehicle_file, "v.toml");
+  EXPECT_EQ(s.speed_m_per_s, 25);
+  EXPECT_EQ(s.rate_hz, 250);
+  EXPECT_EQ(s.noise_rms_m_per_s2, 0.25);
+  EXPECT_EQ(s.noise_seed, 9u);
+  EXPECT_EQ(s.skip_m, 20);
+  ASSERT_EQ(s.roads.size(), 2u);
+  const road::SynthesisOptions& a = s.roads[0].synthesis;
+  EXPECT_EQ(s.roads[0].name, "a");
+  EXPECT_EQ(a.road_class, 'D');
+  EXPECT_EQ(a.length_m, 800);
+  EXPECT_EQ(a.spacing_m, 0.1);
+  EXPECT_EQ(a.n_min_cpm, 0.2);
+  EXPECT_EQ(a.n_max_cpm, 2);
+  EXPECT_EQ(a.seed, 11u);
+  EXPECT_EQ(a.amplitudes, road::Amplitudes::kRandom);
+  EXPECT_EQ(s.roads[0].role, "training");
+  EXPECT_EQ(s.roads[1].synthesis.gd_n0_m3, 0.001);
+  EXPECT_EQ(s.roads[1].synthesis.amplitudes, road::Amplitudes::kFixed);
+  EXPECT_EQ(s.roads[1].role, "");
+  EXPECT_EQ(s.network.hidden, (std::vector<int>{5}));
+  EXPECT_EQ(s.network.input_delays, (std::vector<int>{-4, -2, 0, 2, 4}));
+  EXPECT_TRUE(s.network.feedback_delays.empty());
+  EXPECT_EQ(s.network.algorithm, train::Trainer::kScg);
+  EXPECT_EQ(s.network.epochs, 40);
+  EXPECT_EQ(s.network.max_fail, 3);
+  EXPECT_EQ(s.network.restarts, 2);
+  EXPECT_EQ(s.network.seed, 5u);
+  EXPECT_EQ(s.network.closed_loop_epochs, 2);
+  EXPECT_EQ(s.network.closed_loop_window_s, 3);
+  EXPECT_FALSE(s.paper_network_rows);
+  EXPECT_EQ(s.paper_network.epochs, 7);
+  EXPECT_EQ(s.paper_network.input_delays, PaperNetwork().input_delays);  // left out: kept
+  EXPECT_FALSE(s.kalman_rows);
+  EXPECT_EQ(s.kalman_noise_rms_m_per_s2, 0.5);
+  ASSERT_EQ(s.combinations.size(), 2u);
+  EXPECT_EQ(s.combinations[0].id, 1);  // left out: its place
+  EXPECT_EQ(s.combinations[0].train_roads, (std::vector<std::string>{"a"}));
+  EXPECT_EQ(s.combinations[0].test_road, "b");
+  EXPECT_EQ(s.combinations[0].paper_time_correlation, 0.5);
+  EXPECT_EQ(s.combinations[0].paper_psd_correlation, -1);
+  EXPECT_EQ(s.combinations[1].id, 7);
+  EXPECT_EQ(s.combinations[1].paper_psd_correlation, 0.25);
+  EXPECT_EQ(s.compare_algorithms, (std::vector<train::Trainer>{train::Trainer::kBfgs}));
+  EXPECT_EQ(s.compare_combination, 7);
+  EXPECT_FALSE(s.compare_paper_network);
+  EXPECT_EQ(s.sensitivity_vehicle_file, "other.toml");
+  EXPECT_EQ(s.sensitivity_combination, 1);
+  // And the writer writes every one of them back.
+  const StudyDefinition back = ReadStudyToml(dir.Write("back.toml", StudyToToml(s)));
+  EXPECT_EQ(StudyToToml(back), StudyToToml(s));
+  EXPECT_EQ(io::WriteJsonFields(back), io::WriteJsonFields(s));
+}
+
 }  // namespace
 }  // namespace roadprof::study
