@@ -51,9 +51,7 @@ void FieldStudyDefinition::Validate() const {
     throw InputError({"", 0, "corpus.speed_max_m_per_s"}, "below speed_min_m_per_s");
   if (c.noise_rms_m_per_s2.empty())
     throw InputError({"", 0, "corpus.noise_rms_m_per_s2"}, "needs at least one level (0: none)");
-  for (double n : c.noise_rms_m_per_s2)
-    if (!(n >= 0 && n <= 100))
-      throw InputError({"", 0, "corpus.noise_rms_m_per_s2"}, "0..100 m/s^2");
+  for (double n : c.noise_rms_m_per_s2) RequireIn(n, kNoiseRmsRange, "corpus.noise_rms_m_per_s2");
   if (c.runs < 2 || c.runs > 10000) throw InputError({"", 0, "corpus.runs"}, "must be in 2..10000");
   if (c.varying_every < 0) throw InputError({"", 0, "corpus.varying_every"}, "must be >= 0");
   const double min_len = 2 * skip_m + 100;
@@ -68,9 +66,9 @@ void FieldStudyDefinition::Validate() const {
     if (p.size() < 2) throw InputError({"", 0, "test.speed_profiles"}, "a profile needs 2+ knots");
     for (double v : p) RequireSpeed(v, "test.speed_profiles");
   }
+  RequireIn(test.noise_rms_m_per_s2, kNoiseRmsRange, "test.noise_rms_m_per_s2");
   for (double n : test.noise_rows_m_per_s2)
-    if (!(n >= 0 && n <= 100))
-      throw InputError({"", 0, "test.noise_rows_m_per_s2"}, "0..100 m/s^2");
+    RequireIn(n, kNoiseRmsRange, "test.noise_rows_m_per_s2");
   for (double f : test.payload_fractions)
     if (!(f > -0.5 && f <= 1)) throw InputError({"", 0, "test.payload_fractions"}, "in (-0.5, 1]");
   for (const auto& m : test.measured) {
@@ -120,64 +118,29 @@ bool IsFieldStudyFile(const std::string& path) {
   }
 }
 
-namespace {
-
-std::vector<std::vector<double>> ReadProfiles(io::TomlSection& t, const char* key,
-                                              std::vector<std::vector<double>> fallback) {
-  if (!t.Has(key)) return fallback;
-  // As strings "8,25,12": TOML arrays of arrays read poorly in messages.
-  std::vector<std::vector<double>> out;
-  for (const auto& text : t.StringArray(key, {})) {
-    std::vector<double> knots;
-    std::stringstream ss(text);
-    for (std::string item; std::getline(ss, item, ',');) {
-      char* end = nullptr;
-      const double v = std::strtod(item.c_str(), &end);
-      if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v))
-        t.Fail(key, "speed profile \"" + text + "\" is not a list of speeds like \"8,25,12\"");
-      knots.push_back(v);
+std::vector<double> ParseKnots(std::string_view text, std::string_view field) {
+  std::vector<double> knots;
+  for (size_t start = 0; start <= text.size();) {
+    size_t comma = text.find(',', start);
+    if (comma == std::string_view::npos) comma = text.size();
+    try {
+      knots.push_back(io::ParseNumberText(text.substr(start, comma - start), field));
+    } catch (const InputError&) {
+      throw InputError(
+          {"", 0, std::string(field)},
+          "speed profile \"" + std::string(text) + "\" is not a list of speeds like \"8,25,12\"");
     }
-    out.push_back(knots);
+    start = comma + 1;
   }
-  return out;
+  return knots;
 }
 
-void ReadCorpus(io::TomlSection& t, CorpusSpec* c) {
-  c->classes = t.StringArray("classes", c->classes);
-  c->speed_min_m_per_s = t.Number("speed_min_m_per_s", c->speed_min_m_per_s);
-  c->speed_max_m_per_s = t.Number("speed_max_m_per_s", c->speed_max_m_per_s);
-  c->varying_every = t.Int("varying_every", c->varying_every, 0);
-  c->noise_rms_m_per_s2 = t.NumberArray("noise_rms_m_per_s2", c->noise_rms_m_per_s2);
-  c->runs = t.Int("runs", c->runs, 2, 10000);
-  c->length_m = t.Number("length_m", c->length_m);
-  c->seed = t.Seed("seed", c->seed);
-  t.RejectUnknown();
+std::string KnotsText(const std::vector<double>& knots) {
+  std::string text;
+  for (size_t i = 0; i < knots.size(); ++i)
+    text += (i ? "," : "") + FormatNumber(knots[i], kFieldStudyDigits);
+  return text;
 }
-
-void ReadTest(io::TomlSection& t, FieldTestSpec* s) {
-  s->classes = t.StringArray("classes", s->classes);
-  s->speeds_m_per_s = t.NumberArray("speeds_m_per_s", s->speeds_m_per_s);
-  s->speed_profiles = ReadProfiles(t, "speed_profiles", s->speed_profiles);
-  s->noise_rms_m_per_s2 = t.Number("noise_rms_m_per_s2", s->noise_rms_m_per_s2);
-  s->noise_rows_m_per_s2 = t.NumberArray("noise_rows_m_per_s2", s->noise_rows_m_per_s2);
-  s->payload_fractions = t.NumberArray("payload_fractions", s->payload_fractions);
-  s->length_m = t.Number("length_m", s->length_m);
-  s->seed = t.Seed("seed", s->seed);
-  if (t.Has("measured")) {
-    s->measured.clear();
-    for (auto& m : t.TableArray("measured")) {
-      MeasuredRoadSpec spec;
-      spec.file = m.String("file");
-      spec.speed_m_per_s = m.Number("speed_m_per_s", spec.speed_m_per_s);
-      spec.right_shift_m = m.Number("right_shift_m", spec.right_shift_m);
-      m.RejectUnknown();
-      s->measured.push_back(spec);
-    }
-  }
-  t.RejectUnknown();
-}
-
-}  // namespace
 
 FieldStudyDefinition ReadFieldStudyToml(const std::string& path) {
   const toml::table table = io::ParseTomlFile(path);
@@ -185,26 +148,7 @@ FieldStudyDefinition ReadFieldStudyToml(const std::string& path) {
   FieldStudyDefinition s;
   s.source_dir = std::filesystem::path(path).parent_path().string();
   if (top.String("kind") != "field") top.Fail("kind", "a field study has kind = \"field\"");
-  s.name = top.String("name", s.name);
-  s.vehicle_file = top.String("vehicle_file", s.vehicle_file);
-  s.rate_hz = top.Number("rate_hz", s.rate_hz);
-  s.skip_m = top.Number("skip_m", s.skip_m);
-  s.iri_segment_m = top.Number("iri_segment_m", s.iri_segment_m);
-  if (auto b = top.Table("target_band")) {
-    s.band.spacing_m = b->Number("spacing_m", s.band.spacing_m);
-    s.band.band_min_cycle_per_m = b->Number("band_min_cycle_per_m", s.band.band_min_cycle_per_m);
-    s.band.band_max_cycle_per_m = b->Number("band_max_cycle_per_m", s.band.band_max_cycle_per_m);
-    b->RejectUnknown();
-  }
-  if (auto c = top.Table("corpus")) ReadCorpus(*c, &s.corpus);
-  if (auto n = top.Table("network")) ReadNetwork(*n, &s.network);
-  if (auto k = top.Table("kalman")) {
-    s.kalman_rows = k->Bool("enabled", s.kalman_rows);
-    s.kalman_noise_floor_m_per_s2 =
-        k->Number("noise_floor_m_per_s2", s.kalman_noise_floor_m_per_s2);
-    k->RejectUnknown();
-  }
-  if (auto t = top.Table("test")) ReadTest(*t, &s.test);
+  io::ReadTomlFields(top, &s);
   top.RejectUnknown();
   try {
     s.Validate();
@@ -214,60 +158,10 @@ FieldStudyDefinition ReadFieldStudyToml(const std::string& path) {
   return s;
 }
 
-namespace {
-
-std::string List(const std::vector<double>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + FormatNumber(v[i], 17);
-  return s + "]";
-}
-std::string List(const std::vector<std::string>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + v[i] + "\"";
-  return s + "]";
-}
-
-}  // namespace
-
 std::string FieldStudyToToml(const FieldStudyDefinition& s) {
-  std::ostringstream o;
-  o << "kind = \"field\"\nname = \"" << s.name << "\"\nvehicle_file = \"" << s.vehicle_file
-    << "\"\nrate_hz = " << FormatNumber(s.rate_hz, 17)
-    << "\nskip_m = " << FormatNumber(s.skip_m, 17)
-    << "\niri_segment_m = " << FormatNumber(s.iri_segment_m, 17)
-    << "\n\n[target_band]\nspacing_m = " << FormatNumber(s.band.spacing_m, 17)
-    << "\nband_min_cycle_per_m = " << FormatNumber(s.band.band_min_cycle_per_m, 17)
-    << "\nband_max_cycle_per_m = " << FormatNumber(s.band.band_max_cycle_per_m, 17);
-  const CorpusSpec& c = s.corpus;
-  o << "\n\n[corpus]\nclasses = " << List(c.classes)
-    << "\nspeed_min_m_per_s = " << FormatNumber(c.speed_min_m_per_s, 17)
-    << "\nspeed_max_m_per_s = " << FormatNumber(c.speed_max_m_per_s, 17)
-    << "\nvarying_every = " << c.varying_every
-    << "\nnoise_rms_m_per_s2 = " << List(c.noise_rms_m_per_s2) << "\nruns = " << c.runs
-    << "\nlength_m = " << FormatNumber(c.length_m, 17) << "\nseed = " << c.seed;
   // The field network has no closed loop: those keys are read, never written.
-  o << "\n\n[network]\n"
-    << io::WriteTomlFields(s.network, io::kInFile, {"closed_loop_epochs", "closed_loop_window_s"});
-  o << "\n[kalman]\nenabled = " << (s.kalman_rows ? "true" : "false")
-    << "\nnoise_floor_m_per_s2 = " << FormatNumber(s.kalman_noise_floor_m_per_s2, 17);
-  const FieldTestSpec& t = s.test;
-  std::vector<std::string> profiles;
-  for (const auto& p : t.speed_profiles) {
-    std::string text;
-    for (size_t i = 0; i < p.size(); ++i) text += (i ? "," : "") + FormatNumber(p[i], 17);
-    profiles.push_back(text);
-  }
-  o << "\n\n[test]\nclasses = " << List(t.classes)
-    << "\nspeeds_m_per_s = " << List(t.speeds_m_per_s) << "\nspeed_profiles = " << List(profiles)
-    << "\nnoise_rms_m_per_s2 = " << FormatNumber(t.noise_rms_m_per_s2, 17)
-    << "\nnoise_rows_m_per_s2 = " << List(t.noise_rows_m_per_s2)
-    << "\npayload_fractions = " << List(t.payload_fractions)
-    << "\nlength_m = " << FormatNumber(t.length_m, 17) << "\nseed = " << t.seed << "\n";
-  for (const auto& m : t.measured)
-    o << "\n[[test.measured]]\nfile = \"" << m.file
-      << "\"\nspeed_m_per_s = " << FormatNumber(m.speed_m_per_s, 17)
-      << "\nright_shift_m = " << FormatNumber(m.right_shift_m, 17) << "\n";
-  return o.str();
+  return "kind = \"field\"\n" +
+         io::WriteTomlFields(s, io::kInFile, {"closed_loop_epochs", "closed_loop_window_s"});
 }
 
 std::vector<FieldRow> ExpandTests(const FieldStudyDefinition& s) {

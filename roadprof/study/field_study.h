@@ -26,8 +26,10 @@
 // comparison (what "the right class" alone is worth).
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "roadprof/common/quantities.h"
 #include "roadprof/common/types.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/study/definition.h"
@@ -40,6 +42,15 @@ namespace roadprof::study {
 // grid samples (+-1 m), no feedback, LM, 300 epochs.
 NetworkSpec FieldNetwork();
 
+// The field study's files have always written numbers with 17 significant
+// digits (kDigits), its network table excepted (nn's shortest form).
+inline constexpr int kFieldStudyDigits = 17;
+
+// A speed profile's knots as text, "8,25,12" (m/s): as strings, since TOML
+// arrays of arrays read poorly in messages.
+std::vector<double> ParseKnots(std::string_view text, std::string_view field);
+std::string KnotsText(const std::vector<double>& knots);
+
 struct CorpusSpec {
   std::vector<std::string> classes = {"B", "C", "D", "E"};
   double speed_min_m_per_s = 8, speed_max_m_per_s = 30;
@@ -48,12 +59,45 @@ struct CorpusSpec {
   int runs = 24;
   double length_m = 500;
   std::uint64_t seed = 1000;
+
+  // The [corpus] keys.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    constexpr int d = kFieldStudyDigits;
+    v(FieldInfo{.key = "classes", .help = "ISO classes", .scope = kInFile}, classes);
+    v(FieldInfo{.key = "speed_min_m_per_s", .help = "m/s", .scope = kInFile, .digits = d},
+      speed_min_m_per_s);
+    v(FieldInfo{.key = "speed_max_m_per_s", .help = "m/s", .scope = kInFile, .digits = d},
+      speed_max_m_per_s);
+    v(FieldInfo{.key = "varying_every", .help = "runs", .scope = kInFile, .min = 0}, varying_every);
+    v(FieldInfo{.key = "noise_rms_m_per_s2",
+                .help = "sensor noise levels, m/s^2",
+                .scope = kInFile,
+                .range = kNoiseRmsRange,
+                .digits = d},
+      noise_rms_m_per_s2);
+    v(FieldInfo{.key = "runs", .help = "runs", .scope = kInFile, .min = 2, .max = 10000}, runs);
+    v(FieldInfo{.key = "length_m", .help = "m", .scope = kInFile, .digits = d}, length_m);
+    v(FieldInfo{.key = "seed", .help = "first road seed", .scope = kInFile}, seed);
+  }
 };
 
 struct MeasuredRoadSpec {
   std::string file = "data/profile_1.txt";  // two-column text x z (m); relative: to the study file
   double speed_m_per_s = 20;
   double right_shift_m = 137;  // the right track = the left one this far ahead
+
+  // The [[test.measured]] keys.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    constexpr int d = kFieldStudyDigits;
+    v(FieldInfo{.key = "file", .help = "profile file", .scope = kInFile, .required = true}, file);
+    v(FieldInfo{.key = "speed_m_per_s", .help = "m/s", .scope = kInFile, .digits = d},
+      speed_m_per_s);
+    v(FieldInfo{.key = "right_shift_m", .help = "m", .scope = kInFile, .digits = d}, right_shift_m);
+  }
 };
 
 struct FieldTestSpec {
@@ -70,6 +114,39 @@ struct FieldTestSpec {
   std::vector<MeasuredRoadSpec> measured = {MeasuredRoadSpec{}};
   double length_m = 500;
   std::uint64_t seed = 5000;
+
+  // The [test] keys.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    constexpr int d = kFieldStudyDigits;
+    v(FieldInfo{.key = "classes", .help = "ISO classes", .scope = kInFile}, classes);
+    v(FieldInfo{.key = "speeds_m_per_s", .help = "m/s", .scope = kInFile, .digits = d},
+      speeds_m_per_s);
+    v.TextList(FieldInfo{.key = "speed_profiles", .help = "knots, m/s", .scope = kInFile},
+               speed_profiles, ParseKnots, KnotsText);
+    v(FieldInfo{.key = "noise_rms_m_per_s2",
+                .help = "m/s^2",
+                .scope = kInFile,
+                .range = kNoiseRmsRange,
+                .digits = d},
+      noise_rms_m_per_s2);
+    v(FieldInfo{.key = "noise_rows_m_per_s2",
+                .help = "m/s^2",
+                .scope = kInFile,
+                .range = kNoiseRmsRange,
+                .digits = d},
+      noise_rows_m_per_s2);
+    v(FieldInfo{.key = "payload_fractions",
+                .help = "of the sprung mass",
+                .scope = kInFile,
+                .digits = d},
+      payload_fractions);
+    v(FieldInfo{.key = "length_m", .help = "m", .scope = kInFile, .digits = d}, length_m);
+    v(FieldInfo{.key = "seed", .help = "first road seed", .scope = kInFile}, seed);
+    v.TableArray(FieldInfo{.key = "measured", .help = "measured roads", .scope = kInFile},
+                 measured);
+  }
 };
 
 struct FieldStudyDefinition {
@@ -86,6 +163,45 @@ struct FieldStudyDefinition {
   double kalman_noise_floor_m_per_s2 = 1.0;  // model-error floor, added in quadrature
   FieldTestSpec test;
   void Validate() const;
+
+  // The keys of a field study file (but its `kind = "field"`), in the
+  // order FieldStudyToToml writes them.
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    constexpr int d = kFieldStudyDigits;
+    v(FieldInfo{.key = "name", .help = "study name", .scope = kInFile}, name);
+    v(FieldInfo{.key = "vehicle_file", .help = "vehicle TOML", .scope = kInFile}, vehicle_file);
+    v(FieldInfo{.key = "rate_hz", .help = "Hz", .scope = kInFile, .digits = d}, rate_hz);
+    v(FieldInfo{.key = "skip_m", .help = "m", .scope = kInFile, .digits = d}, skip_m);
+    v(FieldInfo{.key = "iri_segment_m", .help = "m", .scope = kInFile, .digits = d}, iri_segment_m);
+    v.Table(
+        FieldInfo{.key = "target_band", .help = "the model's band", .scope = kInFile},
+        io::FieldGroup{[this](auto& w) {
+          w(FieldInfo{.key = "spacing_m", .help = "m", .scope = kInFile, .digits = d},
+            band.spacing_m);
+          w(
+              FieldInfo{
+                  .key = "band_min_cycle_per_m", .help = "cycle/m", .scope = kInFile, .digits = d},
+              band.band_min_cycle_per_m);
+          w(
+              FieldInfo{
+                  .key = "band_max_cycle_per_m", .help = "cycle/m", .scope = kInFile, .digits = d},
+              band.band_max_cycle_per_m);
+        }});
+    v.Table(FieldInfo{.key = "corpus", .help = "training runs", .scope = kInFile}, corpus);
+    v.Table(FieldInfo{.key = "network", .help = "the field network", .scope = kInFile}, network);
+    v.Table(
+        FieldInfo{.key = "kalman", .help = "the Kalman rows", .scope = kInFile},
+        io::FieldGroup{[this](auto& w) {
+          w(FieldInfo{.key = "enabled", .help = "its rows", .scope = kInFile}, kalman_rows);
+          w(
+              FieldInfo{
+                  .key = "noise_floor_m_per_s2", .help = "m/s^2", .scope = kInFile, .digits = d},
+              kalman_noise_floor_m_per_s2);
+        }});
+    v.Table(FieldInfo{.key = "test", .help = "test rows", .scope = kInFile}, test);
+  }
 };
 
 FieldStudyDefinition DefaultFieldStudy();

@@ -65,6 +65,84 @@ TEST(FieldStudyTest, TomlRoundTripsAndBadValuesNameTheirKey) {
   EXPECT_FALSE(IsFieldStudyFile(dir.Write("paper.toml", "name = \"p\"\n")));
 }
 
+// Written by hand, every key other than the default: each must be read
+// (compared field by field, not writer against reader).
+TEST(FieldStudyTest, ReadsEveryKeyOfAnIndependentlyWrittenFile) {
+  TempDir dir;
+  const FieldStudyDefinition s = ReadFieldStudyToml(dir.Write("f.toml", R"(kind = "field"
+name = "every_key"
+vehicle_file = "v.toml"
+rate_hz = 250
+skip_m = 30
+iri_segment_m = 50
+[target_band]
+spacing_m = 0.2
+band_min_cycle_per_m = 0.05
+band_max_cycle_per_m = 1.5
+[corpus]
+classes = ["C"]
+speed_min_m_per_s = 10
+speed_max_m_per_s = 20
+varying_every = 0
+noise_rms_m_per_s2 = [0.3]
+runs = 4
+length_m = 400
+seed = 2000
+[network]
+epochs = 9
+[kalman]
+enabled = false
+noise_floor_m_per_s2 = 0.5
+[test]
+classes = ["D"]
+speeds_m_per_s = [12]
+speed_profiles = [" 9, 18 "]
+noise_rms_m_per_s2 = 0.2
+noise_rows_m_per_s2 = [1]
+payload_fractions = [0.1]
+length_m = 450
+seed = 9000
+[[test.measured]]
+file = "m.txt"
+speed_m_per_s = 15
+right_shift_m = 10
+)"));
+  EXPECT_EQ(s.name, "every_key");
+  EXPECT_EQ(s.vehicle_file, "v.toml");
+  EXPECT_EQ(s.rate_hz, 250);
+  EXPECT_EQ(s.skip_m, 30);
+  EXPECT_EQ(s.iri_segment_m, 50);
+  EXPECT_EQ(s.band.spacing_m, 0.2);
+  EXPECT_EQ(s.band.band_min_cycle_per_m, 0.05);
+  EXPECT_EQ(s.band.band_max_cycle_per_m, 1.5);
+  EXPECT_EQ(s.corpus.classes, (std::vector<std::string>{"C"}));
+  EXPECT_EQ(s.corpus.speed_min_m_per_s, 10);
+  EXPECT_EQ(s.corpus.speed_max_m_per_s, 20);
+  EXPECT_EQ(s.corpus.varying_every, 0);
+  EXPECT_EQ(s.corpus.noise_rms_m_per_s2, (std::vector<double>{0.3}));
+  EXPECT_EQ(s.corpus.runs, 4);
+  EXPECT_EQ(s.corpus.length_m, 400);
+  EXPECT_EQ(s.corpus.seed, 2000u);
+  EXPECT_EQ(s.network.epochs, 9);
+  EXPECT_EQ(s.network.hidden, FieldNetwork().hidden);  // left out: kept
+  EXPECT_FALSE(s.kalman_rows);
+  EXPECT_EQ(s.kalman_noise_floor_m_per_s2, 0.5);
+  EXPECT_EQ(s.test.classes, (std::vector<std::string>{"D"}));
+  EXPECT_EQ(s.test.speeds_m_per_s, (std::vector<double>{12}));
+  EXPECT_EQ(s.test.speed_profiles, (std::vector<std::vector<double>>{{9, 18}}));
+  EXPECT_EQ(s.test.noise_rms_m_per_s2, 0.2);
+  EXPECT_EQ(s.test.noise_rows_m_per_s2, (std::vector<double>{1}));
+  EXPECT_EQ(s.test.payload_fractions, (std::vector<double>{0.1}));
+  EXPECT_EQ(s.test.length_m, 450);
+  EXPECT_EQ(s.test.seed, 9000u);
+  ASSERT_EQ(s.test.measured.size(), 1u);
+  EXPECT_EQ(s.test.measured[0].file, "m.txt");
+  EXPECT_EQ(s.test.measured[0].speed_m_per_s, 15);
+  EXPECT_EQ(s.test.measured[0].right_shift_m, 10);
+  const FieldStudyDefinition back = ReadFieldStudyToml(dir.Write("b.toml", FieldStudyToToml(s)));
+  EXPECT_EQ(FieldStudyToToml(back), FieldStudyToToml(s));
+}
+
 TEST(FieldStudyTest, QuickStudyScoresEveryRowForBothEstimators) {
   TempDir dir;
   FieldStudyDefinition s = QuickFieldStudy();
