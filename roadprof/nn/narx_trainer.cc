@@ -17,7 +17,9 @@ namespace roadprof::nn {
 
 void NarxOptions::Validate() const {
   Require(!hidden.empty(), "hidden", "needs at least one hidden layer");
-  for (int h : hidden) Require(h >= 1 && h <= 1000, "hidden", "layer sizes must be in [1, 1000]");
+  for (int h : hidden)
+    Require(h >= 1 && h <= kMaxHiddenLayerSize, "hidden",
+            "layer sizes must be in [1, " + std::to_string(kMaxHiddenLayerSize) + "]");
   Require(!input_delays.empty(), "input_delays", "needs at least one input delay");
   RequireDelaysInRange(input_delays, "input_delays");
   for (int k : feedback_delays)

@@ -50,7 +50,7 @@ struct NarxSequence {
 // sets the paper's). `roadprof train` fills it from its flags and study files
 // from their [network] tables, both through VisitFields.
 struct NarxOptions {
-  std::vector<int> hidden = {6, 6};  // hidden layer sizes, each in [1, 1000]
+  std::vector<int> hidden = {6, 6};  // hidden layer sizes, each in [1, kMaxHiddenLayerSize]
   Activation hidden_activation = Activation::kTanh;
   // The accelerations 0.1 s before and after each instant at 200 Hz (may be
   // negative: look-ahead, offline only); no feedback, so that estimation
@@ -103,7 +103,8 @@ struct NarxOptions {
   template <class V>
   void VisitFields(V& v) {
     using io::FieldInfo, io::kOnCommandLine;
-    v(FieldInfo{"hidden", "Hidden layer sizes, comma separated", io::kEverywhere, 1, 1000000},
+    v(FieldInfo{"hidden", "Hidden layer sizes, comma separated", io::kEverywhere, 1,
+                kMaxHiddenLayerSize},
       hidden);
     v.Text(FieldInfo{"activation", "Hidden activation: tanh or logistic", kOnCommandLine},
            hidden_activation, ParseActivation,
