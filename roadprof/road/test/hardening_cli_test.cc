@@ -162,9 +162,15 @@ TEST(HardeningCliTest, IriOfAProfileFarFromTheOrigin) {
 // 9.5: sizes are estimated before any work and refused with exit 2.
 TEST(HardeningCliTest, SizesAreRefusedBeforeWork) {
   TempDir dir;
-  auto r = RunCli({"road", "--class", "C", "--length", "5e7", "--out", dir.File("o.csv")});
+  // A length within the road-length range whose samples exceed the limit,
+  // and a length beyond the range.
+  auto r = RunCli({"road", "--class", "C", "--length", "1e6", "--spacing", "0.01", "--out",
+                   dir.File("o.csv")});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(Has(r.err, "field '--length'") && Has(r.err, "limit")) << r.err;
+  r = RunCli({"road", "--class", "C", "--length", "5e7", "--out", dir.File("o.csv")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(Has(r.err, "field '--length'") && Has(r.err, "must be in (0, 1e+07] m")) << r.err;
   r = RunCli({"iri", "--in", kProfile1, "--segment", "1e-6", "--out", dir.File("o.csv")});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(Has(r.err, "field '--segment'") && Has(r.err, "shorter than the sample spacing"))
