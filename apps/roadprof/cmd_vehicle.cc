@@ -9,6 +9,7 @@
 #include "apps/roadprof/command.h"
 #include "apps/roadprof/variant_options.h"
 #include "roadprof/common/units.h"
+#include "roadprof/io/fields.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/vehicle/force_elements.h"
 #include "roadprof/vehicle/model.h"
@@ -222,12 +223,7 @@ void WriteVehicleJson(const std::string& path, const vehicle::Variant& variant,
   nlohmann::json j;
   j["format"] = "roadprof.vehicle";
   j["format_version"] = 1;
-  j["variant"] = {{"payload_kg", variant.payload_kg},
-                  {"payload_x_m", variant.payload_x_m},
-                  {"payload_y_m", variant.payload_y_m},
-                  {"payload_z_m", variant.payload_z_m},
-                  {"tyre_stiffness_factor", variant.tyre_stiffness_factor},
-                  {"damper_factor", variant.damper_factor}};
+  j["variant"] = io::WriteJsonFields(variant);
   j["params"] = vehicle::VehicleToJson(a.p);
   j["statics"] = StaticsJson(a);
   AddModesJson(j, a);

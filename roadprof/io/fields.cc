@@ -54,6 +54,7 @@ void TomlFieldReader::CheckRange(const FieldInfo& f, double v) {
 void TomlFieldWriter::Line(const FieldInfo& f, const std::string& value) {
   if ((f.scope & scope_) == 0) return;
   if (std::find(skip_.begin(), skip_.end(), f.key) != skip_.end()) return;
+  ++fields_;  // a field written: the next omitted one is not the first
   text_ += std::string(f.key) + " = " + value + "\n";
 }
 

@@ -7,32 +7,29 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
+#include "roadprof/io/fields.h"
 #include "roadprof/io/toml_file.h"
 
 namespace roadprof::vehicle {
 namespace {
 
-void RequireIn(double v, double lo, double hi, bool lo_open, const char* field, const char* unit) {
-  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
-  Require(ok, field,
-          std::string("must be in ") + (lo_open ? "(" : "[") + FormatNumber(lo) + ", " +
-              FormatNumber(hi) + "]" + unit + ", got " + FormatNumber(v));
-}
-
-// A number filling all of `cell` (a leading '+' allowed).
+// A number filling all of `cell` (io's one reader of numbers as text).
 bool ParseNumber(std::string_view cell, double& x) {
-  if (!cell.empty() && cell.front() == '+') cell.remove_prefix(1);
-  const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
-  return !cell.empty() && ec == std::errc() && ptr == cell.data() + cell.size();
+  try {
+    x = io::ParseNumberText(cell, "");
+  } catch (const InputError&) {
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
 
 void Variant::Validate() const {
-  RequireIn(payload_kg, -1e5, 1e5, false, "payload_kg", " kg");
-  RequireIn(payload_x_m, -10, 10, false, "payload_x_m", " m");
-  RequireIn(payload_y_m, -2, 2, false, "payload_y_m", " m");
-  RequireIn(payload_z_m, -2, 2, false, "payload_z_m", " m");
+  roadprof::RequireIn(payload_kg, kPayloadMassRange, "payload_kg");
+  roadprof::RequireIn(payload_x_m, kPayloadXRange, "payload_x_m");
+  roadprof::RequireIn(payload_y_m, kPayloadYZRange, "payload_y_m");
+  roadprof::RequireIn(payload_z_m, kPayloadYZRange, "payload_z_m");
   roadprof::RequireIn(tyre_stiffness_factor, kTyreFactorRange, "tyre_stiffness_factor");
   roadprof::RequireIn(damper_factor, kDamperFactorRange, "damper_factor");
 }
@@ -155,12 +152,7 @@ Variant ParseVariantSpec(std::string_view payload, double tyre_stiffness_factor,
 Variant ReadVariantToml(const toml::table& t, const std::string& file, const std::string& prefix) {
   io::TomlSection s(t, file, prefix);
   Variant v;
-  v.payload_kg = s.Number("payload_kg", 0);
-  v.payload_x_m = s.Number("payload_x_m", 0);
-  v.payload_y_m = s.Number("payload_y_m", 0);
-  v.payload_z_m = s.Number("payload_z_m", 0);
-  v.tyre_stiffness_factor = s.Number("tyre_stiffness_factor", 1);
-  v.damper_factor = s.Number("damper_factor", 1);
+  io::ReadTomlFields(s, &v);
   s.RejectUnknown();
   try {
     v.Validate();

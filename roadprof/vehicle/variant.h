@@ -39,6 +39,12 @@
 
 namespace roadprof::vehicle {
 
+// A payload's mass and its place from the sprung CG (the quantities of a
+// variant beside those of common/quantities.h).
+inline constexpr Range kPayloadMassRange{-1e5, 1e5, false, false, "kg"};
+inline constexpr Range kPayloadXRange{-10, 10, false, false, "m"};
+inline constexpr Range kPayloadYZRange{-2, 2, false, false, "m"};
+
 struct Variant {
   double payload_kg = 0;             // may be negative down to -0.5 x the sprung mass
   double payload_x_m = 0;            // longitudinal position of the payload's centre, m from the
@@ -56,6 +62,28 @@ struct Variant {
   // "+150 kg at x -0.3 m, tyres x0.9, dampers x1.1" (empty for the identity).
   std::string Describe() const;
   bool operator==(const Variant&) const = default;
+
+  // The keys of a [variant]-like table and of `roadprof vehicle --json`'s
+  // "variant" (the CLI's --payload KG@X,Y,Z is ParseVariantSpec's).
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    v(FieldInfo{.key = "payload_kg", .help = "kg", .scope = kInFile, .range = kPayloadMassRange},
+      payload_kg);
+    v(FieldInfo{.key = "payload_x_m", .help = "m", .scope = kInFile, .range = kPayloadXRange},
+      payload_x_m);
+    v(FieldInfo{.key = "payload_y_m", .help = "m", .scope = kInFile, .range = kPayloadYZRange},
+      payload_y_m);
+    v(FieldInfo{.key = "payload_z_m", .help = "m", .scope = kInFile, .range = kPayloadYZRange},
+      payload_z_m);
+    v(FieldInfo{.key = "tyre_stiffness_factor",
+                .help = "1",
+                .scope = kInFile,
+                .range = kTyreFactorRange},
+      tyre_stiffness_factor);
+    v(FieldInfo{.key = "damper_factor", .help = "1", .scope = kInFile, .range = kDamperFactorRange},
+      damper_factor);
+  }
 };
 
 // The variant of `p`; returns p itself for the identity variant. Throws

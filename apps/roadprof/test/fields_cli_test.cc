@@ -20,13 +20,14 @@ bool Has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-// A refused flag: exit 2, the message names the flag and says why, and the
-// output was not written.
+// A refused flag: exit 2, the message names the flag (as "field '--x'", or
+// "--x:" when the number check on the text refuses it first) and says why,
+// and the output was not written.
 void ExpectRefused(const std::vector<std::string>& args, const std::string& out,
                    const std::string& flag, const std::string& why) {
   const auto r = RunCli(args);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_TRUE(Has(r.err, "field '" + flag + "'")) << r.err;
+  EXPECT_TRUE(Has(r.err, "field '" + flag + "'") || Has(r.err, flag + ": ")) << r.err;
   EXPECT_TRUE(Has(r.err, why)) << r.err;
   EXPECT_FALSE(testing::Exists(out)) << out;
 }
