@@ -160,7 +160,7 @@ TEST_F(NnCliTest, RefusesMissingColumnsOtherSampleRatesAndTooShortData) {
       {{"train", "--data", run_, "--feedback-delays", "0:1", "--out", m},
        "--feedback-delays",
        ">= 1"},
-      {{"train", "--data", run_, "--hidden", "6,x", "--out", m}, "--hidden", "positive"},
+      {{"train", "--data", run_, "--hidden", "6,x", "--out", m}, "--hidden", "[1, 1000]"},
       {{"train", "--data", run_, "--algorithm", "adam", "--out", m}, "--algorithm", "lm, bfgs"},
   };
   for (const auto& c : cases) {

@@ -164,8 +164,8 @@ TEST(HardeningCliTest, SizesAreRefusedBeforeWork) {
   TempDir dir;
   // A length within the road-length range whose samples exceed the limit,
   // and a length beyond the range.
-  auto r = RunCli({"road", "--class", "C", "--length", "1e6", "--spacing", "0.01", "--out",
-                   dir.File("o.csv")});
+  auto r = RunCli(
+      {"road", "--class", "C", "--length", "1e6", "--spacing", "0.01", "--out", dir.File("o.csv")});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(Has(r.err, "field '--length'") && Has(r.err, "limit")) << r.err;
   r = RunCli({"road", "--class", "C", "--length", "5e7", "--out", dir.File("o.csv")});

@@ -158,7 +158,7 @@ std::vector<BadCase> BadRoadOptionCases() {
       {"negative length",
        "",
        {"road", "--class", "C", "--length", "-5", "--out", "{OUT}"},
-       {"field '--length'", "positive"}},
+       {"field '--length'", "must be in (0, 1e+07] m, got -5"}},
       {"band above Nyquist",
        "",
        {"road", "--class", "C", "--band", "0.01,20", "--out", "{OUT}"},

@@ -175,7 +175,7 @@ paper_time_correlation = 0.5
 
 [[combinations]]
 id = 7
-train = ["a", "b"]
+train = ["b"]
 test = "a"
 paper_psd_correlation = 0.25
 
@@ -191,10 +191,7 @@ combination = 1
 
 TEST(StudyDefinitionTest, ReadsEveryKeyOfAnIndependentlyWrittenFile) {
   roadprof::testing::TempDir dir;
-  std::string text = kEveryKey;
-  // Combination 7 trains on road a and tests on a: refused; test on b.
-  text.replace(text.find("test = \"a\""), 10, "test = \"b\"");
-  const StudyDefinition s = ReadStudyToml(dir.Write("s.toml", text));
+  const StudyDefinition s = ReadStudyToml(dir.Write("s.toml", kEveryKey));
   EXPECT_EQ(s.name, "every key");
   EXPECT_EQ(s.vehicle_file, "v.toml");
   EXPECT_EQ(s.speed_m_per_s, 25);
