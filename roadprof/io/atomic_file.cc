@@ -1,9 +1,12 @@
 #include "roadprof/io/atomic_file.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <sys/random.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -11,6 +14,8 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <random>
+#include <set>
 
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
@@ -88,7 +93,148 @@ void CopyMode(const std::string& from, const std::string& to) {
   if (::stat(from.c_str(), &st) == 0) ::chmod(to.c_str(), st.st_mode & 07777);
 }
 
+// ---- Temporaries -----------------------------------------------------------
+constexpr std::string_view kTempPrefix = ".roadprof-tmp-";
+constexpr size_t kRandomChars = 12;
+constexpr std::string_view kAlphabet = "abcdefghijklmnopqrstuvwxyz0123456789";
+
+std::string RandomChars() {
+  unsigned char bytes[kRandomChars];
+  size_t got = 0;
+  while (got < sizeof bytes) {
+    const ssize_t n = ::getrandom(bytes + got, sizeof bytes - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<size_t>(n);
+  }
+  if (got < sizeof bytes) {  // no getrandom (old kernel, seccomp): still unpredictable enough
+    std::random_device rd;
+    for (auto& b : bytes) b = static_cast<unsigned char>(rd());
+  }
+  std::string s;
+  for (unsigned char b : bytes) s += kAlphabet[b % kAlphabet.size()];
+  return s;
+}
+
+// A name of roadprof's own temporary naming (what CleanOrphans may remove).
+bool IsTempName(std::string_view name) {
+  if (name.size() < kTempPrefix.size() + kRandomChars + 1 ||
+      name.substr(0, kTempPrefix.size()) != kTempPrefix)
+    return false;
+  const std::string_view random = name.substr(kTempPrefix.size(), kRandomChars);
+  return random.find_first_not_of(kAlphabet) == std::string_view::npos &&
+         name[kTempPrefix.size() + kRandomChars] == '-';
+}
+
+// Removes the orphaned temporaries in `dir` (once per folder and process):
+// regular files of this user, of roadprof's naming, older than
+// kOrphanTemporaryAge_s. Best effort: a folder that cannot be listed is skipped.
+void CleanOrphans(const std::string& dir) {
+  static std::mutex mutex;
+  static std::set<std::string> cleaned;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (!cleaned.insert(dir).second) return;
+  }
+  DIR* d = ::opendir(dir.empty() ? "." : dir.c_str());
+  if (d == nullptr) return;
+  const int dfd = ::dirfd(d);
+  const time_t now = ::time(nullptr);
+  while (const dirent* e = ::readdir(d)) {
+    if (!IsTempName(e->d_name)) continue;
+    struct stat st {};
+    if (::fstatat(dfd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0) continue;
+    if (!S_ISREG(st.st_mode) || st.st_uid != ::geteuid()) continue;
+    if (static_cast<double>(now - st.st_mtime) <= kOrphanTemporaryAge_s) continue;
+    ::unlinkat(dfd, e->d_name, 0);
+  }
+  ::closedir(d);
+}
+
+// Creates a fresh temporary beside `target_path`; returns its descriptor and
+// sets *tmp_path. O_EXCL | O_NOFOLLOW: an existing name (a planted file or
+// link) fails the open and another random name is tried.
+int CreateTemp(const std::string& target_path, const std::string& path_for_messages,
+               std::string* tmp_path) {
+  const std::string dir = ParentOf(target_path);
+  CleanOrphans(dir);
+  std::string base = target_path.substr(dir.size());
+  // Room for the prefix and random part within NAME_MAX (255).
+  if (base.size() > 200) base.resize(200);
+  int err = 0;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    *tmp_path = dir + std::string(kTempPrefix) + RandomChars() + "-" + base;
+    const int fd =
+        ::open(tmp_path->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0) return fd;
+    err = errno;
+    if (err != EEXIST) break;
+  }
+  throw InputError({path_for_messages, 0, ""},
+                   std::string("cannot open for writing: ") + std::strerror(err));
+}
+
+bool WriteAll(int fd, const char* data, size_t size, int* error) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      *error = n < 0 ? errno : EIO;
+      return false;
+    }
+    data += n;
+    size -= static_cast<size_t>(n);
+  }
+  return true;
+}
+
+void WriteStdout(const std::string& data, const std::string& path_for_messages) {
+  if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0)
+    throw InputError({path_for_messages, 0, ""},
+                     std::string("cannot write to standard output: ") + std::strerror(errno));
+}
+
+void RenameIntoPlace(const std::string& tmp_path, const OutputTarget& target,
+                     const std::string& path_for_messages) {
+  CopyMode(target.path, tmp_path);
+  std::error_code ec;
+  std::filesystem::rename(tmp_path, target.path, ec);
+  if (ec) throw InputError({path_for_messages, 0, ""}, "cannot rename into place: " + ec.message());
+}
+
+thread_local OutputSet* g_current_set = nullptr;
+
 }  // namespace
+
+FdStreamBuf::int_type FdStreamBuf::overflow(int_type c) {
+  if (!Drain()) return traits_type::eof();
+  if (!traits_type::eq_int_type(c, traits_type::eof())) {
+    *pptr() = traits_type::to_char_type(c);
+    pbump(1);
+  }
+  return traits_type::not_eof(c);
+}
+
+int FdStreamBuf::sync() { return Drain() ? 0 : -1; }
+
+bool FdStreamBuf::Drain() {
+  const size_t n = static_cast<size_t>(pptr() - pbase());
+  setp(buffer_, buffer_ + sizeof buffer_);
+  if (error_ != 0) return false;
+  if (n == 0) return true;
+  if (fd_ < 0) {
+    error_ = EBADF;
+    return false;
+  }
+  return WriteAll(fd_, buffer_, n, &error_);
+}
+
+std::string MakeTempFileBeside(const std::string& target_path,
+                               const std::string& path_for_messages) {
+  std::string tmp;
+  ::close(CreateTemp(target_path, path_for_messages, &tmp));
+  return tmp;
+}
 
 OutputTarget ResolveOutput(const std::string& path) {
   if (path.empty())
@@ -125,57 +271,211 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     out_ = &buffer_;
     return;
   }
-  tmp_path_ = target_.path + ".tmp." + std::to_string(::getpid());
+  fd_ = CreateTemp(target_.path, path_, &tmp_path_);
   slot_ = RegisterTemp(tmp_path_);
-  file_.open(tmp_path_, std::ios::binary | std::ios::trunc);
-  if (!file_) {
-    UnregisterTemp(slot_);
-    slot_ = -1;
-    throw InputError({path_, 0, ""},
-                     std::string("cannot open for writing: ") + std::strerror(errno));
-  }
+  file_buf_.reset(fd_);
   out_ = &file_;
 }
 
 AtomicFile::~AtomicFile() {
-  if (!committed_ && !target_.to_stdout) {
-    file_.close();
-    std::remove(tmp_path_.c_str());
-  }
-  UnregisterTemp(slot_);
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_ && !target_.to_stdout) ::unlink(tmp_path_.c_str());
+  if (!committed_) UnregisterTemp(slot_);
 }
 
 void CommitTempFile(const std::string& tmp_path, const OutputTarget& target,
                     const std::string& path_for_messages) {
+  if (OutputSet* set = OutputSet::Claiming(target)) {
+    if (target.to_stdout) {
+      set->StageStdout(ReadFile(tmp_path));
+      std::remove(tmp_path.c_str());
+    } else {
+      set->StageFile(target, tmp_path, RegisterTemp(tmp_path));
+    }
+    return;
+  }
   if (target.to_stdout) {
-    const std::string data = ReadFile(tmp_path);
-    if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0)
-      throw InputError({path_for_messages, 0, ""}, "cannot write to standard output");
+    WriteStdout(ReadFile(tmp_path), path_for_messages);
     std::remove(tmp_path.c_str());
     return;
   }
-  CopyMode(target.path, tmp_path);
-  std::error_code ec;
-  std::filesystem::rename(tmp_path, target.path, ec);
-  if (ec) throw InputError({path_for_messages, 0, ""}, "cannot rename into place: " + ec.message());
+  RenameIntoPlace(tmp_path, target, path_for_messages);
 }
 
 void AtomicFile::Commit() {
+  OutputSet* set = OutputSet::Claiming(target_);
   if (target_.to_stdout) {
-    const std::string data = buffer_.str();
-    if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0)
-      throw InputError({path_, 0, ""}, "cannot write to standard output");
+    if (set != nullptr)
+      set->StageStdout(buffer_.str());
+    else
+      WriteStdout(buffer_.str(), path_);
     committed_ = true;
     return;
   }
   file_.flush();
-  const bool ok = static_cast<bool>(file_);
-  file_.close();
-  if (!ok || file_.fail()) throw InputError({path_, 0, ""}, "write failed (disk full?)");
-  CopyMode(target_.path, tmp_path_);
+  const int err = file_buf_.error();
+  const int fd = fd_;
+  fd_ = -1;
+  const bool closed = ::close(fd) == 0;
+  if (!file_ || err != 0 || !closed)
+    throw InputError({path_, 0, ""},
+                     std::string("write failed: ") + std::strerror(err != 0 ? err : errno));
+  if (set != nullptr) {
+    set->StageFile(target_, tmp_path_, slot_);
+  } else {
+    RenameIntoPlace(tmp_path_, target_, path_);
+    UnregisterTemp(slot_);
+  }
+  committed_ = true;
+}
+
+// ---- OutputSet ---------------------------------------------------------------
+
+namespace {
+
+bool HasControlCharacter(std::string_view s) {
+  return std::any_of(s.begin(), s.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 || u == 0x7F;
+  });
+}
+
+// The same file for two resolved targets: the same canonical path (links in
+// the folders and ".." resolved), or, for files that exist, the same inode
+// (hard links).
+std::string CanonicalKey(const OutputTarget& t) {
+  if (t.to_stdout) return "-";
   std::error_code ec;
-  std::filesystem::rename(tmp_path_, target_.path, ec);
-  if (ec) throw InputError({path_, 0, ""}, "cannot rename into place: " + ec.message());
+  const std::filesystem::path abs = std::filesystem::absolute(t.path, ec);
+  if (ec) return t.path;
+  const std::filesystem::path canon = std::filesystem::weakly_canonical(abs, ec);
+  return ec ? abs.lexically_normal().string() : canon.string();
+}
+
+bool SameInode(const std::string& a, const std::string& b) {
+  struct stat sa {
+  }, sb{};
+  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev &&
+         sa.st_ino == sb.st_ino;
+}
+
+// The folder a new or replaced file goes into: it must exist, be a folder
+// and be writable (a temporary is created there and renamed).
+void RequireWritableFolder(const std::string& option, const std::string& path,
+                           const OutputTarget& t) {
+  const std::string parent = ParentOf(t.path);
+  const std::string dir = parent.empty() ? "." : parent;
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0)
+    throw InputError({path, 0, option}, "the folder " + SanitizeForMessage(dir) +
+                                            " does not exist (" + std::strerror(errno) +
+                                            "); roadprof does not create it");
+  if (!S_ISDIR(st.st_mode))
+    throw InputError({path, 0, option}, SanitizeForMessage(dir) + " is not a folder");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw InputError({path, 0, option}, "the folder " + SanitizeForMessage(dir) +
+                                            " cannot be written: " + std::strerror(errno));
+}
+
+}  // namespace
+
+OutputSet::OutputSet(std::vector<Output> outputs) {
+  for (Output& o : outputs) {
+    if (o.path.empty()) continue;
+    if (HasControlCharacter(o.path))
+      throw InputError({"", 0, o.option},
+                       "the path " + QuoteForMessage(o.path) +
+                           " has a control character (a line break, tab or escape): it would be "
+                           "written into files and messages; rename the file");
+    OutputTarget t;
+    try {
+      t = ResolveOutput(o.path);
+    } catch (const InputError& e) {
+      throw InputError({o.path, 0, o.option}, e.bare_message());
+    }
+    if (!t.to_stdout) RequireWritableFolder(o.option, o.path, t);
+    Declared d{o.option, o.path, t, CanonicalKey(t)};
+    for (const Declared& other : declared_) {
+      const bool same = other.key == d.key || (!t.to_stdout && !other.target.to_stdout &&
+                                               SameInode(other.target.path, t.path));
+      if (!same) continue;
+      throw InputError({"", 0, ""},
+                       t.to_stdout
+                           ? other.option + " and " + o.option +
+                                 " both name standard output: at most one output can go there; "
+                                 "give the other a file"
+                           : other.option + " and " + o.option + " name the same file " +
+                                 QuoteForMessage(o.path) +
+                                 ": one would overwrite the other; give each its own file");
+    }
+    declared_.push_back(std::move(d));
+  }
+  previous_ = g_current_set;
+  g_current_set = this;
+}
+
+OutputSet::~OutputSet() {
+  if (!committed_) RemoveStaged();
+  g_current_set = previous_;
+}
+
+void OutputSet::RemoveStaged() {
+  for (const Staged& s : staged_) {
+    ::unlink(s.tmp_path.c_str());
+    UnregisterTemp(s.slot);
+  }
+  staged_.clear();
+}
+
+const OutputSet::Declared* OutputSet::Find(const OutputTarget& target) const {
+  const std::string key = CanonicalKey(target);
+  for (const Declared& d : declared_)
+    if (d.key == key) return &d;
+  return nullptr;
+}
+
+OutputSet* OutputSet::Claiming(const OutputTarget& target) {
+  for (OutputSet* set = g_current_set; set != nullptr; set = set->previous_)
+    if (set->Find(target) != nullptr) return set;
+  return nullptr;
+}
+
+void OutputSet::StageFile(const OutputTarget& target, std::string tmp_path, int slot) {
+  const Declared* d = Find(target);
+  ROADPROF_CHECK(d != nullptr, "an output staged in a set that does not declare it");
+  // A second write of the same output replaces the first.
+  for (Staged& s : staged_)
+    if (s.target.path == target.path) {
+      ::unlink(s.tmp_path.c_str());
+      UnregisterTemp(s.slot);
+      s.tmp_path = std::move(tmp_path);
+      s.slot = slot;
+      return;
+    }
+  staged_.push_back({target, d->path, std::move(tmp_path), slot});
+}
+
+void OutputSet::StageStdout(std::string data) {
+  stdout_data_ = std::move(data);
+  has_stdout_data_ = true;
+}
+
+void OutputSet::Commit() {
+  ROADPROF_CHECK(!committed_, "an output set committed twice");
+  if (has_stdout_data_) {
+    std::string option = "-";
+    for (const Declared& d : declared_)
+      if (d.target.to_stdout) option = d.option;
+    WriteStdout(stdout_data_, option);
+  }
+  // Renames cannot fail for a checked, writable folder short of the disk
+  // going away; should one fail, the ones before it stay done.
+  for (Staged& s : staged_) {
+    RenameIntoPlace(s.tmp_path, s.target, s.path);
+    UnregisterTemp(s.slot);
+    s.slot = -1;
+  }
+  staged_.clear();
   committed_ = true;
 }
 

@@ -301,9 +301,8 @@ void SaveFigure(const Figure& fig, const std::string& path) {
   // gnuplot writes beside the target (a link's final target), then we rename
   // (same file system); a figure for stdout is made in the work folder.
   const io::OutputTarget target = io::ResolveOutput(path);
-  const std::string tmp_out = target.to_stdout
-                                  ? (work / ("figure" + ext)).string()
-                                  : target.path + ".tmp" + std::to_string(::getpid()) + ext;
+  const std::string tmp_out = target.to_stdout ? (work / ("figure" + ext)).string()
+                                               : io::MakeTempFileBeside(target.path, path);
   cleanup.tmp_out = tmp_out;
   const io::TempFileGuard guard(tmp_out);
   const std::string script_path = (work / "figure.gp").string();

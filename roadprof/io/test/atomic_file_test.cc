@@ -74,6 +74,80 @@ TEST(AtomicFileTest, ResolvesLinksAndRefusesNonRegularTargets) {
   EXPECT_EQ(ReadFile(dir.File("sub/target.csv")), "x");
 }
 
+// Temporaries: hidden, of roadprof's naming, with a random part no one can
+// guess (two writers of one target never share one), made with O_EXCL.
+TEST(AtomicFileTest, TemporaryNamesAreUnpredictable) {
+  roadprof::testing::TempDir dir;
+  const std::string path = dir.File("out.csv");
+  AtomicFile a(path), b(path);
+  std::vector<std::string> names = dir.List();
+  ASSERT_EQ(names.size(), 2u);
+  for (const std::string& n : names) {
+    EXPECT_EQ(n.rfind(".roadprof-tmp-", 0), 0u) << n;
+    EXPECT_EQ(n.substr(n.size() - 8), "-out.csv") << n;
+    EXPECT_EQ(n.find(std::to_string(::getpid())), std::string::npos) << n;
+  }
+  EXPECT_NE(names[0], names[1]);
+  const std::string made = MakeTempFileBeside(path, path);
+  EXPECT_EQ(std::filesystem::path(made).filename().string().rfind(".roadprof-tmp-", 0), 0u);
+  EXPECT_TRUE(std::filesystem::is_regular_file(made));
+}
+
+// Outputs of a set appear only on Commit(), all together; destroyed without
+// it, the set leaves every target as it was and no temporary behind. A path
+// the set does not declare (a work file) is written at once.
+TEST(AtomicFileTest, OutputSetCommitsAllOrNothing) {
+  roadprof::testing::TempDir dir;
+  const std::string a = dir.File("a.csv"), b = dir.File("b.csv"), work = dir.File("work.txt");
+  WriteFileAtomic(a, "old a\n");
+  {
+    OutputSet set({{"--a", a}, {"--b", b}, {"--c", ""}});
+    WriteFileAtomic(a, "new a\n");
+    WriteFileAtomic(work, "work\n");
+    EXPECT_EQ(ReadFile(a), "old a\n");
+    EXPECT_EQ(ReadFile(work), "work\n");
+    EXPECT_FALSE(std::filesystem::exists(b));
+    // b is never written: an exception on the way
+  }
+  EXPECT_EQ(ReadFile(a), "old a\n");
+  EXPECT_EQ(dir.List().size(), 2u) << "a.csv and work.txt only";
+  {
+    OutputSet set({{"--a", a}, {"--b", b}});
+    WriteFileAtomic(a, "new a\n");
+    WriteFileAtomic(b, "new b\n");
+    set.Commit();
+  }
+  EXPECT_EQ(ReadFile(a), "new a\n");
+  EXPECT_EQ(ReadFile(b), "new b\n");
+  EXPECT_EQ(dir.List().size(), 3u);
+}
+
+TEST(AtomicFileTest, OutputSetRefusesBadAndSharedPathsNamingTheOptions) {
+  roadprof::testing::TempDir dir;
+  auto message = [](std::vector<OutputSet::Output> outputs) {
+    try {
+      OutputSet set(std::move(outputs));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string a = dir.File("a.csv");
+  EXPECT_NE(message({{"--out", a}, {"--plot", dir.File("./a.csv")}})
+                .find("--out and --plot name the same file"),
+            std::string::npos);
+  EXPECT_NE(message({{"--out", "-"}, {"--json", "/dev/stdout"}})
+                .find("--out and --json both name standard output"),
+            std::string::npos);
+  EXPECT_NE(message({{"--out", dir.File("no/a.csv")}}).find("does not exist"), std::string::npos);
+  EXPECT_NE(message({{"--out", dir.path()}}).find("field '--out': is a directory"),
+            std::string::npos);
+  EXPECT_NE(message({{"--out", "/dev/full"}}).find("not a regular file"), std::string::npos);
+  EXPECT_NE(message({{"--out", dir.File("a\nb")}}).find("control character"), std::string::npos);
+  EXPECT_EQ(message({{"--out", a}, {"--json", "-"}, {"--plot", ""}}), "");
+  EXPECT_TRUE(dir.List().empty());
+}
+
 TEST(AtomicFileTest, TextChecks) {
   auto message = [](const std::string& text) {
     try {
