@@ -11,3 +11,4 @@ target_link_libraries(roadprof PRIVATE
 # CLI11 is header-only and costs ~8 s of compile per file that includes it:
 # parsed once for the whole tool instead.
 target_precompile_headers(roadprof PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)
+add_subdirectory(test)

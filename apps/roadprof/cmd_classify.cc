@@ -4,6 +4,7 @@
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/road/classify.h"
@@ -78,7 +79,7 @@ void SetOptions(const ClassifyArgs& a, Classification* c) {
   std::tie(c->fo.n_min_cpm, c->fo.n_max_cpm) = rr::ParseBand(a.band, "--band");
   roadprof::Require(c->fo.n_max_cpm <= 0.5 / c->t.spacing, "--band",
                     "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
-                        std::to_string(0.5 / c->t.spacing) + " cycle/m");
+                        roadprof::FormatNumber(0.5 / c->t.spacing) + " cycle/m");
   c->fo.waviness = a.waviness;
 }
 
@@ -133,6 +134,7 @@ void WriteClassifyJson(const ClassifyArgs& a, const Classification& c) {
 }
 
 void RunClassify(const ClassifyArgs& a) {
+  roadprof::io::OutputSet outputs({{"--json", a.json}});
   Classification c;
   c.t = rr::ReadTrack(a.in, a.column, "x_m");
   SetOptions(a, &c);
@@ -142,6 +144,7 @@ void RunClassify(const ClassifyArgs& a) {
   PrintFits(log, a, c);
   if (!a.json.empty()) {
     WriteClassifyJson(a, c);
+    outputs.Commit();
     std::fprintf(log, "wrote %s\n", a.json.c_str());
   }
 }

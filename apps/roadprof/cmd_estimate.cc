@@ -13,6 +13,7 @@
 #include "roadprof/common/format.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/field/survey.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/nn/delays.h"
@@ -60,25 +61,48 @@ std::vector<std::string> AccNames() {
 }
 
 // Writes the estimate and, with --iri-out, the survey (IRI and class per
-// segment and track, from the front wheels' estimates in distance).
-void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f) {
+// segment and track, from the front wheels' estimates in distance), both or
+// neither (`outputs`, made before any input was read).
+void WriteOutputs(const EstimateArgs& a, const study::EstimateFile& f, io::OutputSet& outputs) {
   if (!a.iri_out.empty() && f.x_m.size() != f.t_s.size())
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
                      "--iri-out needs the run's x_m (IRI lives in distance)");
   std::vector<field::SurveySegment> segs;
   if (!a.iri_out.empty()) segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey);
   study::WriteEstimateFile(a.out, f);
-  if (!a.iri_out.empty()) {
+  if (!a.iri_out.empty())
     field::WriteSurveyCsv(a.iri_out, segs,
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
                            FormatNumber(a.survey.segment_m) + " m segment of the estimate " +
                            a.out + " (front wheels, resampled to 0.1 m in distance)"});
+  outputs.Commit();
+  if (!a.iri_out.empty())
     std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
                  segs.size(), a.iri_out.c_str());
-  }
 }
 
-void RunKalman(const EstimateArgs& a) {
+// An InputError of the Kalman smoother with its option field (a struct
+// field name) turned into the option the user typed, or the run's column.
+[[noreturn]] void RethrowKalman(const InputError& e, const EstimateArgs& a) {
+  static const std::pair<const char*, const char*> kOptionOf[] = {
+      {"gd_n0_m3", "--gd-n0"},
+      {"low_cutoff_cycle_per_m", "--low-cutoff"},
+      {"high_cutoff_cycle_per_m", "--high-cutoff"},
+      {"noise_rms_m_per_s2", "--noise-rms"},
+      {"noise_rms_rad_per_s2", "--noise-rms"}};
+  const std::string& f = e.where().field;
+  if (e.where().file.empty()) {
+    for (const auto& [field, option] : kOptionOf)
+      if (f == field) throw InputError({"", 0, option}, e.bare_message());
+    if (f == "speed_m_per_s")
+      throw InputError(
+          a.speed_m_per_s > 0 ? InputLocation{"", 0, "--speed"} : InputLocation{a.data, 0, f},
+          e.bare_message());
+  }
+  throw e;
+}
+
+void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
   // Options first, before any file is read (a bad option is not the file's fault).
   kalman::RoadSmootherOptions o = a.kalman;
   if (a.noise_rms == "auto") {
@@ -95,6 +119,11 @@ void RunKalman(const EstimateArgs& a) {
                        "must be a number in (0, 1000) m/s^2 or 'auto', not '" + a.noise_rms + "'");
     o.noise_rms_m_per_s2 = v;
   }
+  try {
+    o.Validate();
+  } catch (const InputError& err) {
+    RethrowKalman(err, a);
+  }
   const vehicle::VehicleParams p =
       a.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(a.vehicle);
   const vehicle::Run run = vehicle::ReadRunCsv(a.data);
@@ -105,7 +134,12 @@ void RunKalman(const EstimateArgs& a) {
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
                                     : field::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
-  const kalman::RoadEstimate e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
+  kalman::RoadEstimate e;
+  try {
+    e = kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
+  } catch (const InputError& err) {
+    RethrowKalman(err, a);
+  }
   study::EstimateFile f{run.t_s,  run.x_m, nn::RoadChannelNames(),
                         e.road_m, {},      IdentityOf(AccNames(), run.acc)};
   f.comments = {"roadprof estimate --method kalman: vehicle " +
@@ -113,16 +147,16 @@ void RunKalman(const EstimateArgs& a) {
                     a.data,
                 "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
                 "ride model, road prior Gd(n0) = " +
-                    std::to_string(o.gd_n0_m3) + " m^3",
+                    FormatNumber(o.gd_n0_m3) + " m^3",
                 e.summary.BriefReport()};
-  WriteOutputs(a, f);
+  WriteOutputs(a, f, outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s\nestimated %ld samples (%s) -> %s\n",
                e.summary.BriefReport().c_str(), static_cast<long>(run.t_s.size()), a.data.c_str(),
                a.out.c_str());
 }
 
 // A field model (field/field_model.h): one network for every speed, in distance.
-void RunField(const EstimateArgs& a) {
+void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
   const field::FieldModel m = field::LoadField(a.model);
   const vehicle::Run run = vehicle::ReadRunCsv(a.data);
   const field::FieldEstimate e = field::EstimateField(m, run, a.data);
@@ -138,7 +172,7 @@ void RunField(const EstimateArgs& a) {
     f.comments.push_back(e.warning);
     std::fprintf(stderr, "roadprof estimate: %s\n", e.warning.c_str());
   }
-  WriteOutputs(a, f);
+  WriteOutputs(a, f, outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "estimated %ld samples (%s, speed %.3g..%.3g m/s) -> %s\n",
                static_cast<long>(run.t_s.size()), a.data.c_str(), e.speed_min_m_per_s,
@@ -146,23 +180,24 @@ void RunField(const EstimateArgs& a) {
 }
 
 void Run(const EstimateArgs& a) {
+  io::OutputSet outputs({{"--out", a.out}, {"--iri-out", a.iri_out}});
   if (a.method == "kalman") {
     if (!a.model.empty() || a.open_loop)
       throw InputError({"", 0, "--model"}, "--model and --open-loop are for --method narx");
-    return RunKalman(a);
+    return RunKalman(a, outputs);
   }
   if (a.model.empty()) throw InputError({"", 0, "--model"}, "--method narx needs --model");
   if (field::IsFieldModelFile(a.model)) {
     if (a.open_loop) throw InputError({"", 0, "--open-loop"}, "a field model has no feedback");
-    return RunField(a);
+    return RunField(a, outputs);
   }
   const nn::NarxModel model = nn::LoadNarx(a.model);
   const nn::RunData d = nn::ReadRunFile(a.data, model.input_channels, model.output_channels,
                                         /*require_outputs=*/a.open_loop);
   if (std::abs(d.sample_rate_hz - model.sample_rate_hz) > 1e-6 * model.sample_rate_hz)
     throw InputError({a.data, d.header_line + 1, std::string(kTimeColumn)},
-                     "sample rate " + std::to_string(d.sample_rate_hz) + " Hz differs from the " +
-                         std::to_string(model.sample_rate_hz) + " Hz the model " + a.model +
+                     "sample rate " + FormatNumber(d.sample_rate_hz) + " Hz differs from the " +
+                         FormatNumber(model.sample_rate_hz) + " Hz the model " + a.model +
                          " was trained at; resample the data");
   const long need = model.history() + model.lookahead() + 1;
   if (d.rows() < need)
@@ -187,7 +222,7 @@ void Run(const EstimateArgs& a) {
   if (model.lookahead() > 0)
     f.comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
                          " samples: the last rows hold the final input");
-  WriteOutputs(a, f);
+  WriteOutputs(a, f, outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s %ld samples (%s) -> %s\n",
                a.open_loop ? "open-loop diagnostic over" : "estimated", d.rows(), a.data.c_str(),
                a.out.c_str());

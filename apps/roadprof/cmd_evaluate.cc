@@ -4,6 +4,7 @@
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/road/track_file.h"
@@ -84,6 +85,7 @@ void PrintTable(std::FILE* out, const study::WheelScores& ws) {
 }
 
 void Run(const EvaluateArgs& a) {
+  io::OutputSet outputs({{"--json", a.json}});
   const study::ScoreOptions so = ScoreOptionsOf(a);
   const study::EstimateFile est = study::ReadEstimateFile(a.estimate, /*require_x_m=*/true);
   io::RequireUniformSpacing(est.x_m, est.source, "x_m", 1e-4, est.line_of_row);
@@ -95,9 +97,10 @@ void Run(const EvaluateArgs& a) {
          " says it is an open-loop diagnostic (true profiles fed back), not an estimate from "
          "accelerations alone");
   // The table is the summary; with --json - the JSON is the data on stdout.
-  PrintTable(SummaryStream({a.json}), ws);
   if (!a.json.empty())
     io::WriteJsonFile(a.json, study::MetricsJson(a.truth, a.estimate, so, a.skip_m, ws));
+  outputs.Commit();
+  PrintTable(SummaryStream({a.json}), ws);
 }
 
 void Setup(CLI::App& app) {

@@ -118,16 +118,18 @@ std::string InfoLine(const IriArgs& a, const Profile& p, bool exact, const rr::I
 }
 
 // The CSV to stdout, or to --out with the segments printed.
-void WriteIriCsv(const IriArgs& a, const std::vector<rr::IriSegment>& segs,
-                 const std::string& info) {
+void WriteIriCsv(const IriArgs& a, const std::vector<rr::IriSegment>& segs, const std::string& info,
+                 roadprof::io::OutputSet& outputs) {
   roadprof::Mat m(static_cast<long>(segs.size()), 3);
   for (size_t i = 0; i < segs.size(); ++i)
     m.row(static_cast<long>(i)) << segs[i].start_m, segs[i].end_m, segs[i].iri_m_per_km;
   const std::vector<std::string> names = {"start_m", "end_m", "iri_m_per_km"};
   if (a.out.empty() || roadprof::io::ResolveOutput(a.out).to_stdout) {
     roadprof::io::WriteCsv("-", names, m, {info});
+    outputs.Commit();
   } else {
     roadprof::io::WriteCsv(a.out, names, m, {info});
+    outputs.Commit();
     for (const auto& s : segs)
       std::printf("%10.2f %10.2f  IRI %.3f m/km\n", s.start_m, s.end_m, s.iri_m_per_km);
     std::printf("wrote %s\n", a.out.c_str());
@@ -138,6 +140,7 @@ void RunIri(const IriArgs& a) {
   if (a.method != "auto" && a.method != "astm" && a.method != "exact")
     throw roadprof::InputError({"", 0, "--method"}, "expected auto, astm or exact, got " +
                                                         roadprof::QuoteForMessage(a.method));
+  roadprof::io::OutputSet outputs({{"--out", a.out.empty() ? "-" : a.out}});
   const Profile p = ReadProfile(a);
   rr::IriOptions o;
   o.segment_m = a.segment_m;
@@ -145,7 +148,7 @@ void RunIri(const IriArgs& a) {
   o.step_m = a.step_m;
   const bool exact = !p.even || a.method == "exact";
   const std::vector<rr::IriSegment> segs = Segments(a, p, exact, o);
-  WriteIriCsv(a, segs, InfoLine(a, p, exact, o));
+  WriteIriCsv(a, segs, InfoLine(a, p, exact, o), outputs);
 }
 
 void SetupIri(CLI::App& app) {

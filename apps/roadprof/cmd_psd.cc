@@ -146,25 +146,21 @@ void WritePsdFigure(const PsdArgs& a, const std::vector<roadprof::road::Track>& 
   roadprof::plot::SaveFigure(fig, a.plot);
 }
 
-// The CSV (to --out, or to stdout when neither --out nor --plot is given)
-// and the messages, on stderr when a result is on stdout.
-void WritePsdCsv(const PsdArgs& a, const std::vector<std::string>& names, const roadprof::Mat& m,
-                 const std::string& info) {
-  const std::string csv = a.out.empty() && a.plot.empty() ? "-" : a.out;
-  std::FILE* log = roadprof::cli::SummaryStream({csv, a.plot});
-  if (!a.out.empty()) {
-    roadprof::io::WriteCsv(a.out, names, m, {info});
-    std::fprintf(log, "%s\nwrote %s (%lld bins)\n", info.c_str(), a.out.c_str(),
-                 static_cast<long long>(m.rows()));
-  } else if (a.plot.empty()) {
-    roadprof::io::WriteCsv("-", names, m, {info});
-  } else {
+// The CSV goes to --out, or to stdout when neither --out nor --plot is given.
+std::string CsvPath(const PsdArgs& a) { return a.out.empty() && a.plot.empty() ? "-" : a.out; }
+
+// The messages once the outputs are written, on stderr when a result is on stdout.
+void PrintPsdLog(const PsdArgs& a, long long bins, const std::string& info) {
+  std::FILE* log = roadprof::cli::SummaryStream({CsvPath(a), a.plot});
+  if (!a.out.empty())
+    std::fprintf(log, "%s\nwrote %s (%lld bins)\n", info.c_str(), a.out.c_str(), bins);
+  else if (!a.plot.empty())
     std::fprintf(log, "%s\n", info.c_str());
-  }
   if (!a.plot.empty()) std::fprintf(log, "wrote %s\n", a.plot.c_str());
 }
 
 void RunPsd(const PsdArgs& a) {
+  roadprof::io::OutputSet outputs({{"--out", CsvPath(a)}, {"--plot", a.plot}});
   const std::vector<std::string> columns = SplitNames(a.columns);
   if (columns.empty()) throw roadprof::InputError({"", 0, "--column"}, "no column given");
   std::vector<roadprof::road::Track> tracks;
@@ -180,9 +176,10 @@ void RunPsd(const PsdArgs& a) {
     m.col(1 + static_cast<long>(i)) = spectra[i].density;
   }
   const std::string info = InfoLine(a, t0, w, spectra[0]);
-  // Figure first: if it fails, no CSV is written either.
   if (!a.plot.empty()) WritePsdFigure(a, tracks, spectra);
-  WritePsdCsv(a, names, m, info);
+  if (!CsvPath(a).empty()) roadprof::io::WriteCsv(CsvPath(a), names, m, {info});
+  outputs.Commit();
+  PrintPsdLog(a, static_cast<long long>(m.rows()), info);
 }
 
 void SetupPsd(CLI::App& app) {

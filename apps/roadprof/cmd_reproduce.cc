@@ -91,7 +91,9 @@ void WritePlan(const ReproduceArgs& a, const study::StudyDefinition& def) {
   for (const auto& job : jobs)
     text += prefix + " --only " + job.name + " --out " + ShellWord(out) +
             (a.quiet ? " --quiet" : "") + "\n";
+  io::OutputSet outputs({{"--out", plan}});
   io::WriteFileAtomic(plan, text);
+  outputs.Commit();
   for (const auto& job : jobs) std::printf("%-24s %s\n", job.name.c_str(), job.description.c_str());
   std::printf(
       "wrote %s: %zu training jobs, one shell command a line, to run in any order on machines "

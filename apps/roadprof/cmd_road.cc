@@ -70,6 +70,7 @@ struct RoadArgs {
 // Writes the road as a CSV, or as OpenCRG if the path ends in .crg.
 void WriteRoad(const RoadArgs& a, const roadprof::road::RoadProfile& r, const std::string& info) {
   namespace rr = roadprof::road;
+  roadprof::io::OutputSet outputs({{"--out", a.out}});
   if (a.out.size() >= 4 && rr::LooksLikeCrg(a.out, "")) {
     rr::CrgWriteOptions c;
     c.format = rr::ParseCrgFormat(a.crg_format, "--crg-format");
@@ -79,6 +80,7 @@ void WriteRoad(const RoadArgs& a, const roadprof::road::RoadProfile& r, const st
   } else {
     rr::WriteRoadCsv(a.out, r, {"roadprof road: " + info});
   }
+  outputs.Commit();
 }
 
 // With the road on stdout, the summary goes to stderr.

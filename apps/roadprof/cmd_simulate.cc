@@ -2,6 +2,7 @@
 // accelerations and the true road under each wheel (a run file).
 #include <charconv>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -10,6 +11,7 @@
 #include "apps/roadprof/command.h"
 #include "apps/roadprof/variant_options.h"
 #include "roadprof/common/error.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
 #include "roadprof/vehicle/params.h"
@@ -30,13 +32,26 @@ struct SimulateArgs {
 };
 
 // True (and `speed` set) when `text` is a number as a whole; otherwise it
-// names a speed profile file.
+// names a speed profile file. A number too large for a double (1e400) is
+// refused as a number, and text that is neither a number nor an existing
+// file is refused as both, so that the message says what is wrong (not
+// "cannot open for reading").
 bool ParseSpeed(const std::string& text, double& speed) {
   std::string_view s = text;
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   double v = 0;
   const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || s.empty()) return false;
+  const bool whole = !s.empty() && p == s.data() + s.size();
+  if (whole && ec == std::errc::result_out_of_range)
+    throw InputError({"", 0, "--speed"}, "not a finite number: " + QuoteForMessage(text));
+  if (ec != std::errc() || !whole) {
+    std::error_code fs_ec;
+    if (!std::filesystem::exists(text, fs_ec))
+      throw InputError(
+          {"", 0, "--speed"},
+          "is neither a speed in m/s nor an existing speed profile file: " + QuoteForMessage(text));
+    return false;
+  }
   speed = v;  // nan and inf parse, and Validate refuses them
   return true;
 }
@@ -75,6 +90,7 @@ vehicle::Run SimulateRun(const SimulateArgs& args, const vehicle::VehicleParams&
     return vehicle::Simulate(params, road, options);
   } catch (const InputError& e) {
     if (!e.where().file.empty()) throw;
+    if (e.where().field == "duration_s") throw InputError({"", 0, "--duration"}, e.bare_message());
     const bool is_road = e.where().field == "x_m";
     if (!is_road && e.where().field != "speed_profile") throw;
     const std::string& file = is_road ? args.road : args.speed;
@@ -115,6 +131,7 @@ std::vector<std::string> RunComments(const SimulateArgs& args, const vehicle::Ve
 }
 
 void RunSimulate(const SimulateArgs& args) {
+  io::OutputSet outputs({{"--out", args.out}});
   vehicle::Variant variant;
   const vehicle::VehicleParams params = ApplyVariantOptions(
       args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle),
@@ -125,6 +142,7 @@ void RunSimulate(const SimulateArgs& args) {
   const vehicle::Run run = SimulateRun(args, params, road, options);
   const std::vector<std::string> comments = RunComments(args, params, options, speed_file, run);
   vehicle::WriteRunCsv(args.out, run, comments);
+  outputs.Commit();
   std::fprintf(stderr, "roadprof simulate: %lld samples (%.3f s) at %g Hz -> %s\n",
                static_cast<long long>(run.t_s.size()),
                run.t_s.size() ? run.t_s[run.t_s.size() - 1] : 0.0, options.rate_hz,

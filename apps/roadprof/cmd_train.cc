@@ -12,6 +12,7 @@
 #include "apps/roadprof/flags.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/nn/delays.h"
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/narx_trainer.h"
@@ -46,8 +47,8 @@ std::vector<nn::NarxSequence> ReadSequences(const std::vector<std::string>& path
       fs = d.sample_rate_hz;
     } else if (std::abs(d.sample_rate_hz - fs) > 1e-6 * fs) {
       throw InputError({path, d.header_line + 1, "t_s"},
-                       "sample rate " + std::to_string(d.sample_rate_hz) + " Hz differs from " +
-                           std::to_string(fs) + " Hz of " + paths.front());
+                       "sample rate " + FormatNumber(d.sample_rate_hz) + " Hz differs from " +
+                           FormatNumber(fs) + " Hz of " + paths.front());
     }
     seqs.push_back({path, std::move(d.inputs), std::move(d.outputs)});
   }
@@ -80,24 +81,30 @@ void RequireHealthy(const nn::NarxTrainResult& res) {
       " of the target's); no model written. Try other --seed, --restarts or --hidden");
 }
 
+// On stderr when the model goes to stdout (--out -), so the JSON stays clean.
 void PrintSummary(const TrainArgs& a, const nn::NarxTrainResult& res) {
-  std::printf(
+  std::FILE* log = cli::SummaryStream({a.out});
+  std::fprintf(
+      log,
+
       "%s\nbest restart %d of %d; samples train %d, validation %d, test %d; test mse %.6g\n"
       "wrote %s\n",
       res.summary.BriefReport().c_str(), res.best_restart + 1,
       static_cast<int>(res.restarts.size()), res.train_samples, res.validation_samples,
       res.test_samples, res.test_error, a.out.c_str());
   if (res.dead_restarts > 0)
-    std::printf(
-        "%d restart(s) collapsed to a dead network (saturated neurons, constant output) "
-        "and were replaced by restarts from other seeds\n",
-        res.dead_restarts);
+    std::fprintf(log,
+                 "%d restart(s) collapsed to a dead network (saturated neurons, constant output) "
+                 "and were replaced by restarts from other seeds\n",
+                 res.dead_restarts);
   if (a.options.closed_loop_epochs > 0)
-    std::printf("closed-loop fine-tuning: %s\n", res.closed_loop_summary.BriefReport().c_str());
+    std::fprintf(log, "closed-loop fine-tuning: %s\n",
+                 res.closed_loop_summary.BriefReport().c_str());
 }
 
 void Run(const TrainArgs& a) {
   cli::ValidateFlags(a.options);
+  io::OutputSet outputs({{"--out", a.out}});
   double fs = 0.0;
   const std::vector<nn::NarxSequence> seqs = ReadSequences(a.data, &fs);
   nn::NarxTrainResult res = nn::TrainNarx(seqs, fs, nn::AccChannelNames(), nn::RoadChannelNames(),
@@ -105,6 +112,7 @@ void Run(const TrainArgs& a) {
   RequireHealthy(res);
   res.model.training["command"] = "roadprof train";
   nn::SaveNarx(a.out, res.model);
+  outputs.Commit();
   PrintSummary(a, res);
 }
 

@@ -9,6 +9,7 @@
 #include "apps/roadprof/command.h"
 #include "apps/roadprof/variant_options.h"
 #include "roadprof/common/units.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/vehicle/force_elements.h"
 #include "roadprof/vehicle/model.h"
@@ -272,6 +273,7 @@ void WriteVehicleJson(const std::string& path, const vehicle::Variant& variant,
 }
 
 void RunVehicle(const VehicleArgs& args) {
+  io::OutputSet outputs({{"--json", args.json}});
   const vehicle::VehicleParams base =
       args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle);
   vehicle::Variant variant;
@@ -285,8 +287,10 @@ void RunVehicle(const VehicleArgs& args) {
   PrintGeometry(o, a);
   PrintStatics(o, a);
   PrintModes(o, a);
-  std::fputs(o.str().c_str(), stdout);
   if (!args.json.empty()) WriteVehicleJson(args.json, variant, a);
+  outputs.Commit();
+  // The report is the summary: on stderr when the JSON is on stdout (--json -).
+  std::fputs(o.str().c_str(), SummaryStream({args.json}));
 }
 
 void Setup(CLI::App& app) {

@@ -124,6 +124,41 @@ void HardenNumberOptions(CLI::App& app) {
   }
 }
 
+void RefuseEmptyAndControlValues(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands({})) {
+    for (CLI::Option* opt : sub->get_options()) {
+      if (opt->get_expected_min() == 0) continue;  // a flag: no value
+      opt->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            if (v.empty())
+              return "an empty value names nothing (leave the option out for its default)";
+            for (const char c : v) {
+              const auto u = static_cast<unsigned char>(c);
+              if (u < 0x20 || u == 0x7F)
+                return "has a control character (a line break, tab or escape): values are "
+                       "written into files and messages";
+            }
+            return "";
+          },
+          ""));
+    }
+    RefuseEmptyAndControlValues(*sub);
+  }
+}
+
+std::string NearestCommand(const CLI::App& app, const std::string& arg) {
+  std::string best;
+  int best_d = 1 << 30;
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    const int d = EditDistance(Normalise(arg), sub->get_name());
+    if (d < best_d) {
+      best_d = d;
+      best = sub->get_name();
+    }
+  }
+  return best;
+}
+
 std::string SuggestOption(const CLI::App& command, const std::string& arg) {
   const std::string want = Normalise(arg);
   if (want.empty()) return "";

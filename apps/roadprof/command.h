@@ -40,6 +40,17 @@ std::vector<Command>& Commands();
 //    empty --out would otherwise mean "the default", or name no file).
 void HardenNumberOptions(CLI::App& app);
 
+// Every option that takes a value, of every command: an empty value is
+// refused ("--iri-out ''" would otherwise mean "not asked for", "--only ''"
+// "every job"; omit an option to get its default), and so is a control
+// character (a line break, tab or escape): values are written into files'
+// comments, plans and messages, where a line break would forge a line.
+void RefuseEmptyAndControlValues(CLI::App& app);
+
+// "Did you mean" for an unknown command: the registered command nearest to
+// `arg` by edit distance (always one: the message names it).
+std::string NearestCommand(const CLI::App& app, const std::string& arg);
+
 // Parses a seed: an integer in [0, 2^64 - 1] written in decimal digits;
 // throws InputError naming `field` otherwise. The one seed parser of the CLI.
 std::uint64_t ParseSeed(const std::string& text, const std::string& field);

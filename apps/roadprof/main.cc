@@ -3,14 +3,52 @@
 // internal error (a failed ROADPROF_CHECK: a bug in roadprof).
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <iostream>
 #include <new>
+#include <string>
 
 #include "apps/roadprof/command.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/version.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+// Data on stdout that could not be written (a full disk, a closed pipe) is a
+// failed run: the last buffered bytes reach the file only here, so the exit
+// code is decided after this flush.
+bool StdoutFailed() {
+  std::cout.flush();
+  return !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
+}
+
+int CheckStdout(int code) {
+  if (!StdoutFailed()) return code;
+  std::fprintf(stderr, "roadprof: error: cannot write to standard output: %s\n",
+               std::strerror(errno));
+  return code == 0 ? 2 : code;
+}
+
+// `roadprof estimat`: the first argument, when it is no option, must be a
+// command; CLI11 alone says only "A subcommand is required".
+bool RefuseUnknownCommand(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return false;
+  const std::string arg = argv[1];
+  for (const CLI::App* sub : app.get_subcommands({}))
+    if (sub->check_name(arg)) return false;
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands({}))
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  std::fprintf(stderr,
+               "roadprof: unknown command %s; the nearest is %s (the commands: %s; roadprof "
+               "--help)\n",
+               roadprof::QuoteForMessage(arg).c_str(),
+               roadprof::cli::NearestCommand(app, arg).c_str(), names.c_str());
+  return true;
+}
+
+int Main(int argc, char** argv) {
   CLI::App app{
       "roadprof: estimate the road profile under each wheel of a vehicle from its "
       "accelerometers (ISO 8608 roads, a full-vehicle ride model, NARX networks).",
@@ -28,6 +66,8 @@ int main(int argc, char** argv) {
     c.setup(*sub);
   }
   roadprof::cli::HardenNumberOptions(app);
+  roadprof::cli::RefuseEmptyAndControlValues(app);
+  if (RefuseUnknownCommand(app, argc, argv)) return 2;
 
   try {
     app.parse(argc, argv);
@@ -69,3 +109,7 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return CheckStdout(Main(argc, argv)); }
