@@ -1,6 +1,8 @@
 #pragma once
 // Numbers in messages, reports and scripts: printf's %g with a chosen number
-// of significant digits (6 is what std::ostream prints by default).
+// of significant digits (6 is what std::ostream prints by default). The one
+// way a message prints a double: std::to_string(double) and %f print 1e300
+// as 301 digits and 1e-300 as 0.000000.
 #include <cstdio>
 #include <string>
 

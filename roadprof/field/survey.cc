@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/road/classify.h"
 #include "roadprof/road/iri.h"
@@ -32,7 +33,20 @@ std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
   std::vector<SurveySegment> out;
   for (long side = 0; side < tracks.cols(); ++side) {
     const Vec z = tracks.col(side);
-    const std::vector<road::IriSegment> iris = road::ComputeIri(z, grid.x0_m, grid.spacing_m, iri);
+    std::vector<road::IriSegment> iris;
+    try {
+      iris = road::ComputeIri(z, grid.x0_m, grid.spacing_m, iri);
+    } catch (const InputError& e) {
+      // The start is ours (segments aligned to multiples of their length),
+      // so whatever the IRI layout refuses is the segment length's doing.
+      if (e.where().field != "start" && e.where().field != "segment") throw;
+      throw InputError({"", 0, "--segment"},
+                       "no whole segment of " + FormatNumber(o.segment_m) +
+                           " m (from x = " + FormatNumber(iri.start_m) +
+                           " m, a multiple of the length) fits in " + FormatNumber(grid.x0_m) +
+                           ".." + FormatNumber(grid.x0_m + (grid.size - 1) * grid.spacing_m) +
+                           " m: use a shorter --segment");
+    }
     for (size_t s = 0; s < iris.size(); ++s) {
       SurveySegment seg;
       seg.track = side == 0 ? "left" : "right";
@@ -47,8 +61,17 @@ std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
       road::ClassFitOptions fit;
       fit.n_min_cpm = o.class_band_min_cycle_per_m;
       fit.n_max_cpm = o.class_band_max_cycle_per_m;
-      const road::ClassFit f =
-          road::FitIsoClass(signal::WelchPsd(z.segment(first, len), 1 / grid.spacing_m, w), fit);
+      road::ClassFit f;
+      try {
+        f = road::FitIsoClass(signal::WelchPsd(z.segment(first, len), 1 / grid.spacing_m, w), fit);
+      } catch (const InputError& e) {
+        if (e.where().field != "band") throw;
+        throw InputError({"", 0, "--segment"},
+                         "a segment of " + FormatNumber(o.segment_m) +
+                             " m is too short for an ISO 8608 class fit in " +
+                             FormatNumber(fit.n_min_cpm) + ".." + FormatNumber(fit.n_max_cpm) +
+                             " cycle/m (too few PSD bins): use a longer --segment");
+      }
       seg.gd_n0_m3 = f.gd_n0_m3;
       seg.iso_class = road::ClassOfGd(f.gd_n0_m3);
       out.push_back(seg);

@@ -360,6 +360,20 @@ void RequireEstimateInputs(const Mat& acc, const Vec& speed_m_per_s, const Vec& 
     Require(std::isfinite(speed_m_per_s(k)) && speed_m_per_s(k) >= 0.5 && speed_m_per_s(k) <= 100,
             "speed_m_per_s", "must be within 0.5..100 m/s at every sample");
   Require(!o.tie_front_rear || x_m.size() == n, "x_m", "needed for the front/rear tie");
+  // The prior's slope state decays as exp(-b v dt) per sample; its Van Loan
+  // discretisation holds exp(+b v dt) terms that cancel. Measured on the
+  // jeep at 20 m/s, 200 Hz: Q stays positive semidefinite to round-off
+  // (min/max eigenvalue >= -1e-12) up to b v dt = 30 and is indefinite
+  // (min/max -1) from 50 on, where the estimate turns NaN. The limit 20
+  // keeps a margin; the default 4 cycle/m at 100 m/s and 200 Hz is 12.6.
+  constexpr double kMaxPoleStep = 20;
+  const double v_max = speed_m_per_s.maxCoeff();
+  const double limit = kMaxPoleStep * rate_hz / (2 * M_PI * v_max);
+  Require(o.high_cutoff_cycle_per_m <= limit, "high_cutoff_cycle_per_m",
+          "must be at most " + FormatNumber(limit, 3) + " cycle/m for this run (20 rate / (2 pi " +
+              "top speed), at " + FormatNumber(rate_hz) + " Hz and " + FormatNumber(v_max) +
+              " m/s): a higher corner is far past what the samples resolve, and the prior's "
+              "discretised model overflows");
 }
 
 // The measurement noise variances R (diagonal) given in the options.

@@ -69,7 +69,7 @@ void SynthesisOptions::Validate() const {
   Require(std::isfinite(n_min_cpm) && n_min_cpm > 0.0, "band", "n_min must be positive");
   Require(std::isfinite(n_max_cpm) && n_max_cpm > n_min_cpm, "band", "n_max must exceed n_min");
   Require(n_max_cpm <= 0.5 / spacing_m * (1.0 + 1e-12), "band",
-          "n_max exceeds the Nyquist frequency 1/(2 spacing) = " + std::to_string(0.5 / spacing_m) +
+          "n_max exceeds the Nyquist frequency 1/(2 spacing) = " + FormatNumber(0.5 / spacing_m) +
               " cycle/m");
   Require(tracks == 1 || tracks == 2, "tracks", "must be 1 or 2");
   Require(std::isfinite(coherence_n_cpm) && coherence_n_cpm >= 0.0, "coherence",

@@ -24,7 +24,7 @@ double HeightAt(const Vec& track_m, double x0_m, double spacing_m, double x_m) {
   const double tol = 1e-9 + 8.0 * std::numeric_limits<double>::epsilon() *
                                 (std::abs(x_m) + std::abs(x0_m)) / spacing_m;
   if (!(u >= -tol) || !(u <= static_cast<double>(n - 1) + tol))
-    throw std::out_of_range("road height requested at x = " + std::to_string(x_m) +
+    throw std::out_of_range("road height requested at x = " + FormatNumber(x_m) +
                             " m, outside the road");
   Eigen::Index i = static_cast<Eigen::Index>(std::floor(u));
   if (i < 0) i = 0;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
 
 namespace roadprof::signal {
@@ -50,8 +51,8 @@ SosFilter ButterworthLowPass(int order, double cutoff_hz, double sample_rate_hz)
   Require(order >= 1 && order <= 16, "order", "must be in [1, 16], got " + std::to_string(order));
   Require(sample_rate_hz > 0 && std::isfinite(sample_rate_hz), "sample_rate_hz", "must be > 0");
   Require(cutoff_hz > 0 && cutoff_hz < 0.5 * sample_rate_hz, "cutoff_hz",
-          "must be in (0, sample_rate_hz / 2 = " + std::to_string(0.5 * sample_rate_hz) +
-              "), got " + std::to_string(cutoff_hz));
+          "must be in (0, sample_rate_hz / 2 = " + FormatNumber(0.5 * sample_rate_hz) + "), got " +
+              FormatNumber(cutoff_hz));
   SosFilter f;
   f.sample_rate_hz = sample_rate_hz;
   const double k = 2.0 * sample_rate_hz;
@@ -194,7 +195,7 @@ Vec Decimate(const Vec& x, int factor, int order, double cutoff_fraction) {
 Mat DecimateColumns(const Mat& x, int factor, int order, double cutoff_fraction) {
   Require(factor >= 1, "factor", "must be >= 1, got " + std::to_string(factor));
   Require(cutoff_fraction > 0 && cutoff_fraction < 1, "cutoff_fraction",
-          "must be in (0, 1), got " + std::to_string(cutoff_fraction));
+          "must be in (0, 1), got " + FormatNumber(cutoff_fraction));
   if (factor == 1) return x;
   // Unit sample rate: the new Nyquist frequency is 0.5 / factor.
   const SosFilter f = ButterworthLowPass(order, cutoff_fraction * 0.5 / factor, 1.0);

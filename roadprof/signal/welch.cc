@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
 #include "roadprof/signal/fft.h"
 #include "roadprof/signal/stats.h"
@@ -74,7 +75,7 @@ void WelchOptions::Validate() const {
   Require(segment_length >= 8, "segment_length",
           "must be at least 8 samples, got " + std::to_string(segment_length));
   Require(overlap >= 0.0 && overlap < 1.0, "overlap",
-          "must be in [0, 1), got " + std::to_string(overlap));
+          "must be in [0, 1), got " + FormatNumber(overlap));
   const int shift = segment_length - static_cast<int>(std::lround(overlap * segment_length));
   Require(shift >= 1, "overlap", "leaves no shift between segments");
 }

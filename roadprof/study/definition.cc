@@ -349,6 +349,13 @@ void ReadNetwork(io::TomlSection& net, NetworkSpec* n) {
 StudyDefinition ReadStudyToml(const std::string& path) {
   const toml::table table = io::ParseTomlFile(path);
   io::TomlSection top(table, path);
+  // kind = "field" makes a field study (IsFieldStudyFile); any other kind is
+  // a mistyped kind, not an unknown key.
+  if (top.Has("kind"))
+    top.Fail("kind",
+             "must be \"field\" (a field study; lower case) or left out (a paper-style "
+             "study), got " +
+                 QuoteForMessage(top.String("kind")));
   StudyDefinition s;
   ReadTop(top, &s);
   ReadRoads(top, &s);

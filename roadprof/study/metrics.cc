@@ -6,6 +6,7 @@
 
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/road/iri.h"
 #include "roadprof/signal/stats.h"
 
@@ -177,7 +178,7 @@ WheelScore ScoreProfile(const Vec& truth, const Vec& estimate, double spacing_m,
   Require(spacing_m > 0, "spacing_m", "must be > 0");
   Require(options.band_max_cycle_per_m <= 0.5 / spacing_m * (1 + 1e-9), "band",
           "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
-              std::to_string(0.5 / spacing_m) + " cycle/m");
+              FormatNumber(0.5 / spacing_m) + " cycle/m");
   WheelScore s;
   s.wheel = wheel;
   s.samples = static_cast<int>(truth.size());

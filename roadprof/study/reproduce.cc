@@ -490,6 +490,14 @@ nlohmann::json Number(double v) {
   return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
 }
 
+// A time read back from a job record: a training's time is never "nan" or
+// "inf" (it would reach timings.json as null, silently), so a record that
+// says so was edited, and is refused.
+void RequireTime(double t_s, const char* key) {
+  if (!(std::isfinite(t_s) && t_s >= 0))
+    throw InputError({"", 0, key}, "must be a time in seconds >= 0, got " + FormatNumber(t_s));
+}
+
 double NumberFrom(const nlohmann::json& j) {
   if (j.is_string()) {
     const std::string s = j.get<std::string>();
@@ -535,6 +543,7 @@ train::TrainSummary SummaryFromJson(const nlohmann::json& j) {
   s.final_train_error = NumberFrom(j.at("final_train_error"));
   s.best_validation_error = NumberFrom(j.at("best_validation_error"));
   s.time_s = NumberFrom(j.at("time_s"));
+  RequireTime(s.time_s, "time_s");
   for (const auto& r : j.at("history")) {
     train::EpochReport e;
     e.epoch = r.at(0).get<int>();
@@ -614,6 +623,7 @@ Trained ReadJobFolder(const std::string& folder, int combination_id) {
   try {
     t.result.healthy = j.at("healthy").get<bool>();
     t.time_s = NumberFrom(j.at("train_time_s"));
+    RequireTime(t.time_s, "train_time_s");
     t.result.summary = SummaryFromJson(j.at("training"));
     t.result.closed_loop_summary = SummaryFromJson(j.at("closed_loop_training"));
   } catch (const nlohmann::json::exception& e) {

@@ -240,6 +240,12 @@ DrivePlan PlanDrive(const VehicleParams& params, const road::RoadProfile& road,
   plan.n_out = static_cast<Eigen::Index>(samples);
   const double t_last = std::max(static_cast<double>(plan.n_out - 1) / options.rate_hz, 0.0);
   const double need_lo = front_x0 - wb, need_hi = plan.drive.PositionAt(t_last);
+  if (plan.n_out < 2 && options.duration_s > 0)
+    throw InputError({"", 0, "duration_s"}, "gives " + FormatNumber(samples) + " sample(s) at " +
+                                                FormatNumber(options.rate_hz) +
+                                                " Hz; a run needs at least 2 (a duration "
+                                                "of at least 1/rate = " +
+                                                FormatNumber(1 / options.rate_hz) + " s)");
   if (plan.n_out < 2 || need_lo < road.x0_m - tol || need_hi > road.end_m() + tol)
     throw InputError({"", 0, "x_m"}, "road too short for the run: it needs x from " +
                                          FormatNumber(need_lo) + " m (rear axle at the start) to " +
