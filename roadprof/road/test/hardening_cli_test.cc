@@ -33,7 +33,7 @@ bool Has(const std::string& haystack, const std::string& needle) {
 
 bool NoTempFiles(const TempDir& dir) {
   for (const auto& n : dir.List())
-    if (Has(n, ".tmp")) return false;
+    if (Has(n, ".tmp") || Has(n, ".roadprof-tmp-")) return false;
   return true;
 }
 
