@@ -60,8 +60,7 @@ TEST_F(MessagesCliTest, AMistypedCommandIsNamedWithTheNearestOne) {
 
 TEST_F(MessagesCliTest, NumbersAreShortInMessages) {
   // 1e300 printed by %f is 301 digits.
-  ExpectRefused({"psd", "--in", road_, "--overlap", "1e300"}, "--overlap", "got 1e+300",
-                "000000");
+  ExpectRefused({"psd", "--in", road_, "--overlap", "1e300"}, "--overlap", "got 1e+300", "000000");
   // A run sampled every 1e300 s: its rate, 1e-300 Hz, is no 0.000000 Hz.
   const std::string slow = dir_->Write(
       "slow.csv",
@@ -82,9 +81,9 @@ TEST_F(MessagesCliTest, KalmanOptionsAreNamedAsTyped) {
   ExpectRefused({"estimate", "--method", "kalman", "--data", run_, "--out", out, "--low-cutoff",
                  "3", "--high-cutoff", "4"},
                 "--high-cutoff", "twice the low", "high_cutoff_cycle_per_m");
-  ExpectRefused({"estimate", "--method", "kalman", "--data", run_, "--out", out, "--high-cutoff",
-                 "1000"},
-                "--high-cutoff", "cycle/m", "NaN");
+  ExpectRefused(
+      {"estimate", "--method", "kalman", "--data", run_, "--out", out, "--high-cutoff", "1000"},
+      "--high-cutoff", "cycle/m", "NaN");
   EXPECT_TRUE(d.List().empty());
 }
 
@@ -125,7 +124,8 @@ TEST_F(MessagesCliTest, MessagesSayWhatIsWrong) {
 TEST_F(MessagesCliTest, ANonFiniteTrainingTimeInAJobRecordIsRefused) {
   TempDir d;
   const std::string out = d.File("out");
-  const CliResult j = RunCli({"reproduce", "--quick", "--quiet", "--only", "default_1", "--out", out});
+  const CliResult j =
+      RunCli({"reproduce", "--quick", "--quiet", "--only", "default_1", "--out", out});
   ASSERT_EQ(j.exit_code, 0) << j.err;
   const std::string record = out + ".jobs/default_1/job.json";
   std::string text = Slurp(record);

@@ -78,8 +78,7 @@ TEST_F(OutputsCliTest, ABadOutputPathReplacesNoOtherOutput) {
   for (const auto& [path, why] : bad) {
     for (const bool bad_is_iri : {true, false}) {
       const std::string keep = d.Write("keep.csv", kPrecious);
-      const CliResult r =
-          RunCli(bad_is_iri ? Estimate(keep, path) : Estimate(path, keep));
+      const CliResult r = RunCli(bad_is_iri ? Estimate(keep, path) : Estimate(path, keep));
       EXPECT_EQ(r.exit_code, 2) << path << "\n" << r.err;
       EXPECT_NE(r.err.find(bad_is_iri ? "--iri-out" : "--out"), std::string::npos) << r.err;
       EXPECT_NE(r.err.find(why), std::string::npos) << r.err;
@@ -186,10 +185,10 @@ TEST_F(OutputsCliTest, APlantedLinkAtAPredictableTemporaryNameIsNotFollowed) {
   EXPECT_EQ(Slurp(out).rfind("# roadprof road", 0), 0u);
 
   if (std::string(ROADPROF_GNUPLOT).empty()) return;
-  const CliResult p = RunShell(
-      "cd " + ShellQuote(d.path()) + " && sh -c " +
-      ShellQuote("ln -s victim.txt p.png.tmp$$.png && exec " + kCli + " psd --in " +
-                 ShellQuote(road_) + " --plot p.png >/dev/null"));
+  const CliResult p =
+      RunShell("cd " + ShellQuote(d.path()) + " && sh -c " +
+               ShellQuote("ln -s victim.txt p.png.tmp$$.png && exec " + kCli + " psd --in " +
+                          ShellQuote(road_) + " --plot p.png >/dev/null"));
   ASSERT_EQ(p.exit_code, 0) << p.err;
   EXPECT_EQ(Slurp(victim), "VICTIM\n");
   EXPECT_EQ(Slurp(d.File("p.png")).substr(1, 3), "PNG");
@@ -268,8 +267,8 @@ TEST_F(OutputsCliTest, SummariesGoToStderrWhenStdoutCarriesData) {
   EXPECT_EQ(nlohmann::json::parse(v.out).at("format"), "roadprof.vehicle");
   EXPECT_NE(v.err.find("vehicle:"), std::string::npos) << v.err;
 
-  const CliResult t = RunCli({"train", "--data", run_, "--hidden", "4", "--epochs", "5", "--quiet",
-                              "--out", "-"});
+  const CliResult t =
+      RunCli({"train", "--data", run_, "--hidden", "4", "--epochs", "5", "--quiet", "--out", "-"});
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_TRUE(nlohmann::json::parse(t.out).contains("format")) << t.out.substr(0, 200);
   EXPECT_NE(t.err.find("wrote -"), std::string::npos) << t.err;

@@ -69,7 +69,7 @@ TEST(HardeningCliTest, OutputsFollowLinksRefuseDevicesAndKeepTheMode) {
   // A device is refused and stays a device.
   r = RunCli({"road", "--class", "C", "--length", "100", "--out", "/dev/full"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(Has(r.err, "/dev/full: is not a regular file")) << r.err;
+  EXPECT_TRUE(Has(r.err, "/dev/full: field '--out': is not a regular file")) << r.err;
   EXPECT_TRUE(fs::is_character_file("/dev/full"));
   r = RunCli({"iri", "--in", kProfile1, "--out", dir.path()});
   EXPECT_EQ(r.exit_code, 2);
