@@ -17,6 +17,7 @@
 #include "roadprof/common/format.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/field/survey.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/nn/delays.h"
@@ -109,8 +110,9 @@ std::vector<std::string> AccNames() {
 }
 
 // Writes the estimate and, with --iri-out, the survey (IRI and class per
-// segment and track, from the front wheels' estimates in distance).
-void WriteOutputs(const EstimateArgs& a, const score::EstimateFile& f) {
+// segment and track, from the front wheels' estimates in distance), both or
+// neither (`outputs`, made before any input was read).
+void WriteOutputs(const EstimateArgs& a, const score::EstimateFile& f, io::OutputSet& outputs) {
   if (!a.iri_out.empty() && f.x_m.size() != f.t_s.size())
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
                      "--iri-out needs the run's x_m (IRI lives in distance)");
@@ -122,9 +124,11 @@ void WriteOutputs(const EstimateArgs& a, const score::EstimateFile& f) {
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
                            FormatNumber(a.survey.segment_m) + " m segment of the estimate " +
                            a.out + " (front wheels, resampled to 0.1 m in distance)"});
+  }
+  outputs.Commit();
+  if (!a.iri_out.empty())
     std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
                  segs.size(), a.iri_out.c_str());
-  }
 }
 
 // The smoother's refusals of the run's own columns (a speed outside the
@@ -144,7 +148,7 @@ kalman::RoadEstimate EstimateRoadOfRun(const EstimateArgs& a, const vehicle::Veh
   }
 }
 
-void RunKalman(const EstimateArgs& a) {
+void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
   // Options first, before any file is read (a bad option is not the file's fault).
   kalman::RoadSmootherOptions o = a.kalman;
   o.estimate_noise = a.noise_rms.automatic;  // from the default start
@@ -180,7 +184,7 @@ void RunKalman(const EstimateArgs& a) {
                     a.data,
                 "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
                 "ride model, road prior Gd(n0) = " +
-                    std::to_string(o.gd_n0_m3) + " m^3",
+                    FormatNumber(o.gd_n0_m3) + " m^3",
                 e.summary.BriefReport()};
   if (sensors) {
     f.comments.push_back("sensors " + sensors->name + " (" + sensors->source +
@@ -189,14 +193,14 @@ void RunKalman(const EstimateArgs& a) {
                          kalman::WhatIsEstimated(*sensors));
     if (!speed_info.Comment().empty()) f.comments.push_back(speed_info.Comment());
   }
-  WriteOutputs(a, f);
+  WriteOutputs(a, f, outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s\nestimated %ld samples (%s) -> %s\n",
                e.summary.BriefReport().c_str(), static_cast<long>(run.t_s.size()), a.data.c_str(),
                a.out.c_str());
 }
 
 // A field model (field/field_model.h): one network for every speed, in distance.
-void RunField(const EstimateArgs& a) {
+void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
   const field::FieldModel m = field::LoadField(a.model);
   if (!a.sensor_flags.sensors.empty()) {
     // The model knows its sensors; a --sensors file must be the same set.
@@ -230,7 +234,7 @@ void RunField(const EstimateArgs& a) {
     f.comments.push_back(e.warning);
     std::fprintf(stderr, "roadprof estimate: %s\n", e.warning.c_str());
   }
-  WriteOutputs(a, f);
+  WriteOutputs(a, f, outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "estimated %ld samples (%s, speed %.3g..%.3g m/s) -> %s\n",
                static_cast<long>(run.t_s.size()), a.data.c_str(), e.speed_min_m_per_s,
@@ -238,6 +242,7 @@ void RunField(const EstimateArgs& a) {
 }
 
 void Run(const EstimateArgs& a) {
+  io::OutputSet outputs({{"--out", a.out}, {"--iri-out", a.iri_out}});
   if (!a.sensor_flags.sensors.empty() && a.method != "kalman" &&
       (a.model.empty() || !field::IsFieldModelFile(a.model)))
     throw InputError({"", 0, "--sensors"},
@@ -246,20 +251,20 @@ void Run(const EstimateArgs& a) {
   if (a.method == "kalman") {
     if (!a.model.empty() || a.open_loop)
       throw InputError({"", 0, "--model"}, "--model and --open-loop are for --method narx");
-    return RunKalman(a);
+    return RunKalman(a, outputs);
   }
   if (a.model.empty()) throw InputError({"", 0, "--model"}, "--method narx needs --model");
   if (field::IsFieldModelFile(a.model)) {
     if (a.open_loop) throw InputError({"", 0, "--open-loop"}, "a field model has no feedback");
-    return RunField(a);
+    return RunField(a, outputs);
   }
   const nn::NarxModel model = nn::LoadNarx(a.model);
   const nn::RunData d = nn::ReadRunFile(a.data, model.input_channels, model.output_channels,
                                         /*require_outputs=*/a.open_loop);
   if (std::abs(d.sample_rate_hz - model.sample_rate_hz) > 1e-6 * model.sample_rate_hz)
     throw InputError({a.data, d.header_line + 1, std::string(kTimeColumn)},
-                     "sample rate " + std::to_string(d.sample_rate_hz) + " Hz differs from the " +
-                         std::to_string(model.sample_rate_hz) + " Hz the model " + a.model +
+                     "sample rate " + FormatNumber(d.sample_rate_hz) + " Hz differs from the " +
+                         FormatNumber(model.sample_rate_hz) + " Hz the model " + a.model +
                          " was trained at; resample the data");
   const long need = model.history() + model.lookahead() + 1;
   if (d.rows() < need)
@@ -285,7 +290,7 @@ void Run(const EstimateArgs& a) {
   if (model.lookahead() > 0)
     f.comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
                          " samples: the last rows hold the final input");
-  WriteOutputs(a, f);
+  WriteOutputs(a, f, outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s %ld samples (%s) -> %s\n",
                a.open_loop ? "open-loop diagnostic over" : "estimated", d.rows(), a.data.c_str(),
                a.out.c_str());

@@ -2,6 +2,7 @@
 // accelerations and the true road under each wheel (a run file).
 #include <cstdio>
 #include <functional>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "apps/roadprof/variant_options.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
+#include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/road/profile.h"
 #include "roadprof/score/run_identity.h"
@@ -69,6 +71,7 @@ vehicle::Run SimulateRun(const SimulateArgs& args, const vehicle::VehicleParams&
     return vehicle::Simulate(params, road, options);
   } catch (const InputError& e) {
     if (!e.where().file.empty()) throw;
+    if (e.where().field == "duration_s") throw InputError({"", 0, "--duration"}, e.bare_message());
     const bool is_road = e.where().field == "x_m";
     if (!is_road && e.where().field != "speed_profile") throw;
     const std::string& file = is_road ? args.road : args.speed;
@@ -139,6 +142,7 @@ void WriteWithSensors(const vehicle::SensorSet& set, const vehicle::VehicleParam
 }
 
 void RunSimulate(const SimulateArgs& args) {
+  io::OutputSet outputs({{"--out", args.out}});
   vehicle::Variant variant;
   const vehicle::VehicleParams params = ApplyVariantOptions(
       args.vehicle.empty() ? vehicle::DefaultJeep() : vehicle::ReadVehicleToml(args.vehicle),
@@ -162,6 +166,7 @@ void RunSimulate(const SimulateArgs& args) {
     WriteWithSensors(*sensors, params, options.seed, run, comments, args.out);
   else
     vehicle::WriteRunCsv(args.out, run, comments);
+  outputs.Commit();
   std::fprintf(stderr, "roadprof simulate: %lld samples (%.3f s) at %g Hz -> %s\n",
                static_cast<long long>(run.t_s.size()),
                run.t_s.size() ? run.t_s[run.t_s.size() - 1] : 0.0, options.rate_hz,

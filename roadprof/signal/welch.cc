@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
 #include "roadprof/signal/fft.h"
 #include "roadprof/signal/stats.h"

@@ -505,6 +505,14 @@ std::string ContentHash(std::string_view bytes) {
   return hex;
 }
 
+// A time read back from a job record: a training's time is never "nan" or
+// "inf" (it would reach timings.json as null, silently), so a record that
+// says so was edited, and is refused.
+void RequireTime(double t_s, const char* key) {
+  if (!(std::isfinite(t_s) && t_s >= 0))
+    throw InputError({"", 0, key}, "must be a time in seconds >= 0, got " + FormatNumber(t_s));
+}
+
 nlohmann::json JobRecord(const StudyDefinition& study, const Job& job, const Trained& t,
                          const std::string& model_hash) {
   return {{"format", kJobFormat},
@@ -681,8 +689,11 @@ Trained ReadJobFolder(const std::string& folder, const Job& job, const StudyDefi
     model_hash = j.at("model_hash").get<std::string>();
     t.result.healthy = j.at("healthy").get<bool>();
     t.time_s = train::NumberFromJson(j.at("train_time_s"), "train_time_s");
+    RequireTime(t.time_s, "train_time_s");
     t.result.summary = train::SummaryFromJson(j.at("training"));
     t.result.closed_loop_summary = train::SummaryFromJson(j.at("closed_loop_training"));
+    RequireTime(t.result.summary.time_s, "training.time_s");
+    RequireTime(t.result.closed_loop_summary.time_s, "closed_loop_training.time_s");
   } catch (const nlohmann::json::exception& e) {
     throw InputError({path, 0, ""}, std::string("not a whole job record: ") + e.what());
   } catch (const InputError& e) {
