@@ -141,6 +141,8 @@ kalman::RoadEstimate EstimateRoadOfRun(const EstimateArgs& a, const vehicle::Veh
                    : kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
   } catch (const InputError& e) {
     const std::string& f = e.where().field;
+    if (e.where().file.empty() && f == "high_cutoff")  // the prior's corner against the run
+      throw InputError({"", 0, "--high-cutoff"}, e.bare_message());
     if (!e.where().file.empty() || (f != "speed_m_per_s" && f != "acc" && f != "x_m")) throw;
     if (f == "speed_m_per_s" && a.speed_m_per_s > 0)
       throw InputError({"", 0, "--speed"}, e.bare_message());

@@ -47,6 +47,12 @@ bool ParseSpeed(const std::string& text, double& speed) {
     speed = io::ParseNumberText(text, "--speed");
   } catch (const InputError& e) {
     if (e.bare_message().rfind("not a finite number", 0) == 0) throw;
+    // Neither a number nor a file: say so, not "cannot open for reading".
+    std::error_code fs_ec;
+    if (!std::filesystem::exists(text, fs_ec))
+      throw InputError(
+          {"", 0, "--speed"},
+          "is neither a speed in m/s nor an existing speed profile file: " + QuoteForMessage(text));
     return false;
   }
   return true;

@@ -28,10 +28,13 @@ road::ClassFit FitSegmentClass(const Vec& z, double spacing_m, const signal::Wel
   try {
     return road::FitIsoClass(signal::WelchPsd(z, 1 / spacing_m, w), fit);
   } catch (const InputError& e) {
-    throw InputError(
-        {"", 0, "--segment"},
-        "a segment of " + std::to_string(z.size()) +
-            " grid samples is too short to fit its ISO 8608 class: " + e.bare_message());
+    if (e.where().field != "band") throw;
+    throw InputError({"", 0, "--segment"},
+                     "a segment of " + FormatNumber(static_cast<double>(z.size()) * spacing_m) +
+                         " m (" + std::to_string(z.size()) +
+                         " grid samples) is too short for an ISO 8608 class fit in " +
+                         FormatNumber(fit.n_min_cpm) + ".." + FormatNumber(fit.n_max_cpm) +
+                         " cycle/m (too few PSD bins): use a longer --segment");
   }
 }
 

@@ -526,7 +526,7 @@ void RequireEstimateInputs(const Mat& acc, int channels, const Vec& speed_m_per_
   constexpr double kMaxPoleStep = 20;
   const double v_max = speed_m_per_s.maxCoeff();
   const double limit = kMaxPoleStep * rate_hz / (2 * M_PI * v_max);
-  Require(o.high_cutoff_cycle_per_m <= limit, "high_cutoff_cycle_per_m",
+  Require(o.high_cutoff_cycle_per_m <= limit, "high_cutoff",
           "must be at most " + FormatNumber(limit, 3) + " cycle/m for this run (20 rate / (2 pi " +
               "top speed), at " + FormatNumber(rate_hz) + " Hz and " + FormatNumber(v_max) +
               " m/s): a higher corner is far past what the samples resolve, and the prior's "

@@ -40,8 +40,9 @@ Vec RunColumn(const vehicle::Run& run, const std::string& name) {
 // Checks the run identity the estimate records (run_identity.h) against the
 // run file given as truth: refuses another run's truth, warns when it
 // cannot check.
-void CheckRunIdentity(const vehicle::Run& truth, const std::string& truth_source,
-                      const EstimateFile& est, std::vector<std::string>* warnings) {
+void CheckRunIdentity(const vehicle::Run& truth, const io::CsvTable& table,
+                      const std::string& truth_source, const EstimateFile& est,
+                      std::vector<std::string>* warnings) {
   if (!est.run) {
     warnings->push_back(est.source + " " +
                         (est.run_identity_malformed
@@ -56,7 +57,8 @@ void CheckRunIdentity(const vehicle::Run& truth, const std::string& truth_source
   const long rows = truth.t_s.size();
   Mat cols(rows, static_cast<long>(id.channels.size()));
   for (size_t k = 0; k < id.channels.size(); ++k) {
-    const Vec c = RunColumn(truth, id.channels[k]);
+    const Vec c =
+        table.Has(id.channels[k]) ? table.Column(id.channels[k]) : RunColumn(truth, id.channels[k]);
     if (c.size() != rows) {
       warnings->push_back(truth_source + " has no column " + id.channels[k] +
                           ", so the run identity of " + est.source + " cannot be checked");
@@ -125,7 +127,12 @@ Mat RoadTruthAt(const std::string& path, const EstimateFile& est, double wheelba
 // A run file: its road_* columns, once it is shown to be the estimate's run.
 Mat RunTruthAt(const io::CsvTable& table, const EstimateFile& est,
                std::vector<std::string>* warnings) {
-  const vehicle::Run truth = vehicle::RunFromCsvTable(table);
+  // A run of another sensor set (vehicle/sensors.h) has its own columns
+  // instead of the seven: what the truth needs of it is t_s, x_m and road_*,
+  // and the identity is taken over the columns the estimate names.
+  bool seven = true;
+  for (const auto c : kAccChannels) seven = seven && table.Has(c);
+  const vehicle::Run truth = vehicle::RunFromCsvTable(table, /*accelerations=*/seven);
   const long rows = est.road_m.rows();
   if (truth.t_s.size() != rows)
     throw InputError({table.source, 0, ""}, "has " + std::to_string(truth.t_s.size()) +
@@ -135,7 +142,7 @@ Mat RunTruthAt(const io::CsvTable& table, const EstimateFile& est,
   if (truth.road.cols() != 4)
     throw InputError({table.source, table.header_line, std::string(kRoadChannels[0])},
                      "the run file has no road_* columns: it holds no truth to score against");
-  CheckRunIdentity(truth, table.source, est, warnings);
+  CheckRunIdentity(truth, table, table.source, est, warnings);
   RequireSameColumn(truth.t_s, table.source, est, est.t_s, "t_s", 1e-9);
   RequireSameColumn(truth.x_m, table.source, est, est.x_m, "x_m", 1e-9);
   return truth.road;

@@ -453,7 +453,7 @@ void WriteRunCsv(const std::string& path, const Run& run,
   io::WriteCsv(path, names, m, comments);
 }
 
-Run RunFromCsvTable(const io::CsvTable& t) {
+Run RunFromCsvTable(const io::CsvTable& t, bool accelerations) {
   const std::string& path = t.source;
   Run run;
   run.t_s = t.Column(kTimeColumn);
@@ -472,8 +472,8 @@ Run RunFromCsvTable(const io::CsvTable& t) {
   // x_m must be the distance the speed gives (bounds every distance grid later).
   if (run.x_m.size() == run.t_s.size())
     RequireDistanceFollowsSpeed(run.t_s, run.x_m, run.speed_m_per_s, path, t.line_of_row);
-  run.acc.resize(t.rows(), 7);
-  for (int c = 0; c < 7; ++c) run.acc.col(c) = t.Column(kAccChannels[c]);
+  run.acc.resize(t.rows(), accelerations ? 7 : 0);
+  for (int c = 0; c < run.acc.cols(); ++c) run.acc.col(c) = t.Column(kAccChannels[c]);
   int road_cols = 0;
   for (auto c : kRoadChannels) road_cols += t.Has(c) ? 1 : 0;
   if (road_cols > 0) {

@@ -187,6 +187,8 @@ void WriteRunCsv(const std::string& path, const Run& run,
 // reader of the format: nn::ReadRunFile uses RunFromCsvTable too.
 Run ReadRunCsv(const std::string& path);
 // The same on a parsed table (table.source names the file in messages).
-Run RunFromCsvTable(const io::CsvTable& table);
+// accelerations = false: the run's t_s, x_m, speed and road_* only (a run of
+// another sensor set, vehicle/sensors.h, read for its truth); acc is [n x 0].
+Run RunFromCsvTable(const io::CsvTable& table, bool accelerations = true);
 
 }  // namespace roadprof::vehicle

@@ -165,9 +165,12 @@ TEST(BoundsCliTest, TheSurveyGridIsCappedBeforeItIsAllocated) {
   const std::string run = dir.File("long.csv");
   io::WriteCsv(run, names, m);
   const std::string out = Precious(dir, "e.csv"), iri = Precious(dir, "s.csv");
-  ExpectRefused(RunCliCapped(2'000'000, {"estimate", "--method", "kalman", "--data", run, "--out",
-                                         out, "--iri-out", iri}),
-                {"long.csv", "x_m", "grid points", "limit of 4e+06"}, {out, iri});
+  // --high-cutoff: a prior this 1 Hz run can resolve, so that the smoother
+  // runs and the survey's grid is what is refused.
+  ExpectRefused(
+      RunCliCapped(2'000'000, {"estimate", "--method", "kalman", "--data", run, "--out", out,
+                               "--iri-out", iri, "--low-cutoff", "0.01", "--high-cutoff", "0.03"}),
+      {"long.csv", "x_m", "grid points", "limit of 4e+06"}, {out, iri});
 }
 
 // train: the weights and the training samples are known before anything is

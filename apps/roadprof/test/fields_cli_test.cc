@@ -64,7 +64,8 @@ TEST(FieldsCliTest, KalmanRefusesBadPriorSpeedAndNoiseInsteadOfFallingBack) {
   ExpectRefused(with({"--speed", "-5"}), out, "--speed", "must be in (0, 100] m/s, got -5");
   ExpectRefused(with({"--speed", "0"}), out, "--speed", "must be in (0, 100] m/s");
   ExpectRefused(with({"--gd-n0", "-1"}), out, "--gd-n0", "must be in [1e-10, 1] m^3, got -1");
-  ExpectRefused(with({"--class", ""}), out, "--class", "A..H");
+  // An empty value is refused for every option alike (command.cc), not read as "no class".
+  ExpectRefused(with({"--class", ""}), out, "--class", "an empty value names nothing");
   ExpectRefused(with({"--class", "Q"}), out, "--class", "A..H");
   ExpectRefused(with({"--noise-rms", "0x10"}), out, "--noise-rms", "not a number: \"0x10\"");
   ExpectRefused(with({"--noise-rms", "1e300"}), out, "--noise-rms",
