@@ -1,8 +1,8 @@
 // roadprof simulate: drive the vehicle over a road and record the seven
 // accelerations and the true road under each wheel (a run file).
 #include <cstdio>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <sstream>
