@@ -3,8 +3,8 @@
 // model-based Kalman filter + RTS smoother on the vehicle's ride model.
 #include <cmath>
 #include <cstdio>
-#include <optional>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -215,12 +215,17 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
   }
   vehicle::RunSpeedInfo speed_info;
   const io::CsvTable table = io::ReadCsv(a.data);
-  const vehicle::Run run = m.sensors ? vehicle::SensorRunFromCsvTable(table, *m.sensors, &speed_info)
-                                     : vehicle::RunFromCsvTable(table);
+  const vehicle::Run run = m.sensors
+                               ? vehicle::SensorRunFromCsvTable(table, *m.sensors, &speed_info)
+                               : vehicle::RunFromCsvTable(table);
   const field::FieldEstimate e = field::EstimateField(m, run, a.data);
   score::EstimateFile f{
-      run.t_s,  run.x_m, nn::RoadChannelNames(),
-      e.road_m, {},      score::RunIdentityOf(m.sensors ? m.sensors->Columns() : AccNames(), run.acc)};
+      run.t_s,
+      run.x_m,
+      nn::RoadChannelNames(),
+      e.road_m,
+      {},
+      score::RunIdentityOf(m.sensors ? m.sensors->Columns() : AccNames(), run.acc)};
   f.road = score::FindRoadIdentity(table.comments);
   f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
                 "closed loop: estimated from the accelerations and speed alone, in distance; "
