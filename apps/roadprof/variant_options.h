@@ -1,6 +1,6 @@
 #pragma once
 // The vehicle-variant flags shared by `roadprof vehicle` and `roadprof
-// simulate` (issue 11.4): --payload, --tyre-factor, --damper-factor.
+// simulate`: --payload, --tyre-factor, --damper-factor.
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>

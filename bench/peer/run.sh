@@ -1,5 +1,5 @@
 #!/bin/sh
-# The peer ratio of issue 14 in one run: the paper's NARX (29-6-6-4, LM) on one
+# The peer ratio  in one run: the paper's NARX (29-6-6-4, LM) on one
 # run file, by `roadprof train` and by a numpy trainlm (trainlm_numpy.py).
 # Needs python3-numpy (Debian). Usage: bench/peer/run.sh [EPOCHS]
 set -eu

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The peer of issue 14: MATLAB trainlm as a vectorised numpy (BLAS) program,
+"""The peer : MATLAB trainlm as a vectorised numpy (BLAS) program,
 on the regression roadprof trains for the paper's NARX (29-6-6-4 tanh:
 accelerations at delays 0:2, true profiles fed back at 1:2, open loop,
 inputs and outputs min-max scaled to [-1, 1]), from a roadprof run file.

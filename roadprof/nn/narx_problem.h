@@ -30,7 +30,7 @@
 // only unordered pairs are formed (21 x 465 instead of 180 x 180 for the
 // first layer). That is about 1.5e8 multiply-adds for the paper's network.
 //
-// Kernels, memory and threads (issue 14). The samples are processed in
+// Kernels, memory and threads. The samples are processed in
 // chunks (NarxProblemOptions::chunk rows); Q is formed a panel of
 // kQPanelColumns columns at a time so that it stays in cache even for a
 // network with hundreds of inputs (the look-ahead network's first block has

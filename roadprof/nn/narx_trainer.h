@@ -79,7 +79,7 @@ struct NarxOptions {
   // the target variance, and LM's first nearly undamped Gauss-Newton steps
   // chase that error with steps so large that they can pin every hidden
   // tanh at +-1: a dead network whose output is the target mean, stopped on
-  // min_grad (issue 8.2). MATLAB's initnw has no such step.
+  // min_grad. MATLAB's initnw has no such step.
   bool fit_output_layer = true;
   // Closed-loop runs are cut into windows of this length, each started from
   // the true past outputs (bounds the growth of recurrent sensitivities in

@@ -10,7 +10,7 @@ namespace roadprof::nn {
 RunData ReadRunFile(const std::string& path, const std::vector<std::string>& inputs,
                     const std::vector<std::string>& outputs, bool require_outputs) {
   const io::CsvTable table = io::ReadCsv(path);
-  // The run file's one reader (issue 10.1) checks the table: t_s, the seven
+  // The run file's one reader checks the table: t_s, the seven
   // accelerations, speed > 0, road columns all four or none.
   const vehicle::Run run = vehicle::RunFromCsvTable(table);
   RunData d;

@@ -244,7 +244,7 @@ StudyDefinition PaperStudy() {
                     {3, {"road2"}, "road3", 0.80, 0.98},
                     {4, {"road1", "road2"}, "road4", 0.82, 0.99},
                     {5, {"road1", "road2"}, "road3", 0.81, 0.98}};
-  // The other reading of the jeep's rear spring and dampers (issue 8.7),
+  // The other reading of the jeep's rear spring and dampers,
   // relative to the working folder: found when run from the repository.
   s.sensitivity_vehicle_file = "data/vehicles/jeep_other_reading.toml";
   return s;

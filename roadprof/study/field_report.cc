@@ -17,7 +17,7 @@ std::string Cell(double v, int digits = 4) {
   return std::isfinite(v) ? FormatNumber(v, digits) : std::string();
 }
 
-// Issue 12's targets for a row; empty when the row has none.
+// The field study's targets for a row; empty when the row has none.
 struct Target {
   double min_r = NAN;        // in-band r at least
   double max_iri_pct = NAN;  // mean |IRI error| at most
@@ -129,7 +129,7 @@ std::string ReportMarkdown(const FieldStudyResult& r) {
        "network's physics features both assume contact). class ok: share of segments whose ISO "
        "8608 class (fitted in 0.1-1 cycle/m) is right. "
        "null: an independent synthetic road of the truth's fitted class, as if it were the "
-       "estimate. Targets (issue 12): r >= 0.90 and IRI within 10 % on classes B-E at every "
+       "estimate. Targets: r >= 0.90 and IRI within 10 % on classes B-E at every "
        "speed; the measured profile within 10 %; payload +-15 % (not in training) within 15 %.\n\n"
        "Files: models/field.json (`roadprof estimate --model models/field.json --data "
        "runs/test1.csv --out est.csv --iri-out iri.csv`), runs/ (the test runs, with their "

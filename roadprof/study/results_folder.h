@@ -1,5 +1,5 @@
 #pragma once
-// A results folder that is always one whole run (issue 9.8). The study is
+// A results folder that is always one whole run. The study is
 // written into a fresh hidden folder beside the target (".NAME.tmp.PID")
 // and swapped in by rename at the end, so a killed or failing run leaves
 // the target as it was, and a new run never mixes its files with an old

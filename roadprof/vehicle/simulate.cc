@@ -199,7 +199,7 @@ std::string SpeedText(const SimulationOptions& o) {
                          : FormatNumber(o.speed_m_per_s) + " m/s";
 }
 
-// Sizes the run before anything is allocated (issue 9.5: a tiny speed or a
+// Sizes the run before anything is allocated (a tiny speed or a
 // huge road would ask for petabytes; counted in double, nothing overflows),
 // then checks that the road and the speed profile cover it.
 DrivePlan PlanDrive(const VehicleParams& params, const road::RoadProfile& road,
@@ -383,7 +383,7 @@ Run Simulate(const VehicleParams& params, const road::RoadProfile& road,
   run.located_events = Integrate(model, wheels, &seen == &road ? wheels : truth, plan,
                                  options.rate_hz, pad, raw, run);
   FilterAndDecimate(aa, pad, n_win, raw, run);
-  // Never write a non-finite number (issue 9.6): say what caused it.
+  // Never write a non-finite number: say what caused it.
   if (!run.acc.allFinite())
     throw InputError({"", 0, "vehicle"},
                      "the simulation of vehicle '" + params.name +

@@ -1,5 +1,5 @@
 #pragma once
-// Tyre contact over short road features (issue 11.5): the basic enveloping
+// Tyre contact over short road features: the basic enveloping
 // model.
 //
 // A point contact follows every 5 cm bump in full; a real tyre's contact

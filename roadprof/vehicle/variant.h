@@ -1,5 +1,5 @@
 #pragma once
-// Vehicle variants (issue 11.4): the same vehicle loaded differently, as a
+// Vehicle variants: the same vehicle loaded differently, as a
 // small override of a vehicle file. Users never know their vehicle exactly;
 // a study drives a few variants of it.
 //

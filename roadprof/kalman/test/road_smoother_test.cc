@@ -49,7 +49,7 @@ vehicle::Run SimulateOn(const vehicle::VehicleParams& p, char cls, double speed,
 
 // The linear vehicle, no sensor noise: the smoother recovers the road in the
 // band the accelerations see (0.1-1 cycle/m at 20 m/s: 2-20 Hz). Measured:
-// r 0.9997 on every wheel, seeds 1 and 2 (threshold 0.99, the bar).
+// r 0.9997 on every wheel, seeds 1 and 2 (threshold 0.99).
 TEST(RoadSmootherTest, RecoversTheRoadOfTheLinearVehicleInBand) {
   const vehicle::VehicleParams lin = vehicle::Linearised(Jeep());
   for (std::uint64_t seed : {1, 2}) {

@@ -79,7 +79,7 @@ TEST_P(JacobianTest, EqualsFiniteDifferencesOnRandomNetworksWithDelays) {
 
 INSTANTIATE_TEST_SUITE_P(RandomNetworks, JacobianTest, ::testing::Range(0, 4));
 
-// Threads (issue 14): the slabs' partial sums are added in a fixed order, so
+// Threads: the slabs' partial sums are added in a fixed order, so
 // E, J^T J, J^T r and the gradient are bit-identical for any thread count,
 // and they match the dense J to round-off. 25 network inputs give 351 input
 // pairs on the first block, more than one Q panel (kQPanelColumns).

@@ -337,7 +337,7 @@ TEST(NetworkHealthTest, FlagsSaturatedAndConstantNetworks) {
   EXPECT_LT(flat.output_variance_ratio, 1e-20);
 }
 
-// The mechanism of issue 8.2: with a random linear output layer (MATLAB's
+// The mechanism : with a random linear output layer (MATLAB's
 // rands) the initial error is many times the target variance, and LM's
 // first, nearly undamped Gauss-Newton steps chase it with steps that can pin
 // every tanh. Fitting the output layer first starts below the variance.

@@ -172,7 +172,7 @@ TEST_F(NnCliTest, RefusesMissingColumnsOtherSampleRatesAndTooShortData) {
   ExpectOnly(dir_, before);
 }
 
-// Issue 9.3, 9.6, 9.7, 9.9: crafted model files are refused at load, naming
+// Crafted model files are refused at load, naming
 // the field, before any estimate is written.
 TEST_F(NnCliTest, RefusesCraftedModelFiles) {
   const nlohmann::json good = io::ReadJsonFile(model_);
@@ -216,7 +216,7 @@ TEST_F(NnCliTest, RefusesCraftedModelFiles) {
   }
 }
 
-// Issue 9.6: a model the loader accepts can still overflow on unscaling;
+// A model the loader accepts can still overflow on unscaling;
 // the estimate is refused, not written with inf.
 TEST_F(NnCliTest, NeverWritesANonFiniteEstimate) {
   nlohmann::json j = io::ReadJsonFile(model_);
@@ -233,7 +233,7 @@ TEST_F(NnCliTest, NeverWritesANonFiniteEstimate) {
   EXPECT_FALSE(roadprof::testing::Exists(e));
 }
 
-// Issue 9.4 and 9.7: absurd delay ranges are refused by the parser (they
+// Absurd delay ranges are refused by the parser (they
 // used to overflow and fill memory), and too little data for the weights.
 TEST_F(NnCliTest, RefusesAbsurdDelaysAndTooFewSamplesPerWeight) {
   const std::string m = dir_.File("m.json");
@@ -257,7 +257,7 @@ TEST_F(NnCliTest, RefusesAbsurdDelaysAndTooFewSamplesPerWeight) {
   ExpectOnly(dir_, before);
 }
 
-// Issue 8.2: a network that collapsed to a constant is never written as a
+// A network that collapsed to a constant is never written as a
 // trained model. Profiles that are noise, independent of the accelerations,
 // collapse every restart (the best network is the mean).
 TEST_F(NnCliTest, RefusesToWriteACollapsedNetwork) {
@@ -284,7 +284,7 @@ TEST_F(NnCliTest, RefusesToWriteACollapsedNetwork) {
   EXPECT_FALSE(roadprof::testing::Exists(m));
 }
 
-// Issue 9.10: the same inputs give byte-identical model files (no wall-clock
+// The same inputs give byte-identical model files (no wall-clock
 // time in them); the timing is reported on the terminal only.
 TEST_F(NnCliTest, ModelFilesAreByteIdenticalForTheSameInputs) {
   // Also across thread counts: the slabs' sums are added in a fixed order.

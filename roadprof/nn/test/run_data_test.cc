@@ -1,5 +1,5 @@
 // nn::ReadRunFile reads run files through the run file's one reader
-// (vehicle::RunFromCsvTable, issue 10.1): the same refusals, the same
+// (vehicle::RunFromCsvTable): the same refusals, the same
 // optional columns.
 #include "roadprof/nn/run_data.h"
 

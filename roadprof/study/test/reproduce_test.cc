@@ -174,7 +174,7 @@ TEST(ReproduceTest, QuickStudyWritesSaneOutputsAndIsReproducible) {
     EXPECT_EQ(Slurp(a + "/" + f), Slurp(b + "/" + f)) << f;
 }
 
-// A results folder is always one whole run (issue 9.8).
+// A results folder is always one whole run.
 TEST(ReproduceTest, OutFolderIsReplacedWholeLockedAndNeverAStrangerFolder) {
   TempDir dir;
   const std::string out = dir.File("out");
@@ -341,7 +341,7 @@ TEST(ReproduceTest, BadVehicleFileIsRefusedBeforeAnyOutput) {
 namespace roadprof::study {
 namespace {
 
-// The paper's whole study (issue 5's claims) with roadprof's default
+// The paper's whole study  with roadprof's default
 // network: every combination's closed-loop correlation (mean of the four
 // wheels) at or above the paper's Table 3 value, and every test road's ISO
 // class recovered on every wheel. Measured over network seeds 1-3: r =
@@ -430,7 +430,7 @@ std::vector<std::string> ListFolder(const std::string& path) {
   return names;
 }
 
-// Issue 14.3: the study's trainings as independent jobs on an existing
+// The study's trainings as independent jobs on an existing
 // engine (here xargs -P 2 running each line with sh -c, as GNU parallel or a
 // Slurm array task does), merged into the same results as the single run.
 TEST(ReproduceJobsTest, QuickPlanThroughXargsMergesToTheSingleProcessResults) {

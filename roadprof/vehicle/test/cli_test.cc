@@ -74,12 +74,12 @@ TEST(VehicleCliTest, BadVehicleFilesAreRefused) {
        "body.rol_inertia", "rol_inertia = 3"},
       {"damping_N_s_per_m = 300", "damping_N_s_per_m = -300", "tyre.damping_N_s_per_m",
        "damping_N_s_per_m = -300"},
-      // Issue 9.6: accepted before, and gave all-NaN accelerations with exit 0.
+      // Accepted before, and gave all-NaN accelerations with exit 0.
       {"spring_force_N = [0.0, 7875.0]", "spring_force_N = [0.0, 1e300]", "front.spring_force_N",
        "spring_force_N = [0.0, 1e300]"},
       {"pitch_inertia_kg_m2 = 1949", "pitch_inertia_kg_m2 = 1e-300", "body.pitch_inertia_kg_m2",
        "pitch_inertia_kg_m2 = 1e-300"},
-      // Issue 9.9: a newline in the name broke the run file's comment lines.
+      // A newline in the name broke the run file's comment lines.
       {"name = \"jeep\"", "name = \"je\\nep\"", "name", "name = \"je"},
   };
   for (const Case& c : cases) {
@@ -101,8 +101,8 @@ TEST(VehicleCliTest, BadVehicleFilesAreRefused) {
   }
 }
 
-// Issue 9.5: the size is estimated first; a run that would need petabytes
-// is refused with exit 2 and no output. Issue 9.6: road heights of 1e300 too.
+// The size is estimated first; a run that would need petabytes
+// is refused with exit 2 and no output; so are road heights of 1e300 too.
 TEST(SimulateCliTest, HugeRunsAndAbsurdRoadsAreRefusedBeforeAnyWork) {
   TempDir dir;
   const std::string road = dir.Write("road.csv", SineRoad(1000));  // at 0.01 m/s: 2e7 samples

@@ -43,7 +43,7 @@ TEST(ParamsTest, DefaultHonoursTable4) {
   EXPECT_NEAR(s.tyre_deflection_front_m, s.wheel_load_front_N / 220e3, 1e-15);
 }
 
-// Issue 8.7: Table 4's 55 720 N/m is the rear spring's mean slope over the
+// Table 4's 55 720 N/m is the rear spring's mean slope over the
 // working range 0-140 mm and its rate at the static point.
 TEST(ParamsTest, RearSpringIsProgressiveWithMeanSlope55720) {
   const VehicleParams p = DefaultJeep();

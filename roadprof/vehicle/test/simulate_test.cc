@@ -255,7 +255,7 @@ TEST(SimulateTest, RunCsvRoundTripAndRefusals) {
   }
 }
 
-// Issue 8.4: on a rough road with tyre lift-off and stop contacts the
+// On a rough road with tyre lift-off and stop contacts the
 // default step gives every channel within 1 % RMS of a 62.5 us reference
 // (before contact events were located and the accelerations window-averaged,
 // with the jeep's old damper reading: 0.8 % on the paper's E roads, 14-17 %

@@ -1,4 +1,4 @@
-// Variable speed (issue 11.1): the speed profile, the exact kinematics it
+// Variable speed: the speed profile, the exact kinematics it
 // gives, and runs driven under it.
 #include "roadprof/vehicle/speed_profile.h"
 
@@ -127,7 +127,7 @@ TEST(DriveKinematicsTest, IsTheExactSolutionOfDxDtEqualsVOfX) {
   EXPECT_EQ(c.TimeAt(62.28), (62.28 - 2.28) / 30.0);
 }
 
-// Issue 11.1, "must show": a run at 8 -> 25 -> 12 m/s.
+// a run at 8 -> 25 -> 12 m/s.
 TEST(VariableSpeedTest, DistanceIsTheIntegralOfSpeedAndTheRearLagsByTheWheelbase) {
   const VehicleParams params = DefaultJeep();
   const double wb = params.wheelbase_m;

@@ -1,4 +1,4 @@
-// Tyre contact filter (issue 11.5): the moving average over the contact
+// Tyre contact filter: the moving average over the contact
 // length.
 #include "roadprof/vehicle/tyre_contact.h"
 

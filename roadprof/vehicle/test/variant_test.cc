@@ -1,4 +1,4 @@
-// Vehicle variants (issue 11.4): payload, tyre and damper factors.
+// Vehicle variants: payload, tyre and damper factors.
 #include "roadprof/vehicle/variant.h"
 
 #include <gtest/gtest.h>
