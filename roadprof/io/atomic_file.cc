@@ -151,6 +151,24 @@ void CleanOrphans(const std::string& dir) {
   ::closedir(d);
 }
 
+// Holds the cleanup signals while a temporary is created and registered:
+// a signal between the two would leave the file behind.
+class CleanupSignalsHeld {
+ public:
+  CleanupSignalsHeld() {
+    sigset_t held;
+    sigemptyset(&held);
+    for (const int sig : kCleanupSignals) sigaddset(&held, sig);
+    pthread_sigmask(SIG_BLOCK, &held, &previous_);
+  }
+  ~CleanupSignalsHeld() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  CleanupSignalsHeld(const CleanupSignalsHeld&) = delete;
+  CleanupSignalsHeld& operator=(const CleanupSignalsHeld&) = delete;
+
+ private:
+  sigset_t previous_;
+};
+
 // Creates a fresh temporary beside `target_path`; returns its descriptor and
 // sets *tmp_path. O_EXCL | O_NOFOLLOW: an existing name (a planted file or
 // link) fails the open and another random name is tried.
@@ -271,6 +289,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     out_ = &buffer_;
     return;
   }
+  const CleanupSignalsHeld held;
   fd_ = CreateTemp(target_.path, path_, &tmp_path_);
   slot_ = RegisterTemp(tmp_path_);
   file_buf_.reset(fd_);
