@@ -474,8 +474,8 @@ void RoadSmootherOptions::Validate() const {
 
 std::string RoadSmootherSummary::BriefReport() const {
   std::string s = "kalman: " + std::to_string(samples) + " samples, mean NIS " +
-                  FormatNumber(mean_nis) + " (7 if consistent), " + std::to_string(speed_models) +
-                  " speed model(s)";
+                  FormatNumber(mean_nis) + " (" + std::to_string(noise_rms.size()) +
+                  " if consistent), " + std::to_string(speed_models) + " speed model(s)";
   if (noise_iterations > 0) {
     s += ", noise RMS estimated in " + std::to_string(noise_iterations) + " updates:";
     for (long c = 0; c < noise_rms.size(); ++c) s += " " + FormatNumber(noise_rms(c));
