@@ -151,29 +151,15 @@ void CleanOrphans(const std::string& dir) {
   ::closedir(d);
 }
 
-// Holds the cleanup signals while a temporary is created and registered:
-// a signal between the two would leave the file behind.
-class CleanupSignalsHeld {
- public:
-  CleanupSignalsHeld() {
-    sigset_t held;
-    sigemptyset(&held);
-    for (const int sig : kCleanupSignals) sigaddset(&held, sig);
-    pthread_sigmask(SIG_BLOCK, &held, &previous_);
-  }
-  ~CleanupSignalsHeld() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
-  CleanupSignalsHeld(const CleanupSignalsHeld&) = delete;
-  CleanupSignalsHeld& operator=(const CleanupSignalsHeld&) = delete;
-
- private:
-  sigset_t previous_;
-};
-
 // Creates a fresh temporary beside `target_path`; returns its descriptor and
-// sets *tmp_path. O_EXCL | O_NOFOLLOW: an existing name (a planted file or
-// link) fails the open and another random name is tried.
+// sets *tmp_path and *slot. O_EXCL | O_NOFOLLOW: an existing name (a planted
+// file or link) fails the open and another random name is tried. Each name is
+// registered for signal cleanup before the file exists: a signal may be
+// delivered to any thread (OpenBLAS starts its own at load), so holding the
+// signals in this thread alone left a window in which a SIGTERM, taken by
+// another thread, found the new file not yet registered.
 int CreateTemp(const std::string& target_path, const std::string& path_for_messages,
-               std::string* tmp_path) {
+               std::string* tmp_path, int* slot) {
   const std::string dir = ParentOf(target_path);
   CleanOrphans(dir);
   std::string base = target_path.substr(dir.size());
@@ -182,10 +168,13 @@ int CreateTemp(const std::string& target_path, const std::string& path_for_messa
   int err = 0;
   for (int attempt = 0; attempt < 100; ++attempt) {
     *tmp_path = dir + std::string(kTempPrefix) + RandomChars() + "-" + base;
+    *slot = RegisterTemp(*tmp_path);
     const int fd =
         ::open(tmp_path->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd >= 0) return fd;
     err = errno;
+    UnregisterTemp(*slot);
+    *slot = -1;
     if (err != EEXIST) break;
   }
   throw InputError({path_for_messages, 0, ""},
@@ -250,7 +239,9 @@ bool FdStreamBuf::Drain() {
 std::string MakeTempFileBeside(const std::string& target_path,
                                const std::string& path_for_messages) {
   std::string tmp;
-  ::close(CreateTemp(target_path, path_for_messages, &tmp));
+  int slot = -1;
+  ::close(CreateTemp(target_path, path_for_messages, &tmp, &slot));
+  UnregisterTemp(slot);  // the caller's TempFileGuard takes it over
   return tmp;
 }
 
@@ -289,9 +280,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     out_ = &buffer_;
     return;
   }
-  const CleanupSignalsHeld held;
-  fd_ = CreateTemp(target_.path, path_, &tmp_path_);
-  slot_ = RegisterTemp(tmp_path_);
+  fd_ = CreateTemp(target_.path, path_, &tmp_path_, &slot_);
   file_buf_.reset(fd_);
   out_ = &file_;
 }
