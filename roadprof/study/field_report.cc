@@ -13,10 +13,6 @@
 namespace roadprof::study {
 namespace {
 
-std::string Cell(double v, int digits = 4) {
-  return std::isfinite(v) ? FormatNumber(v, digits) : std::string();
-}
-
 // The field study's targets for a row; empty when the row has none.
 struct Target {
   double min_r = NAN;        // in-band r at least
@@ -63,13 +59,13 @@ std::string FieldTableCsv(const FieldStudyResult& r) {
     const Target t = TargetOf(x.row);
     auto line = [&](const char* est, const FieldScore& s, bool with_verdict) {
       o << i + 1 << ",\"" << x.row.label << "\"," << x.row.group << "," << x.row.iso_class << ","
-        << Cell(x.speed_min_m_per_s) << "," << Cell(x.speed_max_m_per_s) << ","
-        << Cell(x.row.noise_rms_m_per_s2) << "," << Cell(x.row.payload_fraction) << ","
-        << Cell(x.airborne_fraction) << "," << est << "," << Cell(s.in_band_r) << ","
-        << Cell(s.psd_level_error_db, 3) << "," << Cell(s.iri_true_m_per_km) << ","
-        << Cell(s.iri_estimate_m_per_km) << "," << Cell(s.iri_error_pct, 3) << ","
-        << Cell(s.class_right_share, 3) << "," << s.estimate_class << ","
-        << (with_verdict ? Verdict(s, t) : "") << "\n";
+        << FormatCell(x.speed_min_m_per_s, 4) << "," << FormatCell(x.speed_max_m_per_s, 4) << ","
+        << FormatCell(x.row.noise_rms_m_per_s2, 4) << "," << FormatCell(x.row.payload_fraction, 4)
+        << "," << FormatCell(x.airborne_fraction, 4) << "," << est << ","
+        << FormatCell(s.in_band_r, 4) << "," << FormatCell(s.psd_level_error_db, 3) << ","
+        << FormatCell(s.iri_true_m_per_km, 4) << "," << FormatCell(s.iri_estimate_m_per_km, 4)
+        << "," << FormatCell(s.iri_error_pct, 3) << "," << FormatCell(s.class_right_share, 3) << ","
+        << s.estimate_class << "," << (with_verdict ? Verdict(s, t) : "") << "\n";
     };
     line("field_network", x.network, true);
     if (r.study.kalman_rows) line("kalman", x.kalman, true);
@@ -115,12 +111,13 @@ std::string ReportMarkdown(const FieldStudyResult& r) {
     o << "| " << x.row.label << " | " << FormatNumber(x.speed_min_m_per_s, 3) << ".."
       << FormatNumber(x.speed_max_m_per_s, 3) << " | " << FormatNumber(x.row.noise_rms_m_per_s2)
       << " | " << FormatNumber(100 * x.airborne_fraction, 2) << " % | "
-      << Cell(x.network.in_band_r, 3) << " | " << Cell(x.network.psd_level_error_db, 2) << " | "
-      << Cell(x.network.iri_error_pct, 3) << " | " << Cell(x.network.class_right_share, 2) << " | "
-      << Cell(x.kalman.in_band_r, 3) << " | " << Cell(x.kalman.psd_level_error_db, 2) << " | "
-      << Cell(x.kalman.iri_error_pct, 3) << " | " << Cell(x.kalman.class_right_share, 2) << " | "
-      << Cell(x.null_baseline.iri_error_pct, 3) << " | " << Cell(x.network.iri_true_m_per_km, 3)
-      << " | " << verdict << " |\n";
+      << FormatCell(x.network.in_band_r, 3) << " | " << FormatCell(x.network.psd_level_error_db, 2)
+      << " | " << FormatCell(x.network.iri_error_pct, 3) << " | "
+      << FormatCell(x.network.class_right_share, 2) << " | " << FormatCell(x.kalman.in_band_r, 3)
+      << " | " << FormatCell(x.kalman.psd_level_error_db, 2) << " | "
+      << FormatCell(x.kalman.iri_error_pct, 3) << " | " << FormatCell(x.kalman.class_right_share, 2)
+      << " | " << FormatCell(x.null_baseline.iri_error_pct, 3) << " | "
+      << FormatCell(x.network.iri_true_m_per_km, 3) << " | " << verdict << " |\n";
     if (!x.warning.empty()) o << "\n> " << x.row.label << ": " << x.warning << "\n\n";
   }
   o << "\nr: in-band correlation, mean of the four wheels. dB: PSD level error over third-octave "

@@ -46,7 +46,6 @@ std::string BriefWithoutTime(const train::TrainSummary& t) {
 }
 
 // A number for table3.csv; a score not computed (NaN) is an empty cell.
-std::string Cell(double v) { return std::isfinite(v) ? FormatNumber(v) : std::string(); }
 
 // The comment lines and the header of table3.csv.
 void WriteTable3CsvHeader(std::ostream& o) {
@@ -78,16 +77,17 @@ void WriteTable3CsvRow(std::ostream& o, const CombinationResult& c, const std::s
   o << c.network << "," << c.vehicle << "," << c.combination.id << ","
     << Join(c.combination.train_roads, "+") << "," << c.train_classes << ","
     << c.combination.test_road << "," << c.test_class << "," << wheel << ","
-    << Cell(w.time_correlation) << "," << Cell(w.psd_log_correlation) << ","
-    << Cell(w.psd_linear_correlation) << "," << Cell(w.rms_error_m) << ","
-    << Cell(w.relative_rms_error) << "," << tcl << "," << Cell(w.truth_fit.gd_n0_m3) << "," << ecl
-    << "," << Cell(w.estimate_fit.gd_n0_m3) << "," << Cell(w.psd_level_error_mean_db) << ","
-    << Cell(w.psd_level_error_max_db) << "," << Cell(w.iri_true_m_per_km) << ","
-    << Cell(w.iri_estimate_m_per_km) << "," << Cell(w.iri_mean_abs_error_pct) << ","
-    << Cell(n.time_correlation) << "," << Cell(n.psd_log_correlation) << ","
-    << Cell(n.psd_linear_correlation) << "," << Cell(n.psd_level_error_mean_db) << ","
-    << c.null_seed << "," << Cell(c.combination.paper_time_correlation) << ","
-    << Cell(c.combination.paper_psd_correlation) << "\n";
+    << FormatCell(w.time_correlation) << "," << FormatCell(w.psd_log_correlation) << ","
+    << FormatCell(w.psd_linear_correlation) << "," << FormatCell(w.rms_error_m) << ","
+    << FormatCell(w.relative_rms_error) << "," << tcl << "," << FormatCell(w.truth_fit.gd_n0_m3)
+    << "," << ecl << "," << FormatCell(w.estimate_fit.gd_n0_m3) << ","
+    << FormatCell(w.psd_level_error_mean_db) << "," << FormatCell(w.psd_level_error_max_db) << ","
+    << FormatCell(w.iri_true_m_per_km) << "," << FormatCell(w.iri_estimate_m_per_km) << ","
+    << FormatCell(w.iri_mean_abs_error_pct) << "," << FormatCell(n.time_correlation) << ","
+    << FormatCell(n.psd_log_correlation) << "," << FormatCell(n.psd_linear_correlation) << ","
+    << FormatCell(n.psd_level_error_mean_db) << "," << c.null_seed << ","
+    << FormatCell(c.combination.paper_time_correlation) << ","
+    << FormatCell(c.combination.paper_psd_correlation) << "\n";
 }
 
 // The wheel-mean row: means of every score; no class letters of its own.

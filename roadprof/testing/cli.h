@@ -126,4 +126,9 @@ inline CliResult RunCli(const std::vector<std::string>& args) {
 
 inline bool Exists(const std::string& path) { return std::filesystem::exists(path); }
 
+// Whether `text` (a message, a file) contains `part`.
+inline bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 }  // namespace roadprof::testing

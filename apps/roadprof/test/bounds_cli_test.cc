@@ -28,9 +28,7 @@ using roadprof::testing::RunCli;
 using roadprof::testing::Slurp;
 using roadprof::testing::TempDir;
 
-bool Has(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
+using roadprof::testing::Has;
 
 // Runs `roadprof args...` with at most `kib` KiB of address space.
 CliResult RunCliCapped(long kib, const std::vector<std::string>& args) {

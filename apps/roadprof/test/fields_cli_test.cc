@@ -16,9 +16,7 @@ using testing::RunCli;
 using testing::Slurp;
 using testing::TempDir;
 
-bool Has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using roadprof::testing::Has;
 
 // A refused flag: exit 2, the message names the flag (as "field '--x'", or
 // "--x:" when the number check on the text refuses it first) and says why,

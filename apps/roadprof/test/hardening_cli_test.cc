@@ -15,6 +15,7 @@
 
 #include "roadprof/io/csv.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/data.h"
 
 namespace roadprof::cli {
 namespace {
@@ -26,11 +27,9 @@ using roadprof::testing::Slurp;
 using roadprof::testing::TempDir;
 namespace fs = std::filesystem;
 
-const std::string kProfile1 = std::string(ROADPROF_DATA_DIR) + "/profile_1.txt";
+using roadprof::testing::kProfile1;
 
-bool Has(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
+using roadprof::testing::Has;
 
 bool NoTempFiles(const TempDir& dir) {
   for (const auto& n : dir.List())

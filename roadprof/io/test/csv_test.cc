@@ -13,7 +13,7 @@
 namespace roadprof::io {
 namespace {
 
-std::string MessageOf(const std::string& text) {
+std::string CsvMessageOf(const std::string& text) {
   try {
     ParseCsv(text, "f.csv");
   } catch (const InputError& e) {
@@ -45,17 +45,17 @@ TEST(CsvTest, HandlesCrLfAndSpaces) {
 }
 
 TEST(CsvTest, ErrorsNameFileLineAndField) {
-  EXPECT_EQ(MessageOf(""), "f.csv: empty file (no header row)");
-  EXPECT_EQ(MessageOf("a,b\n"), "f.csv:1: no data rows");
-  EXPECT_EQ(MessageOf("a,b\n1,2\n3,abc\n"), "f.csv:3: field 'b': not a number: \"abc\"");
-  EXPECT_EQ(MessageOf("a,b\n1,nan\n"), "f.csv:2: field 'b': not a finite number: \"nan\"");
-  EXPECT_EQ(MessageOf("a,b\n1,inf\n"), "f.csv:2: field 'b': not a finite number: \"inf\"");
-  EXPECT_EQ(MessageOf("a,b\n1\n"), "f.csv:2: field 'b': row has 1 cells, header has 2");
-  EXPECT_EQ(MessageOf("a,b\n1,2,3\n"), "f.csv:2: row has more cells than the header's 2");
-  EXPECT_EQ(MessageOf("a,b\n1,\n"), "f.csv:2: field 'b': empty cell");
-  EXPECT_EQ(MessageOf("1,2\n3,4\n"),
+  EXPECT_EQ(CsvMessageOf(""), "f.csv: empty file (no header row)");
+  EXPECT_EQ(CsvMessageOf("a,b\n"), "f.csv:1: no data rows");
+  EXPECT_EQ(CsvMessageOf("a,b\n1,2\n3,abc\n"), "f.csv:3: field 'b': not a number: \"abc\"");
+  EXPECT_EQ(CsvMessageOf("a,b\n1,nan\n"), "f.csv:2: field 'b': not a finite number: \"nan\"");
+  EXPECT_EQ(CsvMessageOf("a,b\n1,inf\n"), "f.csv:2: field 'b': not a finite number: \"inf\"");
+  EXPECT_EQ(CsvMessageOf("a,b\n1\n"), "f.csv:2: field 'b': row has 1 cells, header has 2");
+  EXPECT_EQ(CsvMessageOf("a,b\n1,2,3\n"), "f.csv:2: row has more cells than the header's 2");
+  EXPECT_EQ(CsvMessageOf("a,b\n1,\n"), "f.csv:2: field 'b': empty cell");
+  EXPECT_EQ(CsvMessageOf("1,2\n3,4\n"),
             "f.csv:1: expected a header row of column names, found numbers");
-  EXPECT_EQ(MessageOf("a,a\n1,2\n"), "f.csv:1: field 'a': duplicate column");
+  EXPECT_EQ(CsvMessageOf("a,a\n1,2\n"), "f.csv:1: field 'a': duplicate column");
 }
 
 TEST(CsvTest, MissingColumnListsTheHeader) {
@@ -135,11 +135,11 @@ TEST(CsvTest, CommentsStayOneLineEach) {
 }
 
 TEST(CsvTest, EchoedCellsAreCutAndEscaped) {
-  const std::string msg = MessageOf("a\n" + std::string(100000, 'x') + "\n");
+  const std::string msg = CsvMessageOf("a\n" + std::string(100000, 'x') + "\n");
   EXPECT_LT(msg.size(), 120u) << msg.size();
   EXPECT_NE(msg.find("f.csv:2: field 'a': not a number: \"xxxx"), std::string::npos) << msg;
   EXPECT_NE(msg.find("...\""), std::string::npos) << msg;
-  const std::string esc = MessageOf("a\n1\x1b[2J\n");
+  const std::string esc = CsvMessageOf("a\n1\x1b[2J\n");
   EXPECT_EQ(esc.find('\x1b'), std::string::npos) << esc;
   EXPECT_NE(esc.find("\\x1B"), std::string::npos) << esc;
 }

@@ -8,7 +8,7 @@
 namespace roadprof::io {
 namespace {
 
-std::string MessageOf(const std::string& text) {
+std::string JsonMessageOf(const std::string& text) {
   roadprof::testing::TempDir dir;
   try {
     ReadJsonFile(dir.Write("m.json", text));
@@ -21,11 +21,11 @@ std::string MessageOf(const std::string& text) {
 
 // Every JSON problem is an InputError (exit 2) with file, line and column.
 TEST(JsonFileTest, ErrorsNameFileLineAndColumn) {
-  EXPECT_EQ(MessageOf("{\n  \"a\": 1e999\n}\n"),
+  EXPECT_EQ(JsonMessageOf("{\n  \"a\": 1e999\n}\n"),
             "m.json:2: column 8: invalid JSON: number overflow parsing '1e999'");
-  const std::string syntax = MessageOf("{\n  \"a\": [1, 2,,]\n}\n");
+  const std::string syntax = JsonMessageOf("{\n  \"a\": [1, 2,,]\n}\n");
   EXPECT_EQ(syntax.rfind("m.json:2: column 14: invalid JSON:", 0), 0u) << syntax;
-  EXPECT_EQ(MessageOf("\xFF\xFE{\0}\0").rfind("m.json:1: UTF-16", 0), 0u);
+  EXPECT_EQ(JsonMessageOf("\xFF\xFE{\0}\0").rfind("m.json:1: UTF-16", 0), 0u);
 }
 
 std::string Nested(int depth, const std::string& open, const std::string& close) {
@@ -48,13 +48,13 @@ TEST(JsonFileTest, NestingDeeperThanTheCapIsRefusedOnReadAndWrite) {
   EXPECT_EQ(ReadJsonFile(dir.File("back.json")), j);
   // One level more, in arrays or objects, a few lines down; and 50 000.
   const std::string over = "{\n\"a\":\n " + Nested(kMaxJsonDepth, "{\"b\": ", "}") + "}\n";
-  const std::string m = MessageOf(over);
+  const std::string m = JsonMessageOf(over);
   EXPECT_EQ(m.rfind("m.json:3: column ", 0), 0u) << m;
   EXPECT_NE(m.find("nested deeper than 64 levels"), std::string::npos) << m;
-  EXPECT_NE(MessageOf("[" + Nested(50000, "[", "]") + "]").find("nested deeper"),
+  EXPECT_NE(JsonMessageOf("[" + Nested(50000, "[", "]") + "]").find("nested deeper"),
             std::string::npos);
   // Brackets inside strings do not count.
-  EXPECT_EQ(MessageOf("{\"a\": \"" + std::string(100, '[') + "\\\"{\"}\n"), "no error");
+  EXPECT_EQ(JsonMessageOf("{\"a\": \"" + std::string(100, '[') + "\\\"{\"}\n"), "no error");
   // A value built in memory deeper than the cap is not written.
   nlohmann::json deep = 1;
   for (int i = 0; i < kMaxJsonDepth; ++i) deep = nlohmann::json::array({deep});

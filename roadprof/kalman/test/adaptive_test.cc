@@ -8,14 +8,13 @@
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/score/metrics.h"
+#include "roadprof/testing/data.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::kalman {
 namespace {
 
-vehicle::VehicleParams Jeep() {
-  return vehicle::ReadVehicleToml(std::string(ROADPROF_DATA_DIR) + "/vehicles/jeep.toml");
-}
+using roadprof::testing::Jeep;
 
 // The paper's roads: ISO 8608, 0.1-1 cycle/m.
 road::RoadProfile Road(char cls, double length_m, std::uint64_t seed, bool fixed) {

@@ -10,14 +10,13 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/signal/filter.h"
 #include "roadprof/signal/stats.h"
+#include "roadprof/testing/data.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::kalman {
 namespace {
 
-vehicle::VehicleParams Jeep() {
-  return vehicle::ReadVehicleToml(std::string(ROADPROF_DATA_DIR) + "/vehicles/jeep.toml");
-}
+using roadprof::testing::Jeep;
 
 // Zero-phase band-pass by the difference of two Butterworth low-passes.
 Vec BandPass(const Vec& x, double lo_hz, double hi_hz, double fs) {

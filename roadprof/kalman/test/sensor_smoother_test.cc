@@ -9,16 +9,17 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/signal/filter.h"
 #include "roadprof/signal/stats.h"
+#include "roadprof/testing/data.h"
 #include "roadprof/vehicle/model.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::kalman {
 namespace {
 
-const std::string kSensors = std::string(ROADPROF_DATA_DIR) + "/sensors/";
+using roadprof::testing::kSensorDir;
 
-vehicle::Run SimulateOn(const vehicle::VehicleParams& p, char cls, double speed,
-                        std::uint64_t seed) {
+vehicle::Run SimulateBroadband(const vehicle::VehicleParams& p, char cls, double speed,
+                               std::uint64_t seed) {
   road::SynthesisOptions ro;
   ro.road_class = cls;
   ro.length_m = 400;
@@ -42,7 +43,7 @@ double InBand(const Vec& est, const Vec& truth, double fs, long skip) {
 
 TEST(SensorSmootherTest, ObservationRowsFollowTheSensorList) {
   const vehicle::VehicleParams jeep = vehicle::DefaultJeep();
-  const vehicle::SensorSet phone = vehicle::ReadSensorToml(kSensors + "phone.toml");
+  const vehicle::SensorSet phone = vehicle::ReadSensorToml(kSensorDir + "phone.toml");
   RoadSmootherOptions o;
   const DiscreteModel seven = Discretise(jeep, o, 20, 0.005);
   const DiscreteModel m = Discretise(jeep, phone, o, 20, 0.005);
@@ -59,7 +60,7 @@ TEST(SensorSmootherTest, ObservationRowsFollowTheSensorList) {
 
 TEST(SensorSmootherTest, TheSevenChannelsAsASetAgreeWithTheBuiltInPath) {
   const vehicle::VehicleParams jeep = vehicle::DefaultJeep();
-  const vehicle::Run run = SimulateOn(jeep, 'D', 20, 3);
+  const vehicle::Run run = SimulateBroadband(jeep, 'D', 20, 3);
   const Vec v = Vec::Constant(run.t_s.size(), 20.0);
   RoadSmootherOptions o;
   o.gd_n0_m3 = 1024e-6;
@@ -85,14 +86,14 @@ TEST(SensorSmootherTest, TheSevenChannelsAsASetAgreeWithTheBuiltInPath) {
 // (threshold 0.85), axles4 0.999 (threshold 0.99).
 TEST(SensorSmootherTest, BodyOnlyAndAxleOnlySetsRecoverTheLinearJeepsRoad) {
   const vehicle::VehicleParams lin = vehicle::Linearised(vehicle::DefaultJeep());
-  const vehicle::Run run = SimulateOn(lin, 'C', 20, 1);
+  const vehicle::Run run = SimulateBroadband(lin, 'C', 20, 1);
   const Vec v = Vec::Constant(run.t_s.size(), 20.0);
   RoadSmootherOptions o;
   o.gd_n0_m3 = 256e-6;
   o.noise_rms_m_per_s2 = 0.01;
   o.noise_rms_rad_per_s = 1e-4;
   for (const char* file : {"phone.toml", "axles4.toml"}) {
-    vehicle::SensorSet set = vehicle::ReadSensorToml(kSensors + file);
+    vehicle::SensorSet set = vehicle::ReadSensorToml(kSensorDir + file);
     for (auto& s : set.sensors) s.noise_rms = 0;
     const Mat y = vehicle::SensorReadings(set, lin, run, 1);
     const RoadEstimate e = EstimateRoad(lin, set, y, v, run.x_m, 200, o);
@@ -105,7 +106,7 @@ TEST(SensorSmootherTest, BodyOnlyAndAxleOnlySetsRecoverTheLinearJeepsRoad) {
 
 TEST(SensorSmootherTest, RefusesTheAirborneFlagAndAWrongColumnCount) {
   const vehicle::VehicleParams jeep = vehicle::DefaultJeep();
-  const vehicle::SensorSet phone = vehicle::ReadSensorToml(kSensors + "phone.toml");
+  const vehicle::SensorSet phone = vehicle::ReadSensorToml(kSensorDir + "phone.toml");
   const Mat y = Mat::Zero(100, 3);
   const Vec v = Vec::Constant(100, 20.0), x = Vec::LinSpaced(100, 0, 10);
   RoadSmootherOptions o;

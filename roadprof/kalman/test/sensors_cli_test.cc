@@ -7,6 +7,7 @@
 
 #include "roadprof/io/csv.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/data.h"
 
 namespace roadprof::kalman {
 namespace {
@@ -14,7 +15,7 @@ namespace {
 using testing::RunCli;
 using testing::TempDir;
 
-const std::string kSensors = std::string(ROADPROF_DATA_DIR) + "/sensors/";
+using roadprof::testing::kSensorDir;
 
 const char* kOneAccelerometer = R"(name = "one"
 [[sensor]]
@@ -50,7 +51,7 @@ class SensorsCliTest : public ::testing::Test {
 TEST_F(SensorsCliTest, SimulateWritesTheDeclaredColumns) {
   const std::string run = dir_.File("run.csv");
   const auto r = RunCli({"simulate", "--road", road_, "--speed", "20", "--sensors",
-                         kSensors + "phone.toml", "--out", run});
+                         kSensorDir + "phone.toml", "--out", run});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const io::CsvTable t = io::ReadCsv(run);
   EXPECT_EQ(t.names,
@@ -67,11 +68,11 @@ TEST_F(SensorsCliTest, SimulateWritesTheDeclaredColumns) {
 TEST_F(SensorsCliTest, KalmanEstimatesFromThePhone) {
   const std::string run = dir_.File("run.csv"), est = dir_.File("est.csv");
   ASSERT_EQ(RunCli({"simulate", "--road", road_, "--speed", "20", "--sensors",
-                    kSensors + "phone.toml", "--out", run})
+                    kSensorDir + "phone.toml", "--out", run})
                 .exit_code,
             0);
   const auto r = RunCli({"estimate", "--method", "kalman", "--class", "D", "--sensors",
-                         kSensors + "phone.toml", "--data", run, "--out", est});
+                         kSensorDir + "phone.toml", "--data", run, "--out", est});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const io::CsvTable e = io::ReadCsv(est);
   bool said = false;
@@ -86,7 +87,7 @@ TEST_F(SensorsCliTest, KalmanEstimatesFromThePhone) {
   // A run with the seven channels is not a phone run: its missing column is named.
   const std::string seven = dir_.File("seven.csv");
   ASSERT_EQ(RunCli({"simulate", "--road", road_, "--speed", "20", "--out", seven}).exit_code, 0);
-  const auto bad = RunCli({"estimate", "--method", "kalman", "--sensors", kSensors + "phone.toml",
+  const auto bad = RunCli({"estimate", "--method", "kalman", "--sensors", kSensorDir + "phone.toml",
                            "--data", seven, "--out", dir_.File("bad.csv")});
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_NE(bad.err.find(seven + ":"), std::string::npos) << bad.err;
@@ -98,7 +99,7 @@ TEST_F(SensorsCliTest, KalmanEstimatesFromThePhone) {
 // speed and no x_m; estimate integrates the speed and says so.
 TEST_F(SensorsCliTest, AGpsSpeedWithoutDistanceIsReadAndSaidSo) {
   const std::string sensors = dir_.Write(
-      "gps.toml", testing::Slurp(kSensors + "phone.toml") +
+      "gps.toml", testing::Slurp(kSensorDir + "phone.toml") +
                       "\n[speed]\nupdate_hz = 1\nnoise_rms_m_per_s = 0.1\nwrite_x_m = false\n");
   const std::string run = dir_.File("run.csv"), est = dir_.File("est.csv");
   ASSERT_EQ(

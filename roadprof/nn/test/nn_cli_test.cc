@@ -46,9 +46,7 @@ std::string WriteRun(const TempDir& dir, const std::string& name, long n, std::u
   return path;
 }
 
-bool Has(const std::string& s, const std::string& what) {
-  return s.find(what) != std::string::npos;
-}
+using roadprof::testing::Has;
 
 // Only the named files are in the folder (nothing half-written left behind).
 void ExpectOnly(const TempDir& dir, std::vector<std::string> names) {

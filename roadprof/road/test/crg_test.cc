@@ -11,14 +11,15 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/road/measured.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/data.h"
 
 namespace roadprof::road {
 namespace {
 
 using roadprof::testing::TempDir;
 
-const std::string kFixture = std::string(ROADPROF_DATA_DIR) + "/roads/handmade_straight.crg";
-const std::string kProfile1 = std::string(ROADPROF_DATA_DIR) + "/profile_1.txt";
+using roadprof::testing::kCrgFixture;
+using roadprof::testing::kProfile1;
 
 // The message of the InputError that f throws ("" if none).
 template <typename F>
@@ -32,7 +33,7 @@ std::string ErrorOf(F f) {
 }
 
 TEST(CrgTest, ReadsTheHandWrittenTextFixture) {
-  const CrgGrid g = ReadCrg(kFixture);
+  const CrgGrid g = ReadCrg(kCrgFixture);
   EXPECT_EQ(g.format, CrgFormat::kLrfi);
   ASSERT_EQ(g.u_m.size(), 6);
   ASSERT_EQ(g.v_m.size(), 7);

@@ -11,11 +11,12 @@
 #include "roadprof/road/iri.h"
 #include "roadprof/road/measured.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/data.h"
 
 namespace roadprof::road {
 namespace {
 
-const std::string kProfile1 = std::string(ROADPROF_DATA_DIR) + "/profile_1.txt";
+using roadprof::testing::kProfile1;
 
 // data/profile_1.txt interpolated (linearly) at n random positions: uniform
 // over its length (mean spacing 0.25 m, gaps exponential-like), or its grid

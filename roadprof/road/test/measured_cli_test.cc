@@ -3,6 +3,7 @@
 
 #include "roadprof/io/csv.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/data.h"
 
 namespace roadprof::road {
 namespace {
@@ -12,8 +13,8 @@ using roadprof::testing::RunCli;
 using roadprof::testing::Slurp;
 using roadprof::testing::TempDir;
 
-const std::string kProfile1 = std::string(ROADPROF_DATA_DIR) + "/profile_1.txt";
-const std::string kFixture = std::string(ROADPROF_DATA_DIR) + "/roads/handmade_straight.crg";
+using roadprof::testing::kCrgFixture;
+using roadprof::testing::kProfile1;
 
 // The data rows of a CSV (comment lines dropped).
 std::string DataOf(const std::string& path) {
@@ -74,7 +75,7 @@ TEST(MeasuredCliTest, SynthesisedRoadRoundTripsThroughCrg) {
 TEST(MeasuredCliTest, HandWrittenCrgAtOffsets) {
   TempDir dir;
   const auto r =
-      RunCli({"road", "--from", kFixture, "--offsets", "0.5,-0.25", "--out", dir.File("f.csv")});
+      RunCli({"road", "--from", kCrgFixture, "--offsets", "0.5,-0.25", "--out", dir.File("f.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const io::CsvTable t = io::ReadCsv(dir.File("f.csv"));
   ASSERT_EQ(t.rows(), 6);

@@ -5,6 +5,7 @@
 
 #include "roadprof/io/csv.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/data.h"
 
 namespace roadprof::road {
 namespace {
@@ -14,7 +15,7 @@ using roadprof::testing::RunCli;
 using roadprof::testing::Slurp;
 using roadprof::testing::TempDir;
 
-const std::string kProfile1 = std::string(ROADPROF_DATA_DIR) + "/profile_1.txt";
+using roadprof::testing::kProfile1;
 
 TEST(RoadCliTest, RoadIsReproducibleAndWellFormed) {
   TempDir dir;

@@ -20,9 +20,7 @@ using roadprof::testing::Slurp;
 using roadprof::testing::TempDir;
 namespace fs = std::filesystem;
 
-bool Has(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
+using roadprof::testing::Has;
 
 // `mkdir -p proj/src; touch proj/table3.csv proj/study.toml; echo code >
 // proj/src/main.c; roadprof reproduce --quick --out proj` once deleted

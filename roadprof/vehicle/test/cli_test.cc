@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "roadprof/testing/data.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::vehicle {
@@ -19,10 +20,10 @@ namespace {
 using roadprof::testing::RunCli;
 using roadprof::testing::TempDir;
 
-const std::string kJeep = std::string(ROADPROF_DATA_DIR) + "/vehicles/jeep.toml";
+using roadprof::testing::kJeepToml;
 
 std::string JeepWith(const std::string& from, const std::string& to) {
-  std::string text = roadprof::testing::Slurp(kJeep);
+  std::string text = roadprof::testing::Slurp(kJeepToml);
   const auto at = text.find(from);
   if (at == std::string::npos)
     ADD_FAILURE() << from;
@@ -36,7 +37,7 @@ int LineOf(const std::string& text, const std::string& needle) {
   return 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
 }
 
-std::string SineRoad(double length_m) {
+std::string SineRoadCsv(double length_m) {
   std::ostringstream o;
   o << "# a test road\nx_m,left_m,right_m\n";
   for (int i = 0; i * 0.05 <= length_m + 1e-9; ++i) {
@@ -57,7 +58,7 @@ TEST(VehicleCliTest, PrintsParametersStaticsAndModes) {
   EXPECT_EQ(j["modes"].size(), 7u);
   EXPECT_NEAR(j["statics"]["total_mass_kg"].get<double>(), 1610, 1e-9);
   // The file gives the same as the built-in default.
-  const auto f = RunCli({"vehicle", "--vehicle", kJeep});
+  const auto f = RunCli({"vehicle", "--vehicle", kJeepToml});
   ASSERT_EQ(f.exit_code, 0) << f.err;
   EXPECT_EQ(f.out.substr(f.out.find('\n')), r.out.substr(r.out.find('\n')));
 }
@@ -91,7 +92,7 @@ TEST(VehicleCliTest, BadVehicleFilesAreRefused) {
     EXPECT_NE(v.err.find(path + ":" + line + ": field '" + c.field + "'"), std::string::npos)
         << v.err;
     EXPECT_FALSE(roadprof::testing::Exists(dir.File("v.json")));
-    const std::string road = dir.Write("road.csv", SineRoad(50));
+    const std::string road = dir.Write("road.csv", SineRoadCsv(50));
     const auto s =
         RunCli({"simulate", "--road", road, "--vehicle", path, "--out", dir.File("run.csv")});
     EXPECT_NE(s.exit_code, 0);
@@ -105,7 +106,7 @@ TEST(VehicleCliTest, BadVehicleFilesAreRefused) {
 // is refused with exit 2 and no output; so are road heights of 1e300 too.
 TEST(SimulateCliTest, HugeRunsAndAbsurdRoadsAreRefusedBeforeAnyWork) {
   TempDir dir;
-  const std::string road = dir.Write("road.csv", SineRoad(1000));  // at 0.01 m/s: 2e7 samples
+  const std::string road = dir.Write("road.csv", SineRoadCsv(1000));  // at 0.01 m/s: 2e7 samples
   for (const char* speed : {"1e-9", "0.01"}) {
     const auto r =
         RunCli({"simulate", "--road", road, "--speed", speed, "--out", dir.File("run.csv")});
@@ -122,7 +123,7 @@ TEST(SimulateCliTest, HugeRunsAndAbsurdRoadsAreRefusedBeforeAnyWork) {
 
 TEST(SimulateCliTest, WritesARunFile) {
   TempDir dir;
-  const std::string road = dir.Write("road.csv", SineRoad(100));
+  const std::string road = dir.Write("road.csv", SineRoadCsv(100));
   const auto r = RunCli({"simulate", "--road", road, "--speed", "20", "--rate", "100",
                          "--noise-rms", "0.1", "--seed", "3", "--out", dir.File("run.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -141,17 +142,17 @@ TEST(SimulateCliTest, WritesARunFile) {
 TEST(SimulateCliTest, BadRoadsAreRefused) {
   TempDir dir;
   // Too short for the requested run.
-  const std::string shortroad = dir.Write("short.csv", SineRoad(50));
+  const std::string shortroad = dir.Write("short.csv", SineRoadCsv(50));
   const auto s =
       RunCli({"simulate", "--road", shortroad, "--duration", "10", "--out", dir.File("run.csv")});
   EXPECT_NE(s.exit_code, 0);
-  const int last = LineOf(SineRoad(50), "50,");
+  const int last = LineOf(SineRoadCsv(50), "50,");
   EXPECT_NE(s.err.find(shortroad + ":" + std::to_string(last) + ": field 'x_m': road too short"),
             std::string::npos)
       << s.err;
   EXPECT_FALSE(roadprof::testing::Exists(dir.File("run.csv")));
   // Not a number in a height.
-  std::string text = SineRoad(50);
+  std::string text = SineRoadCsv(50);
   const int bad_line = LineOf(text, "10,");
   text.replace(text.find("10,"), 3, "10,abc");
   const std::string nan = dir.Write("nan.csv", text);
@@ -170,7 +171,7 @@ TEST(SimulateCliTest, BadRoadsAreRefused) {
   EXPECT_NE(u.err.find("field 'x_m'"), std::string::npos) << u.err;
   EXPECT_FALSE(roadprof::testing::Exists(dir.File("run.csv")));
   // A bad option.
-  const std::string good = dir.Write("good.csv", SineRoad(50));
+  const std::string good = dir.Write("good.csv", SineRoadCsv(50));
   const auto o =
       RunCli({"simulate", "--road", good, "--speed", "-2", "--out", dir.File("run.csv")});
   EXPECT_NE(o.exit_code, 0);  // names the option the user typed

@@ -9,15 +9,16 @@
 
 #include "roadprof/common/error.h"
 #include "roadprof/common/units.h"
+#include "roadprof/testing/data.h"
 #include "roadprof/vehicle/force_elements.h"
 
 namespace roadprof::vehicle {
 namespace {
 
-const std::string kJeep = std::string(ROADPROF_DATA_DIR) + "/vehicles/jeep.toml";
+using roadprof::testing::kJeepToml;
 
 TEST(ParamsTest, BuiltInDefaultEqualsTheJeepFile) {
-  const VehicleParams file = ReadVehicleToml(kJeep);
+  const VehicleParams file = ReadVehicleToml(kJeepToml);
   EXPECT_TRUE(file == DefaultJeep());
 }
 
@@ -88,7 +89,7 @@ TEST(ParamsTest, LinearisedKeepsTheStaticState) {
 }
 
 std::string JeepText() {
-  std::ifstream in(kJeep);
+  std::ifstream in(kJeepToml);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -181,7 +182,8 @@ TEST(ParamsTest, TomlAndJsonWriteEveryFieldAndReadItBack) {
   EXPECT_TRUE(ParseVehicleToml(VehicleToToml(p), "v.toml") == p) << VehicleToToml(p);
   EXPECT_TRUE(VehicleFromJson(VehicleToJson(p), "v.json") == p) << VehicleToJson(p).dump(1);
   // The jeep file, written by hand, and its writer's copy read alike.
-  EXPECT_TRUE(ParseVehicleToml(VehicleToToml(DefaultJeep()), "v.toml") == ReadVehicleToml(kJeep));
+  EXPECT_TRUE(ParseVehicleToml(VehicleToToml(DefaultJeep()), "v.toml") ==
+              ReadVehicleToml(kJeepToml));
 }
 
 // `roadprof vehicle --json`'s layout: the body's keys at the top, each curve

@@ -10,6 +10,7 @@
 #include "roadprof/road/profile.h"
 #include "roadprof/signal/stats.h"
 #include "roadprof/testing/cli.h"
+#include "roadprof/testing/data.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::vehicle {
@@ -17,7 +18,7 @@ namespace {
 
 using roadprof::testing::TempDir;
 
-const std::string kSensors = std::string(ROADPROF_DATA_DIR) + "/sensors/";
+using roadprof::testing::kSensorDir;
 
 const char* kOneAccelerometer = R"(name = "one"
 [[sensor]]
@@ -53,18 +54,18 @@ std::string Replace(std::string text, const std::string& from, const std::string
 
 TEST(SensorFile, ShippedSetsReadAndFitTheJeep) {
   const VehicleParams jeep = DefaultJeep();
-  const SensorSet paper = ReadSensorToml(kSensors + "paper7.toml");
+  const SensorSet paper = ReadSensorToml(kSensorDir + "paper7.toml");
   paper.Validate(jeep);
   EXPECT_TRUE(paper.IsPaperSeven(jeep));
   EXPECT_TRUE(paper.HasWheelChannels());
-  const SensorSet phone = ReadSensorToml(kSensors + "phone.toml");
+  const SensorSet phone = ReadSensorToml(kSensorDir + "phone.toml");
   phone.Validate(jeep);
   ASSERT_EQ(phone.sensors.size(), 3u);
   EXPECT_EQ(phone.sensors[1].kind, SensorKind::kGyro);
   EXPECT_EQ(phone.sensors[1].axis, SensorAxis::kPitch);
   EXPECT_TRUE(phone.SeparatesLeftRight());
   EXPECT_FALSE(phone.HasWheelChannels());
-  const SensorSet axles = ReadSensorToml(kSensors + "axles4.toml");
+  const SensorSet axles = ReadSensorToml(kSensorDir + "axles4.toml");
   axles.Validate(jeep);
   EXPECT_EQ(axles.Columns(), (std::vector<std::string>{"acc_fl", "acc_fr", "acc_rl", "acc_rr"}));
   EXPECT_TRUE(axles.SeparatesLeftRight());
@@ -73,7 +74,7 @@ TEST(SensorFile, ShippedSetsReadAndFitTheJeep) {
 
 TEST(SensorFile, RoundTripsThroughItsText) {
   TempDir dir;
-  const SensorSet phone = ReadSensorToml(kSensors + "phone.toml");
+  const SensorSet phone = ReadSensorToml(kSensorDir + "phone.toml");
   const SensorSet back = ReadSensorToml(dir.Write("p.toml", SensorSetToToml(phone)));
   ASSERT_EQ(back.sensors.size(), phone.sensors.size());
   for (size_t i = 0; i < phone.sensors.size(); ++i) {
@@ -176,7 +177,7 @@ TEST_F(SensorReadingsTest, GyroRatesAreTheIntegralsOfTheAngularAccelerations) {
   // motion, so nearly equal (differencing at 200 Hz loses a little at the
   // top of the band): r > 0.99 and a gain within 2 %.
   const VehicleParams jeep = DefaultJeep();
-  const SensorSet phone = ReadSensorToml(kSensors + "phone.toml");
+  const SensorSet phone = ReadSensorToml(kSensorDir + "phone.toml");
   SensorSet clean = phone;
   for (auto& s : clean.sensors) s.noise_rms = 0;
   const Mat y = SensorReadings(clean, jeep, *run_, 1);
