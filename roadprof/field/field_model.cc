@@ -14,6 +14,17 @@
 
 namespace roadprof::field {
 
+nn::NarxOptions FieldNetwork() {
+  nn::NarxOptions n;
+  n.hidden = {8};
+  n.input_delays = {-10, -5, 0, 5, 10};
+  n.feedback_delays = {};
+  n.epochs = 300;
+  n.restarts = 1;
+  n.seed = 1;
+  return n;
+}
+
 void TargetBand::Validate() const {
   if (!(spacing_m >= 0.01 && spacing_m <= 1))
     throw InputError({"", 0, "spacing_m"}, "grid spacing must be in 0.01..1 m");
@@ -161,9 +172,10 @@ void TieFrontRear(Mat& road, const DistanceGrid& grid, double wheelbase_m) {
 // The calibration (field_model.h): at kCalibrationKnots speeds evenly over
 // the trained range, the sum of true over the sum of estimated IRI of the
 // training runs' 100 m segments (front tracks, gain 1, inside the trained
-// part) whose mean speed is nearest that knot; 1 where a knot has none.
+// part) whose mean speed is nearest that knot; where a knot has none, the
+// gain of `init` at that speed (fine-tuning), else 1.
 void Calibrate(FieldModel* m, const std::vector<const vehicle::Run*>& runs,
-               const std::vector<std::string>& names, long skip) {
+               const std::vector<std::string>& names, long skip, const FieldModel* init) {
   FieldModel raw = *m;
   raw.calibration_speeds_m_per_s.clear();
   raw.calibration_gains.clear();
@@ -190,7 +202,25 @@ void Calibrate(FieldModel* m, const std::vector<const vehicle::Run*>& runs,
   }
   m->calibration_speeds_m_per_s.assign(knots.data(), knots.data() + k);
   for (int j = 0; j < k; ++j)
-    m->calibration_gains.push_back(e(j) > 0 && t(j) > 0 ? t(j) / e(j) : 1.0);
+    m->calibration_gains.push_back(e(j) > 0 && t(j) > 0 ? t(j) / e(j)
+                                   : init               ? init->GainAt(knots(j))
+                                                        : 1.0);
+}
+
+// Fine-tuning: the model to start from must read and write what is asked for.
+void RequireSameSetting(const FieldModel& init, const FieldTrainOptions& o) {
+  const auto same = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); };
+  Require(same(init.band.spacing_m, o.band.spacing_m) &&
+              same(init.band.band_min_cycle_per_m, o.band.band_min_cycle_per_m) &&
+              same(init.band.band_max_cycle_per_m, o.band.band_max_cycle_per_m),
+          "init", "the initial model's grid and target band are not the ones asked for");
+  Require(same(init.wheelbase_m, o.wheelbase_m), "init",
+          "the initial model's wheelbase is not the one asked for");
+  const auto columns = [](const std::optional<vehicle::SensorSet>& s) {
+    return s ? s->Columns() : std::vector<std::string>{};
+  };
+  Require(columns(init.sensors) == columns(o.sensors), "init",
+          "the initial model was trained on another sensor set");
 }
 
 }  // namespace
@@ -206,8 +236,9 @@ void FieldTrainOptions::Validate() const {
 
 FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
                             const std::vector<std::string>& names, const FieldTrainOptions& o,
-                            const nn::NarxEpochCallback& callback) {
+                            const nn::NarxEpochCallback& callback, const FieldModel* init) {
   o.Validate();
+  if (init) RequireSameSetting(*init, o);
   std::vector<nn::NarxSequence> seqs;
   double vmin = INFINITY, vmax = 0;
   const long skip = static_cast<long>(std::ceil(o.skip_m / o.band.spacing_m));
@@ -228,16 +259,20 @@ FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
   nn::NarxOptions narx = o.narx;
   narx.skip_s = 0;  // skipped above, in distance
   FieldTrainResult r;
-  r.network = nn::TrainNarx(seqs, 1.0 / o.band.spacing_m,
-                            o.sensors ? FeatureNames(*o.sensors) : FeatureNames(),
-                            nn::RoadChannelNames(), narx, callback);
+  r.network = nn::TrainNarx(
+      seqs, 1.0 / o.band.spacing_m, o.sensors ? FeatureNames(*o.sensors) : FeatureNames(),
+      nn::RoadChannelNames(), narx, callback, init ? &init->network : nullptr);
+  if (init) {  // what the network knew before keeps its range
+    vmin = std::min(vmin, init->speed_min_m_per_s);
+    vmax = std::max(vmax, init->speed_max_m_per_s);
+  }
   r.model.sensors = o.sensors;
   r.model.band = o.band;
   r.model.wheelbase_m = o.wheelbase_m;
   r.model.speed_min_m_per_s = vmin;
   r.model.speed_max_m_per_s = vmax;
   r.model.network = r.network.model;
-  Calibrate(&r.model, runs, names, skip);
+  Calibrate(&r.model, runs, names, skip, init);
   return r;
 }
 

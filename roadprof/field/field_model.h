@@ -50,6 +50,7 @@
 
 #include "roadprof/common/types.h"
 #include "roadprof/field/distance.h"
+#include "roadprof/io/field_info.h"
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/narx_trainer.h"
 #include "roadprof/vehicle/sensors.h"
@@ -105,15 +106,56 @@ FieldModel LoadField(const std::string& path);
 // True when the JSON file's "format" is kFieldFormat (peeks; false on any error).
 bool IsFieldModelFile(const std::string& path);
 
+// The field network's settings (the field study's [network] defaults and
+// `roadprof train --kind field`'s): one hidden layer of 8 tanh, feature
+// delays -10:5:10 grid samples (+-1 m), no feedback, LM, 300 epochs.
+nn::NarxOptions FieldNetwork();
+
 // One training run: accelerations, x_m, speed and the true road (4 columns).
 struct FieldTrainOptions {
   TargetBand band;
   double wheelbase_m = 2.28;
-  double skip_m = 40;    // dropped at each end of every run (start-up, DFT edges)
-  nn::NarxOptions narx;  // input delays in grid samples; feedback must be empty
+  double skip_m = 40;                     // dropped at each end of every run (start-up, DFT edges)
+  nn::NarxOptions narx = FieldNetwork();  // input delays in grid samples; feedback must be empty
   // The runs' columns are this set's (run.acc [n x m]); unset: the seven channels.
   std::optional<vehicle::SensorSet> sensors;
   void Validate() const;
+
+  // The command line's keys (`roadprof train --kind field`; the field study
+  // reads its own tables); the network's are narx's own (NarxOptions).
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kOnCommandLine;
+    v(FieldInfo{.key = "skip_m",
+                .help = "Dropped at each end of every run (start-up, band-pass edges), m",
+                .scope = kOnCommandLine,
+                .range = {0, 1e6, false, false, "m"}},
+      skip_m);
+    v(FieldInfo{.key = "wheelbase_m",
+                .help = "Wheelbase: the rear wheels roll over the front's track this much later, m",
+                .scope = kOnCommandLine,
+                .range = {0.5, 20, false, false, "m"},
+                .flag = "wheelbase"},
+      wheelbase_m);
+    v(FieldInfo{.key = "spacing_m",
+                .help = "Distance grid of the features and the estimate, m",
+                .scope = kOnCommandLine,
+                .range = {0.01, 1, false, false, "m"},
+                .flag = "spacing"},
+      band.spacing_m);
+    v(FieldInfo{.key = "band_min_cycle_per_m",
+                .help = "Lower edge of the target band, cycle/m",
+                .scope = kOnCommandLine,
+                .range = {1e-4, 50, false, false, "cycle/m"},
+                .flag = "band-min"},
+      band.band_min_cycle_per_m);
+    v(FieldInfo{.key = "band_max_cycle_per_m",
+                .help = "Upper edge of the target band, cycle/m",
+                .scope = kOnCommandLine,
+                .range = {1e-4, 50, false, false, "cycle/m"},
+                .flag = "band-max"},
+      band.band_max_cycle_per_m);
+  }
 };
 
 struct FieldTrainResult {
@@ -121,9 +163,21 @@ struct FieldTrainResult {
   nn::NarxTrainResult network;
 };
 
+// Trains on `runs` (each with its true road: run.road [n x 4]), validation
+// blocks and the collapse guard as nn::TrainNarx; calibrates on them
+// (above).
+//
+// Fine-tuning (`init` given): the network starts from init's weights and
+// scaling (nn::TrainNarx), and init's band, wheelbase and sensor set must be
+// options' (the caller copies them). The trained speed range is the union of
+// init's and the runs'; the calibration knots spread over it, each gain from
+// the runs' segments nearest it as above, or init's gain at that speed where
+// the runs have none (a few drives at one or two speeds leave the other
+// knots where init had them).
 FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
                             const std::vector<std::string>& names, const FieldTrainOptions& options,
-                            const nn::NarxEpochCallback& callback = {});
+                            const nn::NarxEpochCallback& callback = {},
+                            const FieldModel* init = nullptr);
 
 struct FieldEstimate {
   DistanceGrid grid;   // front-axle positions

@@ -169,6 +169,27 @@ NarxModel MakeModel(double sample_rate_hz, const std::vector<std::string>& input
   return model;
 }
 
+// Fine-tuning: the network to start from must be the one asked for.
+void RequireSameNetwork(const NarxModel& init, const NarxModel& model, const NarxOptions& options) {
+  init.Validate();
+  Require(
+      init.input_channels == model.input_channels && init.output_channels == model.output_channels,
+      "init", "the initial network's channels are not the training data's");
+  Require(init.input_delays == model.input_delays && init.feedback_delays == model.feedback_delays,
+          "init", "the initial network's delays are not the ones asked for");
+  Require(init.shape.num_parameters() == model.shape.num_parameters() &&
+              init.shape.num_layers() == model.shape.num_layers(),
+          "init", "the initial network's layers are not the ones asked for");
+  for (int l = 0; l < model.shape.num_layers(); ++l)
+    Require(init.shape.size(l) == model.shape.size(l) &&
+                init.shape.layer(l).activation == model.shape.layer(l).activation,
+            "init", "the initial network's layers are not the ones asked for");
+  Require(std::abs(init.sample_rate_hz - model.sample_rate_hz) <= 1e-9 * model.sample_rate_hz,
+          "init", "the initial network was trained at another sample rate");
+  Require(options.restarts == 1, "restarts",
+          "must be 1 when fine-tuning (every restart would start from the same weights)");
+}
+
 // Step 1: each sequence without its first `skip` samples, its sizes checked.
 void DropTransients(const std::vector<NarxSequence>& sequences, const NarxModel& model, long skip,
                     std::vector<Mat>* us, std::vector<Mat>* ys) {
@@ -326,12 +347,18 @@ struct Restart {
 
 // Step 4 (and 5) for restart r: Nguyen-Widrow from seed Derive(seed, r),
 // open-loop training, then the closed-loop fine-tuning if asked for.
+// With `init` (fine-tuning), the training starts from its weights instead.
 Restart TrainRestart(int r, const NarxModel& model, const NarxOptions& options, Problems& problems,
-                     const NarxRegressors& health_rows, const NarxEpochCallback& callback) {
+                     const NarxRegressors& health_rows, const NarxEpochCallback& callback,
+                     const NarxModel* init) {
   Restart out;
-  Rng rng(Rng::Derive(options.seed, static_cast<std::uint64_t>(r)));
-  InitNguyenWidrow(model.shape, rng, &out.w);
-  if (options.fit_output_layer) FitOutputLayer(model.shape, health_rows, &out.w);
+  if (init) {
+    out.w = init->weights;
+  } else {
+    Rng rng(Rng::Derive(options.seed, static_cast<std::uint64_t>(r)));
+    InitNguyenWidrow(model.shape, rng, &out.w);
+    if (options.fit_output_layer) FitOutputLayer(model.shape, health_rows, &out.w);
+  }
   train::EpochCallback cb;
   if (callback) cb = [&, r](const train::EpochReport& e) { return callback(r, e); };
   out.summary = RunTrainer(options, problems.train, &out.w, problems.validate, cb, options.epochs);
@@ -352,14 +379,17 @@ Restart TrainRestart(int r, const NarxModel& model, const NarxOptions& options, 
 // (flagged). Fills the restarts, summaries and health of *result.
 Vec TrainRestarts(const NarxModel& model, const NarxOptions& options, Problems& problems,
                   const NarxRegressors& health_rows, const NarxEpochCallback& callback,
-                  NarxTrainResult* result, std::vector<NetworkHealth>* healths) {
+                  const NarxModel* init, NarxTrainResult* result,
+                  std::vector<NetworkHealth>* healths) {
   double best = std::numeric_limits<double>::infinity();
   Vec best_w, fallback_w;
   int healthy_runs = 0;
+  // A fine-tuning that collapsed is not replaced (a fresh restart is no fine-tuning).
+  const int replacements = init ? 0 : kMaxDeadReplacements;
   for (int r = 0; healthy_runs < options.restarts &&
-                  r < options.restarts + std::min(kMaxDeadReplacements, result->dead_restarts);
+                  r < options.restarts + std::min(replacements, result->dead_restarts);
        ++r) {
-    Restart run = TrainRestart(r, model, options, problems, health_rows, callback);
+    Restart run = TrainRestart(r, model, options, problems, health_rows, callback, init);
     result->restarts.push_back(run.summary);
     healths->push_back(run.health);
     if (run.health.dead) {
@@ -390,7 +420,7 @@ Vec TrainRestarts(const NarxModel& model, const NarxOptions& options, Problems& 
 // The model file's record of the training.
 nlohmann::json TrainingJson(const NarxTrainResult& result,
                             const std::vector<NetworkHealth>& healths, const NarxOptions& options,
-                            const std::vector<NarxSequence>& sequences) {
+                            const std::vector<NarxSequence>& sequences, const NarxModel* init) {
   nlohmann::json restarts = nlohmann::json::array();
   for (size_t i = 0; i < result.restarts.size(); ++i) {
     const auto& s = result.restarts[i];
@@ -407,6 +437,7 @@ nlohmann::json TrainingJson(const NarxTrainResult& result,
   t["seed"] = options.seed;
   t["health"] = HealthJson(result.health);
   t["dead_restarts"] = result.dead_restarts;
+  if (init) t["initial_weights"] = "a trained model's (fine-tuning): its weights and scaling";
   t["skip_s"] = options.skip_s;
   t["division"] = {{"train", options.division.train_ratio},
                    {"validation", options.division.validation_ratio},
@@ -431,19 +462,26 @@ nlohmann::json TrainingJson(const NarxTrainResult& result,
 NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sample_rate_hz,
                           const std::vector<std::string>& input_channels,
                           const std::vector<std::string>& output_channels,
-                          const NarxOptions& options, const NarxEpochCallback& callback) {
+                          const NarxOptions& options, const NarxEpochCallback& callback,
+                          const NarxModel* init) {
   options.Validate();
   Require(!sequences.empty(), "data", "no training sequence");
   Require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0, "sample_rate_hz",
           "must be positive");
   NarxModel model = MakeModel(sample_rate_hz, input_channels, output_channels, options);
+  if (init) RequireSameNetwork(*init, model, options);
   const long skip = std::lround(options.skip_s * sample_rate_hz);
   std::vector<Mat> us, ys;
   DropTransients(sequences, model, skip, &us, &ys);
   const long train_samples = CountTrainSamples(model, options, us);
   RequireEnoughValues(train_samples, model, sequences, skip);
   train::RequireDenseParameters(options.algorithm, model.shape.num_parameters());
-  FitScaling(us, ys, &model);
+  if (init) {
+    model.input_scaling = init->input_scaling;
+    model.output_scaling = init->output_scaling;
+  } else {
+    FitScaling(us, ys, &model);
+  }
   model.weights = Vec::Zero(model.shape.num_parameters());
   Problems problems(model, DivideSequences(model, options, sample_rate_hz, &us, &ys), options);
   ROADPROF_CHECK(problems.train.num_samples() == train_samples,
@@ -454,10 +492,11 @@ NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sam
   result.validation_samples = problems.validation.num_samples();
   result.test_samples = problems.test.num_samples();
   std::vector<NetworkHealth> healths;
-  model.weights = TrainRestarts(model, options, problems, health_rows, callback, &result, &healths);
+  model.weights =
+      TrainRestarts(model, options, problems, health_rows, callback, init, &result, &healths);
   result.test_error =
       result.test_samples > 0 ? problems.test.MeanSquaredError(model.weights) : -1.0;
-  model.training = TrainingJson(result, healths, options, sequences);
+  model.training = TrainingJson(result, healths, options, sequences, init);
   result.model = std::move(model);
   return result;
 }

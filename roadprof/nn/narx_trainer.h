@@ -209,9 +209,18 @@ struct NarxTrainResult {
 // times outputs -- than kMinValuesPerWeight per weight, unsafe or repeated
 // channel names). input/output_channels name the
 // columns of u and y (their counts must match).
+//
+// Fine-tuning (`init` given): the training starts from init's weights
+// instead of Nguyen-Widrow, and keeps init's [-1, 1] scaling (refitted on
+// the new data, the scaling would change what every weight means); init's
+// channels, delays and shape must be the ones asked for, and options.restarts
+// must be 1 (every restart would start from the same weights). Steps 2 and 4
+// change accordingly; a collapsed result is not replaced by a fresh restart
+// (that would be a training from scratch): it is flagged (healthy == false).
 NarxTrainResult TrainNarx(const std::vector<NarxSequence>& sequences, double sample_rate_hz,
                           const std::vector<std::string>& input_channels,
                           const std::vector<std::string>& output_channels,
-                          const NarxOptions& options, const NarxEpochCallback& callback = {});
+                          const NarxOptions& options, const NarxEpochCallback& callback = {},
+                          const NarxModel* init = nullptr);
 
 }  // namespace roadprof::nn

@@ -15,17 +15,6 @@
 
 namespace roadprof::study {
 
-NetworkSpec FieldNetwork() {
-  NetworkSpec n;
-  n.hidden = {8};
-  n.input_delays = {-10, -5, 0, 5, 10};
-  n.feedback_delays = {};
-  n.epochs = 300;
-  n.restarts = 1;
-  n.seed = 1;
-  return n;
-}
-
 namespace {
 
 void RequireClasses(const std::vector<std::string>& classes, const std::string& field) {

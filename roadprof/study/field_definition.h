@@ -37,9 +37,9 @@
 
 namespace roadprof::study {
 
-// The field network: one hidden layer of 8 tanh, feature delays -10:5:10
-// grid samples (+-1 m), no feedback, LM, 300 epochs.
-NetworkSpec FieldNetwork();
+// The field network's defaults are the field module's (also those of
+// `roadprof train --kind field`).
+using field::FieldNetwork;
 
 // The field study's files have always written numbers with 17 significant
 // digits (kDigits), its network table excepted (nn's shortest form).
