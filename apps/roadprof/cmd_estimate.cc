@@ -194,6 +194,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
                          "added in quadrature; estimated: " +
                          kalman::WhatIsEstimated(*sensors));
     if (!speed_info.Comment().empty()) f.comments.push_back(speed_info.Comment());
+    f.estimated = score::EstimatedBy(*sensors);
   }
   WriteOutputs(a, f, outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s\nestimated %ld samples (%s) -> %s\n",
@@ -233,9 +234,11 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
                     FormatNumber(m.band.band_min_cycle_per_m) + ".." +
                     FormatNumber(m.band.band_max_cycle_per_m) +
                     " cycle/m (longer waves are not estimated)"};
-  if (m.sensors)
+  if (m.sensors) {
     f.comments.push_back("sensors " + m.sensors->name +
                          " (recorded in the model): " + kalman::WhatIsEstimated(*m.sensors));
+    f.estimated = score::EstimatedBy(*m.sensors);
+  }
   if (!speed_info.Comment().empty()) f.comments.push_back(speed_info.Comment());
   if (!e.warning.empty()) {
     f.comments.push_back(e.warning);

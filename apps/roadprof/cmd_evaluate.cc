@@ -52,8 +52,11 @@ score::WheelScores Score(const EvaluateArgs& a, const Mat& truth, const score::E
   const Vec& x = est.x_m;
   if (x[x.size() - 1] - x[0] - a.skip_m < 0)
     throw InputError({"", 0, "--skip-m"}, "is longer than the record");
+  // Only what the estimate's sensors could tell apart is scored (its "estimated:" field).
+  const score::ScoredTracks scored =
+      score::ScoredTracksOf(truth, est.estimated.value_or(score::EstimatedTracks{}));
   try {
-    return score::ScoreWheels(truth, est.road_m, x, a.skip_m, so);
+    return score::ScoreWheels(scored.truth_m, est.road_m, x, a.skip_m, so, scored.wheels);
   } catch (const InputError& err) {
     const std::string f = err.where().field;
     throw InputError({"", 0,
@@ -92,13 +95,17 @@ void Run(const EvaluateArgs& a) {
   const score::Truth truth = score::TruthAt(a.truth, est, a.wheelbase_m);
   for (const auto& w : truth.warnings) Warn(w);
   const score::WheelScores ws = Score(a, truth.road_m, est, so);
+  if (est.estimated && !(*est.estimated == score::EstimatedTracks{}))
+    std::fprintf(SummaryStream({a.json}), "scored as the estimate says: %s\n",
+                 score::EstimatedComment(*est.estimated).c_str());
   if (est.open_loop)
     Warn(a.estimate +
          " says it is an open-loop diagnostic (true profiles fed back), not an estimate from "
          "accelerations alone");
   // The table is the summary; with --json - the JSON is the data on stdout.
   if (!a.json.empty())
-    io::WriteJsonFile(a.json, score::MetricsJson(a.truth, a.estimate, so, a.skip_m, ws));
+    io::WriteJsonFile(a.json,
+                      score::MetricsJson(a.truth, a.estimate, so, a.skip_m, ws, est.estimated));
   outputs.Commit();
   PrintTable(SummaryStream({a.json}), ws);
 }

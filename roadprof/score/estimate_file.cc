@@ -1,6 +1,7 @@
 #include "roadprof/score/estimate_file.h"
 
 #include "roadprof/common/channels.h"
+#include "roadprof/common/error.h"
 #include "roadprof/io/csv.h"
 
 namespace roadprof::score {
@@ -21,7 +22,52 @@ bool IsOpenLoopLine(const std::string& comment) {
   return StartsWith(comment, "feedback: truth") || StartsWith(comment, "OPEN LOOP DIAGNOSTIC");
 }
 
+const char kEstimatedKey[] = "estimated: ";
+
 }  // namespace
+
+EstimatedTracks EstimatedBy(const vehicle::SensorSet& sensors) {
+  return {sensors.SeparatesLeftRight(), sensors.HasWheelChannels()};
+}
+
+std::string EstimatedComment(const EstimatedTracks& t) {
+  std::string s = std::string(kEstimatedKey) + "tracks=" + (t.left_right ? "left,right" : "mean") +
+                  "; rear=" + (t.rear_own ? "own" : "tied") + " (";
+  s += t.left_right ? "left and right tracks" : "the mean of the left and right tracks, under both";
+  s += t.rear_own ? "; the rear wheels from their own axle's channels"
+                  : "; the rear wheels roll over the front's tracks a wheelbase later";
+  return s + "; evaluate scores " + (t.rear_own ? "every wheel" : "road_fl, road_fr") +
+         (t.left_right ? "" : " against the mean of the true tracks") + ")";
+}
+
+std::optional<EstimatedTracks> ParseEstimatedComment(const std::string& c,
+                                                     const std::string& where) {
+  if (!StartsWith(c, kEstimatedKey)) return std::nullopt;
+  const std::string rest = c.substr(sizeof kEstimatedKey - 1);
+  for (const bool lr : {true, false})
+    for (const bool rear : {true, false}) {
+      const std::string key = EstimatedComment({lr, rear}).substr(sizeof kEstimatedKey - 1);
+      const std::string head = key.substr(0, key.find(" ("));
+      if (StartsWith(rest, head) && (rest.size() == head.size() || rest[head.size()] == ' '))
+        return EstimatedTracks{lr, rear};
+    }
+  throw InputError(
+      {where, 0, "estimated"},
+      "expected \"estimated: tracks=left,right|mean; rear=own|tied\", got \"" + c + "\"");
+}
+
+ScoredTracks ScoredTracksOf(const Mat& truth_m, const EstimatedTracks& t) {
+  ScoredTracks s;
+  s.wheels = t.rear_own ? std::vector<int>{0, 1, 2, 3} : std::vector<int>{0, 1};
+  s.truth_m = truth_m;
+  if (!t.left_right)
+    for (int axle = 0; axle < 2; ++axle) {
+      const Vec mean = 0.5 * (truth_m.col(2 * axle) + truth_m.col(2 * axle + 1));
+      s.truth_m.col(2 * axle) = mean;
+      s.truth_m.col(2 * axle + 1) = mean;
+    }
+  return s;
+}
 
 int EstimateFile::LineOf(int row) const {
   if (row < 0 || row >= static_cast<int>(line_of_row.size())) return header_line;
@@ -41,6 +87,7 @@ void WriteEstimateFile(const std::string& path, const EstimateFile& f) {
   if (f.open_loop) comments.emplace_back(kOpenLoopField);
   if (f.run) comments.push_back(RunIdentityComment(*f.run));
   if (f.road) comments.push_back(RoadIdentityComment(*f.road));
+  if (f.estimated) comments.push_back(EstimatedComment(*f.estimated));
   io::WriteCsv(path, names, cols, comments);
 }
 
@@ -61,6 +108,10 @@ EstimateFile ReadEstimateFile(const std::string& path, bool require_x_m) {
   f.road = FindRoadIdentity(t.comments, &f.road_identity_malformed);
   for (const std::string& c : t.comments) {
     if (IsOpenLoopLine(c)) f.open_loop = true;
+    if (auto e = ParseEstimatedComment(c, path)) {
+      f.estimated = e;
+      continue;
+    }
     if (StartsWith(c, "feedback: ") || (f.run && c == RunIdentityComment(*f.run)) ||
         (f.road && c == RoadIdentityComment(*f.road)))
       continue;

@@ -14,25 +14,59 @@
 //    "OPEN LOOP DIAGNOSTIC" comment of `roadprof estimate --open-loop`;
 //  - "run identity: ..." (run_identity.h);
 //  - "road identity: ..." (run_identity.h): the road the run was driven
-//    over, copied from the run file when it has one.
+//    over, copied from the run file when it has one;
+//  - "estimated: tracks=left,right|mean; rear=own|tied (...)": what the
+//    run's sensor set could tell apart (EstimatedTracks), written by the
+//    estimators on a sensor set. Absent: all four wheels (the seven
+//    channels). `evaluate` scores what is estimated (ScoredTracks).
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "roadprof/common/types.h"
 #include "roadprof/score/run_identity.h"
+#include "roadprof/vehicle/sensors.h"
 
 namespace roadprof::score {
 
+// What a sensor set lets an estimator tell apart (docs/sensors.md).
+struct EstimatedTracks {
+  // False: one body point, nothing across the vehicle: the mean of the left
+  // and right tracks, written under both wheels of each axle.
+  bool left_right = true;
+  // False: no channel on either axle: the rear wheels' estimate is the
+  // front's track a wheelbase later, nothing of its own.
+  bool rear_own = true;
+  bool operator==(const EstimatedTracks&) const = default;
+};
+EstimatedTracks EstimatedBy(const vehicle::SensorSet& sensors);
+// The field's comment line, and its reader (nullopt: not that field; an
+// InputError naming `where` for a line that starts like it and does not parse).
+std::string EstimatedComment(const EstimatedTracks& tracks);
+std::optional<EstimatedTracks> ParseEstimatedComment(const std::string& comment,
+                                                     const std::string& where);
+
+// The truth and the wheels an estimate of `tracks` is scored on: the rear
+// wheels only when they are estimated on their own (tied, they roll over the
+// front's tracks a wheelbase later and would score the same road twice);
+// against the mean of the true left and right tracks when only the mean is
+// estimated. wheels: column indices into the four (kRoadChannels order).
+struct ScoredTracks {
+  std::vector<int> wheels;
+  Mat truth_m;  // [n x 4], the truth as scored
+};
+ScoredTracks ScoredTracksOf(const Mat& truth_m, const EstimatedTracks& tracks);
+
 struct EstimateFile {
-  Vec t_s;                             // [n] (read: empty if the file has no t_s)
-  Vec x_m;                             // [n] or empty
-  std::vector<std::string> channels;   // output column names (road_fl..road_rr)
-  Mat road_m;                          // [n x channels]
-  std::vector<std::string> comments;   // what made it (without '#'), fields excluded
-  std::optional<RunIdentity> run;      // of the accelerations it came from
-  bool open_loop = false;              // the "feedback: truth" field (see above)
-  std::optional<RoadIdentity> road{};  // of the road under the run, if the run file said
+  Vec t_s;                                     // [n] (read: empty if the file has no t_s)
+  Vec x_m;                                     // [n] or empty
+  std::vector<std::string> channels;           // output column names (road_fl..road_rr)
+  Mat road_m;                                  // [n x channels]
+  std::vector<std::string> comments;           // what made it (without '#'), fields excluded
+  std::optional<RunIdentity> run;              // of the accelerations it came from
+  bool open_loop = false;                      // the "feedback: truth" field (see above)
+  std::optional<RoadIdentity> road{};          // of the road under the run, if the run file said
+  std::optional<EstimatedTracks> estimated{};  // the "estimated:" field; absent: all four wheels
 
   // Filled by the reader, for messages that name a file line (default
   // initialised, so that writers may leave them out).

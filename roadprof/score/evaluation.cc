@@ -162,7 +162,8 @@ Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, doubl
 }
 
 nlohmann::json MetricsJson(const std::string& truth_path, const std::string& estimate_path,
-                           const ScoreOptions& so, double skip_m, const WheelScores& ws) {
+                           const ScoreOptions& so, double skip_m, const WheelScores& ws,
+                           const std::optional<EstimatedTracks>& estimated) {
   nlohmann::json j;
   j["format"] = "roadprof.metrics";
   j["format_version"] = 1;
@@ -172,6 +173,7 @@ nlohmann::json MetricsJson(const std::string& truth_path, const std::string& est
   j["skip_m"] = skip_m;
   j["spacing_m"] = ws.spacing_m;
   for (const auto& s : ws.wheels) j["wheels"][s.wheel] = ToJson(s);
+  if (estimated) j["estimated"] = EstimatedComment(*estimated);
   j["mean"] = MeansToJson(ws);
   return j;
 }

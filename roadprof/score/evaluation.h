@@ -3,6 +3,7 @@
 // true heights under the four wheels at the estimate's rows, from the run
 // file the estimate came from or from a road file.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,10 @@ Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, doubl
 // The metrics file (`evaluate --json`, format "roadprof.metrics" version
 // 1): the files scored, the band, the skipped transient, the spacing, the
 // scores of each wheel and their means.
+// With `estimated` (the estimate's field), the wheels scored are those it
+// estimates (ScoredTracks) and "estimated" says so.
 nlohmann::json MetricsJson(const std::string& truth_path, const std::string& estimate_path,
-                           const ScoreOptions& options, double skip_m, const WheelScores& scores);
+                           const ScoreOptions& options, double skip_m, const WheelScores& scores,
+                           const std::optional<EstimatedTracks>& estimated = std::nullopt);
 
 }  // namespace roadprof::score

@@ -96,7 +96,7 @@ void FillMeans(WheelScores* out) {
 }
 
 WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_m, double skip_m,
-                        const ScoreOptions& options) {
+                        const ScoreOptions& options, const std::vector<int>& wheels) {
   Require(truth_m.cols() == 4 && estimate_m.cols() == 4, "road", "need four wheel columns");
   Require(truth_m.rows() == estimate_m.rows() && x_m.size() == truth_m.rows(), "road",
           "truth, estimate and x_m differ in length");
@@ -107,7 +107,9 @@ WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_
   const Eigen::Index m = n - out.first;
   if (m < 64) throw InputError({"", 0, "skip_m"}, "leaves fewer than 64 samples to score");
   out.spacing_m = (x_m[n - 1] - x_m[0]) / static_cast<double>(n - 1);
-  for (int w = 0; w < 4; ++w) {
+  Require(!wheels.empty(), "road", "no wheel to score");
+  for (int w : wheels) {
+    ROADPROF_CHECK(w >= 0 && w < 4, "a wheel column");
     out.wheels.push_back(ScoreProfile(truth_m.col(w).segment(out.first, m),
                                       estimate_m.col(w).segment(out.first, m), out.spacing_m,
                                       options, std::string(kWheelNames[w])));

@@ -76,7 +76,7 @@ WheelScore ScoreProfile(const Vec& truth_m, const Vec& estimate_m, double spacin
 // dropping the first skip_m metres (the start-up transient). x_m is the
 // front axle's position per row, evenly spaced.
 struct WheelScores {
-  std::vector<WheelScore> wheels;  // fl, fr, rl, rr
+  std::vector<WheelScore> wheels;  // fl, fr, rl, rr (those scored)
   double mean_time_correlation = 0;
   double mean_psd_log_correlation = 0;
   double mean_psd_linear_correlation = 0;
@@ -87,8 +87,10 @@ struct WheelScores {
   Eigen::Index first = 0;  // first scored row
   double spacing_m = 0;
 };
+// `wheels`: the columns scored (an estimate of fewer tracks: ScoredTracks,
+// estimate_file.h), in that order in WheelScores::wheels and in its means.
 WheelScores ScoreWheels(const Mat& truth_m, const Mat& estimate_m, const Vec& x_m, double skip_m,
-                        const ScoreOptions& options);
+                        const ScoreOptions& options, const std::vector<int>& wheels = {0, 1, 2, 3});
 
 // The means over the wheels of the per-wheel scores (fills the mean_* of
 // `scores` from scores.wheels).

@@ -123,7 +123,16 @@ std::string ReportMarkdown(const FieldStudyResult& r) {
       << " | " << verdict << " |\n";
     if (!x.warning.empty()) o << "\n> " << x.row.label << ": " << x.warning << "\n\n";
   }
-  o << "\nr: in-band correlation, mean of the four wheels. dB: PSD level error over third-octave "
+  // Scored: what the sensors estimate (score::ScoredTracks).
+  o << "\nr: in-band correlation, mean of the "
+    << (r.estimated.rear_own ? "four wheels"
+                             : "front wheels (the sensors do not tell the rear from the front: "
+                               "the rear wheels roll over the front's tracks a wheelbase later "
+                               "and are not scored twice)")
+    << (r.estimated.left_right ? ""
+                               : "; r, dB and IRI against the mean of the true left and right "
+                                 "tracks, all the sensors can tell")
+    << ". dB: PSD level error over third-octave "
        "bands in the target band. IRI err: mean |estimated - true| / true per segment and track. "
        "airborne: share of samples with a tyre off the road (the linear Kalman model and the "
        "network's physics features both assume contact). class ok: share of segments whose ISO "

@@ -8,6 +8,7 @@
 
 #include "roadprof/common/types.h"
 #include "roadprof/nn/narx_trainer.h"
+#include "roadprof/score/estimate_file.h"
 #include "roadprof/study/field_definition.h"
 #include "roadprof/train/trainer.h"
 
@@ -43,6 +44,9 @@ struct FieldStudyResult {
   int train_samples = 0;
   double trained_speed_min = 0, trained_speed_max = 0;
   std::vector<FieldRowResult> rows;
+  // What the sensor set estimates (score::EstimatedTracks), and so what is
+  // scored: every wheel unless it says otherwise.
+  score::EstimatedTracks estimated;
   double corpus_time_s = 0, train_time_s = 0, test_time_s = 0, total_time_s = 0;
 };
 

@@ -17,6 +17,7 @@
 #include "roadprof/nn/run_data.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/road/measured.h"
+#include "roadprof/score/estimate_file.h"
 #include "roadprof/score/metrics.h"
 #include "roadprof/study/field_definition.h"
 #include "roadprof/study/field_report.h"
@@ -183,16 +184,22 @@ namespace {
 // The profiles of a run and an estimate on the study's grid.
 struct GridPair {
   field::DistanceGrid grid;
+  std::vector<int> wheels;        // scored: what the sensors estimate (score::ScoredTracks)
   Mat truth, estimate;            // as they are
   Mat truth_band, estimate_band;  // in the target band
   long first = 0, count = 0;      // scored rows
 };
 
-GridPair OnGrid(const FieldStudyDefinition& s, const vehicle::Run& run, const Mat& estimate) {
+// `tracks`: what the sensors estimate; the truth and wheels scored follow it.
+GridPair OnGrid(const FieldStudyDefinition& s, const vehicle::Run& run, const Mat& estimate,
+                const score::EstimatedTracks& tracks) {
   GridPair g;
   const field::TargetBand& b = s.band;
   g.grid = field::GridInside(run.x_m, b.spacing_m);
-  g.truth = field::ToDistance(run.x_m, run.road, g.grid);
+  score::ScoredTracks scored =
+      score::ScoredTracksOf(field::ToDistance(run.x_m, run.road, g.grid), tracks);
+  g.truth = std::move(scored.truth_m);
+  g.wheels = std::move(scored.wheels);
   g.estimate = field::ToDistance(run.x_m, estimate, g.grid);
   g.truth_band =
       field::BandIntegrate(g.truth, b.spacing_m, b.band_min_cycle_per_m, b.band_max_cycle_per_m, 0);
@@ -249,12 +256,13 @@ FieldScore Score(const FieldStudyDefinition& s, const GridPair& g,
   so.band_max_cycle_per_m = s.band.band_max_cycle_per_m;
   so.iri_segment_m = s.iri_segment_m;
   double r = 0, db = 0;
-  for (long w = 0; w < 4; ++w) {
+  const double wheels = static_cast<double>(g.wheels.size());
+  for (const int w : g.wheels) {
     const score::WheelScore ws =
         score::ScoreProfile(g.truth_band.col(w).segment(g.first, g.count),
                             g.estimate_band.col(w).segment(g.first, g.count), g.grid.spacing_m, so);
-    r += ws.time_correlation / 4;
-    db += ws.psd_level_error_mean_db / 4;
+    r += ws.time_correlation / wheels;
+    db += ws.psd_level_error_mean_db / wheels;
     if (w == 0) {
       f.true_class = std::string(1, ws.truth_fit.road_class);
       f.estimate_class = std::string(1, ws.estimate_fit.road_class);
@@ -377,7 +385,9 @@ FieldRowResult TestRow(const FieldStudyDefinition& s, const Fleet& fleet,
         static_cast<double>(run.tyre_force_N.rows());
   const field::FieldEstimate fe = field::EstimateField(model, seen, row.label);
   r.warning = fe.warning;
-  const GridPair gn = OnGrid(s, run, fe.road_m);
+  const score::EstimatedTracks tracks =
+      fleet.sensors ? score::EstimatedBy(*fleet.sensors) : score::EstimatedTracks{};
+  const GridPair gn = OnGrid(s, run, fe.road_m, tracks);
   const auto truth_segments = ScoredSegments(s, gn, gn.truth.leftCols(2));
   r.network = Score(s, gn, truth_segments, &r.iri_true, &r.iri_network);
   r.null_baseline = NullScore(s, gn, truth_segments, Rng::Derive(row.seed, 99));
@@ -386,7 +396,7 @@ FieldRowResult TestRow(const FieldStudyDefinition& s, const Fleet& fleet,
   r.network_m = gn.estimate_band.col(0).segment(gn.first, gn.count);
   if (s.kalman_rows) {
     const GridPair gk =
-        OnGrid(s, run, KalmanEstimate(s, fleet, seen, row.noise_rms_m_per_s2, prior_gd));
+        OnGrid(s, run, KalmanEstimate(s, fleet, seen, row.noise_rms_m_per_s2, prior_gd), tracks);
     r.kalman = Score(s, gk, truth_segments, nullptr, &r.iri_kalman);
     r.kalman_m = gk.estimate_band.col(0).segment(gk.first, gk.count);
   }
@@ -415,6 +425,7 @@ FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const Reproduc
     if (f.is_relative() && !study.source_dir.empty()) f = fs::path(study.source_dir) / f;
     fleet.sensors = vehicle::ReadSensorToml(f.string());
     fleet.sensors->Validate(p);
+    res.estimated = score::EstimatedBy(*fleet.sensors);
   }
   const int threads = Threads(options);
   const std::vector<DriveSpec> drives = CorpusDrives(study, p.wheelbase_m);

@@ -72,9 +72,17 @@ TEST(FieldSensorsTest, QuickPhoneStudyRecordsTheSetAndEstimateChecksColumns) {
                          "--out", dir.File("est.csv")});
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const io::CsvTable est = io::ReadCsv(dir.File("est.csv"));
-  bool said = false;
-  for (const auto& c : est.comments) said = said || c.find("GPS") != std::string::npos;
+  bool said = false, estimated = false;
+  for (const auto& c : est.comments) {
+    said = said || c.find("GPS") != std::string::npos;
+    estimated = estimated || c.rfind("estimated: tracks=left,right; rear=tied", 0) == 0;
+  }
   EXPECT_TRUE(said);
+  EXPECT_TRUE(estimated);  // what the phone tells apart: both tracks, not the rear
+  // Scored as estimated: the front wheels (the rear is the front's track later).
+  EXPECT_EQ(r.estimated, (score::EstimatedTracks{true, false}));
+  EXPECT_NE(roadprof::testing::Slurp(dir.File("out/report.md")).find("mean of the front wheels"),
+            std::string::npos);
   // A seven-channel run is refused, naming the missing column; nothing written.
   const std::string road = dir.File("road.csv"), seven = dir.File("seven.csv");
   ASSERT_EQ(RunCli({"road", "--class", "C", "--length", "200", "--out", road}).exit_code, 0);
