@@ -65,7 +65,7 @@ endif()
 include(cmake/roadprof.cmake)
 
 # Library modules, in dependency order (DESIGN.md, "Modules").
-foreach(module common io signal road plot vehicle score kalman nn train field study testing)
+foreach(module common io signal road plot vehicle score kalman nn train calibrate field study testing)
   add_subdirectory(roadprof/${module})
 endforeach()
 
