@@ -3,7 +3,7 @@ roadprof_module(study
           field_definition.cc field_study.cc field_report.cc
   DEPS roadprof::common roadprof::io roadprof::signal roadprof::road roadprof::plot
        roadprof::train roadprof::nn roadprof::vehicle roadprof::kalman roadprof::field
-       roadprof::score nlohmann_json::nlohmann_json)
+       roadprof::score roadprof::calibrate nlohmann_json::nlohmann_json)
 roadprof_test(study_test CLI
   SOURCES test/definition_test.cc test/reproduce_test.cc test/results_folder_test.cc
           test/field_study_test.cc test/field_cli_test.cc test/field_sensors_test.cc

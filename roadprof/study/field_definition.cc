@@ -12,6 +12,7 @@
 #include "roadprof/io/fields.h"
 #include "roadprof/io/toml_file.h"
 #include "roadprof/nn/delays.h"
+#include "roadprof/road/iso8608.h"
 
 namespace roadprof::study {
 
@@ -93,6 +94,19 @@ void FieldStudyDefinition::Validate() const {
   if (!(test.gps_noise_rms_m_per_s >= 0 && test.gps_noise_rms_m_per_s < 5))
     throw InputError({"", 0, "test.gps_noise_rms_m_per_s"}, "must be in [0, 5) m/s");
   truth_variant.Validate();
+  if (calibration.enabled) {
+    road::ParseIsoClass(calibration.iso_class, "calibration.class");
+    if (!(calibration.length_m >= 200 && calibration.length_m <= 5000))
+      throw InputError({"", 0, "calibration.length_m"}, "must be in [200, 5000] m");
+    if (!(calibration.speed_m_per_s >= 5 && calibration.speed_m_per_s <= 40))
+      throw InputError({"", 0, "calibration.speed_m_per_s"}, "must be in [5, 40] m/s");
+    const std::uint64_t c = calibration.seed;
+    if ((c >= corpus.seed && c - corpus.seed < static_cast<std::uint64_t>(corpus.runs)) ||
+        (c >= test.seed && c - test.seed < 1000))
+      throw InputError({"", 0, "calibration.seed"},
+                       "must not be a corpus or test road's seed (the reference is a road of "
+                       "its own)");
+  }
   if (!(kalman_noise_floor_m_per_s2 > 0))
     throw InputError({"", 0, "kalman_noise_floor_m_per_s2"}, "must be > 0");
   ToNarxOptions(network, 0);  // validates the network
@@ -170,6 +184,7 @@ std::string FieldStudyToToml(const FieldStudyDefinition& s) {
   if (s.test.gps_update_hz == 0) skip.push_back("gps_noise_rms_m_per_s");
   if (s.truth_variant.is_identity() && s.truth_contact_length_m == 0)
     skip.push_back("truth_vehicle");
+  if (!s.calibration.enabled) skip.push_back("calibration");
   return "kind = \"field\"\n" + io::WriteTomlFields(s, io::kInFile, skip);
 }
 

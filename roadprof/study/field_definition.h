@@ -163,6 +163,43 @@ struct FieldTestSpec {
   }
 };
 
+// A calibration before everything else ([calibration], written only when
+// enabled): the truth vehicle driven once over a reference road of its own
+// (a broadband road of `iso_class`, `length_m` long, seed `seed`, at one
+// speed, with the base sensor noise), the vehicle file calibrated to that
+// run (calibrate/calibrate.h, the parameters `free`), and the calibrated
+// vehicle used wherever the vehicle file was: the corpus (so the network is
+// trained for it) and the Kalman smoother. The truth's test runs stay as
+// they are. Off: the study is what it was, byte for byte.
+struct CalibrationRunSpec {
+  bool enabled = false;
+  std::string iso_class = "C";
+  double length_m = 500;
+  double speed_m_per_s = 15;
+  double noise_rms_m_per_s2 = 0.1;
+  std::uint64_t seed = 9000;
+  std::string free = "default";
+
+  template <class V>
+  void VisitFields(V& v) {
+    using io::FieldInfo, io::kInFile;
+    constexpr int d = kFieldStudyDigits;
+    v(FieldInfo{.key = "enabled", .help = "calibrate first", .scope = kInFile}, enabled);
+    v(FieldInfo{.key = "class", .help = "ISO class of the reference", .scope = kInFile}, iso_class);
+    v(FieldInfo{.key = "length_m", .help = "m", .scope = kInFile, .digits = d}, length_m);
+    v(FieldInfo{.key = "speed_m_per_s", .help = "m/s", .scope = kInFile, .digits = d},
+      speed_m_per_s);
+    v(FieldInfo{.key = "noise_rms_m_per_s2",
+                .help = "m/s^2",
+                .scope = kInFile,
+                .range = kNoiseRmsRange,
+                .digits = d},
+      noise_rms_m_per_s2);
+    v(FieldInfo{.key = "seed", .help = "the reference road's seed", .scope = kInFile}, seed);
+    v(FieldInfo{.key = "free", .help = "parameters (calibrate --free)", .scope = kInFile}, free);
+  }
+};
+
 struct FieldStudyDefinition {
   std::string name = "field";
   std::string source_dir;    // folder of the study file (relative paths), empty: cwd
@@ -177,6 +214,7 @@ struct FieldStudyDefinition {
   // contact length). The corpus and both estimators keep the vehicle file.
   vehicle::Variant truth_variant;
   double truth_contact_length_m = 0;  // > 0: the truth's tyres envelop over this length
+  CalibrationRunSpec calibration;
   double rate_hz = 200;
   field::TargetBand band;
   CorpusSpec corpus;
@@ -242,6 +280,11 @@ struct FieldStudyDefinition {
                           .digits = d},
                 truth_contact_length_m);
             }});
+    // Written only when enabled (FieldStudyToToml skips it otherwise).
+    v.Table(FieldInfo{.key = "calibration",
+                      .help = "calibrate the vehicle file to the truth first",
+                      .scope = kInFile},
+            calibration);
   }
 };
 

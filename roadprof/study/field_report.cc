@@ -80,6 +80,25 @@ std::string FieldTableCsv(const FieldStudyResult& r) {
 
 namespace {
 
+// With [calibration]: what was calibrated and found ("" without).
+std::string CalibrationParagraph(const FieldStudyResult& r) {
+  if (!r.calibration) return "";
+  const CalibrationRunSpec& c = r.study.calibration;
+  const calibrate::CalibrationSummary& s = *r.calibration;
+  std::ostringstream o;
+  o << "Calibration: the vehicle file calibrated (output error, calibrate/calibrate.h) on one "
+    << FormatNumber(c.length_m) << " m class " << c.iso_class << " reference road (seed " << c.seed
+    << ") driven once by the truth vehicle at " << FormatNumber(c.speed_m_per_s) << " m/s, noise "
+    << FormatNumber(c.noise_rms_m_per_s2) << " m/s^2; " << s.BriefReport()
+    << ". Identified (factors of the vehicle file, +- one standard error):";
+  for (const auto& p : s.parameters)
+    o << " " << p.spec.name << " " << FormatNumber(p.value, 4)
+      << (p.identified ? " +- " + FormatNumber(p.sigma, 2) : std::string(" (held)")) << ";";
+  o << " the corpus (so the network) and the Kalman smoother use the calibrated vehicle "
+       "(calibrated_vehicle.toml, calibration.md).\n\n";
+  return o.str();
+}
+
 std::string ReportMarkdown(const FieldStudyResult& r) {
   const FieldStudyDefinition& s = r.study;
   std::ostringstream o;
@@ -103,6 +122,7 @@ std::string ReportMarkdown(const FieldStudyResult& r) {
     << FormatNumber(s.skip_m) << " m dropped at each end.\n\n"
     << "Training: " << r.train_samples << " grid samples, " << r.training.epochs << " epochs, "
     << r.training.message << (r.healthy ? "" : " -- COLLAPSED") << ".\n\n"
+    << CalibrationParagraph(r)
     << "| row | speed m/s | noise | airborne | network r | dB | IRI err % | class ok | Kalman r | "
        "dB | IRI "
        "err % | class ok | null IRI err % | IRI true | target |\n"
@@ -256,6 +276,14 @@ void WriteFieldResults(const FieldStudyResult& r, const field::FieldModel& model
   }
   io::WriteJsonFile(dir + "/field_table.json", j);
   io::WriteFileAtomic(dir + "/report.md", ReportMarkdown(r));
+  if (r.calibration) {
+    const std::vector<std::string> header = {"roadprof field study " + r.study.name +
+                                             ": the vehicle file calibrated to the truth vehicle"};
+    io::WriteFileAtomic(dir + "/calibrated_vehicle.toml",
+                        calibrate::CalibratedVehicleToml(*r.calibration, header));
+    io::WriteFileAtomic(dir + "/calibration.md",
+                        calibrate::CalibrationReportMarkdown(*r.calibration, header));
+  }
   io::WriteFileAtomic(dir + "/study.toml", FieldStudyToToml(r.study));
   io::WriteJsonFile(dir + "/timings.json", {{"corpus_s", r.corpus_time_s},
                                             {"train_s", r.train_time_s},

@@ -3,9 +3,11 @@
 // scores are described there): per test row and estimator, and the
 // training of the one field model.
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "roadprof/calibrate/calibrate.h"
 #include "roadprof/common/types.h"
 #include "roadprof/nn/narx_trainer.h"
 #include "roadprof/study/field_definition.h"
@@ -44,6 +46,9 @@ struct FieldStudyResult {
   double trained_speed_min = 0, trained_speed_max = 0;
   std::vector<FieldRowResult> rows;
   double corpus_time_s = 0, train_time_s = 0, test_time_s = 0, total_time_s = 0;
+  // With [calibration]: what the calibration found (the corpus and the
+  // Kalman smoother then use its vehicle).
+  std::optional<calibrate::CalibrationSummary> calibration;
 };
 
 }  // namespace roadprof::study

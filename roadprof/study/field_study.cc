@@ -393,6 +393,34 @@ FieldRowResult TestRow(const FieldStudyDefinition& s, const Fleet& fleet,
   return r;
 }
 
+// [calibration]: the truth driven over a reference road of its own, the
+// vehicle file calibrated to it (field_definition.h).
+calibrate::CalibrationSummary CalibrateFleet(const FieldStudyDefinition& study, Fleet* fleet,
+                                             int threads, const ReproduceOptions& options) {
+  const CalibrationRunSpec& c = study.calibration;
+  DriveSpec d;
+  d.name = "calibration";
+  d.road = Broadband(c.iso_class, 0, c.length_m, c.seed);
+  d.knots = {c.speed_m_per_s};
+  d.noise_rms = c.noise_rms_m_per_s2;
+  d.noise_seed = c.seed;
+  d.truth = true;
+  const vehicle::Run run = Drive(*fleet, d, study.rate_hz);
+  const vehicle::SensorSet set =
+      fleet->sensors ? *fleet->sensors : vehicle::PaperSevenSensors(fleet->nominal);
+  calibrate::CalibrationOptions co;
+  co.free = c.free;
+  co.threads = threads;
+  Progress(options, "field study: calibrating the vehicle on a " + FormatNumber(c.length_m) +
+                        " m class " + c.iso_class + " reference at " +
+                        FormatNumber(c.speed_m_per_s) + " m/s");
+  calibrate::CalibrationSummary s =
+      calibrate::Calibrate(fleet->nominal, set, run, d.road, co, {"calibration run", "reference"});
+  Progress(options, "field study: " + s.BriefReport());
+  fleet->nominal = s.vehicle;
+  return s;
+}
+
 }  // namespace
 
 FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const ReproduceOptions& options) {
@@ -417,6 +445,7 @@ FieldStudyResult RunFieldStudy(const FieldStudyDefinition& study, const Reproduc
     fleet.sensors->Validate(p);
   }
   const int threads = Threads(options);
+  if (study.calibration.enabled) res.calibration = CalibrateFleet(study, &fleet, threads, options);
   const std::vector<DriveSpec> drives = CorpusDrives(study, p.wheelbase_m);
   Progress(options, "field study: driving " + std::to_string(drives.size()) + " training roads");
   const std::vector<vehicle::Run> runs = DriveAll(fleet, drives, study.rate_hz, threads);

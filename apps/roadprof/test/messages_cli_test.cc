@@ -53,7 +53,7 @@ std::string MessagesCliTest::road_, MessagesCliTest::run_;
 TEST_F(MessagesCliTest, AMistypedCommandIsNamedWithTheNearestOne) {
   ExpectRefused({"estimat", "--data", "x.csv"}, "unknown command \"estimat\"",
                 "the nearest is estimate", "A subcommand is required");
-  ExpectRefused({"calibrate"}, "unknown command \"calibrate\"", "the nearest is",
+  ExpectRefused({"calibration"}, "unknown command \"calibration\"", "the nearest is calibrate",
                 "A subcommand is required");
   ExpectRefused({"Simulate"}, "\"Simulate\"", "the nearest is simulate");
 }
