@@ -547,14 +547,14 @@ void CalibrationOptions::Validate() const {
   Require(threads >= 1 && threads <= 256, "threads", "must be in [1, 256]");
 }
 
-std::string CalibrationSummary::BriefReport() const {
+std::string CalibrationSummary::BriefReport(bool with_time) const {
   int held = 0;
   for (const auto& p : parameters) held += !p.identified;
   return "calibrated " + std::to_string(identified.size()) + " parameter(s) (" +
          std::to_string(held) + " held), cost " + Num(cost_before) + " -> " + Num(cost_after) +
          ", x offset " + Num(x_offset_m) + " m, " + std::to_string(iterations) + " iterations, " +
-         std::to_string(simulations) + " simulations, " + Num(time_s, 3) + " s (" + termination +
-         ")";
+         std::to_string(simulations) + " simulations" +
+         (with_time ? ", " + Num(time_s, 3) + " s" : std::string()) + " (" + termination + ")";
 }
 
 CalibrationSummary Calibrate(const VehicleParams& start, const vehicle::SensorSet& sensors,
@@ -893,10 +893,10 @@ std::vector<std::string> FigureLines(const CalibrationSummary& s) {
 }  // namespace
 
 std::string CalibratedVehicleToml(const CalibrationSummary& s,
-                                  const std::vector<std::string>& header) {
+                                  const std::vector<std::string>& header, bool with_time) {
   std::ostringstream o;
   for (const auto& h : header) o << "# " << h << "\n";
-  o << "# " << s.BriefReport()
+  o << "# " << s.BriefReport(with_time)
     << "\n# identified (factors of the start vehicle; +- one standard "
        "error):\n";
   for (const auto& l : FigureLines(s)) o << "#   " << l << "\n";
@@ -909,7 +909,7 @@ std::string CalibratedVehicleToml(const CalibrationSummary& s,
 }
 
 std::string CalibrationReportMarkdown(const CalibrationSummary& s,
-                                      const std::vector<std::string>& header) {
+                                      const std::vector<std::string>& header, bool with_time) {
   std::ostringstream o;
   o << "# Calibration\n\n";
   for (const auto& h : header) o << "- " << h << "\n";
@@ -922,8 +922,8 @@ std::string CalibrationReportMarkdown(const CalibrationSummary& s,
     << " residuals (" << s.channels.size() << " channels, each over its standard deviation)\n";
   o << "- output error, Levenberg-Marquardt with bounds: mean squared scaled residual "
     << Num(s.cost_before) << " -> " << Num(s.cost_after) << " in " << s.iterations
-    << " iterations (" << s.termination << "), " << s.simulations << " simulations, "
-    << Num(s.time_s, 3) << " s\n";
+    << " iterations (" << s.termination << "), " << s.simulations << " simulations"
+    << (with_time ? ", " + Num(s.time_s, 3) + " s" : std::string()) << "\n";
   o << "- standard errors from tau s^2 (J^T J)^-1 at the optimum, tau = " << Num(s.tau, 3)
     << " (the residuals' autocorrelation time, samples)\n\n";
   o << "## Identified\n\n| parameter | start | identified | +- sigma | unit | bounds |\n"

@@ -262,7 +262,9 @@ struct CalibrationSummary {
   int simulations = 0;
   std::string termination;
   double time_s = 0;
-  std::string BriefReport() const;
+  // One line; with_time false: without the wall time (for outputs that must
+  // be the same from run to run, as a study's).
+  std::string BriefReport(bool with_time = true) const;
 };
 
 using ProgressFunction = std::function<void(const std::string&)>;
@@ -282,10 +284,11 @@ CalibrationSummary Calibrate(const vehicle::VehicleParams& start, const vehicle:
 // The calibrated vehicle's TOML (the vehicle file format), after a comment
 // header of `header` lines and the identified figures.
 std::string CalibratedVehicleToml(const CalibrationSummary& s,
-                                  const std::vector<std::string>& header);
+                                  const std::vector<std::string>& header, bool with_time = true);
 // The markdown report: values +- sigma, correlations, per-channel fit
 // before and after, parameters held and why.
 std::string CalibrationReportMarkdown(const CalibrationSummary& s,
-                                      const std::vector<std::string>& header);
+                                      const std::vector<std::string>& header,
+                                      bool with_time = true);
 
 }  // namespace roadprof::calibrate

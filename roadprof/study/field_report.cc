@@ -89,7 +89,7 @@ std::string CalibrationParagraph(const FieldStudyResult& r) {
   o << "Calibration: the vehicle file calibrated (output error, calibrate/calibrate.h) on one "
     << FormatNumber(c.length_m) << " m class " << c.iso_class << " reference road (seed " << c.seed
     << ") driven once by the truth vehicle at " << FormatNumber(c.speed_m_per_s) << " m/s, noise "
-    << FormatNumber(c.noise_rms_m_per_s2) << " m/s^2; " << s.BriefReport()
+    << FormatNumber(c.noise_rms_m_per_s2) << " m/s^2; " << s.BriefReport(/*with_time=*/false)
     << ". Identified (factors of the vehicle file, +- one standard error):";
   for (const auto& p : s.parameters)
     o << " " << p.spec.name << " " << FormatNumber(p.value, 4)
@@ -280,9 +280,9 @@ void WriteFieldResults(const FieldStudyResult& r, const field::FieldModel& model
     const std::vector<std::string> header = {"roadprof field study " + r.study.name +
                                              ": the vehicle file calibrated to the truth vehicle"};
     io::WriteFileAtomic(dir + "/calibrated_vehicle.toml",
-                        calibrate::CalibratedVehicleToml(*r.calibration, header));
+                        calibrate::CalibratedVehicleToml(*r.calibration, header, false));
     io::WriteFileAtomic(dir + "/calibration.md",
-                        calibrate::CalibrationReportMarkdown(*r.calibration, header));
+                        calibrate::CalibrationReportMarkdown(*r.calibration, header, false));
   }
   io::WriteFileAtomic(dir + "/study.toml", FieldStudyToToml(r.study));
   io::WriteJsonFile(dir + "/timings.json", {{"corpus_s", r.corpus_time_s},
