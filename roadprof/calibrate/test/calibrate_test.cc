@@ -114,6 +114,32 @@ TEST(CalibrateTest, RecoversAKnownVariant) {
   EXPECT_NEAR(back.tyre.contact_length_m, s.vehicle.tyre.contact_length_m, 1e-12);
 }
 
+// A late time stamp (one sample, 5 ms, on acc_fl), a gain and a bias on
+// acc_bounce, on the vehicle file's own vehicle: the sensor corrections
+// alone (no simulation in their Jacobian columns).
+TEST(CalibrateTest, RecoversSensorDelayGainAndBias) {
+  const auto jeep = vehicle::DefaultJeep();
+  const auto set = vehicle::PaperSevenSensors(jeep);
+  const auto road = Reference(320, 5);
+  vehicle::SimulationOptions o;
+  o.speed_m_per_s = 15;
+  auto run = vehicle::Simulate(jeep, road, o);
+  const Eigen::Index n = run.acc.rows();
+  const Vec fl = run.acc.col(0);
+  run.acc.col(0).tail(n - 1) = fl.head(n - 1);
+  run.acc.col(4) = 1.05 * run.acc.col(4).array() + 0.2;
+  CalibrationOptions co;
+  co.free = "delay.acc_fl,gain.acc_bounce,bias.acc_bounce";
+  const auto s = Calibrate(jeep, set, run, road, co);
+  ASSERT_EQ(s.identified.size(), 3u) << CalibrationReportMarkdown(s, {});
+  EXPECT_NEAR(s.sensors[0].delay_s, 0.005, 2e-4);
+  EXPECT_NEAR(s.sensors[4].gain, 1.05, 1e-3);
+  EXPECT_NEAR(s.sensors[4].bias, 0.2, 1e-3);
+  // No vehicle parameter was free.
+  EXPECT_NEAR(s.vehicle.front.load_mass_kg, jeep.front.load_mass_kg, 1e-9);
+  EXPECT_EQ(s.vehicle.front.damper, jeep.front.damper);
+}
+
 TEST(CalibrateTest, RefusesARunOffTheReference) {
   const auto jeep = vehicle::DefaultJeep();
   const auto set = vehicle::PaperSevenSensors(jeep);
