@@ -15,6 +15,7 @@
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
+#include "roadprof/common/progress.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/field/survey.h"
 #include "roadprof/io/atomic_file.h"
@@ -176,7 +177,14 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
   const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
                                     : vehicle::RunSpeed(run, a.data);
   o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
+  // A long run (smoothed in windows) reports its progress on stderr.
+  std::optional<Progress> progress;
+  if (static_cast<long>(run.t_s.size()) > o.window_samples) {
+    progress.emplace("roadprof estimate: kalman");
+    o.progress = [&progress](double done) { progress->Update(done); };
+  }
   const kalman::RoadEstimate e = EstimateRoadOfRun(a, p, sensors ? &*sensors : nullptr, run, v, o);
+  if (progress) progress->Done();
   score::EstimateFile f{
       run.t_s,  run.x_m, nn::RoadChannelNames(),
       e.road_m, {},      score::RunIdentityOf(sensors ? sensors->Columns() : AccNames(), run.acc)};

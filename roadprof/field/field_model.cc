@@ -241,21 +241,129 @@ FieldTrainResult TrainField(const std::vector<const vehicle::Run*>& runs,
   return r;
 }
 
-FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run,
-                            const std::string& source) {
-  FieldEstimate e;
-  const OnGrid g = ToGrid(run, m.band, source, m.sensors);
-  e.grid = g.grid;
-  e.road_on_grid_m = nn::EstimateClosedLoop(m.network, g.features);
-  TieFrontRear(e.road_on_grid_m, e.grid, m.wheelbase_m);
+namespace {
+
+// The network, the tie and the tracks' mean on features already on a grid.
+Mat RoadOnGrid(const FieldModel& m, const Mat& features, const DistanceGrid& grid) {
+  Mat road = nn::EstimateClosedLoop(m.network, features);
+  TieFrontRear(road, grid, m.wheelbase_m);
   if (m.sensors && !m.sensors->SeparatesLeftRight())
     for (int axle = 0; axle < 2; ++axle) {  // what the set can tell: the tracks' mean
-      const Vec mean = 0.5 * (e.road_on_grid_m.col(2 * axle) + e.road_on_grid_m.col(2 * axle + 1));
-      e.road_on_grid_m.col(2 * axle) = mean;
-      e.road_on_grid_m.col(2 * axle + 1) = mean;
+      const Vec mean = 0.5 * (road.col(2 * axle) + road.col(2 * axle + 1));
+      road.col(2 * axle) = mean;
+      road.col(2 * axle + 1) = mean;
     }
-  e.speed_on_grid = g.speed;
-  for (long j = 0; j < e.grid.size; ++j) e.road_on_grid_m.row(j) *= m.GainAt(g.speed(j));
+  return road;
+}
+
+// A long run block by block (field_model.h, "Long runs") into
+// e.road_on_grid_m and e.speed_on_grid.
+void EstimateInBlocks(const FieldModel& m, const vehicle::Run& run, const Vec& run_speed,
+                      const FieldEstimateOptions& o, FieldEstimate& e) {
+  const TargetBand& b = m.band;
+  long support = 0;
+  const bool gyro = m.sensors && std::any_of(m.sensors->sensors.begin(), m.sensors->sensors.end(),
+                                             [](const vehicle::SensorSpec& s) {
+                                               return s.kind == vehicle::SensorKind::kGyro;
+                                             });
+  for (int power : {0, 1, 2}) {
+    if (power == 1 && !gyro) continue;
+    support =
+        std::max(support, BandSupportPoints(b.spacing_m, b.band_min_cycle_per_m,
+                                            b.band_max_cycle_per_m, power, o.block_tolerance));
+  }
+  const long lag = static_cast<long>(std::ceil(m.wheelbase_m / b.spacing_m)) + 1;
+  const long margin = support + m.network.history() + m.network.lookahead() + lag;
+  const long g = e.grid.size, n = run.x_m.size();
+  const Eigen::Index channels = run.acc.cols();
+  e.road_on_grid_m.resize(g, 4);
+  e.speed_on_grid.resize(g);
+  e.margin_points = margin;
+  for (long s = 0; s < g; s += o.block_points) {
+    const long end = std::min(g, s + o.block_points);
+    const long a = std::max(0L, s - margin), z = std::min(g, end + margin);
+    DistanceGrid sub = e.grid;
+    sub.x0_m = e.grid.At(a);
+    sub.size = z - a;
+    // The run's rows that cover the sub-grid's bins.
+    const double lo = sub.At(0) - sub.spacing_m, hi = sub.At(sub.size - 1) + sub.spacing_m;
+    const long k0 =
+        std::max(0L, static_cast<long>(std::lower_bound(run.x_m.data(), run.x_m.data() + n, lo) -
+                                       run.x_m.data()) -
+                         1);
+    const long k1 =
+        std::min(n, static_cast<long>(std::upper_bound(run.x_m.data(), run.x_m.data() + n, hi) -
+                                      run.x_m.data()) +
+                        1);
+    const Vec x = run.x_m.segment(k0, k1 - k0);
+    Mat cols(k1 - k0, channels + 1);
+    cols.leftCols(channels) = run.acc.middleRows(k0, k1 - k0);
+    cols.col(channels) = run_speed.segment(k0, k1 - k0);
+    const Mat on_grid = ToDistance(x, cols, sub);
+    const Mat acc = on_grid.leftCols(channels);
+    const Vec speed = on_grid.col(channels);
+    const Mat features =
+        m.sensors ? SensorFeatures(*m.sensors, acc, speed, b) : Features(acc, speed, b);
+    const Mat road = RoadOnGrid(m, features, sub);
+    e.road_on_grid_m.middleRows(s, end - s) = road.middleRows(s - a, end - s);
+    e.speed_on_grid.segment(s, end - s) = speed.segment(s - a, end - s);
+    ++e.blocks;
+  }
+}
+
+}  // namespace
+
+long BandSupportPoints(double spacing_m, double n_min, double n_max, int power, double tolerance) {
+  // The impulse response on a record of 40 longest wavelengths, the impulse
+  // in its middle.
+  // The impulse response within 20 longest wavelengths of the impulse, on a
+  // record twice as long: BandIntegrate removes the record's mean, whose
+  // response (the operator is zero at n = 0) lies at the record's edges.
+  const long half = static_cast<long>(std::ceil(20 / (n_min * spacing_m)));
+  Mat impulse = Mat::Zero(4 * half + 1, 1);
+  impulse(2 * half, 0) = 1;
+  const Mat h =
+      BandIntegrate(impulse, spacing_m, n_min, n_max, power).middleRows(half, 2 * half + 1);
+  const double total = h.cwiseAbs().sum();
+  double tail = total;
+  for (long p = 0; p < half; ++p) {
+    tail -= std::abs(h(half + p, 0)) + (p > 0 ? std::abs(h(half - p, 0)) : 0.0);
+    if (tail <= tolerance * total) return p;
+  }
+  return half;
+}
+
+FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run, const std::string& source,
+                            const FieldEstimateOptions& o) {
+  ROADPROF_CHECK(o.block_points >= 1024 && o.block_tolerance > 0 && o.block_tolerance < 1,
+                 "FieldEstimateOptions: block_points >= 1024, tolerance in (0, 1)");
+  FieldEstimate e;
+  OnGrid g;
+  const bool whole = [&] {
+    if (run.x_m.size() != run.t_s.size()) return true;  // ToGrid says what is missing
+    const DistanceGrid grid = GridInside(run.x_m, m.band.spacing_m, source);
+    return grid.size <= o.block_points;
+  }();
+  if (whole) {
+    g = ToGrid(run, m.band, source, m.sensors);
+    e.grid = g.grid;
+    e.road_on_grid_m = RoadOnGrid(m, g.features, e.grid);
+    e.speed_on_grid = g.speed;
+  } else {
+    g.run_speed = vehicle::RunSpeed(run, source);
+    e.grid = GridInside(run.x_m, m.band.spacing_m, source);
+    const Eigen::Index channels =
+        m.sensors ? static_cast<Eigen::Index>(m.sensors->sensors.size()) : 7;
+    if (run.acc.cols() != channels)
+      throw InputError({source, 0, "acc"}, "the run has " + std::to_string(run.acc.cols()) +
+                                               " sensor columns, the model's " +
+                                               std::to_string(channels));
+    for (long k = 1; k < run.x_m.size(); ++k)
+      if (!(run.x_m(k) > run.x_m(k - 1)))
+        throw InputError({source, 0, "x_m"}, "distance must increase (speed > 0) to resample in x");
+    EstimateInBlocks(m, run, g.run_speed, o, e);
+  }
+  for (long j = 0; j < e.grid.size; ++j) e.road_on_grid_m.row(j) *= m.GainAt(e.speed_on_grid(j));
   e.road_m = ToRunPositions(e.grid, e.road_on_grid_m, run.x_m);
   e.speed_min_m_per_s = g.run_speed.minCoeff();
   e.speed_max_m_per_s = g.run_speed.maxCoeff();

@@ -131,11 +131,36 @@ struct FieldEstimate {
   Mat road_m;          // [n x 4] at the run's rows
   Vec speed_on_grid;   // [grid.size] m/s
   double speed_min_m_per_s = 0, speed_max_m_per_s = 0;  // of the run
-  std::string warning;  // non-empty when the run's speed leaves the trained range
+  std::string warning;     // non-empty when the run's speed leaves the trained range
+  long blocks = 0;         // blocks of a long run (0: the whole run in one)
+  long margin_points = 0;  // their margin either side
+};
+
+// Long runs. The features are convolutions in distance (BandIntegrate's
+// zero-phase operator, whose impulse response decays exponentially: its
+// nearest singularity is the high-pass corner's, n_min e^(i pi / 8)), the
+// network a window of them and the front/rear tie a wheelbase: every
+// estimate depends on a finite stretch of road. A run of more than
+// block_points grid points is cut into blocks of that many, each computed
+// on the block plus a margin either side: the operator's support (where
+// its impulse response's tail, summed, falls below block_tolerance of the
+// whole, for each power the features use: 730 m for the default band's
+// band-pass, 240 m for its double integral) plus the network's delays and the wheelbase. Memory
+// then follows the block, not the run, save the estimate's own columns. Runs of at most
+// block_points take the whole-run path (one DFT), bit for bit.
+struct FieldEstimateOptions {
+  long block_points = 131072;     // 13 km at 0.1 m
+  double block_tolerance = 1e-7;  // the operator's tail beyond the margin, of its L1 norm
 };
 
 // Estimates from the run's accelerations and speed alone (never its road).
 FieldEstimate EstimateField(const FieldModel& model, const vehicle::Run& run,
-                            const std::string& source);
+                            const std::string& source, const FieldEstimateOptions& options = {});
+
+// BandIntegrate's support for one power: the smallest half-width P (grid
+// points) with sum_{|j| > P} |h_j| <= tolerance sum_j |h_j|, h its impulse
+// response on the grid.
+long BandSupportPoints(double spacing_m, double n_min_cycle_per_m, double n_max_cycle_per_m,
+                       int power, double tolerance);
 
 }  // namespace roadprof::field

@@ -1,12 +1,14 @@
 #include "roadprof/kalman/road_smoother.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
@@ -383,6 +385,220 @@ bool SteadyStatistics(const SpeedModel<Y>& m, const Mat& acc, const typename Dim
   return true;
 }
 
+// The steady-state filter and smoother of one speed model, for the windowed
+// path (header, "Long runs").
+template <int Y>
+struct SteadyBin {
+  const SpeedModel<Y>* model = nullptr;
+  typename Dims<Y>::MatNY K;      // filter gain
+  typename Dims<Y>::MatY s_inv;   // innovation covariance S^-1 (NIS)
+  typename Dims<Y>::VecY s_diag;  // S_cc (noise statistics)
+  MatN J;                         // RTS gain P_f F^T P_p^-1
+  MatN pf, pp, ps;                // steady filtered, predicted and smoothed covariances
+  Eigen::Vector4d road_std;       // smoothed standard deviation of the road heights
+  double decay_per_m = 0;         // -ln(spectral radius of J) per metre
+};
+
+// False if the Riccati or the Stein equation had no usable solution.
+template <int Y>
+bool BuildSteadyBin(const SpeedModel<Y>& m, const typename Dims<Y>::VecY& r_diag, double step_m,
+                    SteadyBin<Y>* b) {
+  using MatY = typename Dims<Y>::MatY;
+  const int kY = static_cast<int>(r_diag.size());
+  MatN pp;
+  if (!SteadyPrediction(m, r_diag, &pp)) {
+    // Doubling stalls at round-off on some noise estimates (a channel's
+    // variance near its floor): the Riccati recursion itself, until it
+    // settles as the whole-run filter's does (Converged).
+    pp = m.Q;
+    bool settled = false;
+    for (int i = 0; i < 200000 && !settled; ++i) {
+      MatY s = m.H * pp * m.H.transpose();
+      s.diagonal() += r_diag;
+      const typename Dims<Y>::MatNY k = Eigen::LLT<MatY>(s).solve(m.H * pp).transpose();
+      const MatN ikh = MatN::Identity() - k * m.H;
+      const MatN pf =
+          Symmetric(ikh * pp * ikh.transpose() + k * r_diag.asDiagonal() * k.transpose());
+      const MatN next = Symmetric(m.F * pf * m.F.transpose() + m.Q);
+      settled = Converged(next, pp, 1e-10);
+      pp = next;
+    }
+    if (!settled || !pp.allFinite()) return false;
+  }
+  MatY S = m.H * pp * m.H.transpose();
+  S.diagonal() += r_diag;
+  const Eigen::LLT<MatY> llt(S);
+  if (llt.info() != Eigen::Success) return false;
+  b->model = &m;
+  b->K = llt.solve(m.H * pp).transpose();
+  b->s_inv = llt.solve(MatY::Identity(kY, kY));
+  b->s_diag = S.diagonal();
+  const MatN ikh = MatN::Identity() - b->K * m.H;
+  const MatN pf =
+      Symmetric(ikh * pp * ikh.transpose() + b->K * r_diag.asDiagonal() * b->K.transpose());
+  b->J = Eigen::LDLT<MatN>(pp).solve(m.F * pf).transpose();
+  // P_s = sum_k J^k C J^kT by doubling (J is stable: rho < 1).
+  MatN ps = Symmetric(pf - b->J * pp * b->J.transpose());
+  MatN a = b->J;
+  for (int i = 0; i < 60 && a.cwiseAbs().maxCoeff() > 1e-16; ++i) {
+    ps = Symmetric(ps + a * ps * a.transpose());
+    a = (a * a).eval();
+  }
+  if (!ps.allFinite()) return false;
+  b->road_std = ps.diagonal().segment<4>(kZ).cwiseMax(0.0).cwiseSqrt();
+  b->pf = pf;
+  b->pp = pp;
+  b->ps = ps;
+  const double rho = Eigen::EigenSolver<MatN>(b->J, false).eigenvalues().cwiseAbs().maxCoeff();
+  if (!(rho < 1)) return false;
+  b->decay_per_m = -std::log(rho) / step_m;
+  return true;
+}
+
+// The steady bins by speed key, built when first met (with the current
+// noise variances; Clear() after they change).
+template <int Y>
+class SteadyCache {
+ public:
+  SteadyCache(ModelCache<Y>& models, double step_m_per_s, double dt)
+      : models_(models), step_(step_m_per_s), dt_(dt) {}
+  const SteadyBin<Y>& At(double v, const typename Dims<Y>::VecY& r_diag) {
+    const long key = std::lround(v / step_);
+    if (key == last_key_) return *last_;
+    auto it = bins_.find(key);
+    if (it == bins_.end()) {
+      const double vb = static_cast<double>(key) * step_;
+      SteadyBin<Y> b;
+      if (!BuildSteadyBin(models_.At(v), r_diag, vb * dt_, &b))
+        throw InputError({"", 0, "speed_m_per_s"},
+                         "the smoother found no steady state at " + FormatNumber(vb) +
+                             " m/s (the windowed path of a long run needs one)");
+      it = bins_.emplace(key, b).first;
+      min_decay_per_m_ = std::min(min_decay_per_m_, b.decay_per_m);
+    }
+    last_key_ = key;
+    last_ = &it->second;
+    return *last_;
+  }
+  void Clear() {
+    bins_.clear();
+    last_key_ = std::numeric_limits<long>::min();
+    last_ = nullptr;
+    min_decay_per_m_ = std::numeric_limits<double>::infinity();
+  }
+  double min_decay_per_m() const { return min_decay_per_m_; }
+
+ private:
+  ModelCache<Y>& models_;
+  double step_, dt_;
+  std::map<long, SteadyBin<Y>> bins_;
+  long last_key_ = std::numeric_limits<long>::min();
+  const SteadyBin<Y>* last_ = nullptr;
+  double min_decay_per_m_ = std::numeric_limits<double>::infinity();
+};
+
+// A forward-only steady-gain pass for the noise estimate's statistics (the
+// first `skip` samples left out, as in SteadyStatistics).
+template <int Y>
+void WindowedStatistics(SteadyCache<Y>& bins, const Mat& acc, const Vec& speed,
+                        const typename Dims<Y>::VecY& r_diag, long skip, Forward<Y>& f) {
+  using VecY = typename Dims<Y>::VecY;
+  f.nu2.setZero();
+  f.s_cc.setZero();
+  f.count.setZero();
+  VecN x = VecN::Zero();
+  for (long k = 0; k < acc.rows(); ++k) {
+    const SteadyBin<Y>& b = bins.At(speed(k), r_diag);
+    if (k > 0) x = b.model->F * x;
+    const VecY e = acc.row(k).transpose() - b.model->H * x;
+    x += b.K * e;
+    if (k < skip) continue;
+    f.nu2 += e.cwiseAbs2();
+    f.s_cc += b.s_diag;
+    f.count.array() += 1;
+  }
+}
+
+// The filter once over the run with steady gains per bin, and the RTS pass
+// over overlapping windows (header, "Long runs"), into out.road_m,
+// out.road_std_m and out.nis.
+template <int Y>
+void SmoothWindowed(SteadyCache<Y>& bins, const Mat& acc, const Vec& speed,
+                    const typename Dims<Y>::VecY& r_diag, double dt, const RoadSmootherOptions& o,
+                    RoadEstimate& out) {
+  using VecY = typename Dims<Y>::VecY;
+  const long n = acc.rows();
+  out.road_m.resize(n, 4);
+  out.road_std_m.resize(n, 4);
+  out.nis.resize(n);
+  struct Record {
+    VecN xf;                  // filtered mean
+    const SteadyBin<Y>* bin;  // its speed's steady filter and smoother
+    double pos_m;             // distance driven (from the speeds)
+  };
+  std::vector<Record> buf;  // samples start .. k
+  const long w = o.window_samples;
+  buf.reserve(static_cast<size_t>(w) + 4096);
+  const double log_tol = std::log(1 / o.window_tolerance);
+  long start = 0, windows = 0;
+  double overlap_m = 0;
+  // RTS back from the newest record; writes the first `count` records. At
+  // the run's end (`last`) the smoothed covariance starts from the filtered
+  // one and is carried back until it meets the bins' steady one (the
+  // front/rear tie weighs by it: the last samples are known less well).
+  auto backward = [&](long count, bool last) {
+    const long m = static_cast<long>(buf.size());
+    VecN xs = buf[m - 1].xf;
+    MatN ps = buf[m - 1].bin->pf;
+    bool carry = last;
+    auto record = [&](long i) {
+      out.road_m.row(start + i) = xs.segment<4>(kZ).transpose();
+      if (carry)
+        out.road_std_m.row(start + i) =
+            ps.diagonal().segment<4>(kZ).cwiseMax(0.0).cwiseSqrt().transpose();
+      else
+        out.road_std_m.row(start + i) = buf[i].bin->road_std.transpose();
+    };
+    if (m - 1 < count) record(m - 1);
+    for (long i = m - 2; i >= 0; --i) {
+      const SteadyBin<Y>& next = *buf[i + 1].bin;
+      xs = buf[i].xf + next.J * (xs - next.model->F * buf[i].xf);
+      if (carry) {
+        const SteadyBin<Y>& b = *buf[i].bin;
+        ps = Symmetric(b.pf + next.J * (ps - next.pp) * next.J.transpose());
+        carry = !Converged(ps, b.ps, 1e-6);
+      }
+      if (i < count) record(i);
+    }
+    ++windows;
+  };
+  VecN x = VecN::Zero();
+  double pos = 0;
+  for (long k = 0; k < n; ++k) {
+    const SteadyBin<Y>& b = bins.At(speed(k), r_diag);
+    if (k > 0) x = b.model->F * x;
+    const VecY e = acc.row(k).transpose() - b.model->H * x;
+    x += b.K * e;
+    out.nis(k) = e.dot(b.s_inv * e);
+    pos += speed(k) * dt;
+    buf.push_back({x, &b, pos});
+    if (static_cast<long>(buf.size()) > w) {
+      // All bins of the window and its overlap so far are built: the
+      // slowest decay among them sets the overlap.
+      overlap_m = std::max(overlap_m, log_tol / bins.min_decay_per_m());
+      if (buf.back().pos_m - buf[w - 1].pos_m >= overlap_m) {
+        backward(w, false);
+        buf.erase(buf.begin(), buf.begin() + w);
+        start += w;
+        if (o.progress) o.progress(static_cast<double>(start) / static_cast<double>(n));
+      }
+    }
+  }
+  backward(static_cast<long>(buf.size()), true);
+  out.summary.windows = windows;
+  out.summary.overlap_m = std::max(overlap_m, log_tol / bins.min_decay_per_m());
+}
+
 // The seven channels of the paper: the model's output matrix, the noise
 // of the options, bounce, pitch and roll matched, the wheels taking the
 // bounce channel's variance.
@@ -470,6 +686,10 @@ void RoadSmootherOptions::Validate() const {
           "airborne_noise_factor", "must be in 1..1e6");
   Require(airborne_margin_samples >= 0 && airborne_margin_samples <= 1000,
           "airborne_margin_samples", "must be in 0..1000");
+  Require(window_samples >= 1024 && window_samples <= (1L << 24), "window_samples",
+          "must be in 1024..16777216");
+  Require(std::isfinite(window_tolerance) && window_tolerance >= 1e-15 && window_tolerance <= 0.1,
+          "window_tolerance", "must be in 1e-15..0.1");
 }
 
 std::string RoadSmootherSummary::BriefReport() const {
@@ -480,6 +700,9 @@ std::string RoadSmootherSummary::BriefReport() const {
     s += ", noise RMS estimated in " + std::to_string(noise_iterations) + " updates:";
     for (long c = 0; c < noise_rms.size(); ++c) s += " " + FormatNumber(noise_rms(c));
   }
+  if (windows > 0)
+    s += ", " + std::to_string(windows) + " window(s) with steady gains per speed, overlap " +
+         FormatNumber(overlap_m, 3) + " m";
   if (airborne_share > 0)
     s += ", wheel noise inflated (flagged airborne) " + FormatNumber(100 * airborne_share) +
          " % of the time";
@@ -601,6 +824,38 @@ void SmoothBackward(const Forward<Y>& f, long n, RoadEstimate& out) {
   }
 }
 
+// The whole-run filter passes (time-varying filter, noise estimate), into f.
+template <int Y>
+void WholeRun(ModelCache<Y>& models, const Mat& acc, const Vec& speed_m_per_s,
+              typename Dims<Y>::VecY& r_diag, const std::vector<std::uint8_t>& airborne,
+              const RoadSmootherOptions& o, const Channels<Y>& ch, Forward<Y>& f, int& iterations) {
+  const long n = acc.rows();
+  // Passes of the noise estimate before the last need only the innovation
+  // statistics: with one speed and no inflated channels the steady-state
+  // filter gives them at matrix-vector cost (its start-up, the first tenth
+  // of the run, left out).
+  const bool steady_ok = o.estimate_noise && !o.airborne_inflation &&
+                         OneSpeedModel(speed_m_per_s, o.speed_step_m_per_s);
+  auto pass = [&](bool last) {
+    if (last || !steady_ok ||
+        !SteadyStatistics(models.At(speed_m_per_s(0)), acc, r_diag, n / 10, f))
+      RunForward(models, acc, speed_m_per_s, r_diag, airborne, o.airborne_noise_factor, f);
+  };
+  pass(!o.estimate_noise);
+  iterations = 0;
+  if (o.estimate_noise) {
+    // Innovation-based adaptive estimation by covariance matching (header):
+    // update R from the last pass's innovations, then pass again.
+    for (iterations = 1; iterations <= o.noise_iterations; ++iterations) {
+      const bool last =
+          MatchNoise(f, ch, r_diag) < o.noise_tolerance || iterations == o.noise_iterations;
+      pass(last);
+      if (last) break;
+    }
+    iterations = std::min(iterations, o.noise_iterations);
+  }
+}
+
 // The whole estimate for the channels `ch`.
 template <int Y>
 RoadEstimate Estimate(const vehicle::VehicleParams& vehicle, const Channels<Y>& ch, const Mat& acc,
@@ -615,34 +870,31 @@ RoadEstimate Estimate(const vehicle::VehicleParams& vehicle, const Channels<Y>& 
       o.airborne_inflation ? AirborneMask(acc, o) : std::vector<std::uint8_t>(n, 0);
 
   Forward<Y> f(ch.size());
-  // Passes of the noise estimate before the last need only the innovation
-  // statistics: with one speed and no inflated channels the steady-state
-  // filter gives them at matrix-vector cost (its start-up, the first tenth
-  // of the run, left out).
-  const bool steady_ok = o.estimate_noise && !o.airborne_inflation &&
-                         OneSpeedModel(speed_m_per_s, o.speed_step_m_per_s);
-  auto pass = [&](bool last) {
-    if (last || !steady_ok ||
-        !SteadyStatistics(models.At(speed_m_per_s(0)), acc, r_diag, n / 10, f))
-      RunForward(models, acc, speed_m_per_s, r_diag, airborne, o.airborne_noise_factor, f);
-  };
-  pass(!o.estimate_noise);
-  int iterations = 0;
-  if (o.estimate_noise) {
-    // Innovation-based adaptive estimation by covariance matching (header):
-    // update R from the last pass's innovations, then pass again.
-    for (iterations = 1; iterations <= o.noise_iterations; ++iterations) {
-      const bool last =
-          MatchNoise(f, ch, r_diag) < o.noise_tolerance || iterations == o.noise_iterations;
-      pass(last);
-      if (last) break;
-    }
-    iterations = std::min(iterations, o.noise_iterations);
-  }
   RoadEstimate out;
-  out.nis = f.nis;
-  SmoothBackward(f, n, out);
-
+  int iterations = 0;
+  if (o.force_windowed || n > o.window_samples) {
+    // A long run (header, "Long runs"): steady gains per speed bin, windows.
+    Require(!o.airborne_inflation, "airborne_inflation",
+            "needs a run of at most window_samples (" + std::to_string(o.window_samples) +
+                ") samples: its flagged channels have no steady state");
+    SteadyCache<Y> bins(models, o.speed_step_m_per_s, 1.0 / rate_hz);
+    if (o.estimate_noise) {
+      WindowedStatistics(bins, acc, speed_m_per_s, r_diag, n / 10, f);
+      for (iterations = 1; iterations <= o.noise_iterations; ++iterations) {
+        const bool last =
+            MatchNoise(f, ch, r_diag) < o.noise_tolerance || iterations == o.noise_iterations;
+        bins.Clear();
+        if (last) break;
+        WindowedStatistics(bins, acc, speed_m_per_s, r_diag, n / 10, f);
+      }
+      iterations = std::min(iterations, o.noise_iterations);
+    }
+    SmoothWindowed(bins, acc, speed_m_per_s, r_diag, 1.0 / rate_hz, o, out);
+  } else {
+    WholeRun(models, acc, speed_m_per_s, r_diag, airborne, o, ch, f, iterations);
+    out.nis = f.nis;
+    SmoothBackward(f, n, out);
+  }
   out.summary.samples = n;
   out.summary.mean_nis = out.nis.mean();
   out.summary.speed_models = models.size();

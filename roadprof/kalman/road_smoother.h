@@ -40,11 +40,45 @@
 // P = (I - K H) P (I - K H)^T + K R K^T (stays symmetric positive definite
 // in floating point), symmetrised. The normalised innovation squared
 // e^T S^-1 e is chi-square with 7 degrees of freedom when the model is
-// right: its mean is a consistency check. Smoother (RTS, offline, whole run):
+// right: its mean is a consistency check. Smoother (RTS, offline):
 // J_k = P_k F^T P_{k+1|k}^-1, x_k^s = x_k + J_k (x_{k+1}^s - F x_k),
-// P_k^s = P_k + J_k (P_{k+1}^s - P_{k+1|k}) J_k^T. Memory is linear in the
-// run: the filtered mean and covariance of every sample (22 + 22 x 22
-// doubles).
+// P_k^s = P_k + J_k (P_{k+1}^s - P_{k+1|k}) J_k^T. Over the whole run, memory
+// is linear in it: the filtered mean and covariance of every sample (22 +
+// 22 x 22 doubles); see "Long runs" for the windows.
+//
+// Long runs (more than window_samples samples). The whole-run smoother
+// keeps every sample's filtered mean and, while the filter has not settled
+// (always, at a changing speed), its covariance, and recomputes the Riccati
+// step per sample. A long run instead takes
+//  - steady-state gains per speed model (the cache's 0.05 m/s bins): for
+//    each bin, once, the steady prediction covariance (doubling, below),
+//    the filter gain K, S^-1, the RTS gain J = P_f F^T P_p^-1 and the
+//    steady smoothed covariance P_s = P_f + J (P_s - P_p) J^T (a Stein
+//    equation, by doubling: P_s = sum_k J^k C J^kT, C = P_f - J P_p J^T).
+//    Per sample the filter and smoother are then matrix-vector work at any
+//    speed. The filter covariance of a speed lags the steady one of its bin
+//    while the speed changes; measured on the jeep (class C, 8-30 m/s, ramps
+//    of 1-2 m/s^2), the smoothed road differs from the time-varying
+//    filter's by 0.4-0.6 % of the road's RMS (at most 2.4-3.6 %, at the
+//    ramps) outside the start-up, and the mean NIS by 1e-4 of itself. The
+//    start-up differs more: x = 0 with the steady gain from the first
+//    sample, against the stationary prior's covariance. At the run's end
+//    the smoothed covariance is carried back from the filtered one (the
+//    front/rear tie weighs by it).
+//  - fixed-interval smoothing over overlapping windows: the filter runs
+//    once over the whole run (it is causal: no window changes it); every
+//    window_samples samples, the RTS pass runs back from the newest sample,
+//    overlap_m metres beyond the window's end, starting from its filtered
+//    mean, and writes the window. The error of that start decays as
+//    J^k: per metre by the smallest exp(-decay) over the bins seen, decay =
+//    -ln(spectral radius of J) / (v dt). overlap_m = ln(1 / window_tolerance)
+//    / decay (377 m for the jeep with the defaults; more with a lower noise
+//    floor, which trusts the data over a longer span), so the windows'
+//    result differs from one whole-run pass with the same gains by about
+//    window_tolerance of the state's scale (measured 1e-8-1e-7 of the road's
+//    RMS). Memory: the window and overlap's filtered means (200 B a
+//    sample), independent of the run's length.
+// Runs that fit in one window take the whole-run smoother, bit for bit.
 //
 // Front and rear. The rear wheels roll over the front tracks a wheelbase
 // later in distance. The smoother estimates the four heights separately;
@@ -110,6 +144,7 @@
 // 3(8), 1965; S. Sarkka, Bayesian Filtering and Smoothing (Cambridge 2013),
 // ch. 8. Van Loan: C. F. Van Loan, IEEE Trans. Autom. Control 23(3), 1978.
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "roadprof/common/quantities.h"
@@ -152,6 +187,20 @@ struct RoadSmootherOptions {
   double airborne_noise_factor = 100;
   int airborne_margin_samples = 2;
   bool tie_front_rear = true;
+  // Long runs (see "Long runs" above): a run of more samples is smoothed in
+  // windows of this many with steady-state gains per speed bin; a run of at
+  // most this many, whole (time-varying filter). 65536 samples: 5.5 min at
+  // 200 Hz, within 300 MiB on the whole-run path at a changing speed.
+  long window_samples = 65536;
+  // The windows' overlap: the truncated backward pass's start has decayed to
+  // this fraction (ln(1/tolerance) / decay metres).
+  double window_tolerance = 1e-6;
+  // Take the windowed, steady-gain path even for a run that fits in one
+  // window (tests and benchmarks: it is then one backward pass over the run).
+  bool force_windowed = false;
+  // On the windowed path, called after each window with the fraction of the
+  // samples done (e.g. to report progress on stderr); may be empty.
+  std::function<void(double)> progress;
   // Throws InputError naming the option (its key in VisitFields).
   void Validate() const;
 
@@ -193,6 +242,10 @@ struct RoadSmootherSummary {
   // noise was inflated (flagged airborne); 0 without.
   double airborne_share = 0;
   bool airborne_inflated = false;
+  // The windowed path ("Long runs"): windows smoothed (0: the whole run in
+  // one pass, time-varying filter) and their overlap (m).
+  long windows = 0;
+  double overlap_m = 0;
   std::string BriefReport() const;
 };
 

@@ -92,3 +92,78 @@ TEST(FieldModelTest, OneNetworkEstimatesARoadItNeverSawAtASpeedBetweenItsTrainin
 
 }  // namespace
 }  // namespace roadprof::field
+
+namespace roadprof::field {
+namespace {
+
+// A long run in blocks against the whole run in one DFT: the blocks'
+// margin is the band operator's support at block_tolerance (1e-7 of its L1
+// norm) plus the network's delays and the wheelbase. Measured (seed 21, a
+// 2.5 km drive at 10-28 m/s, 7 blocks of 4096 grid points): max difference
+// 4.6e-10-1.1e-9 of the estimate's RMS beyond 300 m of the run's ends
+// (threshold 1e-7; 2e-8 beyond 200 m, 2e-5 beyond 100 m), 0.013 within
+// 15 m of them (threshold 0.05), where the whole run's DFT wraps.
+TEST(FieldModelTest, BlocksMatchTheWholeRun) {
+  const vehicle::Run a = Drive("C", 11, 12, 300), b = Drive("D", 12, 26, 300);
+  FieldTrainOptions o;
+  o.narx.hidden = {4};
+  o.narx.input_delays = {-10, 0, 10};
+  o.narx.feedback_delays = {};
+  o.narx.epochs = 3;
+  const FieldTrainResult r = TrainField({&a, &b}, {"a", "b"}, o);
+  road::SynthesisOptions rs;
+  rs.road_class = 'C';
+  rs.length_m = 2500;
+  rs.seed = 21;
+  vehicle::SimulationOptions so;
+  vehicle::SpeedProfile sp;
+  sp.x_m = (Vec(4) << 0, 600, 1400, 2600).finished();
+  sp.speed_m_per_s = (Vec(4) << 10, 28, 12, 20).finished();
+  so.speed_profile = sp;
+  const vehicle::Run run = vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(rs), so);
+  FieldEstimateOptions whole;
+  whole.block_points = 1L << 24;
+  FieldEstimateOptions blocks;
+  blocks.block_points = 4096;
+  const FieldEstimate x = EstimateField(r.model, run, "run", whole);
+  const FieldEstimate y = EstimateField(r.model, run, "run", blocks);
+  EXPECT_EQ(x.blocks, 0);
+  EXPECT_GE(y.blocks, 5);
+  ASSERT_EQ(x.road_m.rows(), y.road_m.rows());
+  // Beyond 300 m of the run's ends, and everywhere: the whole-run DFT wraps
+  // its record circularly over 80 m of zeros, so its first and last tens
+  // of metres are not the blocks' (nor the road's: training drops skip_m).
+  double inner = 0, all = 0;
+  const double x0 = run.x_m(0), x1 = run.x_m(run.x_m.size() - 1);
+  for (int w = 0; w < 4; ++w) {
+    const double rms =
+        std::sqrt(x.road_m.col(w).squaredNorm() / static_cast<double>(x.road_m.rows()));
+    const Vec d = (x.road_m.col(w) - y.road_m.col(w)).cwiseAbs() / rms;
+    all = std::max(all, d.maxCoeff());
+    for (long k = 0; k < d.size(); ++k)
+      if (run.x_m(k) > x0 + 300 && run.x_m(k) < x1 - 300) inner = std::max(inner, d(k));
+  }
+  std::printf(
+      "%ld blocks, margin %ld points: max difference %.3g of the RMS beyond 300 m of "
+      "the ends, %.3g everywhere\n",
+      y.blocks, y.margin_points, inner, all);
+  EXPECT_LT(inner, 1e-7);
+  EXPECT_LT(all, 0.05);
+  EXPECT_EQ(x.speed_on_grid.size(), y.speed_on_grid.size());
+  EXPECT_LT((x.speed_on_grid - y.speed_on_grid).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The support grows as the band's low corner falls (its impulse response
+// decays as exp(-2 pi n_min sin(pi/8) x)) and with the tolerance.
+TEST(FieldModelTest, BandSupportFollowsTheLowCorner) {
+  const long p = BandSupportPoints(0.1, 0.025, 2.0, 2, 1e-7);
+  const long q = BandSupportPoints(0.1, 0.05, 2.0, 2, 1e-7);
+  const long r = BandSupportPoints(0.1, 0.025, 2.0, 2, 1e-4);
+  std::printf("support %ld, %ld, %ld points\n", p, q, r);
+  EXPECT_GT(p, q);
+  EXPECT_GT(p, r);
+  EXPECT_NEAR(static_cast<double>(p) / static_cast<double>(q), 2.0, 0.3);
+}
+
+}  // namespace
+}  // namespace roadprof::field

@@ -1,0 +1,143 @@
+// The long-run path of the smoother (road_smoother.h, "Long runs"): steady
+// gains per speed bin, RTS over overlapping windows.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "roadprof/common/error.h"
+#include "roadprof/kalman/road_smoother.h"
+#include "roadprof/road/iso8608.h"
+#include "roadprof/vehicle/simulate.h"
+
+namespace roadprof::kalman {
+namespace {
+
+// The jeep over a class C road at a changing speed: 20 -> 8 -> 30 -> 14 m/s,
+// ramps at about 1 m/s^2 with holds between (a survey's drive).
+vehicle::Run ChangingSpeedRun(std::uint64_t seed, double length_m) {
+  road::SynthesisOptions ro;
+  ro.road_class = 'C';
+  ro.length_m = length_m + 20;
+  ro.n_min_cpm = 0.02;
+  ro.n_max_cpm = 4;
+  ro.seed = seed;
+  vehicle::SimulationOptions so;
+  vehicle::SpeedProfile sp;
+  const double f = length_m / 3000;
+  sp.x_m = (Vec(8) << 0, 300, 468, 800, 1237, 1700, 2100, 3000).finished() * f;
+  sp.x_m(7) += 100;
+  sp.speed_m_per_s = (Vec(8) << 20, 20, 8, 8, 30, 30, 14, 14).finished();
+  so.speed_profile = sp;
+  return vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(ro), so);
+}
+
+struct Difference {
+  double max_rel = 0, rms_rel = 0;  // over the wheels, relative to each wheel's RMS
+};
+
+// |a - b| over rows [skip, n), relative to the RMS of a's column.
+Difference Compare(const Mat& a, const Mat& b, long skip) {
+  Difference d;
+  const long m = a.rows() - skip;
+  for (int w = 0; w < 4; ++w) {
+    const double rms = std::sqrt(a.col(w).squaredNorm() / static_cast<double>(a.rows()));
+    const Vec e = (a.col(w) - b.col(w)).segment(skip, m);
+    d.max_rel = std::max(d.max_rel, e.cwiseAbs().maxCoeff() / rms);
+    d.rms_rel = std::max(d.rms_rel, std::sqrt(e.squaredNorm() / static_cast<double>(m)) / rms);
+  }
+  return d;
+}
+
+// Windows against one backward pass over the whole run, with the same
+// steady gains: only the truncated starts of the backward passes differ.
+// window_tolerance 1e-6 bounds the decayed start error relative to the
+// state's scale; measured over seeds 1-3 on a run 8 windows long: max
+// difference 1.1e-8-1.2e-7 of the road's RMS (threshold 1e-5).
+TEST(LongRunTest, WindowsMatchOneWholeRunPass) {
+  const vehicle::VehicleParams p = vehicle::DefaultJeep();
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const vehicle::Run run = ChangingSpeedRun(seed, 1500);
+    RoadSmootherOptions whole;
+    whole.force_windowed = true;
+    whole.window_samples = 1L << 24;
+    RoadSmootherOptions windows = whole;
+    windows.window_samples = run.t_s.size() / 8 + 1;
+    const RoadEstimate a = EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, whole);
+    const RoadEstimate b = EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, windows);
+    EXPECT_EQ(a.summary.windows, 1);
+    EXPECT_GE(b.summary.windows, 5);
+    const Difference d = Compare(a.road_m, b.road_m, 0);
+    std::printf("seed %d: %s\n  windows: max %.3g, rms %.3g of the road's RMS\n",
+                static_cast<int>(seed), b.summary.BriefReport().c_str(), d.max_rel, d.rms_rel);
+    EXPECT_LT(d.max_rel, 1e-5) << "seed " << seed;
+    EXPECT_EQ((a.nis - b.nis).cwiseAbs().maxCoeff(), 0.0) << "the filter is not windowed";
+  }
+}
+
+// Steady gains per speed bin against the time-varying filter and smoother
+// (the whole-run path) at a changing speed (ramps of 1-2 m/s^2), outside the
+// start-up (5 s: the whole-run filter starts from the stationary prior's
+// covariance, the steady one at its gain). Measured over seeds 1-3: max
+// difference 0.024-0.036, RMS 0.0037-0.0057 of the road's RMS (thresholds
+// 0.05 and 0.01); the mean NIS within 1e-4 of itself (threshold 1e-3).
+TEST(LongRunTest, SteadyGainsFollowTheTimeVaryingFilter) {
+  const vehicle::VehicleParams p = vehicle::DefaultJeep();
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const vehicle::Run run = ChangingSpeedRun(seed, 1500);
+    RoadSmootherOptions exact;
+    RoadSmootherOptions steady;
+    steady.force_windowed = true;
+    const RoadEstimate a = EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, exact);
+    const RoadEstimate b = EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, steady);
+    EXPECT_EQ(a.summary.windows, 0);
+    EXPECT_EQ(b.summary.windows, 1);
+    const Difference d = Compare(a.road_m, b.road_m, 1000);
+    std::printf(
+        "seed %d: %s\n  steady gains: max %.3g, rms %.3g of the road's RMS; NIS %.5g, %.5g\n",
+        static_cast<int>(seed), b.summary.BriefReport().c_str(), d.max_rel, d.rms_rel,
+        a.summary.mean_nis, b.summary.mean_nis);
+    EXPECT_LT(d.max_rel, 0.05) << "seed " << seed;
+    EXPECT_LT(d.rms_rel, 0.01) << "seed " << seed;
+    EXPECT_NEAR(b.summary.mean_nis, a.summary.mean_nis, 1e-3 * a.summary.mean_nis);
+  }
+}
+
+// A run that fits in one window takes the whole-run path; the windowed one
+// refuses the airborne flag (no steady state for its flagged channels).
+TEST(LongRunTest, ShortRunsTakeTheWholeRunPath) {
+  const vehicle::VehicleParams p = vehicle::DefaultJeep();
+  const vehicle::Run run = ChangingSpeedRun(1, 300);
+  RoadSmootherOptions o;
+  const RoadEstimate a = EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, o);
+  EXPECT_EQ(a.summary.windows, 0);
+  EXPECT_EQ(a.summary.BriefReport().find("window"), std::string::npos);
+  o.force_windowed = true;
+  o.airborne_inflation = true;
+  EXPECT_THROW(EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, o), InputError);
+  o.airborne_inflation = false;
+  o.window_samples = 100;
+  EXPECT_THROW(o.Validate(), InputError);
+}
+
+// The noise estimate on the windowed path (steady-gain statistics passes)
+// lands where the whole-run one does. Measured: the body channels' noise RMS
+// within 0.6-1.7 % (threshold 3 %).
+TEST(LongRunTest, NoiseEstimateMatchesTheWholeRunOne) {
+  const vehicle::VehicleParams p = vehicle::DefaultJeep();
+  const vehicle::Run run = ChangingSpeedRun(4, 1500);
+  RoadSmootherOptions exact;
+  exact.estimate_noise = true;
+  RoadSmootherOptions steady = exact;
+  steady.force_windowed = true;
+  steady.window_samples = 4096;
+  const RoadEstimate a = EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, exact);
+  const RoadEstimate b = EstimateRoad(p, run.acc, run.speed_m_per_s, run.x_m, 200, steady);
+  std::printf("%s\n%s\n", a.summary.BriefReport().c_str(), b.summary.BriefReport().c_str());
+  EXPECT_GT(b.summary.noise_iterations, 0);
+  for (int c = 4; c < 7; ++c)
+    EXPECT_NEAR(b.summary.noise_rms(c) / a.summary.noise_rms(c), 1.0, 0.03) << "channel " << c;
+}
+
+}  // namespace
+}  // namespace roadprof::kalman
