@@ -1,8 +1,9 @@
 # Google Benchmark programs: bench/<topic>_benchmark.cc each, built as
 # bench_<topic>. Run e.g. `build/bench/bench_road`.
 set(ROADPROF_BENCH_DEPS roadprof::common roadprof::io roadprof::signal roadprof::road
-    roadprof::plot roadprof::vehicle roadprof::kalman roadprof::nn roadprof::train roadprof::study)
-foreach(topic csv kalman nn road signal train vehicle)
+    roadprof::plot roadprof::vehicle roadprof::kalman roadprof::nn roadprof::train roadprof::study
+    roadprof::field)
+foreach(topic csv kalman long_run nn road signal train vehicle)
   add_executable(bench_${topic} ${topic}_benchmark.cc)
   target_link_libraries(bench_${topic} PRIVATE ${ROADPROF_BENCH_DEPS} benchmark::benchmark benchmark::benchmark_main)
 endforeach()

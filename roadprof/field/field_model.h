@@ -145,9 +145,10 @@ struct FieldEstimate {
 // on the block plus a margin either side: the operator's support (where
 // its impulse response's tail, summed, falls below block_tolerance of the
 // whole, for each power the features use: 730 m for the default band's
-// band-pass, 240 m for its double integral) plus the network's delays and the wheelbase. Memory
-// then follows the block, not the run, save the estimate's own columns. Runs of at most
-// block_points take the whole-run path (one DFT), bit for bit.
+// band-pass, 240 m for its double integral) plus the network's delays and
+// the wheelbase. Memory then follows the block, not the run, save the
+// estimate's own columns. Runs of at most block_points take the whole-run
+// path (one DFT), bit for bit.
 struct FieldEstimateOptions {
   long block_points = 131072;     // 13 km at 0.1 m
   double block_tolerance = 1e-7;  // the operator's tail beyond the margin, of its L1 norm
