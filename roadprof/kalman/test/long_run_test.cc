@@ -8,6 +8,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/road/iso8608.h"
+#include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::kalman {
@@ -137,6 +138,40 @@ TEST(LongRunTest, NoiseEstimateMatchesTheWholeRunOne) {
   EXPECT_GT(b.summary.noise_iterations, 0);
   for (int c = 4; c < 7; ++c)
     EXPECT_NEAR(b.summary.noise_rms(c) / a.summary.noise_rms(c), 1.0, 0.03) << "channel " << c;
+}
+
+}  // namespace
+}  // namespace roadprof::kalman
+
+namespace roadprof::kalman {
+namespace {
+
+// A sensor set (a phone on the body: three accelerations and two rates) on
+// the steady-gain path: the steady gains exist and the estimate stays near
+// the whole-run one. Measured (seed 5): RMS difference 0.054, at most 0.093
+// of the road's RMS (thresholds 0.1 and 0.2): the whole-run path of a
+// sensor set itself jumps to the steady prediction after 256 samples on a
+// model. The overlap comes out 8.9 km: the roll angle, seen through its
+// rate alone, is a slow mode of J (so one window here).
+TEST(LongRunTest, SensorSetOnTheWindowedPath) {
+  const vehicle::VehicleParams p = vehicle::DefaultJeep();
+  const vehicle::Run run = ChangingSpeedRun(5, 800);
+  const vehicle::SensorSet set =
+      vehicle::ReadSensorToml(std::string(ROADPROF_DATA_DIR) + "/sensors/phone.toml");
+  const Mat y = vehicle::SensorReadings(set, p, run, 1);
+  RoadSmootherOptions exact;
+  RoadSmootherOptions steady;
+  steady.force_windowed = true;
+  steady.window_samples = 2048;
+  const RoadEstimate a = EstimateRoad(p, set, y, run.speed_m_per_s, run.x_m, 200, exact);
+  const RoadEstimate b = EstimateRoad(p, set, y, run.speed_m_per_s, run.x_m, 200, steady);
+  const Difference d = Compare(a.road_m, b.road_m, 1000);
+  std::printf("%s\n  phone: max %.3g, rms %.3g of the road's RMS\n",
+              b.summary.BriefReport().c_str(), d.max_rel, d.rms_rel);
+  EXPECT_EQ(b.summary.windows, 1);
+  EXPECT_GT(b.summary.overlap_m, 1000);
+  EXPECT_LT(d.rms_rel, 0.1);
+  EXPECT_LT(d.max_rel, 0.2);
 }
 
 }  // namespace
