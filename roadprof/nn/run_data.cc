@@ -21,6 +21,8 @@ RunData ReadRunFile(const std::string& path, const std::vector<std::string>& inp
   d.sample_rate_hz = 1.0 / io::RequireUniformSpacing(table, kTimeColumn);  // as before
   d.x_m = run.x_m;
   d.speed_m_per_s = run.speed_m_per_s;
+  d.lat_deg = run.lat_deg;
+  d.lon_deg = run.lon_deg;
   d.inputs.resize(table.rows(), static_cast<long>(inputs.size()));
   for (size_t c = 0; c < inputs.size(); ++c)
     d.inputs.col(static_cast<long>(c)) = table.Column(inputs[c]);

@@ -354,6 +354,11 @@ void WriteSensorRunCsv(const std::string& path, const SensorSet& set, const Run&
   std::vector<std::string> names{std::string(kTimeColumn)};
   if (with_x) names.emplace_back(kDistanceColumn);
   if (with_speed) names.emplace_back(kSpeedColumn);
+  const bool with_track = run.lat_deg.size() == n && run.lon_deg.size() == n;
+  if (with_track) {
+    names.emplace_back(kLatitudeColumn);
+    names.emplace_back(kLongitudeColumn);
+  }
   for (const auto& s : set.sensors) names.push_back(s.column);
   if (with_road)
     for (auto c : kRoadChannels) names.emplace_back(c);
@@ -362,6 +367,10 @@ void WriteSensorRunCsv(const std::string& path, const SensorSet& set, const Run&
   m.col(col++) = run.t_s;
   if (with_x) m.col(col++) = run.x_m;
   if (with_speed) m.col(col++) = run.speed_m_per_s;
+  if (with_track) {
+    m.col(col++) = run.lat_deg;
+    m.col(col++) = run.lon_deg;
+  }
   m.middleCols(col, run.acc.cols()) = run.acc;
   col += run.acc.cols();
   if (with_road) m.middleCols(col, 4) = run.road;
@@ -459,6 +468,7 @@ Run SensorRunFromCsvTable(const io::CsvTable& t, const SensorSet& set, RunSpeedI
   run.road.resize(t.rows(), road_cols > 0 ? 4 : 0);
   if (road_cols > 0)
     for (int c = 0; c < 4; ++c) run.road.col(c) = t.Column(kRoadChannels[c]);
+  ReadRunTrack(t, &run);
   return run;
 }
 

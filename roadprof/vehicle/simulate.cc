@@ -439,6 +439,11 @@ void WriteRunCsv(const std::string& path, const Run& run,
   std::vector<std::string> names{std::string(kTimeColumn)};
   if (with_x) names.emplace_back(kDistanceColumn);
   if (with_speed) names.emplace_back(kSpeedColumn);
+  const bool with_track = run.lat_deg.size() == n && run.lon_deg.size() == n;
+  if (with_track) {
+    names.emplace_back(kLatitudeColumn);
+    names.emplace_back(kLongitudeColumn);
+  }
   for (auto c : kAccChannels) names.emplace_back(c);
   if (with_road)
     for (auto c : kRoadChannels) names.emplace_back(c);
@@ -447,6 +452,10 @@ void WriteRunCsv(const std::string& path, const Run& run,
   m.col(col++) = run.t_s;
   if (with_x) m.col(col++) = run.x_m;
   if (with_speed) m.col(col++) = run.speed_m_per_s;
+  if (with_track) {
+    m.col(col++) = run.lat_deg;
+    m.col(col++) = run.lon_deg;
+  }
   m.middleCols(col, 7) = run.acc;
   col += 7;
   if (with_road) m.middleCols(col, 4) = run.road;
@@ -483,7 +492,18 @@ Run RunFromCsvTable(const io::CsvTable& t, bool accelerations) {
   } else {
     run.road.resize(t.rows(), 0);
   }
+  ReadRunTrack(t, &run);
   return run;
+}
+
+void ReadRunTrack(const io::CsvTable& t, Run* run) {
+  if (!ReadTrack(t, &run->lat_deg, &run->lon_deg, &run->track)) return;
+  const Eigen::Index n = run->t_s.size();
+  if (run->x_m.size() == n || run->speed_m_per_s.size() == n) return;
+  run->x_m = TrackDistance_m(run->lat_deg, run->lon_deg);
+  run->track.x_from_track = true;
+  // A track that never moves gives no distance (a speed or x_m is needed then).
+  io::RequireIncreasing(run->x_m, t.source, kLatitudeColumn, t.line_of_row);
 }
 
 Run ReadRunCsv(const std::string& path) { return RunFromCsvTable(io::ReadCsv(path)); }

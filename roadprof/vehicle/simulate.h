@@ -58,6 +58,7 @@
 #include "roadprof/io/csv.h"
 #include "roadprof/io/field_info.h"
 #include "roadprof/road/profile.h"
+#include "roadprof/vehicle/gps.h"
 #include "roadprof/vehicle/model.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/speed_profile.h"
@@ -141,8 +142,12 @@ struct Run {
   Vec t_s;            // [n] time from the start, s
   Vec x_m;            // [n] front axle position on the road, m (empty if not in a file)
   Vec speed_m_per_s;  // [n] front axle speed, m/s (empty if not in a file)
-  Mat acc;            // [n x 7] accelerations, roadprof::kAccChannels order
-  Mat road;           // [n x 4] true road heights, kRoadChannels order (0 columns if absent)
+  // [n] WGS 84 position of the front axle, degrees (empty if not in the
+  // file): held fixes already interpolated (vehicle/gps.h).
+  Vec lat_deg, lon_deg;
+  TrackInfo track;  // how lat_deg, lon_deg (and x_m from them) were read
+  Mat acc;          // [n x 7] accelerations, roadprof::kAccChannels order
+  Mat road;         // [n x 4] true road heights, kRoadChannels order (0 columns if absent)
   // Diagnostics of a simulation (not written to the run file), at the output
   // instants, unfiltered: tyre forces (N) and suspension compressions from
   // static at the springs (m), fl fr rl rr.
@@ -174,8 +179,9 @@ struct FreeResponse {
 FreeResponse SimulateFree(const VehicleParams& params, const State& offset, double step_s,
                           int steps, int record_every = 1);
 
-// Run file: t_s,x_m,speed_m_per_s,acc_fl..acc_roll,road_fl..road_rr (x_m and
-// speed_m_per_s when run has them, as every simulated run does; the road
+// Run file: t_s,x_m,speed_m_per_s,lat_deg,lon_deg,acc_fl..acc_roll,
+// road_fl..road_rr (x_m and speed_m_per_s when run has them, as every
+// simulated run does; lat_deg, lon_deg when it has a track; the road
 // columns when run.road has 4 columns), '#' comments at the top; written
 // atomically.
 void WriteRunCsv(const std::string& path, const Run& run,
@@ -183,12 +189,18 @@ void WriteRunCsv(const std::string& path, const Run& run,
 // Reads a run file: t_s (at least two rows, increasing, evenly spaced) and
 // the seven acc_* columns are required; x_m, speed_m_per_s (> 0; files
 // written before it existed have none) and the four road_* columns (all four
-// or none) are optional. Errors name the file, line and column. The one
-// reader of the format: nn::ReadRunFile uses RunFromCsvTable too.
+// or none) are optional, and so are lat_deg, lon_deg (ReadRunTrack). Errors
+// name the file, line and column. The one reader of the format:
+// nn::ReadRunFile uses RunFromCsvTable too.
 Run ReadRunCsv(const std::string& path);
 // The same on a parsed table (table.source names the file in messages).
 // accelerations = false: the run's t_s, x_m, speed and road_* only (a run of
 // another sensor set, vehicle/sensors.h, read for its truth); acc is [n x 0].
 Run RunFromCsvTable(const io::CsvTable& table, bool accelerations = true);
+// The readers' handling of a track (both run readers call it last): reads
+// lat_deg, lon_deg when the table has them (vehicle/gps.h: checked, held
+// fixes interpolated) and, when the run has neither x_m nor a speed, sets
+// x_m to the great-circle distance along the track (run->track.x_from_track).
+void ReadRunTrack(const io::CsvTable& table, Run* run);
 
 }  // namespace roadprof::vehicle
