@@ -10,6 +10,7 @@
 #include "roadprof/road/iri.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/signal/welch.h"
+#include "roadprof/vehicle/gps.h"
 
 namespace roadprof::field {
 
@@ -102,17 +103,69 @@ std::vector<SurveySegment> SurveyRunEstimate(const Vec& x_m, const Mat& road_m, 
   }
 }
 
+void AddSegmentPositions(std::vector<SurveySegment>* segments, const Vec& x_m, const Vec& lat_deg,
+                         const Vec& lon_deg) {
+  if (lat_deg.size() == 0) return;
+  for (SurveySegment& s : *segments) {
+    const vehicle::LatLon a = vehicle::PositionAtDistance(x_m, lat_deg, lon_deg, s.start_m);
+    const vehicle::LatLon b = vehicle::PositionAtDistance(x_m, lat_deg, lon_deg, s.end_m);
+    s.start_lat_deg = a.lat_deg;
+    s.start_lon_deg = a.lon_deg;
+    s.end_lat_deg = b.lat_deg;
+    s.end_lon_deg = b.lon_deg;
+  }
+}
+
+namespace {
+
+bool AnyPosition(const std::vector<SurveySegment>& segments) {
+  for (const auto& s : segments)
+    if (s.HasPosition()) return true;
+  return false;
+}
+
+const char* kSurveyHeader = "track,start_m,end_m,iri_m_per_km,gd_n0_m3,iso_class";
+const char* kPositionHeader = ",start_lat_deg,start_lon_deg,end_lat_deg,end_lon_deg";
+
+// One row of the survey table (with the position cells when `positions`:
+// 1e-7 degree is about 1 cm, below any GPS fix's error).
+std::string SurveyRow(const SurveySegment& s, bool positions) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%.6g,%c", s.track.c_str(), s.start_m, s.end_m,
+                s.iri_m_per_km, s.gd_n0_m3, s.iso_class);
+  std::string row = buf;
+  if (positions) {
+    if (s.HasPosition())
+      std::snprintf(buf, sizeof buf, ",%.7f,%.7f,%.7f,%.7f", s.start_lat_deg, s.start_lon_deg,
+                    s.end_lat_deg, s.end_lon_deg);
+    else
+      std::snprintf(buf, sizeof buf, ",,,,");
+    row += buf;
+  }
+  return row + "\n";
+}
+
+}  // namespace
+
 void WriteSurveyCsv(const std::string& path, const std::vector<SurveySegment>& segments,
                     const std::vector<std::string>& comments) {
   std::string text;
   for (const auto& c : comments) text += "# " + c + "\n";
-  text += "track,start_m,end_m,iri_m_per_km,gd_n0_m3,iso_class\n";
-  char buf[160];
-  for (const auto& s : segments) {
-    std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%.6g,%c\n", s.track.c_str(), s.start_m,
-                  s.end_m, s.iri_m_per_km, s.gd_n0_m3, s.iso_class);
-    text += buf;
-  }
+  const bool positions = AnyPosition(segments);
+  text += std::string(kSurveyHeader) + (positions ? kPositionHeader : "") + "\n";
+  for (const auto& s : segments) text += SurveyRow(s, positions);
+  io::WriteFileAtomic(path, text);
+}
+
+void WriteMergedSurveyCsv(const std::string& path, const std::vector<RunSurvey>& runs,
+                          const std::vector<std::string>& comments) {
+  bool positions = false;
+  for (const auto& r : runs) positions = positions || AnyPosition(r.segments);
+  std::string text;
+  for (const auto& c : comments) text += "# " + c + "\n";
+  text += std::string("run,") + kSurveyHeader + (positions ? kPositionHeader : "") + "\n";
+  for (const auto& r : runs)
+    for (const auto& s : r.segments) text += r.run + "," + SurveyRow(s, positions);
   io::WriteFileAtomic(path, text);
 }
 

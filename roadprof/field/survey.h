@@ -47,6 +47,11 @@ struct SurveySegment {
   double iri_m_per_km = 0;
   double gd_n0_m3 = 0;
   char iso_class = '?';
+  // WGS 84 position of the segment's start and end, degrees: NaN when the
+  // run has no track (AddSegmentPositions).
+  double start_lat_deg = NAN, start_lon_deg = NAN;
+  double end_lat_deg = NAN, end_lon_deg = NAN;
+  bool HasPosition() const { return std::isfinite(start_lat_deg); }
 };
 
 // tracks [grid.size x 2] (left, right) on `grid`.
@@ -60,8 +65,30 @@ std::vector<SurveySegment> SurveyRunEstimate(const Vec& x_m, const Mat& road_m, 
                                              const SurveyOptions& options,
                                              const std::string& source = "");
 
-// CSV: track,start_m,end_m,iri_m_per_km,gd_n0_m3,iso_class; written atomically.
+// Sets each segment's start and end positions from a track: the run's rows
+// at distances x_m (the front axle, where the GPS antenna is taken to be)
+// and positions lat_deg, lon_deg (vehicle/gps.h), linear between rows. The
+// left and right tracks get the same positions (the vehicle's, not the
+// wheel paths'). Does nothing when lat_deg is empty.
+void AddSegmentPositions(std::vector<SurveySegment>* segments, const Vec& x_m, const Vec& lat_deg,
+                         const Vec& lon_deg);
+
+// CSV: track,start_m,end_m,iri_m_per_km,gd_n0_m3,iso_class, and
+// start_lat_deg,start_lon_deg,end_lat_deg,end_lon_deg when the segments have
+// positions; written atomically.
 void WriteSurveyCsv(const std::string& path, const std::vector<SurveySegment>& segments,
                     const std::vector<std::string>& comments);
+
+// One run's survey, for a table of many runs.
+struct RunSurvey {
+  std::string run;  // the run's name (its file name without .csv)
+  std::vector<SurveySegment> segments;
+};
+
+// The merged table of many runs: a first column `run`, then the columns of
+// WriteSurveyCsv (the position columns when any run has them, empty cells
+// for a run without), runs in the given order; written atomically.
+void WriteMergedSurveyCsv(const std::string& path, const std::vector<RunSurvey>& runs,
+                          const std::vector<std::string>& comments);
 
 }  // namespace roadprof::field

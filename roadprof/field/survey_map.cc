@@ -1,0 +1,239 @@
+#include "roadprof/field/survey_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
+#include "roadprof/io/atomic_file.h"
+#include "roadprof/plot/figure.h"
+#include "roadprof/vehicle/gps.h"
+
+namespace roadprof::field {
+
+void ConditionBands::Validate() const {
+  RequireIn(good_max_m_per_km, kIriThresholdRange, "--iri-good");
+  RequireIn(acceptable_max_m_per_km, kIriThresholdRange, "--iri-acceptable");
+  Require(acceptable_max_m_per_km > good_max_m_per_km, "--iri-acceptable",
+          "must be above --iri-good (" + FormatNumber(good_max_m_per_km) + " m/km)");
+}
+
+const char* ConditionBands::Of(double iri) const {
+  return iri < good_max_m_per_km ? "good" : iri <= acceptable_max_m_per_km ? "acceptable" : "poor";
+}
+
+namespace {
+
+// A number as the tables print it (6 significant digits).
+double Rounded(double v, const char* format = "%.6g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return std::stod(buf);
+}
+
+nlohmann::json Point(const vehicle::LatLon& p) {
+  return nlohmann::json::array({Rounded(p.lon_deg, "%.7f"), Rounded(p.lat_deg, "%.7f")});
+}
+
+}  // namespace
+
+nlohmann::json SurveyGeoJson(const std::vector<SurveySegment>& segments,
+                             const TrackPositions& track, const GeoJsonOptions& o) {
+  if (!track.Has())
+    throw InputError({"", 0, std::string(vehicle::kLatitudeColumn)},
+                     "a map needs the run's track: lat_deg and lon_deg columns");
+  ROADPROF_CHECK(o.point_spacing_m > 0, "point spacing must be > 0");
+  nlohmann::json features = nlohmann::json::array();
+  for (const SurveySegment& s : segments) {
+    nlohmann::json line = nlohmann::json::array();
+    const long steps = std::max(
+        1L, static_cast<long>(std::ceil((s.end_m - s.start_m) / o.point_spacing_m - 1e-9)));
+    for (long k = 0; k <= steps; ++k) {
+      const double x = k == steps ? s.end_m : s.start_m + k * o.point_spacing_m;
+      line.push_back(
+          Point(vehicle::PositionAtDistance(track.x_m, track.lat_deg, track.lon_deg, x)));
+    }
+    nlohmann::json props = {{"iri_m_per_km", Rounded(s.iri_m_per_km)},
+                            {"iso_class", std::string(1, s.iso_class)},
+                            {"gd_n0_m3", Rounded(s.gd_n0_m3)},
+                            {"start_m", Rounded(s.start_m)},
+                            {"end_m", Rounded(s.end_m)},
+                            {"track", s.track},
+                            {"estimator", o.estimator}};
+    if (!o.run.empty()) props["run"] = o.run;
+    features.push_back({{"type", "Feature"},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", line}}},
+                        {"properties", props}});
+  }
+  return {{"type", "FeatureCollection"}, {"features", features}};
+}
+
+nlohmann::json MergeGeoJson(const std::vector<nlohmann::json>& collections) {
+  nlohmann::json features = nlohmann::json::array();
+  for (const auto& c : collections)
+    for (const auto& f : c.at("features")) features.push_back(f);
+  return {{"type", "FeatureCollection"}, {"features", features}};
+}
+
+void WriteGeoJson(const std::string& path, const nlohmann::json& collection) {
+  // One feature a line: small enough to diff, and what line-oriented tools expect.
+  std::string text = "{\"type\": \"FeatureCollection\", \"features\": [\n";
+  const auto& features = collection.at("features");
+  for (size_t i = 0; i < features.size(); ++i)
+    text += features[i].dump() + (i + 1 < features.size() ? ",\n" : "\n");
+  text += "]}\n";
+  io::WriteFileAtomic(path, text);
+}
+
+namespace {
+
+constexpr const char* kGoodColor = "#1a9850";
+constexpr const char* kAcceptableColor = "#e0a100";
+constexpr const char* kPoorColor = "#d73027";
+
+const char* ColorOf(const std::string& condition) {
+  return condition == "good"         ? kGoodColor
+         : condition == "acceptable" ? kAcceptableColor
+                                     : kPoorColor;
+}
+
+// A horizontal band from y0 to y1 over [x0, x1], drawn behind the data.
+void AddBand(plot::Axes& ax, double x0, double x1, double y0, double y1, const char* color) {
+  Vec x(2), y(2);
+  x << x0, x1;
+  y << y1, y1;
+  plot::Series& s = ax.Add(
+      x, y, "", "filledcurves y1=" + FormatNumber(y0, 10) + " fs transparent solid 0.18 noborder");
+  s.color = color;
+}
+
+// The mean of the left and right IRI of each segment (start_m, end_m).
+struct MeanSegment {
+  const SurveySegment* left = nullptr;
+  double mri_m_per_km = 0;
+};
+
+std::vector<MeanSegment> MeanRoughness(const std::vector<SurveySegment>& segments) {
+  std::vector<MeanSegment> out;
+  for (const SurveySegment& l : segments) {
+    if (l.track != "left") continue;
+    double sum = l.iri_m_per_km;
+    int n = 1;
+    for (const SurveySegment& r : segments)
+      if (r.track == "right" && r.start_m == l.start_m) {
+        sum += r.iri_m_per_km;
+        ++n;
+      }
+    out.push_back({&l, sum / n});
+  }
+  return out;
+}
+
+}  // namespace
+
+void SaveSurveyFigure(const std::vector<SurveySegment>& segments, const TrackPositions& track,
+                      const ConditionBands& bands, const std::string& title,
+                      const std::string& path) {
+  bands.Validate();
+  if (segments.empty()) throw InputError({"", 0, "--plot"}, "the survey has no segment to draw");
+  plot::Figure fig;
+  fig.title = plot::Literal(title);
+  const bool route = track.Has();
+  fig.height_px = route ? 1000 : 520;
+  plot::Axes& ax = fig.AddPanel();
+  ax.title = "IRI per " + FormatNumber(segments[0].end_m - segments[0].start_m) +
+             " m segment (ASTM E1926) over the condition bands";
+  const bool km = segments.back().end_m > 5000;
+  const double unit = km ? 1000 : 1;
+  ax.x_label = km ? "Chainage x (km)" : "Chainage x (m)";
+  ax.y_label = "IRI (m/km)";
+  double x0 = segments[0].start_m, x1 = segments[0].end_m, top = 0;
+  for (const auto& s : segments) {
+    x0 = std::min(x0, s.start_m);
+    x1 = std::max(x1, s.end_m);
+    top = std::max(top, s.iri_m_per_km);
+  }
+  top = std::max(1.15 * top, 1.4 * bands.acceptable_max_m_per_km);
+  ax.x_range = std::make_pair(x0 / unit, x1 / unit);
+  ax.y_range = std::make_pair(0.0, top);
+  AddBand(ax, x0 / unit, x1 / unit, 0, bands.good_max_m_per_km, kGoodColor);
+  AddBand(ax, x0 / unit, x1 / unit, bands.good_max_m_per_km, bands.acceptable_max_m_per_km,
+          kAcceptableColor);
+  AddBand(ax, x0 / unit, x1 / unit, bands.acceptable_max_m_per_km, top, kPoorColor);
+  const double right = x0 / unit + 0.99 * (x1 - x0) / unit;
+  ax.labels.push_back({right, 0.5 * bands.good_max_m_per_km,
+                       "good (< " + FormatNumber(bands.good_max_m_per_km, 3) + " m/km)", "right",
+                       kGoodColor, true, ""});
+  ax.labels.push_back(
+      {right, 0.5 * (bands.good_max_m_per_km + bands.acceptable_max_m_per_km),
+       "acceptable (<= " + FormatNumber(bands.acceptable_max_m_per_km, 3) + " m/km)", "right",
+       kAcceptableColor, true, ""});
+  ax.labels.push_back(
+      {right, 0.5 * (bands.acceptable_max_m_per_km + top), "poor", "right", kPoorColor, true, ""});
+  for (const char* side : {"left", "right"}) {
+    std::vector<double> xs, ys;
+    for (const auto& s : segments) {
+      if (s.track != side) continue;
+      xs.insert(xs.end(), {s.start_m / unit, s.end_m / unit});
+      ys.insert(ys.end(), {s.iri_m_per_km, s.iri_m_per_km});
+    }
+    if (xs.empty()) continue;
+    plot::Series& sr = ax.Add(Eigen::Map<const Vec>(xs.data(), static_cast<long>(xs.size())),
+                              Eigen::Map<const Vec>(ys.data(), static_cast<long>(ys.size())),
+                              std::string(side) + " track");
+    sr.color = std::string(side) == "left" ? "#1f4e9c" : "#7b3294";
+    sr.line_width = 2;
+    if (std::string(side) == "right") sr.dash = 2;
+  }
+  ax.legend = "top left";
+  if (route) {
+    plot::Axes& map = fig.AddPanel();
+    map.title = "Route, coloured by the mean IRI of both tracks";
+    map.x_label = "Longitude (deg)";
+    map.y_label = "Latitude (deg)";
+    map.legend = "outside right top";
+    double lat0 = 90, lat1 = -90, lon0 = 180, lon1 = -180;
+    bool labelled[3] = {false, false, false};
+    for (const MeanSegment& m : MeanRoughness(segments)) {
+      const SurveySegment& s = *m.left;
+      const long steps = std::max(2L, static_cast<long>(std::ceil((s.end_m - s.start_m) / 10)));
+      Vec lon(steps + 1), lat(steps + 1);
+      for (long k = 0; k <= steps; ++k) {
+        const vehicle::LatLon p = vehicle::PositionAtDistance(
+            track.x_m, track.lat_deg, track.lon_deg,
+            s.start_m + (s.end_m - s.start_m) * static_cast<double>(k) / steps);
+        lon[k] = p.lon_deg;
+        lat[k] = p.lat_deg;
+      }
+      lat0 = std::min(lat0, lat.minCoeff());
+      lat1 = std::max(lat1, lat.maxCoeff());
+      lon0 = std::min(lon0, lon.minCoeff());
+      lon1 = std::max(lon1, lon.maxCoeff());
+      const std::string condition = bands.Of(m.mri_m_per_km);
+      const int c = condition == "good" ? 0 : condition == "acceptable" ? 1 : 2;
+      plot::Series& sr = map.Add(lon, lat, labelled[c] ? "" : condition);
+      labelled[c] = true;
+      sr.color = ColorOf(condition);
+      sr.line_width = 4;
+    }
+    // About equal metres per unit on both axes: a degree of longitude is
+    // cos(latitude) degrees of latitude long; the panel is about twice as
+    // wide as high.
+    const double mid = 0.5 * (lat0 + lat1);
+    const double c = std::max(0.05, std::cos(mid * std::numbers::pi / 180));
+    double half_w = 0.5 * (lon1 - lon0) * c, half_h = 0.5 * (lat1 - lat0);
+    half_w = std::max({half_w, 2.0 * half_h, 1e-4}) * 1.08;
+    half_h = half_w / 2.0;
+    const double lon_mid = 0.5 * (lon0 + lon1);
+    map.x_range = std::make_pair(lon_mid - half_w / c, lon_mid + half_w / c);
+    map.y_range = std::make_pair(mid - half_h, mid + half_h);
+    const vehicle::LatLon first =
+        vehicle::PositionAtDistance(track.x_m, track.lat_deg, track.lon_deg, segments[0].start_m);
+    map.labels.push_back({first.lon_deg, first.lat_deg, " start", "left", "#000000", false, ""});
+  }
+  plot::SaveFigure(fig, path);
+}
+
+}  // namespace roadprof::field
