@@ -3,6 +3,7 @@
 // model-based Kalman filter + RTS smoother on the vehicle's ride model.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 #include "roadprof/common/format.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/field/survey.h"
+#include "roadprof/field/survey_map.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/kalman/road_smoother.h"
@@ -27,6 +29,7 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/run_identity.h"
+#include "roadprof/study/survey_batch.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/run_speed.h"
 #include "roadprof/vehicle/sensors.h"
@@ -61,6 +64,15 @@ struct EstimateArgs {
   // survey
   std::string iri_out;
   field::SurveyOptions survey;
+  // map, figure and many runs
+  std::vector<std::string> data_paths;  // --data as given (files or folders)
+  std::string geojson, plot;
+  field::ConditionBands bands;
+  int threads = 1;
+  bool force = false;
+  std::string run_name;  // a batch's name of the run (GeoJSON "run")
+  std::string out_name;  // a batch's name of --out in comments (not its temporary path)
+  study::BatchResult* result = nullptr;  // a batch's: the survey and map of this run
   // kalman
   std::string vehicle;       // empty: the built-in jeep
   char road_class = 0;       // 0: not given
@@ -109,23 +121,54 @@ std::vector<std::string> AccNames() {
   return n;
 }
 
+// The run's track, for the survey's positions, the map and the figure.
+struct RunTrack {
+  Vec lat_deg, lon_deg;  // empty: none
+  vehicle::TrackInfo info;
+};
+RunTrack TrackOf(const vehicle::Run& run) { return {run.lat_deg, run.lon_deg, run.track}; }
+
 // Writes the estimate and, with --iri-out, the survey (IRI and class per
-// segment and track, from the front wheels' estimates in distance), both or
-// neither (`outputs`, made before any input was read).
-void WriteOutputs(const EstimateArgs& a, const score::EstimateFile& f, io::OutputSet& outputs) {
-  if (!a.iri_out.empty() && f.x_m.size() != f.t_s.size())
+// segment and track, from the front wheels' estimates in distance, with the
+// segments' start and end positions when the run has a track), --geojson
+// (the survey on a map) and --plot (its figure), all or none (`outputs`,
+// made before any input was read).
+void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& outputs,
+                  const RunTrack& track, const std::string& estimator) {
+  const bool survey = !a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty();
+  if (survey && f.x_m.size() != f.t_s.size())
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
-                     "--iri-out needs the run's x_m (IRI lives in distance)");
+                     std::string(!a.iri_out.empty()   ? "--iri-out"
+                                 : !a.geojson.empty() ? "--geojson"
+                                                      : "--plot") +
+                         " needs the run's x_m (IRI lives in distance)");
+  const field::TrackPositions positions{f.x_m, track.lat_deg, track.lon_deg};
+  if (!a.geojson.empty() && !positions.Has())
+    throw InputError({a.data, 0, std::string(vehicle::kLatitudeColumn)},
+                     "--geojson needs the run's track: lat_deg and lon_deg columns");
   std::vector<field::SurveySegment> segs;
-  if (!a.iri_out.empty()) segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey, a.data);
+  if (survey) {
+    segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey, a.data);
+    field::AddSegmentPositions(&segs, f.x_m, track.lat_deg, track.lon_deg);
+  }
+  if (!track.info.Comment().empty()) f.comments.push_back(track.info.Comment());
+  nlohmann::json map;
+  if (positions.Has() && (!a.geojson.empty() || a.result))
+    map = field::SurveyGeoJson(segs, positions,
+                               {.point_spacing_m = 10, .estimator = estimator, .run = a.run_name});
   score::WriteEstimateFile(a.out, f);
   if (!a.iri_out.empty()) {
     field::WriteSurveyCsv(a.iri_out, segs,
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
                            FormatNumber(a.survey.segment_m) + " m segment of the estimate " +
-                           a.out + " (front wheels, resampled to 0.1 m in distance)"});
+                           (a.out_name.empty() ? a.out : a.out_name) +
+                           " (front wheels, resampled to 0.1 m in distance)"});
   }
+  if (!a.geojson.empty()) field::WriteGeoJson(a.geojson, map);
+  if (!a.plot.empty())
+    field::SaveSurveyFigure(segs, positions, a.bands, a.data + " (" + estimator + ")", a.plot);
   outputs.Commit();
+  if (a.result) *a.result = {segs, map};
   if (!a.iri_out.empty())
     std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
                  segs.size(), a.iri_out.c_str());
@@ -195,7 +238,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
                          kalman::WhatIsEstimated(*sensors));
     if (!speed_info.Comment().empty()) f.comments.push_back(speed_info.Comment());
   }
-  WriteOutputs(a, f, outputs);
+  WriteOutputs(a, f, outputs, TrackOf(run), "kalman");
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s\nestimated %ld samples (%s) -> %s\n",
                e.summary.BriefReport().c_str(), static_cast<long>(run.t_s.size()), a.data.c_str(),
                a.out.c_str());
@@ -241,15 +284,72 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
     f.comments.push_back(e.warning);
     std::fprintf(stderr, "roadprof estimate: %s\n", e.warning.c_str());
   }
-  WriteOutputs(a, f, outputs);
+  WriteOutputs(a, f, outputs, TrackOf(run), "field");
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "estimated %ld samples (%s, speed %.3g..%.3g m/s) -> %s\n",
                static_cast<long>(run.t_s.size()), a.data.c_str(), e.speed_min_m_per_s,
                e.speed_max_m_per_s, a.out.c_str());
 }
 
+// The map and figure flags, before any file is read.
+void CheckMapFlags(const EstimateArgs& a) {
+  a.bands.Validate();
+  if (!a.plot.empty()) {
+    const std::string ext = std::filesystem::path(a.plot).extension().string();
+    if (ext != ".png" && ext != ".svg")
+      throw InputError({"", 0, "--plot"}, "must end in .png or .svg (the figure's format)");
+  }
+}
+
+void Run(const EstimateArgs& a);
+
+// Many runs (--data naming several files or a folder): one estimate, survey
+// and, with a track, map per run in the --out folder, and the merged ones
+// (study/survey_batch.h).
+void RunMany(const EstimateArgs& a) {
+  for (const auto& [flag, value] :
+       {std::pair<const char*, const std::string*>{"--iri-out", &a.iri_out},
+        {"--geojson", &a.geojson},
+        {"--plot", &a.plot}})
+    if (!value->empty())
+      throw InputError({"", 0, flag},
+                       "with several runs (or a folder) --out is a folder that gets every run's "
+                       "estimate, survey and map: leave out " +
+                           std::string(flag));
+  if (a.out == "-" || a.out == "/dev/stdout")
+    throw InputError({"", 0, "--out"}, "with several runs --out is a folder, not standard output");
+  CheckMapFlags(a);
+  const std::vector<std::string> files = study::ListRunFiles(a.data_paths);
+  const study::BatchSummary s = study::RunBatch(
+      files, a.out, a.force, a.threads,
+      [&a](const study::BatchRun& r) {
+        EstimateArgs one = a;
+        one.data = r.data;
+        one.out = r.estimate;
+        one.iri_out = r.survey;
+        one.run_name = r.name;
+        one.out_name = r.estimate_name;
+        study::BatchResult result;
+        one.result = &result;
+        Run(one);
+        return result;
+      },
+      {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
+       FormatNumber(a.survey.segment_m) + " m segment and track of every run (method " + a.method +
+       (a.model.empty() ? "" : ", model " + a.model) + ")"});
+  for (const std::string& f : s.failures)
+    std::fprintf(stderr, "roadprof estimate: failed: %s\n", f.c_str());
+  std::printf("%s\n", s.BriefReport().c_str());
+  if (!s.failures.empty())
+    throw cli::PartialFailure(std::to_string(s.failures.size()) + " of " + std::to_string(s.runs) +
+                              " runs failed (listed in " + a.out +
+                              "/failed.txt); the others are written");
+}
+
 void Run(const EstimateArgs& a) {
-  io::OutputSet outputs({{"--out", a.out}, {"--iri-out", a.iri_out}});
+  io::OutputSet outputs(
+      {{"--out", a.out}, {"--iri-out", a.iri_out}, {"--geojson", a.geojson}, {"--plot", a.plot}});
+  CheckMapFlags(a);
   if (!a.sensor_flags.sensors.empty() && a.method != "kalman" &&
       (a.model.empty() || !field::IsFieldModelFile(a.model)))
     throw InputError({"", 0, "--sensors"},
@@ -297,7 +397,7 @@ void Run(const EstimateArgs& a) {
   if (model.lookahead() > 0)
     f.comments.push_back("look-ahead " + std::to_string(model.lookahead()) +
                          " samples: the last rows hold the final input");
-  WriteOutputs(a, f, outputs);
+  WriteOutputs(a, f, outputs, {d.lat_deg, d.lon_deg, d.track}, "narx");
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s %ld samples (%s) -> %s\n",
                a.open_loop ? "open-loop diagnostic over" : "estimated", d.rows(), a.data.c_str(),
                a.out.c_str());
@@ -314,18 +414,36 @@ void Setup(CLI::App& app) {
                  "Model file (JSON; narx only): a NARX network from roadprof train, or a field "
                  "model (one network for every speed, from a field study's models/)")
       ->check(CLI::ExistingFile);
-  app.add_option(
-         "--data", a->data,
-         "CSV with t_s (s), optional x_m (m) and acc_fl..acc_roll; road_* columns not needed")
+  app.add_option("--data", a->data_paths,
+                 "Run CSV with t_s (s), optional x_m (m), speed_m_per_s, lat_deg, lon_deg (WGS "
+                 "84) and acc_fl..acc_roll; road_* columns not needed. Several runs, or a folder "
+                 "(every *.csv in it): --out is then a folder (one estimate, survey and map per "
+                 "run, and the merged survey.csv)")
       ->required()
-      ->check(CLI::ExistingFile);
-  app.add_option("--out", a->out, "Estimate CSV to write: t_s,x_m,road_fl,..,road_rr")->required();
+      ->check(CLI::ExistingPath);
+  app.add_option("--out", a->out,
+                 "Estimate CSV to write: t_s,x_m,road_fl,..,road_rr (with several runs: the "
+                 "output folder)")
+      ->required();
   app.add_flag("--open-loop", a->open_loop,
                "Diagnostic: feed back the TRUE road_* columns of --data instead of the estimates");
   app.add_option("--iri-out", a->iri_out,
                  "Also write IRI (m/km) and ISO 8608 class per segment and wheel track (left, "
                  "right) of the estimate to this CSV; needs x_m in --data");
+  app.add_option("--geojson", a->geojson,
+                 "Also write the survey as a GeoJSON FeatureCollection (RFC 7946; one LineString "
+                 "per segment and track); needs lat_deg, lon_deg in --data");
+  app.add_option("--plot", a->plot,
+                 "Also draw the survey (.png or .svg): IRI along the chainage over the condition "
+                 "bands, and the route coloured by IRI when --data has lat_deg, lon_deg");
+  app.add_option("--threads", a->threads, "Runs estimated at once, with several runs")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_flag("--force", a->force,
+               "With several runs: replace an output folder that roadprof wrote before (never "
+               "one it did not write)");
   std::vector<std::function<void()>> converters = {cli::AddFlags(app, &a->survey)};
+  converters.push_back(cli::AddFlags(app, &a->bands));
   auto* k = app.add_option_group("kalman", "Options of --method kalman");
   k->add_option("--vehicle", a->vehicle, "Vehicle TOML (default: the built-in jeep)")
       ->check(CLI::ExistingFile);
@@ -334,6 +452,8 @@ void Setup(CLI::App& app) {
   converters.push_back(cli::AddFlags(app, &a->sensor_flags));
   app.callback([a, converters] {
     for (const auto& convert : converters) convert();
+    if (study::IsBatch(a->data_paths)) return RunMany(*a);
+    a->data = a->data_paths.at(0);
     Run(*a);
   });
 }

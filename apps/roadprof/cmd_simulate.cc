@@ -35,6 +35,8 @@ struct SimulateArgs {
   double start_m = 0;
   bool has_start = false;
   vehicle::SimulationOptions options;
+  std::string route;       // a polyline of (lat_deg, lon_deg) vertices: the run gets a track
+  double gps_rate_hz = 0;  // 0: a fix at every sample
   VariantArgs variant;
   SensorFlags sensor_flags;
 };
@@ -132,6 +134,8 @@ void WriteWithSensors(const vehicle::SensorSet& set, const vehicle::VehicleParam
                              : vehicle::SensedSpeed(set.speed, run.t_s, run.speed_m_per_s, seed);
   sensed.acc = vehicle::SensorReadings(set, params, run, seed);
   sensed.road = run.road;
+  sensed.lat_deg = run.lat_deg;
+  sensed.lon_deg = run.lon_deg;
   std::string columns;
   for (const auto& c : set.Columns()) columns += (columns.empty() ? "" : ",") + c;
   comments[2] = "sensors " + set.name + " (" + set.source + "): " + columns +
@@ -145,6 +149,20 @@ void WriteWithSensors(const vehicle::SensorSet& set, const vehicle::VehicleParam
                                             : "; no x_m (as a user without a distance "
                                               "measurement has none)"));
   vehicle::WriteSensorRunCsv(out, set, sensed, comments);
+}
+
+// The front axle's position on --route (road chainage = distance along the
+// route from its first vertex), held at --gps-rate.
+void AddRouteTrack(const SimulateArgs& args, vehicle::Run* run,
+                   std::vector<std::string>& comments) {
+  const vehicle::Route route = vehicle::ReadRouteCsv(args.route);
+  vehicle::PlaceOnRoute(route, run->x_m, &run->lat_deg, &run->lon_deg);
+  vehicle::HoldFixes(run->t_s, args.gps_rate_hz, &run->lat_deg, &run->lon_deg);
+  comments.push_back("lat_deg, lon_deg: the front axle on the route " + args.route +
+                     " (road x = great-circle distance from its first vertex), " +
+                     (args.gps_rate_hz > 0
+                          ? "fixes at " + FormatNumber(args.gps_rate_hz) + " Hz held between"
+                          : std::string("a fix at every sample")));
 }
 
 void RunSimulate(const SimulateArgs& args) {
@@ -164,8 +182,9 @@ void RunSimulate(const SimulateArgs& args) {
     sensors = vehicle::ReadSensorToml(args.sensor_flags.sensors);
     sensors->Validate(params);
   }
-  const vehicle::Run run = SimulateRun(args, params, road, options);
+  vehicle::Run run = SimulateRun(args, params, road, options);
   std::vector<std::string> comments = RunComments(args, params, options, speed_file, run);
+  if (!args.route.empty()) AddRouteTrack(args, &run, comments);
   // Which road the wheels saw, so that `evaluate` can check a road file given as truth.
   comments.push_back(score::RoadIdentityComment(score::RoadIdentityOf(road)));
   if (sensors)
@@ -197,6 +216,13 @@ void Setup(CLI::App& app) {
                  "have at most 5e6 output samples and 2e8 internal steps")
       ->type_name("NUMBER|FILE")
       ->capture_default_str();
+  app.add_option("--route", args->route,
+                 "Route CSV (lat_deg,lon_deg vertices, WGS 84): also write the front axle's "
+                 "lat_deg, lon_deg, the road's x being the distance along the route")
+      ->check(CLI::ExistingFile);
+  app.add_option("--gps-rate", args->gps_rate_hz,
+                 "With --route: GPS fixes per second, held between (0: every sample)")
+      ->check(CLI::Range(0.0, 1000.0));
   std::vector<std::function<void()>> converters = {AddFlags(app, &o, {"duration"})};
   app.add_option("--start", args->start_m,
                  "Front axle position at t = 0, m (default: road start + wheelbase)")

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,14 @@ std::string SuggestOption(const CLI::App& command, const std::string& arg);
 // piped CSV or JSON stays clean. Empty paths (an output not asked for) are
 // ignored.
 std::FILE* SummaryStream(std::initializer_list<std::string> data_paths);
+
+// A command that did part of its work: some of its runs failed, the
+// others were written (estimate --data FOLDER). main prints the message and
+// exits with kPartialFailureExit.
+struct PartialFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+inline constexpr int kPartialFailureExit = 5;
 
 // The CLI option for a library field name: "gd_n0" -> "--gd-n0".
 std::string OptionName(const std::string& field);

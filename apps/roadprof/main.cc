@@ -101,6 +101,9 @@ int Main(int argc, char** argv) {
   } catch (const roadprof::InputError& e) {
     std::fprintf(stderr, "roadprof: error: %s\n", e.what());
     return 2;
+  } catch (const roadprof::cli::PartialFailure& e) {
+    std::fprintf(stderr, "roadprof: %s\n", e.what());
+    return roadprof::cli::kPartialFailureExit;
   } catch (const roadprof::InternalError& e) {
     std::fprintf(stderr,
                  "roadprof: internal error (a bug in roadprof, not in your input; please report "

@@ -23,6 +23,7 @@ RunData ReadRunFile(const std::string& path, const std::vector<std::string>& inp
   d.speed_m_per_s = run.speed_m_per_s;
   d.lat_deg = run.lat_deg;
   d.lon_deg = run.lon_deg;
+  d.track = run.track;
   d.inputs.resize(table.rows(), static_cast<long>(inputs.size()));
   for (size_t c = 0; c < inputs.size(); ++c)
     d.inputs.col(static_cast<long>(c)) = table.Column(inputs[c]);

@@ -9,17 +9,19 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
+#include "roadprof/vehicle/gps.h"
 
 namespace roadprof::nn {
 
 struct RunData {
   std::string path;
-  Vec t_s;               // [n]
-  Vec x_m;               // [n], or empty if the file has no x_m column
-  Vec speed_m_per_s;     // [n], or empty if the file has no speed_m_per_s column
-  Vec lat_deg, lon_deg;  // [n] WGS 84 track (held fixes interpolated), or empty
-  Mat inputs;            // [n x inputs]
-  Mat outputs;           // [n x outputs], or n x 0 if not read
+  Vec t_s;                   // [n]
+  Vec x_m;                   // [n], or empty if the file has no x_m column
+  Vec speed_m_per_s;         // [n], or empty if the file has no speed_m_per_s column
+  Vec lat_deg, lon_deg;      // [n] WGS 84 track (held fixes interpolated), or empty
+  vehicle::TrackInfo track;  // how the track (and x_m from it) was read
+  Mat inputs;                // [n x inputs]
+  Mat outputs;               // [n x outputs], or n x 0 if not read
   double sample_rate_hz = 0.0;
   int header_line = 0;                // for messages
   std::vector<std::string> comments;  // the file's '#' lines (what made it, its road's identity)

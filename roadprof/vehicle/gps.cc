@@ -141,4 +141,65 @@ bool ReadTrack(const io::CsvTable& t, Vec* lat_deg, Vec* lon_deg, TrackInfo* inf
   return true;
 }
 
+Route ReadRouteCsv(const std::string& path) {
+  const io::CsvTable t = io::ReadCsv(path);
+  Route r;
+  r.source = path;
+  r.lat_deg = t.Column(kLatitudeColumn);
+  r.lon_deg = t.Column(kLongitudeColumn);
+  r.line_of_vertex = t.line_of_row;
+  if (t.rows() < 2)
+    throw InputError({path, t.header_line, std::string(kLatitudeColumn)},
+                     "a route needs at least two vertices");
+  for (int k = 0; k < t.rows(); ++k) {
+    if (!(r.lat_deg[k] >= -90 && r.lat_deg[k] <= 90))
+      throw InputError(
+          {path, t.LineOf(k), std::string(kLatitudeColumn)},
+          "must be a WGS 84 latitude in [-90, 90] degrees, got " + FormatNumber(r.lat_deg[k]));
+    if (!(r.lon_deg[k] >= -180 && r.lon_deg[k] <= 180))
+      throw InputError(
+          {path, t.LineOf(k), std::string(kLongitudeColumn)},
+          "must be a WGS 84 longitude in [-180, 180] degrees, got " + FormatNumber(r.lon_deg[k]));
+  }
+  r.x_m = TrackDistance_m(r.lat_deg, r.lon_deg);
+  for (int k = 1; k < t.rows(); ++k)
+    if (!(r.x_m[k] > r.x_m[k - 1]))
+      throw InputError({path, t.LineOf(k), std::string(kLatitudeColumn)},
+                       "repeats the previous vertex (a route's vertices must be distinct)");
+  return r;
+}
+
+void PlaceOnRoute(const Route& route, const Vec& x_m, Vec* lat_deg, Vec* lon_deg) {
+  const Eigen::Index n = x_m.size();
+  lat_deg->resize(n);
+  lon_deg->resize(n);
+  const double length = route.x_m[route.x_m.size() - 1];
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (x_m[k] > length + 1e-9 * length || x_m[k] < 0)
+      throw InputError({route.source, route.line_of_vertex.back(), std::string(kLatitudeColumn)},
+                       "the route is " + FormatNumber(length) +
+                           " m long, and the run reaches x = " + FormatNumber(x_m[k]) +
+                           " m: extend the route");
+    const LatLon p = PositionAtDistance(route.x_m, route.lat_deg, route.lon_deg, x_m[k]);
+    (*lat_deg)[k] = p.lat_deg;
+    (*lon_deg)[k] = p.lon_deg;
+  }
+}
+
+void HoldFixes(const Vec& t_s, double rate_hz, Vec* lat_deg, Vec* lon_deg) {
+  if (!(rate_hz > 0) || t_s.size() == 0) return;
+  long update = -1;
+  Eigen::Index fix = 0;
+  for (Eigen::Index k = 0; k < t_s.size(); ++k) {
+    // The receiver's update count at this row (1e-9: rows on an update instant).
+    const long u = static_cast<long>(std::floor((t_s[k] - t_s[0]) * rate_hz + 1e-9));
+    if (u != update) {
+      update = u;
+      fix = k;
+    }
+    (*lat_deg)[k] = (*lat_deg)[fix];
+    (*lon_deg)[k] = (*lon_deg)[fix];
+  }
+}
+
 }  // namespace roadprof::vehicle

@@ -29,6 +29,7 @@
 // vehicle); both columns or neither.
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "roadprof/common/types.h"
 #include "roadprof/io/csv.h"
@@ -74,5 +75,27 @@ struct TrackInfo {
 // interpolates held fixes. Returns false (lat, lon left empty) when the
 // table has neither column.
 bool ReadTrack(const io::CsvTable& table, Vec* lat_deg, Vec* lon_deg, TrackInfo* info);
+
+// A route for simulated runs: a polyline of (lat, lon) vertices; the road's
+// chainage x is the distance along it from its first vertex (great-circle
+// between vertices, positions linear between them).
+struct Route {
+  std::string source;
+  Vec x_m;               // [m] distance of each vertex from the first, increasing
+  Vec lat_deg, lon_deg;  // [m]
+  std::vector<int> line_of_vertex;
+};
+
+// Reads a route CSV with columns lat_deg, lon_deg (at least two vertices,
+// WGS 84 ranges, consecutive vertices distinct); errors name file, line, column.
+Route ReadRouteCsv(const std::string& path);
+
+// The positions at road chainages x_m along the route; InputError naming
+// the route's last line when the run goes past its end.
+void PlaceOnRoute(const Route& route, const Vec& x_m, Vec* lat_deg, Vec* lon_deg);
+
+// Holds positions as a receiver updating at `rate_hz` would (a fix at the
+// first row at or after each update instant, repeated until the next).
+void HoldFixes(const Vec& t_s, double rate_hz, Vec* lat_deg, Vec* lon_deg);
 
 }  // namespace roadprof::vehicle

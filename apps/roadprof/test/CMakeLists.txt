@@ -6,5 +6,6 @@
 roadprof_test(cli_test CLI
   SOURCES hardening_cli_test.cc stdout_cli_test.cc fuzz_cli_test.cc bounds_cli_test.cc
           fields_cli_test.cc outputs_cli_test.cc messages_cli_test.cc
+          survey_cli_test.cc
   DEPS roadprof::common roadprof::io roadprof::vehicle roadprof::field roadprof::score
        nlohmann_json::nlohmann_json)
