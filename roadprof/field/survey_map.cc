@@ -162,16 +162,17 @@ void SaveSurveyFigure(const std::vector<SurveySegment>& segments, const TrackPos
   AddBand(ax, x0 / unit, x1 / unit, bands.good_max_m_per_km, bands.acceptable_max_m_per_km,
           kAcceptableColor);
   AddBand(ax, x0 / unit, x1 / unit, bands.acceptable_max_m_per_km, top, kPoorColor);
-  const double right = x0 / unit + 0.99 * (x1 - x0) / unit;
-  ax.labels.push_back({right, 0.5 * bands.good_max_m_per_km,
-                       "good (< " + FormatNumber(bands.good_max_m_per_km, 3) + " m/km)", "right",
-                       kGoodColor, true, ""});
+  // Band names at the left edge, just above each band's lower edge (the
+  // data are mostly mid-band; the legend sits top right).
+  const double left = x0 / unit + 0.01 * (x1 - x0) / unit, lift = 0.05 * top;
+  ax.labels.push_back({left, lift, "good (< " + FormatNumber(bands.good_max_m_per_km, 3) + " m/km)",
+                       "left", kGoodColor, true, ""});
   ax.labels.push_back(
-      {right, 0.5 * (bands.good_max_m_per_km + bands.acceptable_max_m_per_km),
-       "acceptable (<= " + FormatNumber(bands.acceptable_max_m_per_km, 3) + " m/km)", "right",
+      {left, bands.good_max_m_per_km + lift,
+       "acceptable (<= " + FormatNumber(bands.acceptable_max_m_per_km, 3) + " m/km)", "left",
        kAcceptableColor, true, ""});
   ax.labels.push_back(
-      {right, 0.5 * (bands.acceptable_max_m_per_km + top), "poor", "right", kPoorColor, true, ""});
+      {left, bands.acceptable_max_m_per_km + lift, "poor", "left", kPoorColor, true, ""});
   for (const char* side : {"left", "right"}) {
     std::vector<double> xs, ys;
     for (const auto& s : segments) {
@@ -187,7 +188,7 @@ void SaveSurveyFigure(const std::vector<SurveySegment>& segments, const TrackPos
     sr.line_width = 2;
     if (std::string(side) == "right") sr.dash = 2;
   }
-  ax.legend = "top left";
+  ax.legend = "top right";
   if (route) {
     plot::Axes& map = fig.AddPanel();
     map.title = "Route, coloured by the mean IRI of both tracks";
@@ -218,14 +219,16 @@ void SaveSurveyFigure(const std::vector<SurveySegment>& segments, const TrackPos
       sr.color = ColorOf(condition);
       sr.line_width = 4;
     }
+    constexpr double kMapAspect = 1.6;
     // About equal metres per unit on both axes: a degree of longitude is
-    // cos(latitude) degrees of latitude long; the panel is about twice as
-    // wide as high.
+    // cos(latitude) degrees of latitude long; the panel is about 1.6 times as
+    // wide as high (the route panel's plot area, legend outside, measured
+    // on the 960 x 1000 px figure).
     const double mid = 0.5 * (lat0 + lat1);
     const double c = std::max(0.05, std::cos(mid * std::numbers::pi / 180));
     double half_w = 0.5 * (lon1 - lon0) * c, half_h = 0.5 * (lat1 - lat0);
-    half_w = std::max({half_w, 2.0 * half_h, 1e-4}) * 1.08;
-    half_h = half_w / 2.0;
+    half_w = std::max({half_w, kMapAspect * half_h, 1e-4}) * 1.08;
+    half_h = half_w / kMapAspect;
     const double lon_mid = 0.5 * (lon0 + lon1);
     map.x_range = std::make_pair(lon_mid - half_w / c, lon_mid + half_w / c);
     map.y_range = std::make_pair(mid - half_h, mid + half_h);
