@@ -422,8 +422,8 @@ void Setup(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingPath);
   app.add_option("--out", a->out,
-                 "Estimate CSV to write: t_s,x_m,road_fl,..,road_rr (with several runs: the "
-                 "output folder)")
+                 "Estimate CSV to write: t_s,x_m,road_fl,..,road_rr (with several runs, or "
+                 "ending in '/': the output folder)")
       ->required();
   app.add_flag("--open-loop", a->open_loop,
                "Diagnostic: feed back the TRUE road_* columns of --data instead of the estimates");
@@ -452,7 +452,7 @@ void Setup(CLI::App& app) {
   converters.push_back(cli::AddFlags(app, &a->sensor_flags));
   app.callback([a, converters] {
     for (const auto& convert : converters) convert();
-    if (study::IsBatch(a->data_paths)) return RunMany(*a);
+    if (study::IsBatch(a->data_paths, a->out)) return RunMany(*a);
     a->data = a->data_paths.at(0);
     Run(*a);
   });

@@ -15,9 +15,10 @@ namespace fs = std::filesystem;
 
 namespace roadprof::study {
 
-bool IsBatch(const std::vector<std::string>& data) {
+bool IsBatch(const std::vector<std::string>& data, const std::string& out) {
   std::error_code ec;
-  return data.size() > 1 || (data.size() == 1 && fs::is_directory(data[0], ec));
+  return data.size() > 1 || (data.size() == 1 && fs::is_directory(data[0], ec)) ||
+         (!out.empty() && out.back() == '/');
 }
 
 std::vector<std::string> ListRunFiles(const std::vector<std::string>& data) {

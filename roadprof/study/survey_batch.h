@@ -54,8 +54,10 @@ struct BatchSummary {
 // outputs would collide).
 std::vector<std::string> ListRunFiles(const std::vector<std::string>& data);
 
-// True when --data names more than one run or a folder.
-bool IsBatch(const std::vector<std::string>& data);
+// True when --data names more than one run or a folder, or --out ends in
+// '/' (a folder for one run: a job given a list of runs that happens to
+// hold one still writes a folder).
+bool IsBatch(const std::vector<std::string>& data, const std::string& out);
 
 // Refuses (InputError naming --out) an output folder that exists and is not
 // empty, unless `force`; with `force`, ResultsFolder still refuses one

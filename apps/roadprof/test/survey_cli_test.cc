@@ -244,6 +244,19 @@ TEST(SurveyCliTest, ManyRunsOneFolderDeterministicFailuresReported) {
   EXPECT_FALSE(testing::Exists(dir.File("out1/failed.txt")));  // replaced whole
 }
 
+// A job's list of runs that holds a single run still writes a folder when
+// --out ends in '/' (docs/survey.md, parts of thousands of runs).
+TEST(SurveyCliTest, OneRunIntoAFolderWithATrailingSlash) {
+  TempDir dir;
+  const std::string run = MakeRouteRun(dir, "a.csv");
+  const CliResult r =
+      RunCli({"estimate", "--method", "kalman", "--data", run, "--out", dir.File("part") + "/"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Listing(dir.File("part")),
+            (std::vector<std::string>{".roadprof-results", "a.estimate.csv", "a.geojson",
+                                      "a.survey.csv", "survey.csv", "survey.geojson"}));
+}
+
 TEST(SurveyCliTest, RefusesEmptyFoldersAndFoldersRoadprofDidNotWrite) {
   TempDir dir;
   fs::create_directory(dir.File("empty"));
