@@ -62,6 +62,21 @@ static void BM_Iri(benchmark::State& state) {
 }
 BENCHMARK(BM_Iri)->Unit(benchmark::kMillisecond);
 
+// IRI of the same track from its positions and heights in memory, as the
+// Python module's roadprof.iri calls it: the track's checks (even spacing,
+// limits), then BM_Iri's work. bench/python_iri_overhead.py compares.
+static void BM_IriOfSamples(benchmark::State& state) {
+  const rr::RoadProfile r = TenKilometresOfClassC();
+  const roadprof::Vec x = r.x_m();
+  for (auto _ : state) {
+    const auto segs =
+        rr::IriOfSamples(x, r.left_m, rr::IriMethod::kAuto, rr::IriOptions{}, "benchmark");
+    benchmark::DoNotOptimize(segs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * r.size());
+}
+BENCHMARK(BM_IriOfSamples)->Unit(benchmark::kMillisecond);
+
 // The exact piecewise-linear IRI of the same 10 km track, at its even
 // positions (0) and with every position moved by up to +-40 % of a step (1).
 static void BM_IriUneven(benchmark::State& state) {

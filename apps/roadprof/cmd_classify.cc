@@ -64,31 +64,16 @@ namespace rr = roadprof::road;
 // A profile's PSD and its two class fits (w fixed and w free).
 struct Classification {
   rr::Track t;
-  rs::WelchOptions w;
   rr::ClassFitOptions fo;
-  rs::Spectrum psd;
-  rr::ClassFit fixed, free;
+  rr::ProfileClass pc;
 };
-
-// The Welch and fit options from the command line, checked against the
-// profile's spacing.
-void SetOptions(const ClassifyArgs& a, Classification* c) {
-  c->w = a.welch;
-  if (c->w.segment_length == 0) c->w.segment_length = rs::DefaultSegmentLength(c->t.values.size());
-  std::tie(c->fo.n_min_cpm, c->fo.n_max_cpm) = rr::ParseBand(a.band, "--band");
-  roadprof::Require(c->fo.n_max_cpm <= 0.5 / c->t.spacing, "--band",
-                    "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
-                        roadprof::FormatNumber(0.5 / c->t.spacing) + " cycle/m");
-  c->fo.waviness = a.waviness;
-}
 
 // The PSD and both fits; a library field in an error becomes the option.
 void Fit(const ClassifyArgs& a, Classification* c) {
+  std::tie(c->fo.n_min_cpm, c->fo.n_max_cpm) = rr::ParseBand(a.band, "--band");
+  c->fo.waviness = a.waviness;
   try {
-    c->psd = rs::WelchPsd(c->t.values, 1.0 / c->t.spacing, c->w);
-    c->fixed = rr::FitIsoClass(c->psd, c->fo);
-    c->fo.fix_waviness = false;
-    c->free = rr::FitIsoClass(c->psd, c->fo);
+    c->pc = rr::ClassifyProfile(c->t.values, c->t.spacing, a.welch, c->fo);
   } catch (const roadprof::InputError& e) {
     const std::string f = e.where().field;
     throw roadprof::InputError(
@@ -100,11 +85,12 @@ void PrintFits(std::FILE* log, const ClassifyArgs& a, const Classification& c) {
   std::fprintf(log,
                "%s, column %s: Welch %s, segment %d samples (%g m), %d segments, band %g..%g "
                "cycle/m\n",
-               a.in.c_str(), c.t.column.c_str(), rs::WindowName(c.w.window).c_str(),
-               c.w.segment_length, c.w.segment_length * c.t.spacing, c.psd.segments, c.fo.n_min_cpm,
-               c.fo.n_max_cpm);
+               a.in.c_str(), c.t.column.c_str(), rs::WindowName(c.pc.welch.window).c_str(),
+               c.pc.welch.segment_length, c.pc.welch.segment_length * c.t.spacing,
+               c.pc.psd.segments, c.fo.n_min_cpm, c.fo.n_max_cpm);
   for (const auto& [label, fit] :
-       {std::pair<const char*, const rr::ClassFit&>{"w fixed:", c.fixed}, {"w free: ", c.free}})
+       {std::pair<const char*, const rr::ClassFit&>{"w fixed:", c.pc.fixed},
+        {"w free: ", c.pc.free}})
     std::fprintf(log,
                  "%s class %c  Gd(n0) = %.5g e-6 m^3  w = %.3f  (%d bins, rms log10 "
                  "residual %.3f)\n",
@@ -120,12 +106,12 @@ void WriteClassifyJson(const ClassifyArgs& a, const Classification& c) {
                       {"spacing_m", c.t.spacing},
                       {"band_cpm", {c.fo.n_min_cpm, c.fo.n_max_cpm}},
                       {"welch",
-                       {{"segment_length", c.w.segment_length},
-                        {"overlap", c.w.overlap},
-                        {"window", rs::WindowName(c.w.window)},
-                        {"segments", c.psd.segments}}},
-                      {"fixed_waviness", FitJson(c.fixed)},
-                      {"free_waviness", FitJson(c.free)}};
+                       {{"segment_length", c.pc.welch.segment_length},
+                        {"overlap", c.pc.welch.overlap},
+                        {"window", rs::WindowName(c.pc.welch.window)},
+                        {"segments", c.pc.psd.segments}}},
+                      {"fixed_waviness", FitJson(c.pc.fixed)},
+                      {"free_waviness", FitJson(c.pc.free)}};
   roadprof::io::WriteJsonFile(a.json, j);
 }
 
@@ -133,7 +119,6 @@ void RunClassify(const ClassifyArgs& a) {
   roadprof::io::OutputSet outputs({{"--json", a.json}});
   Classification c;
   c.t = rr::ReadTrack(a.in, a.column, "x_m");
-  SetOptions(a, &c);
   // With the JSON on stdout, the summary goes to stderr.
   std::FILE* log = roadprof::cli::SummaryStream({a.json});
   Fit(a, &c);

@@ -20,7 +20,6 @@
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/kalman/road_smoother.h"
-#include "roadprof/nn/delays.h"
 #include "roadprof/nn/model_file.h"
 #include "roadprof/nn/narx.h"
 #include "roadprof/nn/run_data.h"
@@ -133,12 +132,11 @@ void WriteOutputs(const EstimateArgs& a, const score::EstimateFile& f, io::Outpu
 
 // The smoother's refusals of the run's own columns (a speed outside the
 // range it models, too few samples) name the run file, or --speed.
-kalman::RoadEstimate EstimateRoadOfRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
-                                       const vehicle::SensorSet* sensors, const vehicle::Run& run,
-                                       const Vec& v, const kalman::RoadSmootherOptions& o) {
+kalman::RoadEstimate SmoothRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
+                               const vehicle::SensorSet* sensors, const vehicle::Run& run,
+                               const kalman::RoadSmootherOptions& o) {
   try {
-    return sensors ? kalman::EstimateRoad(p, *sensors, run.acc, v, run.x_m, run.rate_hz(), o)
-                   : kalman::EstimateRoad(p, run.acc, v, run.x_m, run.rate_hz(), o);
+    return kalman::EstimateRoadOfRun(p, sensors, run, a.speed_m_per_s, a.data, o);
   } catch (const InputError& e) {
     const std::string& f = e.where().field;
     if (e.where().file.empty() && f == "high_cutoff")  // the prior's corner against the run
@@ -173,10 +171,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
   const io::CsvTable table = io::ReadCsv(a.data);
   const vehicle::Run run = sensors ? vehicle::SensorRunFromCsvTable(table, *sensors, &speed_info)
                                    : vehicle::RunFromCsvTable(table);
-  const Vec v = a.speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), a.speed_m_per_s)
-                                    : vehicle::RunSpeed(run, a.data);
-  o.tie_front_rear = o.tie_front_rear && run.x_m.size() == run.t_s.size();
-  const kalman::RoadEstimate e = EstimateRoadOfRun(a, p, sensors ? &*sensors : nullptr, run, v, o);
+  const kalman::RoadEstimate e = SmoothRun(a, p, sensors ? &*sensors : nullptr, run, o);
   score::EstimateFile f{
       run.t_s,  run.x_m, nn::RoadChannelNames(),
       e.road_m, {},      score::RunIdentityOf(sensors ? sensors->Columns() : AccNames(), run.acc)};
@@ -268,18 +263,7 @@ void Run(const EstimateArgs& a) {
   const nn::NarxModel model = nn::LoadNarx(a.model);
   const nn::RunData d = nn::ReadRunFile(a.data, model.input_channels, model.output_channels,
                                         /*require_outputs=*/a.open_loop);
-  if (std::abs(d.sample_rate_hz - model.sample_rate_hz) > 1e-6 * model.sample_rate_hz)
-    throw InputError({a.data, d.header_line + 1, std::string(kTimeColumn)},
-                     "sample rate " + FormatNumber(d.sample_rate_hz) + " Hz differs from the " +
-                         FormatNumber(model.sample_rate_hz) + " Hz the model " + a.model +
-                         " was trained at; resample the data");
-  const long need = model.history() + model.lookahead() + 1;
-  if (d.rows() < need)
-    throw InputError({a.data, d.header_line, ""},
-                     std::to_string(d.rows()) + " rows are too few for the model's delays (input " +
-                         nn::FormatDelays(model.input_delays) + ", feedback " +
-                         nn::FormatDelays(model.feedback_delays) + "): need at least " +
-                         std::to_string(need));
+  nn::RequireRunFitsModel(d, model, a.model);
   const Mat y = a.open_loop ? nn::RunOpenLoop(model, d.inputs, d.outputs)
                             : nn::EstimateClosedLoop(model, d.inputs);
   score::EstimateFile f{d.t_s, d.x_m, model.output_channels,

@@ -82,19 +82,13 @@ Profile ReadProfile(const IriArgs& a) {
 
 // IRI per segment: ASTM discrete steps, or the exact piecewise-linear
 // method; a library field in an error becomes the option or column.
-std::vector<rr::IriSegment> Segments(const IriArgs& a, const Profile& p, bool exact,
+std::vector<rr::IriSegment> Segments(const IriArgs& a, const Profile& p, rr::IriMethod method,
                                      const rr::IriOptions& o) {
   const rr::Track& t = p.t;
   try {
     o.Validate();
-    if (!exact) return rr::ComputeIri(t.values, t.x0, t.spacing, o);
     if (!p.even) return rr::ComputeIriUneven(p.samples.x_m, p.samples.left_m, o);
-    const roadprof::Vec x =
-        (roadprof::Vec::LinSpaced(t.values.size(), 0.0, static_cast<double>(t.values.size() - 1)) *
-         t.spacing)
-            .array() +
-        t.x0;
-    return rr::ComputeIriUneven(x, t.values, o);
+    return rr::ComputeIriEvenly(t.values, t.x0, t.spacing, method, o);
   } catch (const roadprof::InputError& e) {
     const std::string& f = e.where().field;
     throw roadprof::InputError(
@@ -137,17 +131,15 @@ void WriteIriCsv(const IriArgs& a, const std::vector<rr::IriSegment>& segs, cons
 }
 
 void RunIri(const IriArgs& a) {
-  if (a.method != "auto" && a.method != "astm" && a.method != "exact")
-    throw roadprof::InputError({"", 0, "--method"}, "expected auto, astm or exact, got " +
-                                                        roadprof::QuoteForMessage(a.method));
+  const rr::IriMethod method = rr::ParseIriMethod(a.method, "--method");
   roadprof::io::OutputSet outputs({{"--out", a.out.empty() ? "-" : a.out}});
   const Profile p = ReadProfile(a);
   rr::IriOptions o;
   o.segment_m = a.segment_m;
   o.start_m = a.start_m;
   o.step_m = a.step_m;
-  const bool exact = !p.even || a.method == "exact";
-  const std::vector<rr::IriSegment> segs = Segments(a, p, exact, o);
+  const bool exact = !p.even || method == rr::IriMethod::kExact;
+  const std::vector<rr::IriSegment> segs = Segments(a, p, method, o);
   WriteIriCsv(a, segs, InfoLine(a, p, exact, o), outputs);
 }
 

@@ -218,14 +218,15 @@ double RequireUniformSpacing(const Vec& v, const std::string& source, std::strin
   if (v.size() < 2) throw InputError({source, 0, std::string(name)}, "need at least two samples");
   // The reference step is the median one, so that the error names the row
   // where the spacing actually breaks (a mean would be pulled by it).
-  std::vector<double> steps(static_cast<size_t>(v.size() - 1));
-  for (Eigen::Index i = 1; i < v.size(); ++i) steps[static_cast<size_t>(i - 1)] = v[i] - v[i - 1];
-  std::vector<double> sorted = steps;
+  // One buffer, partly sorted; the steps are recomputed below (the same
+  // doubles), so a long profile's check allocates once.
+  std::vector<double> sorted(static_cast<size_t>(v.size() - 1));
+  for (Eigen::Index i = 1; i < v.size(); ++i) sorted[static_cast<size_t>(i - 1)] = v[i] - v[i - 1];
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
                    sorted.end());
   const double median = sorted[sorted.size() / 2];
   for (Eigen::Index i = 1; i < v.size(); ++i) {
-    const double d = steps[static_cast<size_t>(i - 1)];
+    const double d = v[i] - v[i - 1];
     if (std::abs(d - median) > rel_tol * median + 1e-12 * std::abs(v[i])) {
       const int line = i < static_cast<Eigen::Index>(line_of_row.size()) ? line_of_row[i] : 0;
       char buf[160];

@@ -14,6 +14,7 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
 #include "roadprof/vehicle/model.h"
+#include "roadprof/vehicle/run_speed.h"
 
 namespace roadprof::kalman {
 namespace {
@@ -697,6 +698,17 @@ std::string WhatIsEstimated(const vehicle::SensorSet& sensors) {
            : "; front and rear through the body's bounce and pitch only, the rear tied to the "
              "front's track a wheelbase later";
   return s;
+}
+
+RoadEstimate EstimateRoadOfRun(const vehicle::VehicleParams& vehicle,
+                               const vehicle::SensorSet* sensors, const vehicle::Run& run,
+                               double speed_m_per_s, const std::string& source,
+                               RoadSmootherOptions options) {
+  const Vec v = speed_m_per_s > 0 ? Vec::Constant(run.t_s.size(), speed_m_per_s)
+                                  : vehicle::RunSpeed(run, source);
+  options.tie_front_rear = options.tie_front_rear && run.x_m.size() == run.t_s.size();
+  return sensors ? EstimateRoad(vehicle, *sensors, run.acc, v, run.x_m, run.rate_hz(), options)
+                 : EstimateRoad(vehicle, run.acc, v, run.x_m, run.rate_hz(), options);
 }
 
 }  // namespace roadprof::kalman

@@ -239,6 +239,17 @@ RoadEstimate EstimateRoad(const vehicle::VehicleParams& vehicle, const vehicle::
                           const Mat& acc, const Vec& speed_m_per_s, const Vec& x_m, double rate_hz,
                           const RoadSmootherOptions& options);
 
+// The smoother over a run (vehicle/simulate.h): its accelerations (the
+// seven, or a sensor set's columns when `sensors` is given), at the speed
+// speed_m_per_s when > 0, else its speed_m_per_s column or x_m
+// (vehicle::RunSpeed, naming `source`); the front/rear tie only when the
+// run has x_m. What `roadprof estimate --method kalman` and the Python
+// module call.
+RoadEstimate EstimateRoadOfRun(const vehicle::VehicleParams& vehicle,
+                               const vehicle::SensorSet* sensors, const vehicle::Run& run,
+                               double speed_m_per_s, const std::string& source,
+                               RoadSmootherOptions options);
+
 // One line for the estimate's comments: what a sensor set's estimate is
 // (which tracks are told apart, how front and rear are found).
 std::string WhatIsEstimated(const vehicle::SensorSet& sensors);

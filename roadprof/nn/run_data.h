@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
+#include "roadprof/io/csv.h"
+#include "roadprof/nn/narx.h"
 
 namespace roadprof::nn {
 
@@ -31,6 +33,15 @@ struct RunData {
 RunData ReadRunFile(const std::string& path, const std::vector<std::string>& inputs,
                     const std::vector<std::string>& outputs, bool require_outputs);
 
+// The same from a table already parsed (a file's, or columns in memory);
+// `table.source` names it in errors.
+RunData RunDataFromTable(const io::CsvTable& table, const std::vector<std::string>& inputs,
+                         const std::vector<std::string>& outputs, bool require_outputs);
+// Refuses a run the model cannot estimate: another sample rate than the
+// model's, or fewer rows than its delays need. Errors name the run's
+// source and `model_source`.
+void RequireRunFitsModel(const RunData& run, const NarxModel& model,
+                         const std::string& model_source);
 std::vector<std::string> AccChannelNames();   // kAccChannels as strings
 std::vector<std::string> RoadChannelNames();  // kRoadChannels as strings
 

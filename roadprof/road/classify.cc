@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/signal/stats.h"
 
@@ -66,6 +67,23 @@ ClassFit FitIsoClass(const signal::Spectrum& psd, const ClassFitOptions& o) {
   }
   f.road_class = ClassOfGd(f.gd_n0_m3);
   return f;
+}
+
+ProfileClass ClassifyProfile(const Vec& height_m, double spacing_m, signal::WelchOptions welch,
+                             ClassFitOptions fit) {
+  ProfileClass c;
+  if (welch.segment_length == 0)
+    welch.segment_length = signal::DefaultSegmentLength(height_m.size());
+  c.welch = welch;
+  Require(fit.n_max_cpm <= 0.5 / spacing_m, "band",
+          "NMAX is above the profile's Nyquist wavenumber 1/(2 spacing) = " +
+              FormatNumber(0.5 / spacing_m) + " cycle/m");
+  c.psd = signal::WelchPsd(height_m, 1.0 / spacing_m, welch);
+  fit.fix_waviness = true;
+  c.fixed = FitIsoClass(c.psd, fit);
+  fit.fix_waviness = false;
+  c.free = FitIsoClass(c.psd, fit);
+  return c;
 }
 
 }  // namespace roadprof::road

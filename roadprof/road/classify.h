@@ -14,6 +14,7 @@
 // a 5 % low bias, small beside a class width (a factor of 4).
 #include <string>
 
+#include "roadprof/common/types.h"
 #include "roadprof/signal/welch.h"
 
 namespace roadprof::road {
@@ -40,5 +41,21 @@ struct ClassFit {
 
 // Throws InputError (field "band") if fewer than 3 usable bins fall in the band.
 ClassFit FitIsoClass(const signal::Spectrum& psd, const ClassFitOptions& options);
+
+// A profile's classification (`roadprof classify`): its Welch PSD and the
+// two fits, w fixed at the options' waviness and w free.
+struct ProfileClass {
+  signal::WelchOptions welch;  // as used (segment_length from the data if 0 was given)
+  signal::Spectrum psd;
+  ClassFit fixed, free;
+};
+
+// Classifies an evenly spaced profile (heights [n], m, every spacing_m):
+// welch.segment_length 0 takes DefaultSegmentLength(n); the band must lie
+// below the Nyquist wavenumber (field "band"), the fit options'
+// fix_waviness is ignored (both fits are made). InputError names the
+// options' fields ("band", the Welch keys, "sample_rate").
+ProfileClass ClassifyProfile(const Vec& height_m, double spacing_m, signal::WelchOptions welch,
+                             ClassFitOptions fit);
 
 }  // namespace roadprof::road

@@ -13,6 +13,9 @@
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
 #include "roadprof/common/units.h"
+#include "roadprof/io/csv.h"
+#include "roadprof/road/profile.h"
+#include "roadprof/road/track_file.h"
 
 namespace roadprof::road {
 namespace {
@@ -636,6 +639,49 @@ std::vector<IriSegment> ComputeIriUneven(const Vec& x_in, const Vec& y, const Ir
     out.push_back({x0 + a, x0 + a + o.segment_m, iri});
   }
   return out;
+}
+
+IriMethod ParseIriMethod(std::string_view text, std::string_view field) {
+  if (text == "auto") return IriMethod::kAuto;
+  if (text == "astm") return IriMethod::kAstm;
+  if (text == "exact") return IriMethod::kExact;
+  throw InputError({"", 0, std::string(field)},
+                   "expected auto, astm or exact, got " + QuoteForMessage(text));
+}
+
+std::vector<IriSegment> ComputeIriEvenly(const Vec& height_m, double x0_m, double spacing_m,
+                                         IriMethod method, const IriOptions& options) {
+  if (method != IriMethod::kExact) return ComputeIri(height_m, x0_m, spacing_m, options);
+  const Eigen::Index n = height_m.size();
+  const Vec x = (Vec::LinSpaced(n, 0.0, static_cast<double>(n - 1)) * spacing_m).array() + x0_m;
+  return ComputeIriUneven(x, height_m, options);
+}
+
+std::vector<IriSegment> IriOfSamples(const Vec& x_m, const Vec& height_m, IriMethod method,
+                                     const IriOptions& options, const std::string& source) {
+  Require(x_m.size() == height_m.size(), "z_m", "needs one height per position of x_m");
+  Track t;
+  try {
+    t = MakeTrack(x_m, height_m, source, "x_m", "z_m");
+  } catch (const InputError& first) {
+    // Not evenly spaced (or not a track at all): the exact method's samples,
+    // if they are within the road's limits; else the first error stands.
+    if (method == IriMethod::kAstm || x_m.size() < 2) throw;
+    try {
+      io::RequireIncreasing(x_m, source, "x_m");
+      RequireRoadPositions(x_m, source, {}, "x_m");
+      for (Eigen::Index i = 0; i < height_m.size(); ++i)
+        Require(std::abs(height_m[i]) <= kMaxRoadHeight_m, "z_m",
+                "value " + FormatNumber(height_m[i]) + " is outside +-" +
+                    FormatNumber(kMaxRoadHeight_m) + " (a road height in m)");
+    } catch (const InputError&) {
+      throw first;
+    }
+    options.Validate();
+    return ComputeIriUneven(x_m, height_m, options);
+  }
+  options.Validate();
+  return ComputeIriEvenly(t.values, t.x0, t.spacing, method, options);
 }
 
 }  // namespace roadprof::road

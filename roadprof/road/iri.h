@@ -37,6 +37,8 @@
 // M. W. Sayers, T. D. Gillespie, W. D. O. Paterson, World Bank Tech. Paper 46
 // (1986).
 #include <cmath>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "roadprof/common/types.h"
@@ -95,6 +97,27 @@ std::vector<IriSegment> ComputeIri(const Vec& height_m, double x0_m, double spac
 // linearly by its end slopes for the moving average near its ends.
 std::vector<IriSegment> ComputeIriUneven(const Vec& x_m, const Vec& height_m,
                                          const IriOptions& options);
+
+// How a profile's IRI is computed: ASTM discrete steps on an evenly spaced
+// profile and the exact method on an uneven one (kAuto), the ASTM steps
+// only (kAstm: uneven samples are refused), or the exact method on any
+// profile (kExact). ParseIriMethod reads "auto", "astm" and "exact".
+enum class IriMethod { kAuto, kAstm, kExact };
+IriMethod ParseIriMethod(std::string_view text, std::string_view field);
+
+// IRI per segment of an evenly spaced profile by `method`: ASTM steps
+// (ComputeIri) or, for kExact, ComputeIriUneven at its positions
+// x0_m + i spacing_m.
+std::vector<IriSegment> ComputeIriEvenly(const Vec& height_m, double x0_m, double spacing_m,
+                                         IriMethod method, const IriOptions& options);
+
+// IRI per segment of samples in memory (x_m [n] increasing, height_m [n]):
+// evenly spaced ones (MakeTrack's test and limits) by ComputeIriEvenly,
+// others by the exact method within the road's position limits (kAstm
+// refuses them with the spacing error). Errors name `source` and the
+// fields x_m and z_m.
+std::vector<IriSegment> IriOfSamples(const Vec& x_m, const Vec& height_m, IriMethod method,
+                                     const IriOptions& options, const std::string& source);
 
 // Steady-state IRI (m/km) of the sinusoid y = a sin(2 pi x / wavelength), from
 // the golden car's frequency response: (2/pi) |H(i omega)| (2 pi a / wavelength),

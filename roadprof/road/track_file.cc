@@ -78,16 +78,27 @@ Track ReadTrack(const std::string& path, const std::string& column, const std::s
     return t;
   }
   const io::CsvTable table = io::ParseCsv(text, path);
-  t.axis = axis.empty() ? (table.Has("x_m") || !table.Has("t_s") ? "x_m" : "t_s") : axis;
-  t.spatial = t.axis != "t_s";
+  const std::string ax =
+      axis.empty() ? (table.Has("x_m") || !table.Has("t_s") ? "x_m" : "t_s") : axis;
+  const Vec axis_values = table.Column(ax);
+  const Vec values = table.Column(column);
+  if (table.rows() < 2) throw InputError({path, table.LineOf(0), ax}, "need at least two samples");
+  return MakeTrack(axis_values, values, path, ax, column, table.line_of_row);
+}
+
+Track MakeTrack(const Vec& axis_values, const Vec& values, const std::string& source,
+                const std::string& axis, const std::string& column,
+                const std::vector<int>& line_of_row) {
+  ROADPROF_CHECK(axis_values.size() == values.size(), "one value per axis sample");
+  Track t;
+  t.source = source;
+  t.axis = axis;
+  t.spatial = axis != "t_s";
   t.column = column;
-  const Vec ax = table.Column(t.axis);
-  t.values = table.Column(column);
-  if (table.rows() < 2)
-    throw InputError({path, table.LineOf(0), t.axis}, "need at least two samples");
-  t.spacing = io::RequireUniformSpacing(table, t.axis);
-  t.x0 = ax[0];
-  CheckTrack(t, ax, table.line_of_row, t.axis, column);
+  t.values = values;
+  t.spacing = io::RequireUniformSpacing(axis_values, source, axis, 1e-6, line_of_row);
+  t.x0 = axis_values[0];
+  CheckTrack(t, axis_values, line_of_row, axis, column);
   return t;
 }
 

@@ -18,6 +18,7 @@
 //  - a spatial track within the road's limits (profile.h): length <= 1e7 m.
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "roadprof/common/types.h"
 #include "roadprof/road/profile.h"
@@ -42,6 +43,14 @@ struct Track {
 };
 
 Track ReadTrack(const std::string& path, const std::string& column, const std::string& axis = "");
+// The same track from samples in memory (the Python module's arrays, a
+// CSV's columns): `axis_values` [n] evenly spaced and increasing, `values`
+// [n]; "t_s" as `axis` makes it a time series. The same checks and
+// messages as ReadTrack, naming `source`, the line of each row
+// (`line_of_row`, empty: line 0) and the fields `axis` and `column`.
+Track MakeTrack(const Vec& axis_values, const Vec& values, const std::string& source,
+                const std::string& axis, const std::string& column,
+                const std::vector<int>& line_of_row = {});
 
 // Parses "NMIN,NMAX" (two positive increasing numbers); InputError names `field`.
 std::pair<double, double> ParseBand(const std::string& text, const std::string& field);

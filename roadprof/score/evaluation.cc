@@ -161,6 +161,12 @@ Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, doubl
   return t;
 }
 
+Truth TruthFromRunTable(const io::CsvTable& table, const EstimateFile& estimate) {
+  Truth t;
+  t.road_m = RunTruthAt(table, estimate, &t.warnings);
+  return t;
+}
+
 nlohmann::json MetricsJson(const std::string& truth_path, const std::string& estimate_path,
                            const ScoreOptions& so, double skip_m, const WheelScores& ws) {
   nlohmann::json j;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "roadprof/common/types.h"
+#include "roadprof/io/csv.h"
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/metrics.h"
 
@@ -25,6 +26,10 @@ struct Truth {
 //    front wheels and at x - wheelbase_m for the rear ones.
 // The estimate must have x_m for a road file.
 Truth TruthAt(const std::string& truth_path, const EstimateFile& estimate, double wheelbase_m);
+
+// The truth from a run table in memory (a run file's, or the Python
+// module's columns): the run check of TruthAt, naming `table.source`.
+Truth TruthFromRunTable(const io::CsvTable& table, const EstimateFile& estimate);
 
 // The metrics file (`evaluate --json`, format "roadprof.metrics" version
 // 1): the files scored, the band, the skipped transient, the spacing, the

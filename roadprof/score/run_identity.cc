@@ -11,7 +11,7 @@ namespace {
 
 constexpr std::string_view kRunPrefix = "run identity: fnv1a64 ";
 constexpr std::string_view kRoadPrefix = "road identity: fnv1a64 ";
-constexpr std::string_view kRoadChannels = "left_m,right_m";
+constexpr std::string_view kRoadIdentityColumns = "left_m,right_m";
 
 std::string Comment(std::string_view prefix, std::uint64_t hash, const std::string& names,
                     long rows) {
@@ -85,7 +85,7 @@ RoadIdentity RoadIdentityOf(const road::RoadProfile& road) {
 }
 
 std::string RoadIdentityComment(const RoadIdentity& id) {
-  return Comment(kRoadPrefix, id.hash, std::string(kRoadChannels), id.rows);
+  return Comment(kRoadPrefix, id.hash, std::string(kRoadIdentityColumns), id.rows);
 }
 
 std::optional<RoadIdentity> FindRoadIdentity(const std::vector<std::string>& comments,
@@ -94,7 +94,7 @@ std::optional<RoadIdentity> FindRoadIdentity(const std::vector<std::string>& com
   if (!id) return std::nullopt;
   std::string names;
   for (size_t i = 0; i < id->channels.size(); ++i) names += (i ? "," : "") + id->channels[i];
-  if (names != kRoadChannels) {
+  if (names != kRoadIdentityColumns) {
     if (malformed != nullptr) *malformed = true;
     return std::nullopt;
   }

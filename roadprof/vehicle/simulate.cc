@@ -430,19 +430,22 @@ FreeResponse SimulateFree(const VehicleParams& params, const State& offset, doub
   return fr;
 }
 
-void WriteRunCsv(const std::string& path, const Run& run,
-                 const std::vector<std::string>& comments) {
+io::CsvTable RunTable(const Run& run, const std::vector<std::string>& comments) {
   const Eigen::Index n = run.t_s.size();
   const bool with_road = run.road.cols() == 4;
   const bool with_x = run.x_m.size() == n;
   const bool with_speed = run.speed_m_per_s.size() == n;
-  std::vector<std::string> names{std::string(kTimeColumn)};
+  io::CsvTable t;
+  t.comments = comments;
+  std::vector<std::string>& names = t.names;
+  names.emplace_back(kTimeColumn);
   if (with_x) names.emplace_back(kDistanceColumn);
   if (with_speed) names.emplace_back(kSpeedColumn);
   for (auto c : kAccChannels) names.emplace_back(c);
   if (with_road)
     for (auto c : kRoadChannels) names.emplace_back(c);
-  Mat m(n, static_cast<Eigen::Index>(names.size()));
+  Mat& m = t.data;
+  m.resize(n, static_cast<Eigen::Index>(names.size()));
   Eigen::Index col = 0;
   m.col(col++) = run.t_s;
   if (with_x) m.col(col++) = run.x_m;
@@ -450,7 +453,13 @@ void WriteRunCsv(const std::string& path, const Run& run,
   m.middleCols(col, 7) = run.acc;
   col += 7;
   if (with_road) m.middleCols(col, 4) = run.road;
-  io::WriteCsv(path, names, m, comments);
+  return t;
+}
+
+void WriteRunCsv(const std::string& path, const Run& run,
+                 const std::vector<std::string>& comments) {
+  const io::CsvTable t = RunTable(run);
+  io::WriteCsv(path, t.names, t.data, comments);
 }
 
 Run RunFromCsvTable(const io::CsvTable& t, bool accelerations) {

@@ -178,6 +178,10 @@ FreeResponse SimulateFree(const VehicleParams& params, const State& offset, doub
 // speed_m_per_s when run has them, as every simulated run does; the road
 // columns when run.road has 4 columns), '#' comments at the top; written
 // atomically.
+// The run file's columns (t_s, x_m and speed_m_per_s when the run has
+// them, the seven accelerations, road_* when it has them) as a table, with
+// `comments`; what WriteRunCsv writes.
+io::CsvTable RunTable(const Run& run, const std::vector<std::string>& comments = {});
 void WriteRunCsv(const std::string& path, const Run& run,
                  const std::vector<std::string>& comments = {});
 // Reads a run file: t_s (at least two rows, increasing, evenly spaced) and
