@@ -15,6 +15,9 @@ option(ROADPROF_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 option(ROADPROF_BUILD_TESTS "Build the GoogleTest suites (needs GoogleTest, gnuplot)" ON)
 option(ROADPROF_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(ROADPROF_WERROR "Treat compiler warnings as errors (CI)" OFF)
+# The Python module (python/, docs/python.md); left out quietly when
+# pybind11 or Python's headers are missing.
+option(ROADPROF_BUILD_PYTHON "Build the Python module where pybind11 and Python 3 are found" ON)
 # Unity build: each module's and each test suite's sources compiled as a few
 # merged translation units, so Eigen, toml++, nlohmann-json and GoogleTest
 # are parsed once per batch instead of once per file. It cut the library and
@@ -70,6 +73,9 @@ foreach(module common io signal road plot vehicle score kalman nn train field st
 endforeach()
 
 add_subdirectory(apps/roadprof)
+if(ROADPROF_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(ROADPROF_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
