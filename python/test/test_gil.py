@@ -13,7 +13,7 @@ import roadprof as rp
 
 @pytest.fixture(scope="module")
 def long_run():
-    # About 0.3-0.5 s of Kalman smoothing on an idle core (9000 samples).
+    # 9478 samples: 0.65 s of Kalman smoothing on a loaded core.
     road = rp.synthesize_road("D", length_m=950, seed=11)
     return rp.simulate(road, speed_m_per_s=20)
 
@@ -66,8 +66,9 @@ def test_two_threads_take_about_the_time_of_one(long_run):
             t.join()
 
     both = best_of(3, two)
-    # Held, the GIL would make it 2.0; measured 1.0-1.2 on an idle 2-core
-    # machine (docs/python.md). 1.7 leaves room for a busy one.
+    # Held, the GIL would make it 2.0 or more. Measured 1.52 (best of 5) even
+    # with the load average at 18.7 on 2 cores (docs/python.md); on a
+    # machine quiet enough to get here, 1.7 leaves room for its other work.
     assert both < 1.7 * one, f"two threads {both:.3f} s, one {one:.3f} s"
 
 
