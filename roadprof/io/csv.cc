@@ -216,6 +216,16 @@ double RequireUniformSpacing(const Vec& v, const std::string& source, std::strin
                              double rel_tol, const std::vector<int>& line_of_row) {
   RequireIncreasing(v, source, name, line_of_row);
   if (v.size() < 2) throw InputError({source, 0, std::string(name)}, "need at least two samples");
+  // The mean step over the whole record: exact for evenly spaced data.
+  const double mean = (v[v.size() - 1] - v[0]) / static_cast<double>(v.size() - 1);
+  // Fast acceptance without the sort below: when every step is within a
+  // third of the tolerance of the mean, so is the median (one of them), and
+  // every step is within 2/3 of it of the median, which the test below
+  // accepts; it skips the sort and its buffer for evenly spaced data.
+  bool near_mean = mean > 0;
+  for (Eigen::Index i = 1; near_mean && i < v.size(); ++i)
+    near_mean = std::abs((v[i] - v[i - 1]) - mean) <= rel_tol * mean / 3;
+  if (near_mean) return mean;
   // The reference step is the median one, so that the error names the row
   // where the spacing actually breaks (a mean would be pulled by it).
   // One buffer, partly sorted; the steps are recomputed below (the same
@@ -235,8 +245,7 @@ double RequireUniformSpacing(const Vec& v, const std::string& source, std::strin
       throw InputError({source, line, std::string(name)}, buf);
     }
   }
-  // The mean step over the whole record: exact for evenly spaced data.
-  return (v[v.size() - 1] - v[0]) / static_cast<double>(v.size() - 1);
+  return mean;
 }
 
 double RequireUniformSpacing(const CsvTable& t, std::string_view name, double rel_tol) {
