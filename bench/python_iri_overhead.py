@@ -6,7 +6,9 @@ seed 1): bench_road's BM_IriOfSamples, the library function roadprof.iri
 calls (the track's checks, then the IRI), and BM_Iri, the IRI alone. Each
 the best of N single calls (min_time 0: one iteration per repetition, as
 the Python side times them), so that the machine's other work shows as
-little as it can.
+little as it can; CPU time of the calling thread on both sides (the
+library runs in the caller's thread), which a busy machine disturbs less
+than wall time.
 
     ninja -C build bench_road roadprof_python
     PYTHONPATH=build/python python3 bench/python_iri_overhead.py [--repeats 15]
@@ -34,9 +36,9 @@ def main():
     x, z = road.x_m, road.left_m
     times = []
     for _ in range(a.repeats):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         table = rp.iri(x, z, segment_m=100)
-        times.append(time.perf_counter() - t0)
+        times.append(time.thread_time() - t0)
     python_s = min(times)
 
     out = subprocess.run(
@@ -47,7 +49,7 @@ def main():
     library_s = {}
     for b in json.loads(out)["benchmarks"]:
         if b.get("run_type") == "iteration":
-            t = b["real_time"] * to_s[b["time_unit"]]
+            t = b["cpu_time"] * to_s[b["time_unit"]]
             name = b["run_name"]
             library_s[name] = min(t, library_s.get(name, t))
 
