@@ -66,9 +66,10 @@ def test_two_threads_take_about_the_time_of_one(long_run):
             t.join()
 
     both = best_of(3, two)
-    # Held, the GIL would make it 2.0 or more. Measured 1.52 (best of 5) even
-    # with the load average at 18.7 on 2 cores (docs/python.md); on a
-    # machine quiet enough to get here, 1.7 leaves room for its other work.
+    # Held, the GIL would make it 2.0 or more. Measured 1.52 (best of 5) with
+    # the load average at 18.7 on 2 cores, 2.0 with two other processes on
+    # both cores (docs/python.md): the ratio needs free cores, hence the skip
+    # above; 1.7 leaves room for a little other work.
     assert both < 1.7 * one, f"two threads {both:.3f} s, one {one:.3f} s"
 
 
