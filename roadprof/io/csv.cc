@@ -216,16 +216,27 @@ double RequireUniformSpacing(const Vec& v, const std::string& source, std::strin
                              double rel_tol, const std::vector<int>& line_of_row) {
   RequireIncreasing(v, source, name, line_of_row);
   if (v.size() < 2) throw InputError({source, 0, std::string(name)}, "need at least two samples");
+  // The mean step over the whole record: exact for evenly spaced data.
+  const double mean = (v[v.size() - 1] - v[0]) / static_cast<double>(v.size() - 1);
+  // Fast acceptance without the sort below: when every step is within a
+  // third of the tolerance of the mean, so is the median (one of them), and
+  // every step is within 2/3 of it of the median, which the test below
+  // accepts; it skips the sort and its buffer for evenly spaced data.
+  bool near_mean = mean > 0;
+  for (Eigen::Index i = 1; near_mean && i < v.size(); ++i)
+    near_mean = std::abs((v[i] - v[i - 1]) - mean) <= rel_tol * mean / 3;
+  if (near_mean) return mean;
   // The reference step is the median one, so that the error names the row
   // where the spacing actually breaks (a mean would be pulled by it).
-  std::vector<double> steps(static_cast<size_t>(v.size() - 1));
-  for (Eigen::Index i = 1; i < v.size(); ++i) steps[static_cast<size_t>(i - 1)] = v[i] - v[i - 1];
-  std::vector<double> sorted = steps;
+  // One buffer, partly sorted; the steps are recomputed below (the same
+  // doubles), so a long profile's check allocates once.
+  std::vector<double> sorted(static_cast<size_t>(v.size() - 1));
+  for (Eigen::Index i = 1; i < v.size(); ++i) sorted[static_cast<size_t>(i - 1)] = v[i] - v[i - 1];
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
                    sorted.end());
   const double median = sorted[sorted.size() / 2];
   for (Eigen::Index i = 1; i < v.size(); ++i) {
-    const double d = steps[static_cast<size_t>(i - 1)];
+    const double d = v[i] - v[i - 1];
     if (std::abs(d - median) > rel_tol * median + 1e-12 * std::abs(v[i])) {
       const int line = i < static_cast<Eigen::Index>(line_of_row.size()) ? line_of_row[i] : 0;
       char buf[160];
@@ -234,8 +245,7 @@ double RequireUniformSpacing(const Vec& v, const std::string& source, std::strin
       throw InputError({source, line, std::string(name)}, buf);
     }
   }
-  // The mean step over the whole record: exact for evenly spaced data.
-  return (v[v.size() - 1] - v[0]) / static_cast<double>(v.size() - 1);
+  return mean;
 }
 
 double RequireUniformSpacing(const CsvTable& t, std::string_view name, double rel_tol) {
