@@ -68,7 +68,8 @@ endif()
 include(cmake/roadprof.cmake)
 
 # Library modules, in dependency order (DESIGN.md, "Modules").
-foreach(module common io signal road plot vehicle score kalman nn train calibrate field study testing)
+set(ROADPROF_MODULES common io signal road plot vehicle score kalman nn train calibrate field study)
+foreach(module ${ROADPROF_MODULES} testing)
   add_subdirectory(roadprof/${module})
 endforeach()
 

@@ -17,7 +17,10 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
   return()
 endif()
 
-pybind11_add_module(roadprof_python MODULE
+# NO_EXTRAS: no link-time optimisation (and no strip). The calls cross into
+# the static libraries, compiled as usual; LTO over all of them made the
+# module's link take minutes of a cold build.
+pybind11_add_module(roadprof_python MODULE NO_EXTRAS
   roadprof_py.cc bind_road.cc bind_run.cc)
 target_include_directories(roadprof_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(roadprof_python PRIVATE
@@ -27,7 +30,9 @@ target_link_libraries(roadprof_python PRIVATE
 # code. -fno-semantic-interposition keeps the inlining -fPIC would forbid
 # (a global function may not be interposed within its own library), so the
 # tool's code stays as fast as without.
-foreach(module common io signal road vehicle score kalman nn train field)
+# Every module, not only those the module links today: a dependency added
+# later (field on plot) must not break the link.
+foreach(module ${ROADPROF_MODULES})
   set_target_properties(roadprof_${module} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(roadprof_${module} PRIVATE -fno-semantic-interposition)
