@@ -15,6 +15,7 @@
 #include "roadprof/common/parallel.h"
 #include "roadprof/train/problem.h"
 #include "roadprof/vehicle/speed_profile.h"
+#include "roadprof/vehicle/variant.h"
 
 namespace roadprof::calibrate {
 namespace {
@@ -521,13 +522,7 @@ VehicleParams ApplyParameters(const VehicleParams& start, const std::vector<Para
   q.tyre.contact_length_m = contact;
   if (!(a > 0 && a < L)) throw InputError({"", 0, "cg_x"}, "puts the sprung CG off the wheelbase");
   // The stops stay at their deflections from the free length.
-  const vehicle::VehicleStatics s1 = vehicle::Statics(q);
-  const double sink_f = s1.spring_deflection_front_m - s0.spring_deflection_front_m;
-  const double sink_r = s1.spring_deflection_rear_m - s0.spring_deflection_rear_m;
-  q.front.bump_travel_m -= sink_f;
-  q.front.rebound_travel_m += sink_f;
-  q.rear.bump_travel_m -= sink_r;
-  q.rear.rebound_travel_m += sink_r;
+  vehicle::MoveStopTravelsToNewStatics(start, &q);
   Require(q.front.bump_travel_m > 0 && q.rear.bump_travel_m > 0, "sprung_mass",
           "sits the body on its bump stops");
   Require(q.front.rebound_travel_m > 0 && q.rear.rebound_travel_m > 0, "sprung_mass",

@@ -81,13 +81,7 @@ VehicleParams ApplyVariant(const VehicleParams& p, const Variant& v) {
             "payload_kg", "removes more inertia than the body has");
     // The static working point: the springs' new static deflections on their
     // curves; the stops stay at their deflections from the free length.
-    const VehicleStatics s1 = Statics(q);
-    const double sink_f = s1.spring_deflection_front_m - s0.spring_deflection_front_m;
-    const double sink_r = s1.spring_deflection_rear_m - s0.spring_deflection_rear_m;
-    q.front.bump_travel_m -= sink_f;
-    q.front.rebound_travel_m += sink_f;
-    q.rear.bump_travel_m -= sink_r;
-    q.rear.rebound_travel_m += sink_r;
+    MoveStopTravelsToNewStatics(p, &q);
     Require(q.front.bump_travel_m > 0 && q.rear.bump_travel_m > 0, "payload_kg",
             "sits the body on its bump stops (static travel left: front " +
                 FormatNumber(q.front.bump_travel_m) + " m, rear " +
@@ -160,6 +154,16 @@ Variant ReadVariantToml(const toml::table& t, const std::string& file, const std
     s.Fail(e.where().field, e.bare_message());
   }
   return v;
+}
+
+void MoveStopTravelsToNewStatics(const VehicleParams& before, VehicleParams* after) {
+  const VehicleStatics s0 = Statics(before), s1 = Statics(*after);
+  const double sink_f = s1.spring_deflection_front_m - s0.spring_deflection_front_m;
+  const double sink_r = s1.spring_deflection_rear_m - s0.spring_deflection_rear_m;
+  after->front.bump_travel_m -= sink_f;
+  after->front.rebound_travel_m += sink_f;
+  after->rear.bump_travel_m -= sink_r;
+  after->rear.rebound_travel_m += sink_r;
 }
 
 }  // namespace roadprof::vehicle

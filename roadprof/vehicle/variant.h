@@ -92,6 +92,12 @@ struct Variant {
 // becomes implausible.
 VehicleParams ApplyVariant(const VehicleParams& p, const Variant& v);
 
+// After a change of masses or springs the body settles at a new static
+// working point; the stops stay at their deflections from the free length,
+// so the travel left to each stop moves by the springs' extra sink from the
+// working point of `before` (what ApplyVariant and calibrate both need).
+void MoveStopTravelsToNewStatics(const VehicleParams& before, VehicleParams* after);
+
 // From the CLI: `payload` is "KG" (at the CG) or "KG@X" or "KG@X,Y,Z" (m
 // from the sprung CG, x forward, y left, z up), empty for none. Errors name
 // "--payload", "--tyre-factor" or "--damper-factor".
