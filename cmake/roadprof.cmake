@@ -10,6 +10,25 @@ function(roadprof_module name)
   target_include_directories(roadprof_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(roadprof_${name} PUBLIC ${ARG_DEPS})
   set_target_properties(roadprof_${name} PROPERTIES UNITY_BUILD ${ROADPROF_UNITY})
+  roadprof_precompiled_headers(roadprof_${name} roadprof_common)
+endfunction()
+
+# ROADPROF_PCH: the headers nearly every file includes, parsed once. The first
+# library (common) and the first test target compile them; the other targets
+# of each kind reuse that (their compile flags are the same). A header's
+# parse was about a quarter of a test batch's compile.
+set(ROADPROF_PCH_HEADERS <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <cstdint> <cstdio>
+    <filesystem> <functional> <limits> <map> <memory> <optional> <sstream> <string>
+    <string_view> <vector>)
+function(roadprof_precompiled_headers target first)
+  if(NOT ROADPROF_PCH)
+    return()
+  endif()
+  if(target STREQUAL first)
+    target_precompile_headers(${target} PRIVATE ${ROADPROF_PCH_HEADERS} ${ARGN})
+  else()
+    target_precompile_headers(${target} REUSE_FROM ${first})
+  endif()
 endfunction()
 
 # roadprof_test(NAME [CLI] SOURCES x_test.cc DEPS roadprof::road)
@@ -38,6 +57,7 @@ function(roadprof_test name)
   # users build it.
   target_compile_options(${name} PRIVATE ${ROADPROF_TEST_OPT})
   set_target_properties(${name} PROPERTIES UNITY_BUILD ${ROADPROF_UNITY})
+  roadprof_precompiled_headers(${name} common_test <gtest/gtest.h>)
   include(GoogleTest)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "ROADPROF_GNUPLOT=${GNUPLOT_EXECUTABLE}")

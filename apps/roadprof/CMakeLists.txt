@@ -11,7 +11,12 @@ target_link_libraries(roadprof PRIVATE
   roadprof::study
   CLI11::CLI11)
 # CLI11 is header-only and costs ~8 s of compile per file that includes it:
-# parsed once for the whole tool instead.
-target_precompile_headers(roadprof PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)
+# parsed once for the whole tool instead, with the headers every library
+# file includes (cmake/roadprof.cmake).
+target_precompile_headers(roadprof PRIVATE <CLI/CLI.hpp> ${ROADPROF_PCH_HEADERS})
+# In unity batches too (each command's file has a namespace of its own):
+# what is left per file is CLI11's inline code, emitted once per batch.
+# Two batches, so both cores of a small machine compile the tool.
+set_target_properties(roadprof PROPERTIES UNITY_BUILD ${ROADPROF_UNITY} UNITY_BUILD_BATCH_SIZE 7)
 
 add_subdirectory(test)

@@ -20,7 +20,7 @@
 #include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
-namespace roadprof::cli {
+namespace roadprof::cli::cmd_calibrate {
 namespace {
 
 struct CalibrateArgs {
@@ -140,4 +140,4 @@ ROADPROF_COMMAND(45, "calibrate",
                  "Identify the vehicle from a drive over a reference section of known profile",
                  Setup);
 
-}  // namespace roadprof::cli
+}  // namespace roadprof::cli::cmd_calibrate

@@ -13,6 +13,7 @@
 #include "roadprof/road/track_file.h"
 #include "roadprof/signal/welch.h"
 
+namespace roadprof::cli::cmd_classify {
 namespace {
 
 struct ClassifyArgs {
@@ -144,3 +145,5 @@ void SetupClassify(CLI::App& app) {
 ROADPROF_COMMAND(24, "classify",
                  "ISO 8608 class of a profile: Gd(n0) fitted with w = 2 and with w free",
                  SetupClassify);
+
+}  // namespace roadprof::cli::cmd_classify

@@ -35,6 +35,7 @@
 #include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
+namespace roadprof::cli::cmd_estimate {
 namespace {
 
 using namespace roadprof;
@@ -457,3 +458,5 @@ void Setup(CLI::App& app) {
 ROADPROF_COMMAND(50, "estimate",
                  "Estimate road profiles from accelerations (NARX network or Kalman smoother)",
                  Setup);
+
+}  // namespace roadprof::cli::cmd_estimate

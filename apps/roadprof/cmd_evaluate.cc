@@ -13,7 +13,7 @@
 #include "roadprof/score/metrics.h"
 #include "roadprof/vehicle/params.h"
 
-namespace roadprof::cli {
+namespace roadprof::cli::cmd_evaluate {
 namespace {
 
 struct EvaluateArgs {
@@ -140,4 +140,4 @@ ROADPROF_COMMAND(60, "evaluate",
                  "Score estimated profiles against the truth: correlation, PSD, ISO class, RMS",
                  Setup);
 
-}  // namespace roadprof::cli
+}  // namespace roadprof::cli::cmd_evaluate

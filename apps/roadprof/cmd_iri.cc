@@ -13,6 +13,7 @@
 #include "roadprof/road/measured.h"
 #include "roadprof/road/track_file.h"
 
+namespace roadprof::cli::cmd_iri {
 namespace {
 
 struct IriArgs {
@@ -153,3 +154,5 @@ void SetupIri(CLI::App& app) {
 
 ROADPROF_COMMAND(26, "iri", "International Roughness Index per segment (ASTM E1926), m/km",
                  SetupIri);
+
+}  // namespace roadprof::cli::cmd_iri

@@ -14,6 +14,7 @@
 #include "roadprof/road/track_file.h"
 #include "roadprof/signal/welch.h"
 
+namespace roadprof::cli::cmd_psd {
 namespace {
 
 struct PsdArgs {
@@ -186,3 +187,5 @@ void SetupPsd(CLI::App& app) {
 
 ROADPROF_COMMAND(22, "psd", "Welch PSD of profile (cycle/m, m^3) or time-series (Hz) columns",
                  SetupPsd);
+
+}  // namespace roadprof::cli::cmd_psd

@@ -12,7 +12,7 @@
 #include "roadprof/study/field_definition.h"
 #include "roadprof/study/reproduce.h"
 
-namespace roadprof::cli {
+namespace roadprof::cli::cmd_reproduce {
 namespace {
 
 struct ReproduceArgs {
@@ -229,4 +229,4 @@ ROADPROF_COMMAND(70, "reproduce",
                  "estimation, Table 3, figures, report",
                  Setup);
 
-}  // namespace roadprof::cli
+}  // namespace roadprof::cli::cmd_reproduce

@@ -23,6 +23,7 @@
 #include "roadprof/signal/stats.h"
 #include "roadprof/signal/welch.h"
 
+namespace roadprof::cli::cmd_road {
 namespace {
 
 // "VL,VR": two finite numbers (m).
@@ -262,3 +263,5 @@ ROADPROF_COMMAND(20, "road",
                  "Synthesise an ISO 8608 random road profile (two tracks), or convert a measured "
                  "one (--from text, CSV or OpenCRG)",
                  SetupRoad);
+
+}  // namespace roadprof::cli::cmd_road

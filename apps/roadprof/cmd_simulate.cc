@@ -24,7 +24,7 @@
 #include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
-namespace roadprof::cli {
+namespace roadprof::cli::cmd_simulate {
 namespace {
 
 struct SimulateArgs {
@@ -243,4 +243,4 @@ void Setup(CLI::App& app) {
 ROADPROF_COMMAND(40, "simulate",
                  "Drive a vehicle over a road: seven accelerations and the true road", Setup);
 
-}  // namespace roadprof::cli
+}  // namespace roadprof::cli::cmd_simulate

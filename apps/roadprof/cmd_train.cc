@@ -27,6 +27,7 @@
 #include "roadprof/vehicle/sensors.h"
 #include "roadprof/vehicle/simulate.h"
 
+namespace roadprof::cli::cmd_train {
 namespace {
 
 using namespace roadprof;
@@ -339,3 +340,5 @@ void Setup(CLI::App& app) {
 
 ROADPROF_COMMAND(40, "train",
                  "Train a NARX network or a field model: accelerations -> road profiles", Setup);
+
+}  // namespace roadprof::cli::cmd_train

@@ -16,7 +16,7 @@
 #include "roadprof/vehicle/model.h"
 #include "roadprof/vehicle/params.h"
 
-namespace roadprof::cli {
+namespace roadprof::cli::cmd_vehicle {
 namespace {
 
 struct VehicleArgs {
@@ -270,4 +270,4 @@ void Setup(CLI::App& app) {
 ROADPROF_COMMAND(30, "vehicle", "Print a vehicle's parameters, static state and linearised modes",
                  Setup);
 
-}  // namespace roadprof::cli
+}  // namespace roadprof::cli::cmd_vehicle
