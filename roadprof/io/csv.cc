@@ -1,9 +1,15 @@
 #include "roadprof/io/csv.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -155,6 +161,177 @@ CsvTable ParseCsv(std::string_view text, const std::string& source) {
 
 CsvTable ReadCsv(const std::string& path) { return ParseCsv(ReadTextFile(path), path); }
 
+CsvStream::CsvStream(const std::string& path) : path_(path) {
+  header_.source = path;
+  if (path.empty()) throw InputError({"", 0, ""}, "an input path is empty: it names no file");
+  // O_NONBLOCK: opening a pipe must not wait for a writer; it is refused below.
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd_ < 0)
+    throw InputError({path, 0, ""},
+                     std::string("cannot open for reading: ") + std::strerror(errno));
+  struct stat st {};
+  const bool ok = ::fstat(fd_, &st) == 0;
+  if (!ok || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    if (!ok) throw InputError({path, 0, ""}, "cannot read the file's size");
+    if (S_ISDIR(st.st_mode)) throw InputError({path, 0, ""}, "is a directory");
+    throw InputError({path, 0, ""},
+                     "is not a regular file (a device, pipe or socket): roadprof reads only "
+                     "regular files, whose size it can check first; save the data to a file");
+  }
+  buf_.resize(std::size_t{4} << 20);
+  // The comments and the header, with ReadTextFile's text checks on them.
+  std::string head;
+  std::string_view raw;
+  try {
+    while (NextLine(&raw)) {
+      head.append(raw);
+      head += '\n';
+      // A UTF-8 byte-order mark (spreadsheet exports) is not part of the header.
+      if (line_no_ == 1 && raw.substr(0, 3) == "\xEF\xBB\xBF") raw.remove_prefix(3);
+      const std::string_view line = Trim(raw);
+      if (line.empty()) continue;
+      if (line.front() == '#') {
+        header_.comments.emplace_back(Trim(line.substr(1)));
+        continue;
+      }
+      RequireUtf8Text(head, path);
+      ParseCsvHeader(line, line_no_, path, header_);
+      break;
+    }
+    if (header_.names.empty()) {
+      RequireUtf8Text(head, path);
+      throw InputError({path, 0, ""}, "empty file (no header row)");
+    }
+  } catch (...) {
+    ::close(fd_);
+    fd_ = -1;
+    throw;
+  }
+}
+
+CsvStream::~CsvStream() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void CsvStream::Fill() {
+  if (begin_ > 0) {
+    std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+  }
+  while (end_ < buf_.size()) {
+    const ssize_t n = ::read(fd_, buf_.data() + end_, buf_.size() - end_);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0)
+      throw InputError({path_, 0, ""}, std::string("read failed: ") + std::strerror(errno));
+    if (n == 0) {
+      eof_ = true;
+      return;
+    }
+    end_ += static_cast<size_t>(n);
+  }
+}
+
+bool CsvStream::NextLine(std::string_view* line) {
+  while (true) {
+    const char* b = buf_.data() + begin_;
+    const void* nl = std::memchr(b, '\n', end_ - begin_);
+    if (nl) {
+      const size_t len = static_cast<size_t>(static_cast<const char*>(nl) - b);
+      if (len > kMaxCsvLineBytes)
+        throw InputError({path_, line_no_ + 1, ""}, "line longer than " +
+                                                        std::to_string(kMaxCsvLineBytes >> 20) +
+                                                        " MiB: not a table of numbers");
+      *line = std::string_view(b, len);
+      begin_ += len + 1;
+      ++line_no_;
+      return true;
+    }
+    if (end_ - begin_ > kMaxCsvLineBytes)
+      throw InputError({path_, line_no_ + 1, ""}, "line longer than " +
+                                                      std::to_string(kMaxCsvLineBytes >> 20) +
+                                                      " MiB: not a table of numbers");
+    if (eof_) {
+      // A last line without its line break: RequireFinalLineBreak's refusal.
+      if (!Trim(std::string_view(b, end_ - begin_)).empty())
+        throw InputError({path_, line_no_ + 1, ""},
+                         "the last line has no line break after it: truncated? (a file cut short "
+                         "inside its last number still reads as numbers; if the file is whole, "
+                         "end it with a line break)");
+      begin_ = end_;
+      return false;
+    }
+    Fill();
+  }
+}
+
+namespace {
+// ParseCsvRow, with a line that is not text reported as ReadTextFile would.
+void ParseStreamRow(std::string_view line, int line_no, const std::string& source,
+                    const std::vector<std::string>& names, std::vector<double>& values) {
+  try {
+    ParseCsvRow(line, line_no, source, names, values);
+  } catch (const InputError&) {
+    try {
+      RequireUtf8Text(line, source);
+    } catch (const InputError& e) {
+      throw InputError({source, line_no, ""}, e.bare_message());
+    }
+    throw;
+  }
+}
+}  // namespace
+
+long CsvStream::Read(long max_rows, CsvTable* block) {
+  ROADPROF_CHECK(max_rows >= 1, "a block holds at least one row");
+  values_.clear();
+  block->source = header_.source;
+  block->names = header_.names;
+  block->comments = header_.comments;
+  block->header_line = header_.header_line;
+  block->line_of_row.clear();
+  long got = 0;
+  std::string_view raw;
+  while (got < max_rows && NextLine(&raw)) {
+    const std::string_view line = Trim(raw);
+    if (line.empty()) continue;
+    if (line.front() == '#')
+      throw InputError({path_, line_no_, ""}, "comment lines are allowed only at the top");
+    ParseStreamRow(line, line_no_, path_, header_.names, values_);
+    block->line_of_row.push_back(line_no_);
+    ++got;
+  }
+  rows_ += got;
+  if (rows_ == 0) throw InputError({path_, header_.header_line, ""}, "no data rows");
+  const auto cols = static_cast<Eigen::Index>(header_.names.size());
+  block->data =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          values_.data(), got, cols);
+  return got;
+}
+
+long CsvStream::CountToEnd(std::vector<double>* last_row, int* last_line) {
+  long count = 0;
+  std::string last;
+  int last_no = 0;
+  std::string_view raw;
+  while (NextLine(&raw)) {
+    // A data line starts with a character that is neither blank nor '#'.
+    size_t i = 0;
+    while (i < raw.size() && (raw[i] == ' ' || raw[i] == '\t' || raw[i] == '\r')) ++i;
+    if (i == raw.size() || raw[i] == '#') continue;
+    ++count;
+    last.assign(raw);
+    last_no = line_no_;
+  }
+  last_row->clear();
+  *last_line = last_no;
+  if (count > 0) ParseStreamRow(Trim(last), last_no, path_, header_.names, *last_row);
+  return count;
+}
+
 Mat ReadNumericText(const std::string& path, int columns) {
   return ParseNumericText(ReadTextFile(path), path, columns);
 }
@@ -253,6 +430,41 @@ double RequireUniformSpacing(const CsvTable& t, std::string_view name, double re
 }
 
 namespace {
+[[noreturn]] void RefuseNonFinite(double v, const std::string& name, long row,
+                                  const std::string& source) {
+  throw ComputationError("refusing to write " + std::string(std::isnan(v) ? "NaN" : "an infinity") +
+                         " in column '" + name + "', data row " + std::to_string(row + 1) +
+                         (source.empty() ? "" : " of " + source) +
+                         ": a computation overflowed (are the input's values in a plausible "
+                         "range?)");
+}
+}  // namespace
+
+void AppendCsvHeader(const std::vector<std::string>& names,
+                     const std::vector<std::string>& comments, std::string* out) {
+  std::string& s = *out;
+  // Comments are one line each: a line break in a name must not end the
+  // comment and start a data line.
+  for (const auto& c : comments) s += "# " + SanitizeForMessage(c) + "\n";
+  for (size_t i = 0; i < names.size(); ++i) s += (i ? "," : "") + names[i];
+  s += '\n';
+}
+
+void AppendCsvRow(const double* values, const std::vector<std::string>& names, long row,
+                  const std::string& source, std::string* out) {
+  char buf[32];
+  for (size_t c = 0; c < names.size(); ++c)
+    if (!std::isfinite(values[c])) RefuseNonFinite(values[c], names[c], row, source);
+  for (size_t c = 0; c < names.size(); ++c) {
+    if (c) *out += ',';
+    // Shortest representation that reads back to the same double.
+    const auto res = std::to_chars(buf, buf + sizeof buf, values[c]);
+    out->append(buf, res.ptr);
+  }
+  *out += '\n';
+}
+
+namespace {
 // Formats the table into `out` in chunks of about 1 MB, so that a large table
 // is never held twice in memory. Refuses any non-finite number: every
 // roadprof writer goes through here, so no command can write one.
@@ -263,19 +475,11 @@ void WriteCsvTo(std::ostream& out, const std::string& source, const std::vector<
   for (Eigen::Index c = 0; c < columns.cols(); ++c)
     for (Eigen::Index r = 0; r < columns.rows(); ++r)
       if (!std::isfinite(columns(r, c)))
-        throw ComputationError(
-            "refusing to write " + std::string(std::isnan(columns(r, c)) ? "NaN" : "an infinity") +
-            " in column '" + names[static_cast<size_t>(c)] + "', data row " +
-            std::to_string(r + 1) + (source.empty() ? "" : " of " + source) +
-            ": a computation overflowed (are the input's values in a plausible range?)");
+        RefuseNonFinite(columns(r, c), names[static_cast<size_t>(c)], r, source);
   std::string s;
   constexpr size_t kChunk = 1 << 20;
   s.reserve(kChunk + 4096);
-  // Comments are one line each: a line break in a name must not end the
-  // comment and start a data line.
-  for (const auto& c : comments) s += "# " + SanitizeForMessage(c) + "\n";
-  for (size_t i = 0; i < names.size(); ++i) s += (i ? "," : "") + names[i];
-  s += '\n';
+  AppendCsvHeader(names, comments, &s);
   char buf[32];
   for (Eigen::Index r = 0; r < columns.rows(); ++r) {
     for (Eigen::Index c = 0; c < columns.cols(); ++c) {
