@@ -9,3 +9,6 @@ foreach(topic csv kalman long_run nn road signal train vehicle)
 endforeach()
 # The sensor-set benchmark reads data/sensors/.
 target_compile_definitions(bench_kalman PRIVATE ROADPROF_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# A long changing-speed run file for `roadprof estimate` at scale (docs/survey.md).
+add_executable(make_long_run make_long_run.cc)
+target_link_libraries(make_long_run PRIVATE ${ROADPROF_BENCH_DEPS})

@@ -29,6 +29,7 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/run_identity.h"
+#include "roadprof/study/stream_estimate.h"
 #include "roadprof/study/survey_batch.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/run_speed.h"
@@ -176,20 +177,71 @@ void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& o
 
 // The smoother's refusals of the run's own columns (a speed outside the
 // range it models, too few samples) name the run file, or --speed.
+[[noreturn]] void RethrowForRun(const EstimateArgs& a, const InputError& e) {
+  const std::string& f = e.where().field;
+  if (e.where().file.empty() && f == "high_cutoff")  // the prior's corner against the run
+    throw InputError({"", 0, "--high-cutoff"}, e.bare_message());
+  if (!e.where().file.empty() || (f != "speed_m_per_s" && f != "acc" && f != "x_m")) throw e;
+  if (f == "speed_m_per_s" && a.speed_m_per_s > 0)
+    throw InputError({"", 0, "--speed"}, e.bare_message());
+  throw InputError({a.data, 0, f}, e.bare_message());
+}
+
 kalman::RoadEstimate SmoothRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
                                const vehicle::SensorSet* sensors, const vehicle::Run& run,
                                const kalman::RoadSmootherOptions& o) {
   try {
     return kalman::EstimateRoadOfRun(p, sensors, run, a.speed_m_per_s, a.data, o);
   } catch (const InputError& e) {
-    const std::string& f = e.where().field;
-    if (e.where().file.empty() && f == "high_cutoff")  // the prior's corner against the run
-      throw InputError({"", 0, "--high-cutoff"}, e.bare_message());
-    if (!e.where().file.empty() || (f != "speed_m_per_s" && f != "acc" && f != "x_m")) throw;
-    if (f == "speed_m_per_s" && a.speed_m_per_s > 0)
-      throw InputError({"", 0, "--speed"}, e.bare_message());
-    throw InputError({a.data, 0, f}, e.bare_message());
+    RethrowForRun(a, e);
   }
+}
+
+// The estimate's "what made it" lines of --method kalman.
+std::vector<std::string> KalmanComments(const EstimateArgs& a, const kalman::RoadSmootherOptions& o,
+                                        const kalman::RoadSmootherSummary& s) {
+  return {"roadprof estimate --method kalman: vehicle " +
+              (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " + a.data,
+          "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
+          "ride model, road prior Gd(n0) = " +
+              FormatNumber(o.gd_n0_m3) + " m^3",
+          s.BriefReport()};
+}
+
+// A long run (more rows than a window) on the seven channels, with a speed
+// and no survey outputs: read in blocks and smoothed as it comes
+// (study/stream_estimate.h), so that neither the file nor the run is held
+// whole. False: the run is read whole.
+bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
+                     const kalman::RoadSmootherOptions& o, io::OutputSet& outputs) {
+  if (o.estimate_noise || o.airborne_inflation || !a.iri_out.empty() || !a.geojson.empty() ||
+      !a.plot.empty() || a.result)
+    return false;
+  vehicle::RunStream run(a.data);
+  if (run.rows() <= o.window_samples || !study::CanStreamKalman(run, a.speed_m_per_s)) return false;
+  Progress progress("roadprof estimate: kalman");
+  score::EstimateFileStream out(a.out, run.has_x(), nn::RoadChannelNames());
+  study::StreamEstimateResult r;
+  try {
+    r = study::StreamKalman(run, p, o,
+                            {.speed_m_per_s = a.speed_m_per_s,
+                             .progress = [&progress](double done) { progress.Update(done); }},
+                            out);
+  } catch (const InputError& e) {
+    RethrowForRun(a, e);
+  }
+  progress.Done();
+  score::EstimateFile f;
+  f.comments = KalmanComments(a, o, r.summary);
+  if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
+  f.run = r.run;
+  f.road = score::FindRoadIdentity(run.comments());
+  out.Commit(f);
+  outputs.Commit();
+  std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
+               "%s\nestimated %ld samples (%s, read in blocks) -> %s\n",
+               r.summary.BriefReport().c_str(), r.rows, a.data.c_str(), a.out.c_str());
+  return true;
 }
 
 void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
@@ -211,6 +263,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
     sensors = vehicle::ReadSensorToml(a.sensor_flags.sensors);
     sensors->Validate(p);
   }
+  if (!sensors && StreamKalmanRun(a, p, o, outputs)) return;
   vehicle::RunSpeedInfo speed_info;
   const io::CsvTable table = io::ReadCsv(a.data);
   const vehicle::Run run = sensors ? vehicle::SensorRunFromCsvTable(table, *sensors, &speed_info)
@@ -227,13 +280,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
       run.t_s,  run.x_m, nn::RoadChannelNames(),
       e.road_m, {},      score::RunIdentityOf(sensors ? sensors->Columns() : AccNames(), run.acc)};
   f.road = score::FindRoadIdentity(table.comments);
-  f.comments = {"roadprof estimate --method kalman: vehicle " +
-                    (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " +
-                    a.data,
-                "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
-                "ride model, road prior Gd(n0) = " +
-                    FormatNumber(o.gd_n0_m3) + " m^3",
-                e.summary.BriefReport()};
+  f.comments = KalmanComments(a, o, e.summary);
   if (sensors) {
     f.comments.push_back("sensors " + sensors->name + " (" + sensors->source +
                          "): noise per sensor from the file, the model-error floor (--noise-rms) "
@@ -413,7 +460,11 @@ void Setup(CLI::App& app) {
                  "Run CSV with t_s (s), optional x_m (m), speed_m_per_s, lat_deg, lon_deg (WGS "
                  "84) and acc_fl..acc_roll; road_* columns not needed. Several runs, or a folder "
                  "(every *.csv in it): --out is then a folder (one estimate, survey and map per "
-                 "run, and the merged survey.csv)")
+                 "run, and the merged survey.csv). --method kalman reads a run longer than a "
+                 "smoothing window (65536 rows) in blocks, of any size, in bounded memory, when "
+                 "it has speed_m_per_s (or --speed) and nothing needs it whole (--iri-out, "
+                 "--geojson, --plot, --noise-rms auto, --sensors, --airborne-inflate, several "
+                 "runs: those read it whole, up to 256 MiB)")
       ->required()
       ->check(CLI::ExistingPath);
   app.add_option("--out", a->out,

@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -950,6 +951,228 @@ std::string WhatIsEstimated(const vehicle::SensorSet& sensors) {
            : "; front and rear through the body's bounce and pitch only, the rear tied to the "
              "front's track a wheelbase later";
   return s;
+}
+
+// The front/rear tie of TieFrontRear, in order over rows that arrive
+// smoothed: row k leaves once a row more than a wheelbase ahead has come
+// (or at the end), and the rows more than a wheelbase behind the next one
+// are dropped. Each look-up finds the rows TieFrontRear's upper_bound over
+// the whole run finds, so the arithmetic is the same.
+struct StreamTie {
+  struct Row {
+    double t, x;
+    std::array<double, 4> z, var;
+  };
+  double wheelbase_m = 0;
+  bool tie = true;
+  std::deque<Row> rows;  // rows[0] is run row `first`
+  long first = 0;        // run index of rows[0]
+  long next = 0;         // next run row to leave
+  double x_first = 0;
+  StreamSmoother::RowSink sink;
+
+  void Add(const Row& r) {
+    if (rows.empty() && next == 0) x_first = r.x;
+    rows.push_back(r);
+    Drain(false);
+  }
+  // Linear interpolation of column c of z (var: true) at x, as TieFrontRear's.
+  bool Interp(bool var, int c, double x, bool at_end, double* out) const {
+    const double x_last = rows.back().x;
+    if (x < x_first || (at_end && x > x_last)) return false;
+    const auto it = std::upper_bound(rows.begin(), rows.end(), x,
+                                     [](double v, const Row& r) { return v < r.x; });
+    const long i = it - rows.begin();
+    const long n = static_cast<long>(rows.size());
+    auto col = [&](long k) { return var ? rows[k].var[c] : rows[k].z[c]; };
+    if (i >= n) {
+      *out = col(n - 1);
+      return true;
+    }
+    const long j = std::max(0L, i - 1);
+    const double span = rows[i].x - rows[j].x;
+    const double t = span > 0 ? (x - rows[j].x) / span : 0.0;
+    *out = col(j) + t * (col(i) - col(j));
+    return true;
+  }
+  void Drain(bool at_end) {
+    while (next - first < static_cast<long>(rows.size())) {
+      const Row& r = rows[next - first];
+      if (tie && !at_end && !(rows.back().x > r.x + wheelbase_m)) return;
+      std::array<double, 4> out = r.z;
+      if (tie)
+        for (int side = 0; side < 2; ++side) {
+          const int f = side, rr = 2 + side;
+          double z2, v2;
+          if (Interp(false, rr, r.x + wheelbase_m, at_end, &z2) &&
+              Interp(true, rr, r.x + wheelbase_m, at_end, &v2)) {
+            const double w1 = 1 / r.var[f], w2 = 1 / v2;
+            out[f] = (w1 * r.z[f] + w2 * z2) / (w1 + w2);
+          }
+          if (Interp(false, f, r.x - wheelbase_m, at_end, &z2) &&
+              Interp(true, f, r.x - wheelbase_m, at_end, &v2)) {
+            const double w1 = 1 / r.var[rr], w2 = 1 / v2;
+            out[rr] = (w1 * r.z[rr] + w2 * z2) / (w1 + w2);
+          }
+        }
+      sink(next, r.t, r.x, out.data());
+      ++next;
+      // Rows no later look-up can reach (behind x - wheelbase of the next row).
+      if (next - first < static_cast<long>(rows.size())) {
+        const double behind = rows[next - first].x - wheelbase_m;
+        while (rows.size() >= 2 && first < next && rows[1].x <= behind) {
+          rows.pop_front();
+          ++first;
+        }
+      } else if (!tie) {
+        rows.clear();
+        first = next;
+      }
+    }
+  }
+};
+
+struct StreamSmoother::Impl {
+  struct Record {
+    VecN xf;
+    const SteadyBin<7>* bin;
+    double pos_m, t_s, x_m;
+  };
+  Impl(const vehicle::VehicleParams& vehicle, double rate, const RoadSmootherOptions& opt,
+       RowSink s)
+      : o(opt),
+        ch(PaperChannels(vehicle, opt)),
+        rate_hz(rate),
+        models(vehicle, opt, ch, 1.0 / rate),
+        bins(models, opt.speed_step_m_per_s, 1.0 / rate) {
+    r_diag = ch.r_diag;
+    tie.wheelbase_m = vehicle.wheelbase_m;
+    tie.tie = opt.tie_front_rear;
+    tie.sink = std::move(s);
+    buf.reserve(static_cast<size_t>(o.window_samples) + 4096);
+    log_tol = std::log(1 / o.window_tolerance);
+    road.resize(o.window_samples + 1, 4);
+    road_std.resize(o.window_samples + 1, 4);
+  }
+  // SmoothWindowed's backward pass over buf, its first `count` rows to the tie.
+  void Backward(long count, bool last) {
+    const long m = static_cast<long>(buf.size());
+    if (road.rows() < count) {
+      road.resize(count, 4);
+      road_std.resize(count, 4);
+    }
+    VecN xs = buf[m - 1].xf;
+    MatN ps = buf[m - 1].bin->pf;
+    bool carry = last;
+    auto record = [&](long i) {
+      road.row(i) = xs.segment<4>(kZ).transpose();
+      if (carry)
+        road_std.row(i) = ps.diagonal().segment<4>(kZ).cwiseMax(0.0).cwiseSqrt().transpose();
+      else
+        road_std.row(i) = buf[i].bin->road_std.transpose();
+    };
+    if (m - 1 < count) record(m - 1);
+    for (long i = m - 2; i >= 0; --i) {
+      const SteadyBin<7>& next = *buf[i + 1].bin;
+      xs = buf[i].xf + next.J * (xs - next.model->F * buf[i].xf);
+      if (carry) {
+        const SteadyBin<7>& b = *buf[i].bin;
+        ps = Symmetric(b.pf + next.J * (ps - next.pp) * next.J.transpose());
+        carry = !Converged(ps, b.ps, 1e-6);
+      }
+      if (i < count) record(i);
+    }
+    ++windows;
+    for (long i = 0; i < count; ++i) {
+      StreamTie::Row r{buf[i].t_s, buf[i].x_m, {}, {}};
+      for (int c = 0; c < 4; ++c) {
+        r.z[c] = road(i, c);
+        r.var[c] = road_std(i, c) * road_std(i, c);
+      }
+      tie.Add(r);
+    }
+  }
+
+  RoadSmootherOptions o;
+  Channels<7> ch;
+  double rate_hz;
+  ModelCache<7> models;
+  SteadyCache<7> bins;
+  Dims<7>::VecY r_diag;
+  StreamTie tie;
+  std::vector<Record> buf;
+  Mat road, road_std;
+  double log_tol = 0, overlap_m = 0, pos = 0, nis_sum = 0, v_max = 0;
+  long k = 0, windows = 0;
+  VecN x = VecN::Zero();
+};
+
+StreamSmoother::StreamSmoother(const vehicle::VehicleParams& vehicle, double rate_hz,
+                               const RoadSmootherOptions& o, RowSink sink) {
+  o.Validate();
+  Require(!o.estimate_noise, "estimate_noise",
+          "needs the run whole (a pass over it per update of the noise)");
+  Require(!o.airborne_inflation, "airborne_inflation",
+          "needs the run whole: its flagged channels have no steady state");
+  Require(std::isfinite(rate_hz) && rate_hz > 0, "rate_hz", "must be positive");
+  impl_ = std::make_unique<Impl>(vehicle, rate_hz, o, std::move(sink));
+}
+
+StreamSmoother::~StreamSmoother() = default;
+
+void StreamSmoother::Push(const Vec& t_s, const Mat& acc, const Vec& speed, const Vec& x_m) {
+  Impl& s = *impl_;
+  const RoadSmootherOptions& o = s.o;
+  const long n = acc.rows();
+  Require(acc.cols() == 7, "acc", "needs the seven acceleration channels");
+  Require(speed.size() == n && t_s.size() == n, "speed_m_per_s", "needs one speed per sample");
+  Require(!o.tie_front_rear || x_m.size() == n, "x_m", "needed for the front/rear tie");
+  for (long i = 0; i < n; ++i)
+    Require(std::isfinite(speed(i)) && speed(i) >= 0.5 && speed(i) <= 100, "speed_m_per_s",
+            "must be within 0.5..100 m/s at every sample");
+  if (n > 0) s.v_max = std::max(s.v_max, speed.maxCoeff());
+  // RequireEstimateInputs's limit on the prior's corner, at the top speed so far.
+  constexpr double kMaxPoleStep = 20;
+  const double limit = kMaxPoleStep * s.rate_hz / (2 * M_PI * s.v_max);
+  Require(n == 0 || o.high_cutoff_cycle_per_m <= limit, "high_cutoff",
+          "must be at most " + FormatNumber(limit, 3) + " cycle/m for this run (20 rate / (2 pi " +
+              "top speed), at " + FormatNumber(s.rate_hz) + " Hz and " + FormatNumber(s.v_max) +
+              " m/s): a higher corner is far past what the samples resolve, and the prior's "
+              "discretised model overflows");
+  const double dt = 1.0 / s.rate_hz;
+  const long w = o.window_samples;
+  for (long i = 0; i < n; ++i, ++s.k) {
+    const SteadyBin<7>& b = s.bins.At(speed(i), s.r_diag);
+    if (s.k > 0) s.x = b.model->F * s.x;
+    const Dims<7>::VecY e = acc.row(i).transpose() - b.model->H * s.x;
+    s.x += b.K * e;
+    s.nis_sum += e.dot(b.s_inv * e);
+    s.pos += speed(i) * dt;
+    s.buf.push_back({s.x, &b, s.pos, t_s(i), x_m.size() == n ? x_m(i) : 0.0});
+    if (static_cast<long>(s.buf.size()) > w) {
+      s.overlap_m = std::max(s.overlap_m, s.log_tol / s.bins.min_decay_per_m());
+      if (s.buf.back().pos_m - s.buf[w - 1].pos_m >= s.overlap_m) {
+        s.Backward(w, false);
+        s.buf.erase(s.buf.begin(), s.buf.begin() + w);
+      }
+    }
+  }
+}
+
+RoadSmootherSummary StreamSmoother::Finish() {
+  Impl& s = *impl_;
+  Require(s.k >= 2, "acc", "needs at least two samples");
+  s.Backward(static_cast<long>(s.buf.size()), true);
+  s.buf.clear();
+  s.tie.Drain(true);
+  RoadSmootherSummary r;
+  r.samples = s.k;
+  r.mean_nis = s.nis_sum / static_cast<double>(s.k);
+  r.speed_models = s.models.size();
+  r.noise_rms = s.r_diag.cwiseSqrt();
+  r.windows = s.windows;
+  r.overlap_m = std::max(s.overlap_m, s.log_tol / s.bins.min_decay_per_m());
+  return r;
 }
 
 RoadEstimate EstimateRoadOfRun(const vehicle::VehicleParams& vehicle,

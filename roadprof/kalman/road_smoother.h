@@ -145,6 +145,7 @@
 // ch. 8. Van Loan: C. F. Van Loan, IEEE Trans. Autom. Control 23(3), 1978.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "roadprof/common/quantities.h"
@@ -302,6 +303,39 @@ RoadEstimate EstimateRoadOfRun(const vehicle::VehicleParams& vehicle,
                                const vehicle::SensorSet* sensors, const vehicle::Run& run,
                                double speed_m_per_s, const std::string& source,
                                RoadSmootherOptions options);
+
+// Streaming (a run read in blocks, vehicle/run_stream.h): the windowed path
+// of "Long runs" fed a block of rows at a time, the seven channels. Each
+// window's smoothed rows go through the front/rear tie (which needs the
+// rows a wheelbase ahead, held until they are smoothed) and leave in order,
+// one call of `sink` a row. Memory: the window and overlap's filtered means
+// and rows (about 230 B a sample) and a wheelbase of smoothed rows,
+// independent of the run's length. The rows are EstimateRoad's on the
+// windowed path (force_windowed, or a run of more than window_samples) bit
+// for bit; the summary's mean NIS is summed in row order (Eigen's sum over
+// the whole run may round differently in the last bits). The noise estimate
+// (estimate_noise: a pass over the run per update) and airborne_inflation
+// are refused: they need the run whole. options.progress is not called (the
+// caller knows the run's rows and reports by block read).
+class StreamSmoother {
+ public:
+  // row: 0-based index in the run; road_m: the four wheels, fl fr rl rr.
+  using RowSink = std::function<void(long row, double t_s, double x_m, const double* road_m)>;
+  StreamSmoother(const vehicle::VehicleParams& vehicle, double rate_hz,
+                 const RoadSmootherOptions& options, RowSink sink);
+  ~StreamSmoother();
+  StreamSmoother(const StreamSmoother&) = delete;
+  StreamSmoother& operator=(const StreamSmoother&) = delete;
+  // The next rows (acc [k x 7], speed and x_m [k]; x_m may be empty when
+  // the tie is off, then 0 is passed on as x).
+  void Push(const Vec& t_s, const Mat& acc, const Vec& speed_m_per_s, const Vec& x_m);
+  // Smooths the last window, sends the remaining rows and returns the summary.
+  RoadSmootherSummary Finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // One line for the estimate's comments: what a sensor set's estimate is
 // (which tracks are told apart, how front and rear are found).

@@ -4,5 +4,5 @@ roadprof_module(score
        nlohmann_json::nlohmann_json)
 roadprof_test(score_test CLI
   SOURCES test/metrics_test.cc test/evaluation_test.cc test/evaluate_cli_test.cc
-          test/estimated_tracks_test.cc
+          test/estimated_tracks_test.cc test/estimate_stream_test.cc
   DEPS roadprof::score)

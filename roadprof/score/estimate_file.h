@@ -19,6 +19,7 @@
 //    run's sensor set could tell apart (EstimatedTracks), written by the
 //    estimators on a sensor set. Absent: all four wheels (the seven
 //    channels). `evaluate` scores what is estimated (ScoredTracks).
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,6 +84,39 @@ extern const char kOpenLoopField[];
 
 // Atomic; refuses non-finite values (io::WriteCsv).
 void WriteEstimateFile(const std::string& path, const EstimateFile& file);
+
+// The estimate file written row by row (a long run streamed through an
+// estimator): the rows go to a temporary beside the target as they come
+// (the header's run identity and summary are known only at the end);
+// Commit writes the header and then the rows through the atomic writer
+// (io::AtomicFile, inside the command's OutputSet), so the file appears
+// whole or not at all and its bytes are WriteEstimateFile's. Destroyed
+// without Commit, it leaves nothing behind.
+class EstimateFileStream {
+ public:
+  // `channels`: the road columns; with_x: an x_m column.
+  EstimateFileStream(const std::string& path, bool with_x, std::vector<std::string> channels);
+  ~EstimateFileStream();
+  EstimateFileStream(const EstimateFileStream&) = delete;
+  EstimateFileStream& operator=(const EstimateFileStream&) = delete;
+  // One row: t_s, x_m (ignored without an x_m column), channels.size() values.
+  void Row(double t_s, double x_m, const double* road);
+  long rows() const { return rows_; }
+  // `meta`'s comments and fields (its columns are not read) as the header.
+  void Commit(const EstimateFile& meta);
+
+ private:
+  void Flush();
+  std::string path_, spool_path_;
+  std::vector<std::string> names_;
+  bool with_x_;
+  std::string chunk_;
+  std::vector<double> row_;
+  long rows_ = 0;
+  int fd_ = -1;
+  struct Guard;
+  std::unique_ptr<Guard> guard_;
+};
 
 // Reads an estimate file: the road_fl..road_rr columns are required (an
 // InputError names the file, header line and column), and x_m when

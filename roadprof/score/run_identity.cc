@@ -49,8 +49,9 @@ std::optional<RunIdentity> Find(std::string_view prefix, const std::vector<std::
 
 }  // namespace
 
-std::uint64_t HashColumns(const Mat& columns) {
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
+std::uint64_t HashColumns(const Mat& columns) { return HashColumns(columns, kHashBasis); }
+
+std::uint64_t HashColumns(const Mat& columns, std::uint64_t h) {
   for (Eigen::Index r = 0; r < columns.rows(); ++r)
     for (Eigen::Index c = 0; c < columns.cols(); ++c) {
       const auto bits = std::bit_cast<std::uint64_t>(columns(r, c));

@@ -26,6 +26,10 @@ namespace roadprof::score {
 
 // FNV-1a 64 of the values of `columns` ([n x k]), row-major.
 std::uint64_t HashColumns(const Mat& columns);
+// The same continued from `hash` (a run hashed block by block: start from
+// kHashBasis; the blocks' hashes chain to the whole run's).
+inline constexpr std::uint64_t kHashBasis = 14695981039346656037ull;  // FNV-1a 64 offset basis
+std::uint64_t HashColumns(const Mat& columns, std::uint64_t hash);
 
 struct RunIdentity {
   std::vector<std::string> channels;  // the hashed columns, in order

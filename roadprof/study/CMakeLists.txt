@@ -1,6 +1,6 @@
 roadprof_module(study
   SOURCES definition.cc report.cc figures.cc reproduce.cc results_folder.cc
-          field_definition.cc field_study.cc field_report.cc survey_batch.cc
+          field_definition.cc field_study.cc field_report.cc survey_batch.cc stream_estimate.cc
   DEPS roadprof::common roadprof::io roadprof::signal roadprof::road roadprof::plot
        roadprof::train roadprof::nn roadprof::vehicle roadprof::kalman roadprof::field
        roadprof::score roadprof::calibrate nlohmann_json::nlohmann_json)

@@ -1,0 +1,48 @@
+#pragma once
+// `roadprof estimate --method kalman` over a long run in bounded memory:
+// the run file read in blocks (vehicle/run_stream.h), smoothed as it comes
+// (kalman::StreamSmoother: the windowed path of a long run, whose rows
+// leave in order) and the estimate written row by row
+// (score::EstimateFileStream, appearing whole at the end). Memory follows
+// the block and the smoother's window, not the run: no whole-file limit.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "roadprof/kalman/road_smoother.h"
+#include "roadprof/score/estimate_file.h"
+#include "roadprof/score/run_identity.h"
+#include "roadprof/vehicle/gps.h"
+#include "roadprof/vehicle/params.h"
+#include "roadprof/vehicle/run_stream.h"
+
+namespace roadprof::study {
+
+struct StreamEstimateOptions {
+  long block_rows = 65536;
+  double speed_m_per_s = 0;  // > 0: a constant speed; else the run's speed_m_per_s column
+  std::function<void(double)> progress;  // fraction of the run's rows read; may be empty
+};
+
+struct StreamEstimateResult {
+  kalman::RoadSmootherSummary summary;
+  score::RunIdentity run;    // of the seven accelerations, as RunIdentityOf
+  vehicle::TrackInfo track;  // the run's track (held fixes)
+  long rows = 0;
+};
+
+// True when the streamed path gives this run what the whole one does: a
+// speed (the run's column, or a constant) and no x from the track; the
+// caller checks its options (StreamSmoother's refusals) and outputs.
+bool CanStreamKalman(const vehicle::RunStream& run, double speed_m_per_s);
+
+// Smooths `run` (seven channels) into `out` (rows t_s, x_m when the run has
+// it, road_fl..road_rr); the front/rear tie when the run has x_m. `out` is
+// left for the caller to Commit with the header. InputErrors of the
+// smoother name no file (the caller names the run).
+StreamEstimateResult StreamKalman(vehicle::RunStream& run, const vehicle::VehicleParams& vehicle,
+                                  kalman::RoadSmootherOptions options,
+                                  const StreamEstimateOptions& stream,
+                                  score::EstimateFileStream& out);
+
+}  // namespace roadprof::study
