@@ -295,6 +295,47 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
                a.out.c_str());
 }
 
+// The estimate's "what made it" lines of a field model.
+std::vector<std::string> FieldComments(const EstimateArgs& a, const field::FieldModel& m) {
+  return {"roadprof estimate: field model " + a.model + ", data " + a.data,
+          "closed loop: estimated from the accelerations and speed alone, in distance; "
+          "target band " +
+              FormatNumber(m.band.band_min_cycle_per_m) + ".." +
+              FormatNumber(m.band.band_max_cycle_per_m) +
+              " cycle/m (longer waves are not estimated)"};
+}
+
+// A long run (its grid more than a block) on the seven channels, with x_m
+// and a speed, no survey outputs: read in blocks (study/stream_estimate.h).
+// False: the run is read whole.
+bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::OutputSet& outputs) {
+  if (!a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty() || a.result || m.sensors)
+    return false;
+  vehicle::RunStream run(a.data);
+  if (!study::CanStreamField(run, m)) return false;
+  Progress progress("roadprof estimate: field");
+  score::EstimateFileStream out(a.out, true, nn::RoadChannelNames());
+  const study::StreamFieldResult r = study::StreamField(
+      run, m, {.progress = [&progress](double done) { progress.Update(done); }}, out);
+  progress.Done();
+  score::EstimateFile f;
+  f.comments = FieldComments(a, m);
+  if (!r.estimate.warning.empty()) {
+    f.comments.push_back(r.estimate.warning);
+    std::fprintf(stderr, "roadprof estimate: %s\n", r.estimate.warning.c_str());
+  }
+  if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
+  f.run = r.run;
+  f.road = score::FindRoadIdentity(run.comments());
+  out.Commit(f);
+  outputs.Commit();
+  std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
+               "estimated %ld samples (%s, speed %.3g..%.3g m/s, read in blocks) -> %s\n", r.rows,
+               a.data.c_str(), r.estimate.speed_min_m_per_s, r.estimate.speed_max_m_per_s,
+               a.out.c_str());
+  return true;
+}
+
 // A field model (field/field_model.h): one network for every speed, in distance.
 void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
   const field::FieldModel m = field::LoadField(a.model);
@@ -307,6 +348,7 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
                        "the field model " + a.model + " was trained on other sensors (" +
                            (m.sensors ? m.sensors->name : std::string("the seven channels")) + ")");
   }
+  if (StreamFieldRun(a, m, outputs)) return;
   vehicle::RunSpeedInfo speed_info;
   const io::CsvTable table = io::ReadCsv(a.data);
   const vehicle::Run run = m.sensors
@@ -321,12 +363,7 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
       {},
       score::RunIdentityOf(m.sensors ? m.sensors->Columns() : AccNames(), run.acc)};
   f.road = score::FindRoadIdentity(table.comments);
-  f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
-                "closed loop: estimated from the accelerations and speed alone, in distance; "
-                "target band " +
-                    FormatNumber(m.band.band_min_cycle_per_m) + ".." +
-                    FormatNumber(m.band.band_max_cycle_per_m) +
-                    " cycle/m (longer waves are not estimated)"};
+  f.comments = FieldComments(a, m);
   if (m.sensors) {
     f.comments.push_back("sensors " + m.sensors->name +
                          " (recorded in the model): " + kalman::WhatIsEstimated(*m.sensors));

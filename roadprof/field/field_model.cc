@@ -1,8 +1,11 @@
 #include "roadprof/field/field_model.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <deque>
+#include <limits>
 
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
@@ -293,8 +296,7 @@ Mat RoadOnGrid(const FieldModel& m, const Mat& features, const DistanceGrid& gri
 
 // A long run block by block (field_model.h, "Long runs") into
 // e.road_on_grid_m and e.speed_on_grid.
-void EstimateInBlocks(const FieldModel& m, const vehicle::Run& run, const Vec& run_speed,
-                      const FieldEstimateOptions& o, FieldEstimate& e) {
+long BlockMargin(const FieldModel& m, const FieldEstimateOptions& o) {
   const TargetBand& b = m.band;
   long support = 0;
   const bool gyro = m.sensors && std::any_of(m.sensors->sensors.begin(), m.sensors->sensors.end(),
@@ -308,7 +310,13 @@ void EstimateInBlocks(const FieldModel& m, const vehicle::Run& run, const Vec& r
                                             b.band_max_cycle_per_m, power, o.block_tolerance));
   }
   const long lag = static_cast<long>(std::ceil(m.wheelbase_m / b.spacing_m)) + 1;
-  const long margin = support + m.network.history() + m.network.lookahead() + lag;
+  return support + m.network.history() + m.network.lookahead() + lag;
+}
+
+void EstimateInBlocks(const FieldModel& m, const vehicle::Run& run, const Vec& run_speed,
+                      const FieldEstimateOptions& o, FieldEstimate& e) {
+  const TargetBand& b = m.band;
+  const long margin = BlockMargin(m, o);
   const long g = e.grid.size, n = run.x_m.size();
   const Eigen::Index channels = run.acc.cols();
   e.road_on_grid_m.resize(g, 4);
@@ -368,6 +376,23 @@ long BandSupportPoints(double spacing_m, double n_min, double n_max, int power, 
   return half;
 }
 
+namespace {
+// The warning of a run whose speed leaves the trained range (2 % grace: a
+// speed profile's ends are rarely exactly the trained range's).
+void SetSpeedWarning(const FieldModel& m, FieldEstimate& e) {
+  if (e.speed_min_m_per_s < 0.98 * m.speed_min_m_per_s ||
+      e.speed_max_m_per_s > 1.02 * m.speed_max_m_per_s) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "WARNING: the run's speed %.3g..%.3g m/s leaves the model's trained range "
+                  "%.3g..%.3g m/s; the estimate there is an extrapolation",
+                  e.speed_min_m_per_s, e.speed_max_m_per_s, m.speed_min_m_per_s,
+                  m.speed_max_m_per_s);
+    e.warning = buf;
+  }
+}
+}  // namespace
+
 FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run, const std::string& source,
                             const FieldEstimateOptions& o) {
   ROADPROF_CHECK(o.block_points >= 1024 && o.block_tolerance > 0 && o.block_tolerance < 1,
@@ -402,17 +427,174 @@ FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run, const 
   e.road_m = ToRunPositions(e.grid, e.road_on_grid_m, run.x_m);
   e.speed_min_m_per_s = g.run_speed.minCoeff();
   e.speed_max_m_per_s = g.run_speed.maxCoeff();
-  // 2 % grace: a speed profile's ends are rarely exactly the trained range's.
-  if (e.speed_min_m_per_s < 0.98 * m.speed_min_m_per_s ||
-      e.speed_max_m_per_s > 1.02 * m.speed_max_m_per_s) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "WARNING: the run's speed %.3g..%.3g m/s leaves the model's trained range "
-                  "%.3g..%.3g m/s; the estimate there is an extrapolation",
-                  e.speed_min_m_per_s, e.speed_max_m_per_s, m.speed_min_m_per_s,
-                  m.speed_max_m_per_s);
-    e.warning = buf;
+  SetSpeedWarning(m, e);
+  return e;
+}
+
+bool FieldStream::Blocks(const FieldModel& m, double first_x, double last_x,
+                         const FieldEstimateOptions& o) {
+  const Vec ends = (Vec(2) << first_x, last_x).finished();
+  return GridInside(ends, m.band.spacing_m).size > o.block_points;
+}
+
+struct FieldStream::Impl {
+  struct Row {
+    double t, x, v;
+    std::array<double, 7> acc;
+  };
+  const FieldModel& m;
+  FieldEstimateOptions o;
+  std::string source;
+  RowSink sink;
+  FieldEstimate e;
+  long margin = 0;
+  std::deque<Row> rows;  // rows[0] is run row `first`
+  long first = 0, pushed = 0, emitted = 0;
+  long next_block = 0;  // first grid point of the next block
+  // The finished grid points [grid_lo, grid_lo + grid.rows()), gains applied.
+  Mat grid;
+  long grid_lo = 0;
+  double v_min = std::numeric_limits<double>::infinity(), v_max = 0, last_x = 0;
+
+  Impl(const FieldModel& model, double x0, double x1, std::string src, RowSink s,
+       const FieldEstimateOptions& opt)
+      : m(model), o(opt), source(std::move(src)), sink(std::move(s)) {
+    const Vec ends = (Vec(2) << x0, x1).finished();
+    e.grid = GridInside(ends, m.band.spacing_m, source);
+    margin = BlockMargin(m, o);
+    e.margin_points = margin;
   }
+  // Run index of the first row with x >= v (lower) or > v (!lower), among the rows held.
+  long Find(double v, bool lower) const {
+    const auto it = lower ? std::lower_bound(rows.begin(), rows.end(), v,
+                                             [](const Row& r, double x) { return r.x < x; })
+                          : std::upper_bound(rows.begin(), rows.end(), v,
+                                             [](double x, const Row& r) { return x < r.x; });
+    return first + (it - rows.begin());
+  }
+  // Computes every block whose rows have come (all at the end), and sends
+  // the rows whose grid points are done.
+  void Drain(bool at_end) {
+    const long g = e.grid.size;
+    while (next_block < g) {
+      const long s = next_block, end = std::min(g, s + o.block_points);
+      const long a = std::max(0L, s - margin), z = std::min(g, end + margin);
+      DistanceGrid sub = e.grid;
+      sub.x0_m = e.grid.At(a);
+      sub.size = z - a;
+      const double lo = sub.At(0) - sub.spacing_m, hi = sub.At(sub.size - 1) + sub.spacing_m;
+      // EstimateInBlocks's rows k0..k1 over the whole run: here once a row past hi has come.
+      if (!at_end && !(rows.back().x > hi)) break;
+      const long k0 = std::max(0L, Find(lo, true) - 1);
+      const long k1 = std::min(pushed, Find(hi, false) + 1);
+      ROADPROF_CHECK(k0 >= first, "the rows of a block were dropped");
+      Vec x(k1 - k0);
+      Mat cols(k1 - k0, 8);
+      for (long k = k0; k < k1; ++k) {
+        const Row& r = rows[k - first];
+        x(k - k0) = r.x;
+        for (int c = 0; c < 7; ++c) cols(k - k0, c) = r.acc[c];
+        cols(k - k0, 7) = r.v;
+      }
+      const Mat on_grid = ToDistance(x, cols, sub);
+      const Mat acc = on_grid.leftCols(7);
+      const Vec speed = on_grid.col(7);
+      const Mat road = RoadOnGrid(m, Features(acc, speed, m.band), sub);
+      // The finished points: the last two of the previous block (the rows
+      // between them and this block) and this block's, with their gains.
+      const long keep = std::min<long>(2, grid.rows());
+      Mat next(keep + (end - s), 4);
+      if (keep > 0) next.topRows(keep) = grid.bottomRows(keep);
+      next.bottomRows(end - s) = road.middleRows(s - a, end - s);
+      for (long j = s; j < end; ++j) next.row(keep + j - s) *= m.GainAt(speed(j - a));
+      grid = next;
+      grid_lo = s - keep;
+      ++e.blocks;
+      next_block = end;
+      Emit(end == g);
+      // Rows before the next block's k0 and already sent are not needed again.
+      if (next_block < g) {
+        const long a2 = std::max(0L, next_block - margin);
+        const double lo2 = e.grid.At(a2) - e.grid.spacing_m;
+        const long k0n = std::max(0L, Find(lo2, true) - 1);
+        while (first < std::min(k0n, emitted)) {
+          rows.pop_front();
+          ++first;
+        }
+      }
+    }
+  }
+  // ToRunPositions for the rows whose two grid points are done (all when `last`).
+  void Emit(bool last) {
+    const long g_last = e.grid.size - 1;
+    const double x0 = e.grid.x0_m, dx = e.grid.spacing_m;
+    double out[4];
+    while (emitted < pushed) {
+      const Row& r = rows[emitted - first];
+      const double u = (r.x - x0) / dx;
+      auto at = [&](long j, int c) { return grid(j - grid_lo, c); };
+      if (u <= 0 || g_last < 1) {
+        ROADPROF_CHECK(grid_lo == 0, "grid point 0 is kept until the rows before it leave");
+        for (int c = 0; c < 4; ++c) out[c] = at(0, c);
+      } else if (u >= static_cast<double>(g_last)) {
+        if (!last) return;
+        for (int c = 0; c < 4; ++c) out[c] = at(g_last, c);
+      } else {
+        const long j = static_cast<long>(u);
+        if (j + 1 >= next_block) return;
+        const double f = u - static_cast<double>(j);
+        for (int c = 0; c < 4; ++c) out[c] = (1 - f) * at(j, c) + f * at(j + 1, c);
+      }
+      sink(emitted, r.t, r.x, out);
+      ++emitted;
+    }
+  }
+};
+
+FieldStream::FieldStream(const FieldModel& model, double first_x, double last_x, std::string source,
+                         RowSink sink, const FieldEstimateOptions& o) {
+  ROADPROF_CHECK(o.block_points >= 1024 && o.block_tolerance > 0 && o.block_tolerance < 1,
+                 "FieldEstimateOptions: block_points >= 1024, tolerance in (0, 1)");
+  if (model.sensors)
+    throw InputError({source, 0, "acc"}, "a field model of a sensor set needs the run whole");
+  impl_ = std::make_unique<Impl>(model, first_x, last_x, std::move(source), std::move(sink), o);
+  ROADPROF_CHECK(impl_->e.grid.size > o.block_points, "a short run takes EstimateField");
+}
+
+FieldStream::~FieldStream() = default;
+
+void FieldStream::Push(const Vec& t, const Mat& acc, const Vec& speed, const Vec& x) {
+  Impl& s = *impl_;
+  const long n = t.size();
+  if (acc.cols() != 7)
+    throw InputError({s.source, 0, "acc"}, "the run has " + std::to_string(acc.cols()) +
+                                               " sensor columns, the model's 7");
+  for (long k = 0; k < n; ++k) {
+    if (s.pushed + k > 0 && !(x(k) > (k > 0 ? x(k - 1) : s.last_x)))
+      throw InputError({s.source, 0, "x_m"}, "distance must increase (speed > 0) to resample in x");
+    if (!(speed(k) > 0))
+      throw InputError({s.source, 0, "speed_m_per_s"}, "speed must be > 0 at every row (row " +
+                                                           std::to_string(s.pushed + k + 1) + ")");
+    Impl::Row r{t(k), x(k), speed(k), {}};
+    for (int c = 0; c < 7; ++c) r.acc[c] = acc(k, c);
+    s.rows.push_back(r);
+    s.v_min = std::min(s.v_min, speed(k));
+    s.v_max = std::max(s.v_max, speed(k));
+  }
+  if (n > 0) s.last_x = x(n - 1);
+  s.pushed += n;
+  if (n > 0) s.Drain(false);
+}
+
+FieldEstimate FieldStream::Finish() {
+  Impl& s = *impl_;
+  s.Drain(true);
+  s.Emit(true);
+  ROADPROF_CHECK(s.emitted == s.pushed, "every row leaves");
+  FieldEstimate e = s.e;
+  e.speed_min_m_per_s = s.v_min;
+  e.speed_max_m_per_s = s.v_max;
+  SetSpeedWarning(s.m, e);
   return e;
 }
 

@@ -43,6 +43,7 @@
 // targets are the true profiles band-passed to it, and scores are taken in
 // it (study/field_definition.h).
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -206,6 +207,38 @@ struct FieldEstimate {
 struct FieldEstimateOptions {
   long block_points = 131072;     // 13 km at 0.1 m
   double block_tolerance = 1e-7;  // the operator's tail beyond the margin, of its L1 norm
+};
+
+// A long run fed a block of rows at a time (a run file read in blocks,
+// vehicle/run_stream.h), the seven channels: the grid from the run's first
+// and last x_m (known before its rows: RunStream reads the last one first),
+// each block of the grid computed once the rows that cover it and its margin
+// have come, exactly as EstimateField's blocks, and the estimate at the
+// run's rows sent in order to `sink` as soon as the grid points around them
+// are done. Memory: a block and its margins of rows and grid points,
+// independent of the run's length. Only for a run whose grid holds more
+// than block_points (a shorter one takes EstimateField's whole-run path);
+// the rows are EstimateField's bit for bit.
+class FieldStream {
+ public:
+  using RowSink = std::function<void(long row, double t_s, double x_m, const double* road_m)>;
+  // True when a run from first_x_m to last_x_m takes the block path.
+  static bool Blocks(const FieldModel& model, double first_x_m, double last_x_m,
+                     const FieldEstimateOptions& options = {});
+  FieldStream(const FieldModel& model, double first_x_m, double last_x_m, std::string source,
+              RowSink sink, const FieldEstimateOptions& options = {});
+  ~FieldStream();
+  FieldStream(const FieldStream&) = delete;
+  FieldStream& operator=(const FieldStream&) = delete;
+  // The next rows: t_s, x_m, speed [k], acc [k x 7].
+  void Push(const Vec& t_s, const Mat& acc, const Vec& speed_m_per_s, const Vec& x_m);
+  // The last blocks and rows; the estimate's speed range, warning, blocks
+  // and margin (its columns are left empty).
+  FieldEstimate Finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Estimates from the run's accelerations and speed alone (never its road).

@@ -43,4 +43,33 @@ StreamEstimateResult StreamKalman(vehicle::RunStream& run, const vehicle::Vehicl
   return r;
 }
 
+bool CanStreamField(const vehicle::RunStream& run, const field::FieldModel& model) {
+  return run.has_x() && run.has_speed() && !model.sensors &&
+         field::FieldStream::Blocks(model, run.first_x_m(), run.last_x_m());
+}
+
+StreamFieldResult StreamField(vehicle::RunStream& run, const field::FieldModel& model,
+                              const StreamEstimateOptions& stream, score::EstimateFileStream& out) {
+  ROADPROF_CHECK(CanStreamField(run, model), "a run the stream cannot estimate");
+  field::FieldStream estimator(
+      model, run.first_x_m(), run.last_x_m(), run.source(),
+      [&out](long, double t, double x, const double* road) { out.Row(t, x, road); });
+  StreamFieldResult r;
+  std::uint64_t hash = score::kHashBasis;
+  vehicle::Run block;
+  while (run.Next(stream.block_rows, &block)) {
+    hash = score::HashColumns(block.acc, hash);
+    estimator.Push(block.t_s, block.acc, block.speed_m_per_s, block.x_m);
+    r.rows += block.t_s.size();
+    if (stream.progress)
+      stream.progress(static_cast<double>(r.rows) / static_cast<double>(run.rows()));
+  }
+  r.estimate = estimator.Finish();
+  std::vector<std::string> acc;
+  for (auto c : kAccChannels) acc.emplace_back(c);
+  r.run = {acc, r.rows, hash};
+  r.track = run.track();
+  return r;
+}
+
 }  // namespace roadprof::study

@@ -1,5 +1,5 @@
 #pragma once
-// `roadprof estimate --method kalman` over a long run in bounded memory:
+// `roadprof estimate` over a long run in bounded memory:
 // the run file read in blocks (vehicle/run_stream.h), smoothed as it comes
 // (kalman::StreamSmoother: the windowed path of a long run, whose rows
 // leave in order) and the estimate written row by row
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "roadprof/field/field_model.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/run_identity.h"
@@ -44,5 +45,18 @@ StreamEstimateResult StreamKalman(vehicle::RunStream& run, const vehicle::Vehicl
                                   kalman::RoadSmootherOptions options,
                                   const StreamEstimateOptions& stream,
                                   score::EstimateFileStream& out);
+
+// The field network the same way (field::FieldStream): for a run with x_m
+// and speed_m_per_s whose grid holds more than a block, a model of the seven
+// channels.
+bool CanStreamField(const vehicle::RunStream& run, const field::FieldModel& model);
+struct StreamFieldResult {
+  field::FieldEstimate estimate;  // speed range, warning, blocks (no columns)
+  score::RunIdentity run;
+  vehicle::TrackInfo track;
+  long rows = 0;
+};
+StreamFieldResult StreamField(vehicle::RunStream& run, const field::FieldModel& model,
+                              const StreamEstimateOptions& stream, score::EstimateFileStream& out);
 
 }  // namespace roadprof::study

@@ -27,6 +27,11 @@ RunStream::RunStream(const std::string& path, bool accelerations)
     std::vector<double> last;
     int last_line = 0;
     rows_ = 1 + count.CountToEnd(&last, &last_line);
+    if (h.Has(kDistanceColumn)) {
+      const int x_col = h.Index(kDistanceColumn);
+      first_x_ = first.data(0, x_col);
+      last_x_ = rows_ >= 2 ? last[static_cast<size_t>(x_col)] : first_x_;
+    }
     if (rows_ >= 2) {
       const double t_last = last[static_cast<size_t>(t_col)];
       mean_step_ = (t_last - t0_) / static_cast<double>(rows_ - 1);

@@ -53,6 +53,9 @@ class RunStream {
   bool has_road() const { return has_road_; }
   // The whole reader would set x_m from the track (no x_m, no speed).
   bool x_from_track() const { return has_track_ && !has_x_ && !has_speed_; }
+  // The first and last rows' x_m (read on opening; 0 without x_m).
+  double first_x_m() const { return first_x_; }
+  double last_x_m() const { return last_x_; }
 
   // The next block of at most max_rows rows (t_s, x_m, speed_m_per_s,
   // lat_deg, lon_deg when the file has them, acc, road), checked; its
@@ -71,7 +74,7 @@ class RunStream {
   io::CsvStream data_;
   bool accelerations_;
   long rows_ = 0, next_row_ = 0;
-  double rate_hz_ = 0, t0_ = 0, mean_step_ = 0;
+  double rate_hz_ = 0, t0_ = 0, mean_step_ = 0, first_x_ = 0, last_x_ = 0;
   bool has_x_ = false, has_speed_ = false, has_track_ = false, has_road_ = false;
   bool time_checked_ = false;  // the whole reader's spacing check has passed
   // The previous row's values (the checks run across blocks).
