@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -217,7 +218,9 @@ bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
   if (o.estimate_noise || o.airborne_inflation || !a.iri_out.empty() || !a.geojson.empty() ||
       !a.plot.empty() || a.result)
     return false;
-  vehicle::RunStream run(a.data);
+  const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
+  if (!stream) return false;
+  vehicle::RunStream& run = *stream;
   if (run.rows() <= o.window_samples || !study::CanStreamKalman(run, a.speed_m_per_s)) return false;
   Progress progress("roadprof estimate: kalman");
   score::EstimateFileStream out(a.out, run.has_x(), nn::RoadChannelNames());
@@ -311,7 +314,9 @@ std::vector<std::string> FieldComments(const EstimateArgs& a, const field::Field
 bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::OutputSet& outputs) {
   if (!a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty() || a.result || m.sensors)
     return false;
-  vehicle::RunStream run(a.data);
+  const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
+  if (!stream) return false;
+  vehicle::RunStream& run = *stream;
   if (!study::CanStreamField(run, m)) return false;
   Progress progress("roadprof estimate: field");
   score::EstimateFileStream out(a.out, true, nn::RoadChannelNames());

@@ -9,6 +9,7 @@
 
 #include "roadprof/common/channels.h"
 #include "roadprof/common/error.h"
+#include "roadprof/common/format.h"
 #include "roadprof/field/survey.h"
 #include "roadprof/io/json_file.h"
 #include "roadprof/nn/model_file.h"
@@ -431,10 +432,28 @@ FieldEstimate EstimateField(const FieldModel& m, const vehicle::Run& run, const 
   return e;
 }
 
+namespace {
+// GridInside's grid from the run's ends, without its limit on the points: a
+// stream holds a block of them, not the grid (a sanity bound stays: 10^11
+// points, 10^7 km at 0.1 m).
+DistanceGrid StreamGrid(double first_x, double last_x, double spacing_m,
+                        const std::string& source) {
+  DistanceGrid g;
+  g.spacing_m = spacing_m;
+  g.x0_m = first_x + spacing_m / 2;
+  const double span = last_x - first_x;
+  const double points = std::floor(span / spacing_m * (1 + 1e-12));
+  if (!(points >= 0 && points <= 1e11))
+    throw InputError({source, 0, "x_m"}, "the run covers " + FormatNumber(span) +
+                                             " m: not a distance grid roadprof can hold");
+  g.size = static_cast<long>(points);
+  return g;
+}
+}  // namespace
+
 bool FieldStream::Blocks(const FieldModel& m, double first_x, double last_x,
                          const FieldEstimateOptions& o) {
-  const Vec ends = (Vec(2) << first_x, last_x).finished();
-  return GridInside(ends, m.band.spacing_m).size > o.block_points;
+  return StreamGrid(first_x, last_x, m.band.spacing_m, "").size > o.block_points;
 }
 
 struct FieldStream::Impl {
@@ -459,8 +478,7 @@ struct FieldStream::Impl {
   Impl(const FieldModel& model, double x0, double x1, std::string src, RowSink s,
        const FieldEstimateOptions& opt)
       : m(model), o(opt), source(std::move(src)), sink(std::move(s)) {
-    const Vec ends = (Vec(2) << x0, x1).finished();
-    e.grid = GridInside(ends, m.band.spacing_m, source);
+    e.grid = StreamGrid(x0, x1, m.band.spacing_m, source);
     margin = BlockMargin(m, o);
     e.margin_points = margin;
   }

@@ -202,8 +202,8 @@ struct FieldEstimate {
 // whole, for each power the features use: 730 m for the default band's
 // band-pass, 240 m for its double integral) plus the network's delays and
 // the wheelbase. Memory then follows the block, not the run, save the
-// estimate's own columns. Runs of at most block_points take the whole-run
-// path (one DFT), bit for bit.
+// estimate's own columns (FieldStream, below, holds neither). Runs of at
+// most block_points take the whole-run path (one DFT), bit for bit.
 struct FieldEstimateOptions {
   long block_points = 131072;     // 13 km at 0.1 m
   double block_tolerance = 1e-7;  // the operator's tail beyond the margin, of its L1 norm

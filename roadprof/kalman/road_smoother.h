@@ -79,6 +79,9 @@
 //    RMS). Memory: the window and overlap's filtered means (200 B a
 //    sample), independent of the run's length.
 // Runs that fit in one window take the whole-run smoother, bit for bit.
+// StreamSmoother (below) is the windowed path fed a block of rows at a time
+// from a run file read in blocks: its rows leave in order as each window's
+// overlap is past, so neither the run nor the estimate is held.
 //
 // Front and rear. The rear wheels roll over the front tracks a wheelbase
 // later in distance. The smoother estimates the four heights separately;

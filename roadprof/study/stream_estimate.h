@@ -5,7 +5,10 @@
 // leave in order) and the estimate written row by row
 // (score::EstimateFileStream, appearing whole at the end). Memory follows
 // the block and the smoother's window, not the run: no whole-file limit.
+// The file is read on a second thread, a block or two ahead of the
+// estimator (reading and estimating cost about the same).
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,6 +34,12 @@ struct StreamEstimateResult {
   vehicle::TrackInfo track;  // the run's track (held fixes)
   long rows = 0;
 };
+
+// Opens `path` as a stream, or returns null when the stream refuses a file
+// the whole reader can read (at most io::kMaxInputFileBytes): that reader
+// then gives its own message, as for any run (the stream checks the header
+// and the last row first, the whole reader the text and every row first).
+std::unique_ptr<vehicle::RunStream> OpenRunStream(const std::string& path);
 
 // True when the streamed path gives this run what the whole one does: a
 // speed (the run's column, or a constant) and no x from the track; the
