@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,7 @@
 #include "roadprof/road/iso8608.h"
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/run_identity.h"
+#include "roadprof/study/stream_estimate.h"
 #include "roadprof/study/survey_batch.h"
 #include "roadprof/vehicle/params.h"
 #include "roadprof/vehicle/run_speed.h"
@@ -177,20 +179,73 @@ void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& o
 
 // The smoother's refusals of the run's own columns (a speed outside the
 // range it models, too few samples) name the run file, or --speed.
+[[noreturn]] void RethrowForRun(const EstimateArgs& a, const InputError& e) {
+  const std::string& f = e.where().field;
+  if (e.where().file.empty() && f == "high_cutoff")  // the prior's corner against the run
+    throw InputError({"", 0, "--high-cutoff"}, e.bare_message());
+  if (!e.where().file.empty() || (f != "speed_m_per_s" && f != "acc" && f != "x_m")) throw e;
+  if (f == "speed_m_per_s" && a.speed_m_per_s > 0)
+    throw InputError({"", 0, "--speed"}, e.bare_message());
+  throw InputError({a.data, 0, f}, e.bare_message());
+}
+
 kalman::RoadEstimate SmoothRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
                                const vehicle::SensorSet* sensors, const vehicle::Run& run,
                                const kalman::RoadSmootherOptions& o) {
   try {
     return kalman::EstimateRoadOfRun(p, sensors, run, a.speed_m_per_s, a.data, o);
   } catch (const InputError& e) {
-    const std::string& f = e.where().field;
-    if (e.where().file.empty() && f == "high_cutoff")  // the prior's corner against the run
-      throw InputError({"", 0, "--high-cutoff"}, e.bare_message());
-    if (!e.where().file.empty() || (f != "speed_m_per_s" && f != "acc" && f != "x_m")) throw;
-    if (f == "speed_m_per_s" && a.speed_m_per_s > 0)
-      throw InputError({"", 0, "--speed"}, e.bare_message());
-    throw InputError({a.data, 0, f}, e.bare_message());
+    RethrowForRun(a, e);
   }
+}
+
+// The estimate's "what made it" lines of --method kalman.
+std::vector<std::string> KalmanComments(const EstimateArgs& a, const kalman::RoadSmootherOptions& o,
+                                        const kalman::RoadSmootherSummary& s) {
+  return {"roadprof estimate --method kalman: vehicle " +
+              (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " + a.data,
+          "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
+          "ride model, road prior Gd(n0) = " +
+              FormatNumber(o.gd_n0_m3) + " m^3",
+          s.BriefReport()};
+}
+
+// A long run (more rows than a window) on the seven channels, with a speed
+// and no survey outputs: read in blocks and smoothed as it comes
+// (study/stream_estimate.h), so that neither the file nor the run is held
+// whole. False: the run is read whole.
+bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
+                     const kalman::RoadSmootherOptions& o, io::OutputSet& outputs) {
+  if (o.estimate_noise || o.airborne_inflation || !a.iri_out.empty() || !a.geojson.empty() ||
+      !a.plot.empty() || a.result)
+    return false;
+  const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
+  if (!stream) return false;
+  vehicle::RunStream& run = *stream;
+  if (run.rows() <= o.window_samples || !study::CanStreamKalman(run, a.speed_m_per_s)) return false;
+  Progress progress("roadprof estimate: kalman");
+  score::EstimateFileStream out(a.out, run.has_x(), nn::RoadChannelNames());
+  study::StreamEstimateResult r;
+  try {
+    r = study::StreamKalman(run, p, o,
+                            {.speed_m_per_s = a.speed_m_per_s,
+                             .progress = [&progress](double done) { progress.Update(done); }},
+                            out);
+  } catch (const InputError& e) {
+    RethrowForRun(a, e);
+  }
+  progress.Done();
+  score::EstimateFile f;
+  f.comments = KalmanComments(a, o, r.summary);
+  if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
+  f.run = r.run;
+  f.road = score::FindRoadIdentity(run.comments());
+  out.Commit(f);
+  outputs.Commit();
+  std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
+               "%s\nestimated %ld samples (%s, read in blocks) -> %s\n",
+               r.summary.BriefReport().c_str(), r.rows, a.data.c_str(), a.out.c_str());
+  return true;
 }
 
 void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
@@ -212,6 +267,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
     sensors = vehicle::ReadSensorToml(a.sensor_flags.sensors);
     sensors->Validate(p);
   }
+  if (!sensors && StreamKalmanRun(a, p, o, outputs)) return;
   vehicle::RunSpeedInfo speed_info;
   const io::CsvTable table = io::ReadCsv(a.data);
   const vehicle::Run run = sensors ? vehicle::SensorRunFromCsvTable(table, *sensors, &speed_info)
@@ -228,13 +284,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
       run.t_s,  run.x_m, nn::RoadChannelNames(),
       e.road_m, {},      score::RunIdentityOf(sensors ? sensors->Columns() : AccNames(), run.acc)};
   f.road = score::FindRoadIdentity(table.comments);
-  f.comments = {"roadprof estimate --method kalman: vehicle " +
-                    (a.vehicle.empty() ? std::string("built-in jeep") : a.vehicle) + ", data " +
-                    a.data,
-                "from the accelerations alone: Kalman filter + RTS smoother on the linearised "
-                "ride model, road prior Gd(n0) = " +
-                    FormatNumber(o.gd_n0_m3) + " m^3",
-                e.summary.BriefReport()};
+  f.comments = KalmanComments(a, o, e.summary);
   if (sensors) {
     f.comments.push_back("sensors " + sensors->name + " (" + sensors->source +
                          "): noise per sensor from the file, the model-error floor (--noise-rms) "
@@ -249,6 +299,49 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
                a.out.c_str());
 }
 
+// The estimate's "what made it" lines of a field model.
+std::vector<std::string> FieldComments(const EstimateArgs& a, const field::FieldModel& m) {
+  return {"roadprof estimate: field model " + a.model + ", data " + a.data,
+          "closed loop: estimated from the accelerations and speed alone, in distance; "
+          "target band " +
+              FormatNumber(m.band.band_min_cycle_per_m) + ".." +
+              FormatNumber(m.band.band_max_cycle_per_m) +
+              " cycle/m (longer waves are not estimated)"};
+}
+
+// A long run (its grid more than a block) on the seven channels, with x_m
+// and a speed, no survey outputs: read in blocks (study/stream_estimate.h).
+// False: the run is read whole.
+bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::OutputSet& outputs) {
+  if (!a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty() || a.result || m.sensors)
+    return false;
+  const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
+  if (!stream) return false;
+  vehicle::RunStream& run = *stream;
+  if (!study::CanStreamField(run, m)) return false;
+  Progress progress("roadprof estimate: field");
+  score::EstimateFileStream out(a.out, true, nn::RoadChannelNames());
+  const study::StreamFieldResult r = study::StreamField(
+      run, m, {.progress = [&progress](double done) { progress.Update(done); }}, out);
+  progress.Done();
+  score::EstimateFile f;
+  f.comments = FieldComments(a, m);
+  if (!r.estimate.warning.empty()) {
+    f.comments.push_back(r.estimate.warning);
+    std::fprintf(stderr, "roadprof estimate: %s\n", r.estimate.warning.c_str());
+  }
+  if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
+  f.run = r.run;
+  f.road = score::FindRoadIdentity(run.comments());
+  out.Commit(f);
+  outputs.Commit();
+  std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
+               "estimated %ld samples (%s, speed %.3g..%.3g m/s, read in blocks) -> %s\n", r.rows,
+               a.data.c_str(), r.estimate.speed_min_m_per_s, r.estimate.speed_max_m_per_s,
+               a.out.c_str());
+  return true;
+}
+
 // A field model (field/field_model.h): one network for every speed, in distance.
 void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
   const field::FieldModel m = field::LoadField(a.model);
@@ -261,6 +354,7 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
                        "the field model " + a.model + " was trained on other sensors (" +
                            (m.sensors ? m.sensors->name : std::string("the seven channels")) + ")");
   }
+  if (StreamFieldRun(a, m, outputs)) return;
   vehicle::RunSpeedInfo speed_info;
   const io::CsvTable table = io::ReadCsv(a.data);
   const vehicle::Run run = m.sensors
@@ -275,12 +369,7 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
       {},
       score::RunIdentityOf(m.sensors ? m.sensors->Columns() : AccNames(), run.acc)};
   f.road = score::FindRoadIdentity(table.comments);
-  f.comments = {"roadprof estimate: field model " + a.model + ", data " + a.data,
-                "closed loop: estimated from the accelerations and speed alone, in distance; "
-                "target band " +
-                    FormatNumber(m.band.band_min_cycle_per_m) + ".." +
-                    FormatNumber(m.band.band_max_cycle_per_m) +
-                    " cycle/m (longer waves are not estimated)"};
+  f.comments = FieldComments(a, m);
   if (m.sensors) {
     f.comments.push_back("sensors " + m.sensors->name +
                          " (recorded in the model): " + kalman::WhatIsEstimated(*m.sensors));
@@ -414,7 +503,11 @@ void Setup(CLI::App& app) {
                  "Run CSV with t_s (s), optional x_m (m), speed_m_per_s, lat_deg, lon_deg (WGS "
                  "84) and acc_fl..acc_roll; road_* columns not needed. Several runs, or a folder "
                  "(every *.csv in it): --out is then a folder (one estimate, survey and map per "
-                 "run, and the merged survey.csv)")
+                 "run, and the merged survey.csv). --method kalman reads a run longer than a "
+                 "smoothing window (65536 rows) in blocks, of any size, in bounded memory, when "
+                 "it has speed_m_per_s (or --speed) and nothing needs it whole (--iri-out, "
+                 "--geojson, --plot, --noise-rms auto, --sensors, --airborne-inflate, several "
+                 "runs: those read it whole, up to 256 MiB)")
       ->required()
       ->check(CLI::ExistingPath);
   app.add_option("--out", a->out,
