@@ -29,7 +29,7 @@ option(ROADPROF_BUILD_PYTHON "Build the Python module where pybind11 and Python 
 # -O1, and the time the tests spend is in the libraries).
 set(ROADPROF_TEST_OPT "-O1" CACHE STRING "Optimisation flag for test code (the last -O wins)")
 option(ROADPROF_UNITY "Compile each library and test target as unity batches" OFF)
-option(ROADPROF_PCH "Precompile the common headers once for the libraries and once for the tests" OFF)
+option(ROADPROF_PCH "Precompile the common headers once for all test targets" OFF)
 set(ROADPROF_SANITIZE "" CACHE STRING
     "Comma-separated -fsanitize= list for a checking build, e.g. address,undefined")
 add_compile_options(-Wall -Wextra -Wpedantic)

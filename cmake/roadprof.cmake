@@ -10,26 +10,20 @@ function(roadprof_module name)
   target_include_directories(roadprof_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(roadprof_${name} PUBLIC ${ARG_DEPS})
   set_target_properties(roadprof_${name} PROPERTIES UNITY_BUILD ${ROADPROF_UNITY})
-  roadprof_precompiled_headers(roadprof_${name} roadprof_common)
 endfunction()
 
-# ROADPROF_PCH: the headers nearly every file includes, parsed once. The first
-# library (common) and the first test target compile them; the other targets
-# of each kind reuse that (their compile flags are the same). A header's
-# parse was about a quarter of a test batch's compile.
+# The headers nearly every file includes. ROADPROF_PCH precompiles them once
+# for all test targets (the first one compiles them, the others reuse that:
+# their compile flags are the same); their parse was about a quarter of a
+# test batch's compile. The tool precompiles them too (apps/roadprof). The
+# libraries do not: GCC 12 then reports its std::string false positives
+# (-Warray-bounds, -Wstringop-overflow: GCC bug 105329's family) from the
+# precompiled standard headers, which are no longer system headers to those
+# warnings. The test code, precompiled, goes without those two warnings; the
+# libraries and the tool keep every warning as an error.
 set(ROADPROF_PCH_HEADERS <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <cstdint> <cstdio>
     <filesystem> <functional> <limits> <map> <memory> <optional> <sstream> <string>
     <string_view> <vector>)
-function(roadprof_precompiled_headers target first)
-  if(NOT ROADPROF_PCH)
-    return()
-  endif()
-  if(target STREQUAL first)
-    target_precompile_headers(${target} PRIVATE ${ROADPROF_PCH_HEADERS} ${ARGN})
-  else()
-    target_precompile_headers(${target} REUSE_FROM ${first})
-  endif()
-endfunction()
 
 # roadprof_test(NAME [CLI] SOURCES x_test.cc DEPS roadprof::road)
 # A GoogleTest executable registered with ctest (one ctest entry per TEST).
@@ -57,7 +51,16 @@ function(roadprof_test name)
   # users build it.
   target_compile_options(${name} PRIVATE ${ROADPROF_TEST_OPT})
   set_target_properties(${name} PROPERTIES UNITY_BUILD ${ROADPROF_UNITY})
-  roadprof_precompiled_headers(${name} common_test <gtest/gtest.h>)
+  if(ROADPROF_PCH)
+    if(name STREQUAL "common_test")
+      target_precompile_headers(${name} PRIVATE ${ROADPROF_PCH_HEADERS} <gtest/gtest.h>)
+    else()
+      target_precompile_headers(${name} REUSE_FROM common_test)
+    endif()
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${name} PRIVATE -Wno-array-bounds -Wno-stringop-overflow)
+    endif()
+  endif()
   include(GoogleTest)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "ROADPROF_GNUPLOT=${GNUPLOT_EXECUTABLE}")

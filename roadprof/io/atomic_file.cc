@@ -116,15 +116,6 @@ std::string RandomChars() {
   return s;
 }
 
-// A name of roadprof's own temporary naming (what CleanOrphans may remove).
-bool IsTempName(std::string_view name) {
-  if (name.size() < kTempPrefix.size() + kRandomChars + 1 ||
-      name.substr(0, kTempPrefix.size()) != kTempPrefix)
-    return false;
-  const std::string_view random = name.substr(kTempPrefix.size(), kRandomChars);
-  return random.find_first_not_of(kAlphabet) == std::string_view::npos &&
-         name[kTempPrefix.size() + kRandomChars] == '-';
-}
 
 // Removes the orphaned temporaries in `dir` (once per folder and process):
 // regular files of this user, of roadprof's naming, older than
@@ -141,7 +132,7 @@ void CleanOrphans(const std::string& dir) {
   const int dfd = ::dirfd(d);
   const time_t now = ::time(nullptr);
   while (const dirent* e = ::readdir(d)) {
-    if (!IsTempName(e->d_name)) continue;
+    if (!IsTemporaryName(e->d_name)) continue;
     struct stat st {};
     if (::fstatat(dfd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0) continue;
     if (!S_ISREG(st.st_mode) || st.st_uid != ::geteuid()) continue;
@@ -212,6 +203,15 @@ void RenameIntoPlace(const std::string& tmp_path, const OutputTarget& target,
 thread_local OutputSet* g_current_set = nullptr;
 
 }  // namespace
+
+bool IsTemporaryName(std::string_view name) {
+  if (name.size() < kTempPrefix.size() + kRandomChars + 1 ||
+      name.substr(0, kTempPrefix.size()) != kTempPrefix)
+    return false;
+  const std::string_view random = name.substr(kTempPrefix.size(), kRandomChars);
+  return random.find_first_not_of(kAlphabet) == std::string_view::npos &&
+         name[kTempPrefix.size() + kRandomChars] == '-';
+}
 
 FdStreamBuf::int_type FdStreamBuf::overflow(int_type c) {
   if (!Drain()) return traits_type::eof();

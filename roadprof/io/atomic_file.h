@@ -115,6 +115,10 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// A name of the temporaries' own naming (".roadprof-tmp-" and 12 random
+// characters): what a killed write may leave behind.
+bool IsTemporaryName(std::string_view name);
+
 // Creates an empty temporary file beside `target_path` (a resolved target,
 // OutputTarget::path) as described above and returns its path, for programs
 // that write to a path of their own (gnuplot). Registered for signal cleanup

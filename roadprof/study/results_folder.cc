@@ -49,11 +49,16 @@ std::string WhyNotReplaceable(const fs::path& t, const std::string& shown,
   return "'" + shown + "' " + what + " choose another folder";
 }
 
-// A temporary folder of a killed run: roadprof's own if marked or empty.
+// A temporary folder of a killed run: roadprof's own if marked, or if all it
+// holds are files of the atomic writer's temporary naming (empty, or killed
+// while its marker was being written: nothing of anyone else's in it).
 bool IsOwnTemporary(const fs::path& p, const std::string& field) {
   std::error_code ec;
   if (fs::is_symlink(fs::symlink_status(p, ec)) || !fs::is_directory(p, ec)) return false;
-  return fs::is_empty(p, ec) || HasFolderMarker(p.string(), "results", field);
+  if (HasFolderMarker(p.string(), "results", field)) return true;
+  for (const auto& e : fs::directory_iterator(p, ec))
+    if (!io::IsTemporaryName(e.path().filename().string()) || !e.is_regular_file(ec)) return false;
+  return !ec;
 }
 
 // Takes the exclusive lock of `lock_path` (created if absent) and returns

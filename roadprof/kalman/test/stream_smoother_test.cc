@@ -16,7 +16,7 @@ namespace {
 
 // The jeep over a class C road, 20 -> 8 -> 30 -> 14 m/s with ramps of about
 // 1 m/s^2 (as long_run_test's drive).
-vehicle::Run ChangingSpeedRun(std::uint64_t seed, double length_m) {
+vehicle::Run StreamTestRun(std::uint64_t seed, double length_m) {
   road::SynthesisOptions ro;
   ro.road_class = 'C';
   ro.length_m = length_m + 20;
@@ -63,7 +63,7 @@ Streamed Stream(const vehicle::Run& run, const RoadSmootherOptions& o, long bloc
 }
 
 TEST(StreamSmootherTest, RowsEqualTheWindowedPathBitForBit) {
-  const vehicle::Run run = ChangingSpeedRun(4, 1500);
+  const vehicle::Run run = StreamTestRun(4, 1500);
   const long n = run.t_s.size();
   RoadSmootherOptions o;
   o.window_samples = 1024;  // the run is many windows long

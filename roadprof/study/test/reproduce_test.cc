@@ -199,15 +199,20 @@ TEST(ReproduceTest, OutFolderIsReplacedWholeLockedAndNeverAStrangerFolder) {
 
   // Temporary folders of killed runs: roadprof's (marked) removed, a
   // stranger's with the same prefix kept.
+  // A run killed while it wrote its marker leaves only the marker's
+  // temporary: that folder is roadprof's too.
   std::filesystem::create_directories(dir.File(".out.tmp.1"));
   std::filesystem::create_directories(dir.File(".out.tmp.2"));
+  std::filesystem::create_directories(dir.File(".out.tmp.3"));
   dir.Write(".out.tmp.1/keep.txt", "mine");
   dir.Write(".out.tmp.2/.roadprof-results", "roadprof results 1\n");
+  dir.Write(".out.tmp.3/.roadprof-tmp-abcdefghijkl-.roadprof-results", "roadprof res");
   r = RunCli({"reproduce", "--quick", "--quiet", "--no-figures", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(Slurp(out + "/.roadprof-results").rfind("roadprof results 1\n", 0), 0u);
   EXPECT_EQ(Slurp(dir.File(".out.tmp.1/keep.txt")), "mine");
   EXPECT_FALSE(Exists(dir.File(".out.tmp.2")));
+  EXPECT_FALSE(Exists(dir.File(".out.tmp.3")));
   std::filesystem::remove_all(dir.File(".out.tmp.1"));
 
   // An earlier results folder (marked) with a stale file of another study:
