@@ -116,7 +116,6 @@ std::string RandomChars() {
   return s;
 }
 
-
 // Removes the orphaned temporaries in `dir` (once per folder and process):
 // regular files of this user, of roadprof's naming, older than
 // kOrphanTemporaryAge_s. Best effort: a folder that cannot be listed is skipped.
