@@ -15,6 +15,7 @@
 #include <fstream>
 #include <string>
 
+#include "bench/long_run_tile.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/road/iso8608.h"
@@ -35,30 +36,9 @@ double StatusMiB(const std::string& key) {
 
 void ResetPeak() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
-// The 5 km tile, once: 8 -> 30 -> 8 -> 20 -> 8 m/s with holds.
+// The 5 km tile (long_run_tile.h), simulated once.
 const vehicle::Run& Tile() {
-  static const vehicle::Run tile = [] {
-    road::SynthesisOptions ro;
-    ro.road_class = 'C';
-    ro.length_m = 5100;
-    ro.seed = 3;
-    vehicle::SimulationOptions so;
-    vehicle::SpeedProfile sp;
-    sp.x_m = (Vec(9) << 0, 400, 840, 1700, 2140, 3000, 3180, 4000, 5100).finished();
-    sp.speed_m_per_s = (Vec(9) << 8, 8, 30, 30, 8, 8, 20, 20, 8).finished();
-    so.speed_profile = sp;
-    so.duration_s = 0;
-    vehicle::Run r = vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(ro), so);
-    // Cut where the speed is back at 8 m/s, about 5000 m on.
-    long n = r.x_m.size();
-    while (n > 2 && r.x_m(n - 1) > r.x_m(0) + 5000) --n;
-    r.t_s.conservativeResize(n);
-    r.x_m.conservativeResize(n);
-    r.speed_m_per_s.conservativeResize(n);
-    r.acc.conservativeResize(n, Eigen::NoChange);
-    r.road.conservativeResize(n, Eigen::NoChange);
-    return r;
-  }();
+  static const vehicle::Run tile = bench::LongRunTile();
   return tile;
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/long_run_tile.h"
 #include "roadprof/common/channels.h"
 #include "roadprof/io/atomic_file.h"
 #include "roadprof/io/csv.h"
@@ -34,19 +35,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: make_long_run --km KM --out FILE.csv\n");
     return 2;
   }
-  road::SynthesisOptions ro;
-  ro.road_class = 'C';
-  ro.length_m = 5100;
-  ro.seed = 3;
-  vehicle::SimulationOptions so;
-  vehicle::SpeedProfile sp;
-  sp.x_m = (Vec(9) << 0, 400, 840, 1700, 2140, 3000, 3180, 4000, 5100).finished();
-  sp.speed_m_per_s = (Vec(9) << 8, 8, 30, 30, 8, 8, 20, 20, 8).finished();
-  so.speed_profile = sp;
-  so.duration_s = 0;
-  const vehicle::Run t = vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(ro), so);
-  long m = t.x_m.size();
-  while (m > 2 && t.x_m(m - 1) > t.x_m(0) + 5000) --m;  // back at 8 m/s
+  const vehicle::Run t = bench::LongRunTile();
+  const long m = t.t_s.size();
   const double rate = t.rate_hz();
   const double span = t.x_m(m - 1) - t.x_m(0) + t.speed_m_per_s(m - 1) / rate;
   const long tiles = static_cast<long>(std::ceil(km * 1000 / span));

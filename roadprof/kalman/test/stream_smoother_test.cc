@@ -8,28 +8,12 @@
 
 #include "roadprof/common/error.h"
 #include "roadprof/kalman/road_smoother.h"
+#include "roadprof/kalman/test/changing_speed_run.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/vehicle/simulate.h"
 
 namespace roadprof::kalman {
 namespace {
-
-// The jeep over a class C road, 20 -> 8 -> 30 -> 14 m/s with ramps of about
-// 1 m/s^2 (as long_run_test's drive).
-vehicle::Run StreamTestRun(std::uint64_t seed, double length_m) {
-  road::SynthesisOptions ro;
-  ro.road_class = 'C';
-  ro.length_m = length_m + 20;
-  ro.seed = seed;
-  vehicle::SimulationOptions so;
-  vehicle::SpeedProfile sp;
-  const double f = length_m / 3000;
-  sp.x_m = (Vec(8) << 0, 300, 468, 800, 1237, 1700, 2100, 3000).finished() * f;
-  sp.x_m(7) += 100;
-  sp.speed_m_per_s = (Vec(8) << 20, 20, 8, 8, 30, 30, 14, 14).finished();
-  so.speed_profile = sp;
-  return vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(ro), so);
-}
 
 struct Streamed {
   Mat road;
@@ -63,7 +47,7 @@ Streamed Stream(const vehicle::Run& run, const RoadSmootherOptions& o, long bloc
 }
 
 TEST(StreamSmootherTest, RowsEqualTheWindowedPathBitForBit) {
-  const vehicle::Run run = StreamTestRun(4, 1500);
+  const vehicle::Run run = ChangingSpeedRun(4, 1500);
   const long n = run.t_s.size();
   RoadSmootherOptions o;
   o.window_samples = 1024;  // the run is many windows long
