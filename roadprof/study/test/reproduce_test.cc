@@ -243,7 +243,10 @@ TEST(ReproduceTest, OutFolderIsReplacedWholeLockedAndNeverAStrangerFolder) {
   // A run killed half-way leaves the folder as it was; the next run clears
   // its temporary folder. (The paper's full study, not the quick one, which
   // can finish inside the second: it trains for over a minute of CPU.)
-  const std::string cmd = std::string("timeout -s KILL 1 ") + ROADPROF_CLI +
+  // --foreground: timeout kills the run alone and waits for it; without it,
+  // timeout sends SIGKILL to its whole process group, itself included, and
+  // returns while the killed run may still hold its lock.
+  const std::string cmd = std::string("timeout --foreground -s KILL 1 ") + ROADPROF_CLI +
                           " reproduce --quiet --no-figures --out " + out + " >/dev/null 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
   EXPECT_EQ(Slurp(out + "/table3.csv"), table);
@@ -516,7 +519,7 @@ TEST(ReproduceJobsTest, MergeWithAMissingJobIsRefusedNamingItAndWritesNothing) {
 
   // A job killed while it trains leaves no output of it (the paper's full
   // study: its paper_narx_1 trains for several seconds).
-  const std::string cmd = std::string("timeout -s KILL 1 ") + ROADPROF_CLI +
+  const std::string cmd = std::string("timeout --foreground -s KILL 1 ") + ROADPROF_CLI +
                           " reproduce --quiet --only paper_narx_1 --out " +
                           ShellQuote(dir.File("full")) + " >/dev/null 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
