@@ -32,6 +32,8 @@ option(ROADPROF_UNITY "Compile each library and test target as unity batches" OF
 option(ROADPROF_PCH "Precompile the common headers once for all test targets" OFF)
 set(ROADPROF_SANITIZE "" CACHE STRING
     "Comma-separated -fsanitize= list for a checking build, e.g. address,undefined")
+set(ROADPROF_NO_SANITIZE "" CACHE STRING
+    "Comma-separated -fno-sanitize= list: checks of ROADPROF_SANITIZE's groups left out")
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(ROADPROF_WERROR)
   add_compile_options(-Werror)
@@ -41,6 +43,15 @@ if(ROADPROF_SANITIZE)
   add_compile_options(-fsanitize=${ROADPROF_SANITIZE} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${ROADPROF_SANITIZE})
+  if(ROADPROF_NO_SANITIZE)
+    add_compile_options(-fno-sanitize=${ROADPROF_NO_SANITIZE})
+  endif()
+  # GCC's flow analysis under the sanitizers reports std::optional members
+  # as maybe uninitialized (GCC bug 80635); the Release build keeps the
+  # warning, where it is an error.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 # GCC 12 reports false -Wrestrict overlaps inside std::string's operator+
 # (GCC bug 105329); the code is fine and the noise would hide real warnings.
