@@ -131,35 +131,44 @@ struct RunTrack {
 };
 RunTrack TrackOf(const vehicle::Run& run) { return {run.lat_deg, run.lon_deg, run.track}; }
 
-// Writes the estimate and, with --iri-out, the survey (IRI and class per
-// segment and track, from the front wheels' estimates in distance, with the
-// segments' start and end positions when the run has a track), --geojson
-// (the survey on a map) and --plot (its figure), all or none (`outputs`,
-// made before any input was read).
-void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& outputs,
-                  const RunTrack& track, const std::string& estimator) {
-  const bool survey = !a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty();
-  if (survey && f.x_m.size() != f.t_s.size())
+// The survey outputs asked for (--iri-out, --geojson, --plot).
+bool WantsSurvey(const EstimateArgs& a) {
+  return !a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty();
+}
+
+// A survey needs the run's x_m, a map its track: checked on the run's
+// columns before anything is written.
+void RequireSurveyInputs(const EstimateArgs& a, bool has_x, bool has_track) {
+  if (WantsSurvey(a) && !has_x)
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
                      std::string(!a.iri_out.empty()   ? "--iri-out"
                                  : !a.geojson.empty() ? "--geojson"
                                                       : "--plot") +
                          " needs the run's x_m (IRI lives in distance)");
-  const field::TrackPositions positions{f.x_m, track.lat_deg, track.lon_deg};
-  if (!a.geojson.empty() && !positions.Has())
+  if (!a.geojson.empty() && !has_track)
     throw InputError({a.data, 0, std::string(vehicle::kLatitudeColumn)},
                      "--geojson needs the run's track: lat_deg and lon_deg columns");
-  std::vector<field::SurveySegment> segs;
-  if (survey) {
-    segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey, a.data);
-    field::AddSegmentPositions(&segs, f.x_m, track.lat_deg, track.lon_deg);
-  }
-  if (!track.info.Comment().empty()) f.comments.push_back(track.info.Comment());
-  nlohmann::json map;
-  if (positions.Has() && (!a.geojson.empty() || a.result))
-    map = field::SurveyGeoJson(segs, positions,
-                               {.point_spacing_m = 10, .estimator = estimator, .run = a.run_name});
-  score::WriteEstimateFile(a.out, f);
+}
+
+// Between the points of a segment's line in the GeoJSON, m.
+constexpr double kMapPointSpacing_m = 10;
+
+// The survey's map, when the run has a track and the map is asked for
+// (--geojson, or a batch's run).
+nlohmann::json SurveyMap(const EstimateArgs& a, const std::vector<field::SurveySegment>& segs,
+                         const field::TrackPositions& positions, const std::string& estimator) {
+  if (!positions.Has() || (a.geojson.empty() && !a.result)) return nullptr;
+  return field::SurveyGeoJson(
+      segs, positions,
+      {.point_spacing_m = kMapPointSpacing_m, .estimator = estimator, .run = a.run_name});
+}
+
+// Writes --iri-out, --geojson and --plot (the estimate written before),
+// commits them with the estimate, all or none (`outputs`, made before any
+// input was read), and hands a batch its run's survey and map.
+void WriteSurveyOutputs(const EstimateArgs& a, const std::vector<field::SurveySegment>& segs,
+                        const field::TrackPositions& positions, const nlohmann::json& map,
+                        const std::string& estimator, io::OutputSet& outputs) {
   if (!a.iri_out.empty()) {
     field::WriteSurveyCsv(a.iri_out, segs,
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
@@ -175,6 +184,26 @@ void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& o
   if (!a.iri_out.empty())
     std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
                  segs.size(), a.iri_out.c_str());
+}
+
+// Writes the estimate and, with --iri-out, the survey (IRI and class per
+// segment and track, from the front wheels' estimates in distance, with the
+// segments' start and end positions when the run has a track), --geojson
+// (the survey on a map) and --plot (its figure).
+void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& outputs,
+                  const RunTrack& track, const std::string& estimator) {
+  const bool survey = WantsSurvey(a);
+  const field::TrackPositions positions{f.x_m, track.lat_deg, track.lon_deg, {}, {}};
+  RequireSurveyInputs(a, f.x_m.size() == f.t_s.size(), positions.Has());
+  std::vector<field::SurveySegment> segs;
+  if (survey) {
+    segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey, a.data);
+    field::AddSegmentPositions(&segs, f.x_m, track.lat_deg, track.lon_deg);
+  }
+  if (!track.info.Comment().empty()) f.comments.push_back(track.info.Comment());
+  const nlohmann::json map = SurveyMap(a, segs, positions, estimator);
+  score::WriteEstimateFile(a.out, f);
+  WriteSurveyOutputs(a, segs, positions, map, estimator, outputs);
 }
 
 // The smoother's refusals of the run's own columns (a speed outside the
@@ -210,26 +239,26 @@ std::vector<std::string> KalmanComments(const EstimateArgs& a, const kalman::Roa
           s.BriefReport()};
 }
 
-// A long run (more rows than a window) on the seven channels, with a speed
-// and no survey outputs: read in blocks and smoothed as it comes
-// (study/stream_estimate.h), so that neither the file nor the run is held
-// whole. False: the run is read whole.
+// A long run (more rows than a window) on the seven channels, with a speed:
+// read in blocks and smoothed as it comes, the survey made as the rows
+// leave (study/stream_estimate.h), so that neither the file nor the run is
+// held whole. False: the run is read whole.
 bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
                      const kalman::RoadSmootherOptions& o, io::OutputSet& outputs) {
-  if (o.estimate_noise || o.airborne_inflation || !a.iri_out.empty() || !a.geojson.empty() ||
-      !a.plot.empty() || a.result)
-    return false;
+  if (o.estimate_noise || o.airborne_inflation) return false;
   const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
   if (!stream) return false;
   vehicle::RunStream& run = *stream;
   if (run.rows() <= o.window_samples || !study::CanStreamKalman(run, a.speed_m_per_s)) return false;
+  RequireSurveyInputs(a, run.has_x(), run.has_track());
   Progress progress("roadprof estimate: kalman");
   score::EstimateFileStream out(a.out, run.has_x(), nn::RoadChannelNames());
   study::StreamEstimateResult r;
   try {
     r = study::StreamKalman(run, p, o,
                             {.speed_m_per_s = a.speed_m_per_s,
-                             .progress = [&progress](double done) { progress.Update(done); }},
+                             .progress = [&progress](double done) { progress.Update(done); },
+                             .survey = WantsSurvey(a) ? &a.survey : nullptr},
                             out);
   } catch (const InputError& e) {
     RethrowForRun(a, e);
@@ -240,8 +269,9 @@ bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
   if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
   f.run = r.run;
   f.road = score::FindRoadIdentity(run.comments());
+  const nlohmann::json map = SurveyMap(a, r.survey.segments, r.survey.positions, "kalman");
   out.Commit(f);
-  outputs.Commit();
+  WriteSurveyOutputs(a, r.survey.segments, r.survey.positions, map, "kalman", outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "%s\nestimated %ld samples (%s, read in blocks) -> %s\n",
                r.summary.BriefReport().c_str(), r.rows, a.data.c_str(), a.out.c_str());
@@ -310,19 +340,22 @@ std::vector<std::string> FieldComments(const EstimateArgs& a, const field::Field
 }
 
 // A long run (its grid more than a block) on the seven channels, with x_m
-// and a speed, no survey outputs: read in blocks (study/stream_estimate.h).
-// False: the run is read whole.
+// and a speed: read in blocks, the survey made as the rows leave
+// (study/stream_estimate.h). False: the run is read whole.
 bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::OutputSet& outputs) {
-  if (!a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty() || a.result || m.sensors)
-    return false;
+  if (m.sensors) return false;
   const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
   if (!stream) return false;
   vehicle::RunStream& run = *stream;
   if (!study::CanStreamField(run, m)) return false;
+  RequireSurveyInputs(a, run.has_x(), run.has_track());
   Progress progress("roadprof estimate: field");
   score::EstimateFileStream out(a.out, true, nn::RoadChannelNames());
-  const study::StreamFieldResult r = study::StreamField(
-      run, m, {.progress = [&progress](double done) { progress.Update(done); }}, out);
+  const study::StreamFieldResult r =
+      study::StreamField(run, m,
+                         {.progress = [&progress](double done) { progress.Update(done); },
+                          .survey = WantsSurvey(a) ? &a.survey : nullptr},
+                         out);
   progress.Done();
   score::EstimateFile f;
   f.comments = FieldComments(a, m);
@@ -333,8 +366,9 @@ bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::Outpu
   if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
   f.run = r.run;
   f.road = score::FindRoadIdentity(run.comments());
+  const nlohmann::json map = SurveyMap(a, r.survey.segments, r.survey.positions, "field");
   out.Commit(f);
-  outputs.Commit();
+  WriteSurveyOutputs(a, r.survey.segments, r.survey.positions, map, "field", outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "estimated %ld samples (%s, speed %.3g..%.3g m/s, read in blocks) -> %s\n", r.rows,
                a.data.c_str(), r.estimate.speed_min_m_per_s, r.estimate.speed_max_m_per_s,

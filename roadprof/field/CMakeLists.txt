@@ -4,5 +4,5 @@ roadprof_module(field
        roadprof::plot nlohmann_json::nlohmann_json)
 roadprof_test(field_test
   SOURCES test/distance_test.cc test/field_model_test.cc test/survey_map_test.cc
-          test/field_stream_test.cc
+          test/field_stream_test.cc test/survey_stream_test.cc
   DEPS roadprof::field)

@@ -10,13 +10,31 @@
 
 namespace roadprof::field {
 
+namespace {
+
+// GridInside's points: whole bins between the first and last positions.
+double GridPoints(double first_x_m, double last_x_m, double spacing_m) {
+  return std::floor((last_x_m - first_x_m) / spacing_m * (1 + 1e-12));
+}
+
+}  // namespace
+
+DistanceGrid GridBetween(double first_x_m, double last_x_m, double spacing_m) {
+  DistanceGrid g;
+  g.spacing_m = spacing_m;
+  if (!(spacing_m > 0) || !(last_x_m > first_x_m)) return g;
+  g.x0_m = first_x_m + spacing_m / 2;
+  g.size = static_cast<long>(GridPoints(first_x_m, last_x_m, spacing_m));
+  return g;
+}
+
 DistanceGrid GridInside(const Vec& x_m, double spacing_m, const std::string& source) {
   DistanceGrid g;
   g.spacing_m = spacing_m;
   if (x_m.size() < 2 || !(spacing_m > 0)) return g;
   g.x0_m = x_m(0) + spacing_m / 2;
   const double span = x_m(x_m.size() - 1) - x_m(0);
-  const double points = std::floor(span / spacing_m * (1 + 1e-12));
+  const double points = GridPoints(x_m(0), x_m(x_m.size() - 1), spacing_m);
   if (!(points <= kMaxGridPoints))
     throw InputError({source, 0, "x_m"}, "the run covers " + FormatNumber(span) + " m: at " +
                                              FormatNumber(spacing_m) + " m that is " +
@@ -65,6 +83,53 @@ Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid) {
     }
   }
   return out;
+}
+
+DistanceStream::DistanceStream(const DistanceGrid& grid, int columns, PointSink sink)
+    : grid_(grid),
+      c_(columns),
+      sink_(std::move(sink)),
+      sa_(columns),
+      sb_(columns),
+      cum_(columns, 0.0),
+      left_(columns),
+      out_(columns) {}
+
+double DistanceStream::Edge(long q) const {
+  return q == 0 ? grid_.At(0) - grid_.spacing_m / 2 : grid_.At(q - 1) + grid_.spacing_m / 2;
+}
+
+// IntegralTo at edge q on the rows' last interval, and the bin it closes.
+void DistanceStream::Resolve(long q) {
+  const double x = Edge(q), h = xb_ - xa_;
+  const double u = std::clamp((x - xa_) / h, 0.0, 1.0);
+  for (int c = 0; c < c_; ++c) {
+    const double right = cum_[c] + h * (sa_[c] * u + (sb_[c] - sa_[c]) * u * u / 2);
+    if (q > 0) out_[c] = (right - left_[c]) / grid_.spacing_m;
+    left_[c] = right;
+  }
+  if (q > 0) sink_(q - 1, out_.data());
+}
+
+void DistanceStream::Push(double x, const double* v) {
+  if (rows_ > 0 && !(x > xb_))
+    throw InputError({"", 0, "x_m"}, "distance must increase (speed > 0) to resample in x");
+  if (rows_ >= 2)  // the integral to the interval's start, as ToDistance's running sum
+    for (int c = 0; c < c_; ++c) cum_[c] = cum_[c] + (xb_ - xa_) * (sb_[c] + sa_[c]) / 2;
+  xa_ = xb_;
+  sa_.swap(sb_);
+  xb_ = x;
+  std::copy(v, v + c_, sb_.begin());
+  ++rows_;
+  // Edges before this row lie on the interval that ends at it (ToDistance's
+  // cursor stops at the first row past the edge).
+  if (rows_ >= 2)
+    while (next_ <= grid_.size && Edge(next_) < xb_) Resolve(next_++);
+}
+
+void DistanceStream::Finish() {
+  if (rows_ < 2) throw InputError({"", 0, "x_m"}, "too few samples to resample");
+  while (next_ <= grid_.size) Resolve(next_++);  // on the last interval, as ToDistance's
 }
 
 Mat ToRunPositions(const DistanceGrid& grid, const Mat& columns, const Vec& x_m) {

@@ -25,7 +25,9 @@
 // slope times the longitudinal acceleration, under 1 %). The zero padding
 // (at least two longest wavelengths) keeps the DFT's circular wrap off the
 // record.
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "roadprof/common/types.h"
 #include "roadprof/road/profile.h"
@@ -51,8 +53,39 @@ struct DistanceGrid {
 // kMaxGridPoints.
 DistanceGrid GridInside(const Vec& x_m, double spacing_m, const std::string& source = "");
 
+// GridInside of a run from first_x_m to last_x_m, without its size limit
+// (a grid that is never held whole: DistanceStream).
+DistanceGrid GridBetween(double first_x_m, double last_x_m, double spacing_m);
+
 // columns [n x c] at positions x_m [n] (strictly increasing) -> [grid.size x c].
 Mat ToDistance(const Vec& x_m, const Mat& columns, const DistanceGrid& grid);
+
+// ToDistance fed one row at a time: the same grid values, bit for bit (the
+// same running integral and bin edges, in the same order), each grid point
+// sent as soon as a row past its bin's right edge has come (the last ones
+// at Finish). Memory: two rows.
+class DistanceStream {
+ public:
+  // point: the grid index and its `columns` values.
+  using PointSink = std::function<void(long j, const double* values)>;
+  DistanceStream(const DistanceGrid& grid, int columns, PointSink sink);
+  // The next row: its position (increasing, else ToDistance's InputError)
+  // and `columns` values.
+  void Push(double x_m, const double* values);
+  // InputError for fewer than two rows, as ToDistance.
+  void Finish();
+
+ private:
+  double Edge(long q) const;  // bin edge q: the left edge of point 0, then right edges
+  void Resolve(long q);
+
+  DistanceGrid grid_;
+  int c_;
+  PointSink sink_;
+  long rows_ = 0, next_ = 0;  // rows pushed; the next bin edge to integrate to
+  double xa_ = 0, xb_ = 0;    // the last two rows' positions (xb_ the newest)
+  std::vector<double> sa_, sb_, cum_, left_, out_;  // [c] values at xa_, xb_; integral to xa_
+};
 
 // grid columns [grid.size x c] -> values at positions x_m [n]; positions
 // outside the grid take the end values.

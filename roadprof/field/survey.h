@@ -9,6 +9,8 @@
 // 0.1 m spacing has 1000 samples and about 7 averaged Welch segments of 25.6
 // m, resolution 0.039 cycle/m: 23 bins in 0.1-1 cycle/m.
 #include <cmath>
+#include <deque>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,7 @@
 #include "roadprof/common/types.h"
 #include "roadprof/field/distance.h"
 #include "roadprof/io/field_info.h"
+#include "roadprof/road/iri.h"
 
 namespace roadprof::field {
 
@@ -64,6 +67,46 @@ std::vector<SurveySegment> Survey(const DistanceGrid& grid, const Mat& tracks,
 std::vector<SurveySegment> SurveyRunEstimate(const Vec& x_m, const Mat& road_m, double spacing_m,
                                              const SurveyOptions& options,
                                              const std::string& source = "");
+
+// SurveyRunEstimate fed the estimate's rows one at a time, as they leave a
+// streamed estimator: the same segments, bit for bit (the bins of
+// DistanceStream, the IRI of road::IriStream, each segment's class fit on
+// its own grid samples). The run's first and last x_m are known first (a
+// run stream reads them on opening): the grid, the segments' layout and
+// its refusals come from them. Memory: a segment's grid samples per track
+// and the segment list, whatever the run's length; the grid is never held,
+// so GridInside's size limit does not apply. InputErrors name `source`.
+class SurveyStream {
+ public:
+  SurveyStream(double first_x_m, double last_x_m, double spacing_m, const SurveyOptions& options,
+               std::string source);
+  ~SurveyStream();
+  SurveyStream(const SurveyStream&) = delete;
+  SurveyStream& operator=(const SurveyStream&) = delete;
+  // The segments the survey will hold (start_m, end_m; track and values
+  // left empty), in order: for the positions a track must give them.
+  std::vector<SurveySegment> Planned() const;
+  // The next row: the front axle's x_m (increasing) and the front wheels' estimates.
+  void Row(double x_m, double left_m, double right_m);
+  // The survey, as SurveyRunEstimate orders it (left, then right).
+  std::vector<SurveySegment> Finish();
+
+ private:
+  void Point(long j, const double* z);
+  struct Track {
+    std::unique_ptr<road::IriStream> iri;
+    std::deque<road::IriSegment> pending;  // IRI done, class fit waiting for samples
+    std::deque<double> samples;            // grid samples from index `first`
+    long first = 0, next = 0;              // next: the segment to send next
+    std::vector<SurveySegment> done;
+  };
+  DistanceGrid grid_;
+  SurveyOptions o_;
+  std::string source_;
+  long per_ = 0;
+  Track tracks_[2];
+  DistanceStream bins_;
+};
 
 // Sets each segment's start and end positions from a track: the run's rows
 // at distances x_m (the front axle, where the GPS antenna is taken to be)

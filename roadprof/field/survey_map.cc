@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include "roadprof/common/error.h"
 #include "roadprof/common/format.h"
@@ -39,6 +40,89 @@ nlohmann::json Point(const vehicle::LatLon& p) {
 
 }  // namespace
 
+vehicle::LatLon TrackPositions::At(double x) const {
+  if (point_x_m.empty()) return vehicle::PositionAtDistance(x_m, lat_deg, lon_deg, x);
+  const auto it = std::lower_bound(point_x_m.begin(), point_x_m.end(), x);
+  ROADPROF_CHECK(it != point_x_m.end() && *it == x, "a position the track sampler did not keep");
+  return point_at[static_cast<size_t>(it - point_x_m.begin())];
+}
+
+namespace {
+
+// The distances of a segment's GeoJSON line: a point every `spacing` from
+// its start, and its end.
+std::vector<double> LinePoints(const SurveySegment& s, double spacing) {
+  const long steps =
+      std::max(1L, static_cast<long>(std::ceil((s.end_m - s.start_m) / spacing - 1e-9)));
+  std::vector<double> x;
+  for (long k = 0; k <= steps; ++k) x.push_back(k == steps ? s.end_m : s.start_m + k * spacing);
+  return x;
+}
+
+// The distances of a segment's stretch of the figure's route.
+std::vector<double> RoutePoints(const SurveySegment& s) {
+  const long steps = std::max(2L, static_cast<long>(std::ceil((s.end_m - s.start_m) / 10)));
+  std::vector<double> x;
+  for (long k = 0; k <= steps; ++k)
+    x.push_back(s.start_m + (s.end_m - s.start_m) * static_cast<double>(k) / steps);
+  return x;
+}
+
+}  // namespace
+
+std::vector<double> SurveyPositionPoints(const std::vector<SurveySegment>& segments,
+                                         double point_spacing_m) {
+  ROADPROF_CHECK(point_spacing_m > 0, "point spacing must be > 0");
+  std::vector<double> x;
+  for (const SurveySegment& s : segments) {
+    x.push_back(s.start_m);
+    x.push_back(s.end_m);
+    for (double p : LinePoints(s, point_spacing_m)) x.push_back(p);
+    for (double p : RoutePoints(s)) x.push_back(p);
+  }
+  std::sort(x.begin(), x.end());
+  x.erase(std::unique(x.begin(), x.end()), x.end());
+  return x;
+}
+
+TrackSampler::TrackSampler(std::vector<double> points) : x_(std::move(points)), at_(x_.size()) {}
+
+void TrackSampler::Row(double x, const vehicle::LatLon& p) {
+  if (rows_ == 0) {  // PositionAtDistance: at or before the first row, its position
+    while (next_ < x_.size() && x_[next_] <= x) at_[next_++] = p;
+  } else {
+    // The first row past a point, and the one before it (upper_bound's pair).
+    while (next_ < x_.size() && x_[next_] < x) {
+      const double span = x - prev_x_;
+      const double f = span > 0 ? (x_[next_] - prev_x_) / span : 0.0;
+      at_[next_++] = vehicle::PositionBetween(prev_, p, f);
+    }
+  }
+  prev_x_ = x;
+  prev_ = p;
+  ++rows_;
+}
+
+TrackPositions TrackSampler::Finish() {
+  TrackPositions t;
+  if (rows_ == 0) return t;
+  while (next_ < x_.size()) at_[next_++] = prev_;  // at or past the last row: its position
+  t.point_x_m = std::move(x_);
+  t.point_at = std::move(at_);
+  return t;
+}
+
+void AddSegmentPositions(std::vector<SurveySegment>* segments, const TrackPositions& track) {
+  if (!track.Has()) return;
+  for (SurveySegment& s : *segments) {
+    const vehicle::LatLon a = track.At(s.start_m), b = track.At(s.end_m);
+    s.start_lat_deg = a.lat_deg;
+    s.start_lon_deg = a.lon_deg;
+    s.end_lat_deg = b.lat_deg;
+    s.end_lon_deg = b.lon_deg;
+  }
+}
+
 nlohmann::json SurveyGeoJson(const std::vector<SurveySegment>& segments,
                              const TrackPositions& track, const GeoJsonOptions& o) {
   if (!track.Has())
@@ -48,13 +132,7 @@ nlohmann::json SurveyGeoJson(const std::vector<SurveySegment>& segments,
   nlohmann::json features = nlohmann::json::array();
   for (const SurveySegment& s : segments) {
     nlohmann::json line = nlohmann::json::array();
-    const long steps = std::max(
-        1L, static_cast<long>(std::ceil((s.end_m - s.start_m) / o.point_spacing_m - 1e-9)));
-    for (long k = 0; k <= steps; ++k) {
-      const double x = k == steps ? s.end_m : s.start_m + k * o.point_spacing_m;
-      line.push_back(
-          Point(vehicle::PositionAtDistance(track.x_m, track.lat_deg, track.lon_deg, x)));
-    }
+    for (double x : LinePoints(s, o.point_spacing_m)) line.push_back(Point(track.At(x)));
     nlohmann::json props = {{"iri_m_per_km", Rounded(s.iri_m_per_km)},
                             {"iso_class", std::string(1, s.iso_class)},
                             {"gd_n0_m3", Rounded(s.gd_n0_m3)},
@@ -199,12 +277,11 @@ void SaveSurveyFigure(const std::vector<SurveySegment>& segments, const TrackPos
     bool labelled[3] = {false, false, false};
     for (const MeanSegment& m : MeanRoughness(segments)) {
       const SurveySegment& s = *m.left;
-      const long steps = std::max(2L, static_cast<long>(std::ceil((s.end_m - s.start_m) / 10)));
-      Vec lon(steps + 1), lat(steps + 1);
-      for (long k = 0; k <= steps; ++k) {
-        const vehicle::LatLon p = vehicle::PositionAtDistance(
-            track.x_m, track.lat_deg, track.lon_deg,
-            s.start_m + (s.end_m - s.start_m) * static_cast<double>(k) / steps);
+      const std::vector<double> xs = RoutePoints(s);
+      const long points = static_cast<long>(xs.size());
+      Vec lon(points), lat(points);
+      for (long k = 0; k < points; ++k) {
+        const vehicle::LatLon p = track.At(xs[static_cast<size_t>(k)]);
         lon[k] = p.lon_deg;
         lat[k] = p.lat_deg;
       }
@@ -232,8 +309,7 @@ void SaveSurveyFigure(const std::vector<SurveySegment>& segments, const TrackPos
     const double lon_mid = 0.5 * (lon0 + lon1);
     map.x_range = std::make_pair(lon_mid - half_w / c, lon_mid + half_w / c);
     map.y_range = std::make_pair(mid - half_h, mid + half_h);
-    const vehicle::LatLon first =
-        vehicle::PositionAtDistance(track.x_m, track.lat_deg, track.lon_deg, segments[0].start_m);
+    const vehicle::LatLon first = track.At(segments[0].start_m);
     map.labels.push_back({first.lon_deg, first.lat_deg, " start", "left", "#000000", false, ""});
   }
   plot::SaveFigure(fig, path);

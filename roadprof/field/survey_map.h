@@ -30,6 +30,7 @@
 #include "roadprof/common/types.h"
 #include "roadprof/field/survey.h"
 #include "roadprof/io/field_info.h"
+#include "roadprof/vehicle/gps.h"
 
 namespace roadprof::field {
 
@@ -64,11 +65,21 @@ struct ConditionBands {
   }
 };
 
-// The positions of a run's rows: distance (non-decreasing) and WGS 84 track.
+// The positions of a run's rows: distance (non-decreasing) and WGS 84
+// track; or, for a run read in blocks (TrackSampler), only the positions
+// at the distances a survey's table, map and figure ask for
+// (SurveyPositionPoints).
 struct TrackPositions {
-  Vec x_m;               // [n]
-  Vec lat_deg, lon_deg;  // [n], or empty: no track
-  bool Has() const { return lat_deg.size() > 0 && lat_deg.size() == x_m.size(); }
+  Vec x_m;                                     // [n]
+  Vec lat_deg, lon_deg;                        // [n], or empty: no track
+  std::vector<double> point_x_m = {};          // increasing, or empty: the rows above
+  std::vector<vehicle::LatLon> point_at = {};  // [point_x_m.size()]
+  bool Has() const {
+    return (lat_deg.size() > 0 && lat_deg.size() == x_m.size()) || !point_x_m.empty();
+  }
+  // vehicle::PositionAtDistance along the rows; of the sampled points, x
+  // must be one of them (a bug otherwise).
+  vehicle::LatLon At(double x) const;
 };
 
 struct GeoJsonOptions {
@@ -76,6 +87,36 @@ struct GeoJsonOptions {
   std::string estimator;        // "kalman", "narx", "field"
   std::string run;              // the run's name, "" to leave the property out
 };
+
+// Every distance at which the survey table (each segment's start and end),
+// SurveyGeoJson (a point every point_spacing_m) and SaveSurveyFigure (the
+// route) ask for a position, for `segments` (their start_m and end_m),
+// increasing, each once.
+std::vector<double> SurveyPositionPoints(const std::vector<SurveySegment>& segments,
+                                         double point_spacing_m);
+
+// PositionAtDistance at given distances (increasing) over rows that come
+// one at a time (x_m non-decreasing, the held fixes already interpolated:
+// vehicle::HeldTrackStream): the same positions, bit for bit, from the two
+// rows around each distance. Memory: the points.
+class TrackSampler {
+ public:
+  explicit TrackSampler(std::vector<double> points_x_m);
+  void Row(double x_m, const vehicle::LatLon& position);
+  // The positions at the points (no track: none given rows).
+  TrackPositions Finish();
+
+ private:
+  std::vector<double> x_;
+  std::vector<vehicle::LatLon> at_;
+  size_t next_ = 0;
+  long rows_ = 0;
+  double prev_x_ = 0;
+  vehicle::LatLon prev_;
+};
+
+// AddSegmentPositions from either form of TrackPositions (nothing without a track).
+void AddSegmentPositions(std::vector<SurveySegment>* segments, const TrackPositions& track);
 
 // The FeatureCollection of the segments (InputError if `track` has no
 // positions: field "lat_deg").

@@ -281,6 +281,132 @@ std::vector<IriSegment> ComputeIri(const Vec& y, double x0, double dx, const Iri
   return out;
 }
 
+IriStream::IriStream(long samples, double x0_m, double spacing_m, const IriOptions& o)
+    : n_(samples), x0_(x0_m), dx_(spacing_m), o_(o) {
+  // ComputeIri's checks and layout, in its order.
+  o.Validate();
+  Require(std::isfinite(spacing_m) && spacing_m > 0.0, "spacing", "must be positive");
+  Require(samples >= 2, "profile", "need at least two samples");
+  ROADPROF_CHECK(std::isnan(o.step_m) || o.step_m == o.segment_m,
+                 "IriStream takes consecutive segments only");
+  const EvenSegments s = LayOutEvenSegments(samples, x0_m, spacing_m, o);
+  count_ = s.count;
+  intervals_ = s.intervals;
+  length_ = s.length;
+  start_ = s.start;
+  offset_m_ = s.offset_m;
+  u_start_ = s.u_start;
+  seg_u_ = s.seg_u;
+  h_ = o.moving_average_m > 0.0
+           ? static_cast<long>(std::floor(0.5 * o.moving_average_m / spacing_m + 1e-9))
+           : 0;
+  const Transition full = Discretise(o.car, spacing_m / o.car.speed_m_per_s);
+  full_s_ = full.s;
+  full_p_ = full.p;
+  prefix_.push_back(0.0);
+  u_ = Cut(0);
+  i_ = std::min<long>(static_cast<long>(std::floor(u_ + 1e-9)), intervals_ - 1);
+}
+
+double IriStream::Cut(long k) const {
+  return k == 0 ? u_start_
+                : std::min(u_start_ + static_cast<double>(k) * seg_u_,
+                           static_cast<double>(intervals_));
+}
+
+IriSegment IriStream::Layout(long k) const {
+  const double a = start_ + static_cast<double>(k) * o_.segment_m;
+  return {a, a + o_.segment_m, 0.0};
+}
+
+void IriStream::Push(double y) {
+  ROADPROF_CHECK(pushed_ < n_, "more heights than the profile's samples");
+  prefix_.push_back(prefix_.back() + y);
+  ++pushed_;
+  // MovingAverage's heights whose window is complete.
+  while (heights_ < n_) {
+    const long i = heights_;
+    const long r = std::min({h_, i, n_ - 1 - i});
+    if (i + r + 1 > pushed_) break;
+    height_.push_back((prefix_[static_cast<size_t>(i + r + 1 - prefix_base_)] -
+                       prefix_[static_cast<size_t>(i - r - prefix_base_)]) /
+                      static_cast<double>(2 * r + 1));
+    ++heights_;
+  }
+  while (prefix_base_ < heights_ - h_) {
+    prefix_.pop_front();
+    ++prefix_base_;
+  }
+  Run();
+}
+
+// InitialState and SimulatePieces, resumed as the heights come.
+void IriStream::Run() {
+  auto height = [this](long i) { return height_[static_cast<size_t>(i - height_base_)]; };
+  if (!started_) {
+    auto index = [this](double u) {
+      u = std::clamp(u, 0.0, static_cast<double>(intervals_));
+      return std::min<long>(static_cast<long>(u), intervals_ - 1);
+    };
+    const double init_len = std::min(o_.init_length_m, length_ - offset_m_);
+    if (heights_ <= index(u_start_ + init_len / dx_) + 1) return;
+    auto averaged_height = [&](double u) {
+      u = std::clamp(u, 0.0, static_cast<double>(intervals_));
+      const long i = std::min<long>(static_cast<long>(u), intervals_ - 1);
+      return height(i) + (u - static_cast<double>(i)) * (height(i + 1) - height(i));
+    };
+    const double s0 =
+        (averaged_height(u_start_ + init_len / dx_) - averaged_height(u_start_)) / init_len;
+    z_ = Vec4(s0, 0.0, s0, 0.0);
+    started_ = true;
+  }
+  while (piece_ < count_ && i_ + 1 < heights_) {
+    const double seg_end = Cut(piece_ + 1);
+    const double interval_end = static_cast<double>(i_ + 1);
+    const bool last = seg_end <= interval_end + 1e-9 || i_ + 1 >= intervals_;
+    const double next = last ? std::min(seg_end, interval_end) : interval_end;
+    const double h_u = next - u_;
+    if (h_u > 0.0) {
+      const double slope = (height(i_ + 1) - height(i_)) / dx_;
+      if (std::abs(h_u - 1.0) <= 1e-9) {
+        z_ = full_s_ * z_ + full_p_ * slope;
+      } else {
+        const Transition part = Discretise(o_.car, h_u * dx_ / o_.car.speed_m_per_s);
+        z_ = part.s * z_ + part.p * slope;
+      }
+      sum_ += std::abs(z_[0] - z_[2]) * h_u * dx_;
+    }
+    if (next >= interval_end - 1e-9 && i_ + 1 < intervals_) {
+      ++i_;
+      u_ = static_cast<double>(i_);
+    } else {
+      u_ = next;
+    }
+    if (last) {
+      IriSegment seg = Layout(piece_);
+      seg.iri_m_per_km = sum_ / o_.segment_m * 1000.0;
+      RequireFiniteIri(seg.iri_m_per_km);
+      done_.push_back(seg);
+      sum_ = 0.0;
+      ++piece_;
+    }
+  }
+  while (height_base_ < i_) {
+    height_.pop_front();
+    ++height_base_;
+  }
+}
+
+std::vector<IriSegment> IriStream::Take() {
+  std::vector<IriSegment> out;
+  out.swap(done_);
+  return out;
+}
+
+void IriStream::Finish() const {
+  ROADPROF_CHECK(pushed_ == n_ && piece_ == count_, "IriStream finished before its last height");
+}
+
 double SinusoidIri(double amplitude_m, double wavelength_m, const IriOptions& o) {
   o.Validate();
   const double v = o.car.speed_m_per_s;

@@ -37,6 +37,7 @@
 // M. W. Sayers, T. D. Gillespie, W. D. O. Paterson, World Bank Tech. Paper 46
 // (1986).
 #include <cmath>
+#include <deque>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -79,6 +80,49 @@ inline constexpr double kMaxIriSegments = 1e6;
 // chainage (1e7 m) gives the same result as one that starts at 0.
 std::vector<IriSegment> ComputeIri(const Vec& height_m, double x0_m, double spacing_m,
                                    const IriOptions& options);
+
+// ComputeIri fed one height at a time, for consecutive segments (step_m
+// unset): the same segments, bit for bit (the same prefix sums, moving
+// average, start slope and steps, in the same order), each as soon as the
+// car has passed its end. Memory: the moving average's window and the
+// start slope's init_length_m, not the profile. The profile's sample count
+// is given first (the layout and the window shrunk at the end depend on
+// it); the constructor throws what ComputeIri's layout throws.
+class IriStream {
+ public:
+  IriStream(long samples, double x0_m, double spacing_m, const IriOptions& options);
+  IriStream(const IriStream&) = delete;
+  IriStream& operator=(const IriStream&) = delete;
+  // The next height; InputError (RequireFiniteIri's) for a segment whose IRI overflows.
+  void Push(double height_m);
+  // The whole segments the profile holds, and segment k's start and end
+  // (its IRI left 0): known from the layout, before any height.
+  long segments() const { return count_; }
+  IriSegment Layout(long k) const;
+  // The segments finished since the last call, in order.
+  std::vector<IriSegment> Take();
+  // After the last height: checks that every segment was sent.
+  void Finish() const;
+
+ private:
+  double Cut(long k) const;
+  void Run();
+
+  long n_, count_ = 0, intervals_ = 0;
+  double x0_, dx_, length_ = 0, start_ = 0, offset_m_ = 0, u_start_ = 0, seg_u_ = 0;
+  IriOptions o_;
+  long h_ = 0;                 // moving-average half window, samples
+  std::deque<double> prefix_;  // prefix sums from index prefix_base_
+  long prefix_base_ = 0, pushed_ = 0;
+  std::deque<double> height_;  // averaged heights from index height_base_
+  long height_base_ = 0, heights_ = 0;
+  bool started_ = false;    // the start state is known
+  Eigen::Matrix4d full_s_;  // the exact transition over one spacing
+  Eigen::Vector4d full_p_, z_;
+  long piece_ = 0, i_ = 0;  // the segment and sample interval being run
+  double u_ = 0, sum_ = 0;
+  std::vector<IriSegment> done_;
+};
 
 // IRI per segment of a profile sampled at any increasing positions x_m,
 // taken as piecewise linear between its samples (Sroubek, Sorel and Zak,

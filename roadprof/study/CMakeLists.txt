@@ -7,5 +7,5 @@ roadprof_module(study
 roadprof_test(study_test CLI
   SOURCES test/definition_test.cc test/reproduce_test.cc test/results_folder_test.cc
           test/field_study_test.cc test/field_cli_test.cc test/field_sensors_test.cc
-          test/field_train_cli_test.cc
+          test/field_train_cli_test.cc test/stream_survey_test.cc
   DEPS roadprof::study)

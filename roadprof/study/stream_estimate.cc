@@ -5,6 +5,7 @@
 #include <exception>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <system_error>
 #include <thread>
 
@@ -86,6 +87,48 @@ class Prefetch {
   std::thread thread_;
 };
 
+// The survey beside a streamed estimator: the estimate's rows to
+// field::SurveyStream, the blocks' track through the held fixes'
+// interpolation to the points the survey's outputs ask for.
+class StreamedSurvey {
+ public:
+  StreamedSurvey(const vehicle::RunStream& run, const StreamEstimateOptions& o) {
+    if (!o.survey) return;
+    ROADPROF_CHECK(run.has_x(), "a survey of a run without x_m");
+    survey_.emplace(run.first_x_m(), run.last_x_m(), o.survey_spacing_m, *o.survey, run.source());
+    if (!run.has_track()) return;
+    sampler_.emplace(field::SurveyPositionPoints(survey_->Planned(), o.map_point_spacing_m));
+    track_.emplace([this](double x, const vehicle::LatLon& p) { sampler_->Row(x, p); });
+  }
+  StreamedSurvey(const StreamedSurvey&) = delete;
+  StreamedSurvey& operator=(const StreamedSurvey&) = delete;
+
+  void Row(double x_m, const double* road) {
+    if (survey_) survey_->Row(x_m, road[0], road[1]);
+  }
+  void Block(const vehicle::Run& b) {
+    if (!track_) return;
+    for (long i = 0; i < b.t_s.size(); ++i)
+      track_->Push(b.t_s[i], b.x_m[i], b.lat_deg[i], b.lon_deg[i]);
+  }
+  StreamSurveyResult Finish() {
+    StreamSurveyResult r;
+    if (!survey_) return r;
+    r.segments = survey_->Finish();
+    if (track_) {
+      track_->Finish();
+      r.positions = sampler_->Finish();
+      field::AddSegmentPositions(&r.segments, r.positions);
+    }
+    return r;
+  }
+
+ private:
+  std::optional<field::SurveyStream> survey_;
+  std::optional<field::TrackSampler> sampler_;
+  std::optional<vehicle::HeldTrackStream> track_;
+};
+
 }  // namespace
 
 std::unique_ptr<vehicle::RunStream> OpenRunStream(const std::string& path) {
@@ -110,10 +153,13 @@ StreamEstimateResult StreamKalman(vehicle::RunStream& run, const vehicle::Vehicl
   ROADPROF_CHECK(CanStreamKalman(run, stream.speed_m_per_s), "a run the stream cannot smooth");
   options.tie_front_rear = options.tie_front_rear && run.has_x();
   const bool with_x = run.has_x();
-  kalman::StreamSmoother smoother(vehicle, run.rate_hz(), options,
-                                  [&out, with_x](long, double t, double x, const double* road) {
-                                    out.Row(t, with_x ? x : 0.0, road);
-                                  });
+  StreamedSurvey survey(run, stream);
+  kalman::StreamSmoother smoother(
+      vehicle, run.rate_hz(), options,
+      [&out, &survey, with_x](long, double t, double x, const double* road) {
+        out.Row(t, with_x ? x : 0.0, road);
+        survey.Row(x, road);
+      });
   StreamEstimateResult r;
   std::uint64_t hash = score::kHashBasis;
   vehicle::Run block;
@@ -125,12 +171,14 @@ StreamEstimateResult StreamKalman(vehicle::RunStream& run, const vehicle::Vehicl
       speed.setConstant(block.t_s.size(), stream.speed_m_per_s);
     else
       speed = block.speed_m_per_s;
+    survey.Block(block);
     smoother.Push(block.t_s, block.acc, speed, block.x_m);
     r.rows += block.t_s.size();
     if (stream.progress)
       stream.progress(static_cast<double>(r.rows) / static_cast<double>(run.rows()));
   }
   r.summary = smoother.Finish();
+  r.survey = survey.Finish();
   std::vector<std::string> acc;
   for (auto c : kAccChannels) acc.emplace_back(c);
   r.run = {acc, r.rows, hash};
@@ -138,29 +186,37 @@ StreamEstimateResult StreamKalman(vehicle::RunStream& run, const vehicle::Vehicl
   return r;
 }
 
-bool CanStreamField(const vehicle::RunStream& run, const field::FieldModel& model) {
+bool CanStreamField(const vehicle::RunStream& run, const field::FieldModel& model,
+                    const field::FieldEstimateOptions& options) {
   return run.has_x() && run.has_speed() && !model.sensors &&
-         field::FieldStream::Blocks(model, run.first_x_m(), run.last_x_m());
+         field::FieldStream::Blocks(model, run.first_x_m(), run.last_x_m(), options);
 }
 
 StreamFieldResult StreamField(vehicle::RunStream& run, const field::FieldModel& model,
                               const StreamEstimateOptions& stream, score::EstimateFileStream& out) {
-  ROADPROF_CHECK(CanStreamField(run, model), "a run the stream cannot estimate");
+  ROADPROF_CHECK(CanStreamField(run, model, stream.field), "a run the stream cannot estimate");
+  StreamedSurvey survey(run, stream);
   field::FieldStream estimator(
       model, run.first_x_m(), run.last_x_m(), run.source(),
-      [&out](long, double t, double x, const double* road) { out.Row(t, x, road); });
+      [&out, &survey](long, double t, double x, const double* road) {
+        out.Row(t, x, road);
+        survey.Row(x, road);
+      },
+      stream.field);
   StreamFieldResult r;
   std::uint64_t hash = score::kHashBasis;
   vehicle::Run block;
   Prefetch blocks(run, stream.block_rows);
   while (blocks.Next(&block)) {
     hash = score::HashColumns(block.acc, hash);
+    survey.Block(block);
     estimator.Push(block.t_s, block.acc, block.speed_m_per_s, block.x_m);
     r.rows += block.t_s.size();
     if (stream.progress)
       stream.progress(static_cast<double>(r.rows) / static_cast<double>(run.rows()));
   }
   r.estimate = estimator.Finish();
+  r.survey = survey.Finish();
   std::vector<std::string> acc;
   for (auto c : kAccChannels) acc.emplace_back(c);
   r.run = {acc, r.rows, hash};

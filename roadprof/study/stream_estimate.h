@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "roadprof/field/field_model.h"
+#include "roadprof/field/survey.h"
+#include "roadprof/field/survey_map.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/score/estimate_file.h"
 #include "roadprof/score/run_identity.h"
@@ -25,7 +27,23 @@ namespace roadprof::study {
 struct StreamEstimateOptions {
   long block_rows = 65536;
   double speed_m_per_s = 0;  // > 0: a constant speed; else the run's speed_m_per_s column
-  std::function<void(double)> progress;  // fraction of the run's rows read; may be empty
+  std::function<void(double)> progress = {};  // fraction of the run's rows read; may be empty
+  // Also the survey of the estimate as its rows leave (field::SurveyStream,
+  // on a grid of survey_spacing_m; the run needs x_m), with the positions
+  // of the run's track at the points its table, map (a point every
+  // map_point_spacing_m) and figure ask for. Null: no survey.
+  const field::SurveyOptions* survey = nullptr;
+  double survey_spacing_m = 0.1;
+  double map_point_spacing_m = 10;
+  field::FieldEstimateOptions field = {};  // the field network's blocks
+};
+
+// The survey of a streamed estimate: what field::SurveyRunEstimate and
+// field::AddSegmentPositions give the whole run, and the track's positions
+// for field::SurveyGeoJson and field::SaveSurveyFigure (none without a track).
+struct StreamSurveyResult {
+  std::vector<field::SurveySegment> segments;
+  field::TrackPositions positions;
 };
 
 struct StreamEstimateResult {
@@ -33,6 +51,7 @@ struct StreamEstimateResult {
   score::RunIdentity run;    // of the seven accelerations, as RunIdentityOf
   vehicle::TrackInfo track;  // the run's track (held fixes)
   long rows = 0;
+  StreamSurveyResult survey;  // with StreamEstimateOptions::survey
 };
 
 // Opens `path` as a stream, or returns null when the stream refuses a file
@@ -58,12 +77,14 @@ StreamEstimateResult StreamKalman(vehicle::RunStream& run, const vehicle::Vehicl
 // The field network the same way (field::FieldStream): for a run with x_m
 // and speed_m_per_s whose grid holds more than a block, a model of the seven
 // channels.
-bool CanStreamField(const vehicle::RunStream& run, const field::FieldModel& model);
+bool CanStreamField(const vehicle::RunStream& run, const field::FieldModel& model,
+                    const field::FieldEstimateOptions& options = {});
 struct StreamFieldResult {
   field::FieldEstimate estimate;  // speed range, warning, blocks (no columns)
   score::RunIdentity run;
   vehicle::TrackInfo track;
   long rows = 0;
+  StreamSurveyResult survey;
 };
 StreamFieldResult StreamField(vehicle::RunStream& run, const field::FieldModel& model,
                               const StreamEstimateOptions& stream, score::EstimateFileStream& out);

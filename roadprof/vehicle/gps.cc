@@ -58,8 +58,51 @@ LatLon PositionAtDistance(const Vec& x_m, const Vec& lat_deg, const Vec& lon_deg
   const Eigen::Index a = b - 1;
   const double span = x_m[b] - x_m[a];
   const double f = span > 0 ? (x - x_m[a]) / span : 0.0;
-  return {lat_deg[a] + f * (lat_deg[b] - lat_deg[a]),
-          WrapLongitude(lon_deg[a] + f * WrapDelta(lon_deg[b] - lon_deg[a]))};
+  return PositionBetween({lat_deg[a], lon_deg[a]}, {lat_deg[b], lon_deg[b]}, f);
+}
+
+LatLon PositionBetween(const LatLon& a, const LatLon& b, double f) {
+  return {a.lat_deg + f * (b.lat_deg - a.lat_deg),
+          WrapLongitude(a.lon_deg + f * WrapDelta(b.lon_deg - a.lon_deg))};
+}
+
+void HeldTrackStream::Push(double t, double x, double lat, double lon) {
+  if (fixes_ > 0 && lat == row_.lat_deg && lon == row_.lon_deg) {
+    held_.push_back({t, x});
+    return;
+  }
+  // A new fix: the rows since the last one, as ReadTrack interpolates them.
+  if (fixes_ > 0) {
+    const double dlon = WrapDelta(lon - fix_.lon_deg);
+    for (const Pending& r : held_) {
+      const double f = (r.t_s - fix_t_) / (t - fix_t_);
+      sink_(r.x_m,
+            {fix_.lat_deg + f * (lat - fix_.lat_deg), WrapLongitude(fix_.lon_deg + f * dlon)});
+    }
+    held_.clear();
+  }
+  before_ = fix_;
+  before_t_ = fix_t_;
+  fix_ = row_ = {lat, lon};
+  fix_t_ = t;
+  ++fixes_;
+  sink_(x, fix_);
+}
+
+void HeldTrackStream::Finish() {
+  // After the last fix: on at the last fix-to-fix velocity (with one fix, held).
+  const double dlat = fix_.lat_deg - before_.lat_deg,
+               dlon = WrapDelta(fix_.lon_deg - before_.lon_deg);
+  for (const Pending& r : held_) {
+    if (fixes_ < 2) {
+      sink_(r.x_m, fix_);
+      continue;
+    }
+    const double f = (r.t_s - fix_t_) / (fix_t_ - before_t_);
+    sink_(r.x_m, {std::clamp(fix_.lat_deg + f * dlat, -90.0, 90.0),
+                  WrapLongitude(fix_.lon_deg + f * dlon)});
+  }
+  held_.clear();
 }
 
 std::string TrackInfo::Comment() const {

@@ -27,6 +27,7 @@
 // [-180, 180]; the speed implied between consecutive fixes at most
 // kMaxGpsSpeed_m_per_s (a jump is a receiver fault or a spliced file, not a
 // vehicle); both columns or neither.
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -61,6 +62,9 @@ Vec TrackDistance_m(const Vec& lat_deg, const Vec& lon_deg);
 // x_m (non-decreasing), linear between rows (longitude unwrapped), clamped
 // to the ends.
 LatLon PositionAtDistance(const Vec& x_m, const Vec& lat_deg, const Vec& lon_deg, double x);
+// The position a fraction f of the way from a to b (PositionAtDistance's
+// step: longitude unwrapped).
+LatLon PositionBetween(const LatLon& a, const LatLon& b, double f);
 
 // How a run's track was read.
 struct TrackInfo {
@@ -75,6 +79,32 @@ struct TrackInfo {
 // interpolates held fixes. Returns false (lat, lon left empty) when the
 // table has neither column.
 bool ReadTrack(const io::CsvTable& table, Vec* lat_deg, Vec* lon_deg, TrackInfo* info);
+
+// ReadTrack's interpolation of held fixes row by row, for a run read in
+// blocks (vehicle/run_stream.h, whose blocks carry the file's held values,
+// already checked): each row leaves, in order, with the position ReadTrack
+// gives it, bit for bit, once the next fix is known (the rows after the
+// last fix at Finish, on at the last fix-to-fix velocity). Memory: the
+// rows since the last fix (16 bytes each: a 1 Hz receiver in a 200 Hz log
+// holds 200).
+class HeldTrackStream {
+ public:
+  using RowSink = std::function<void(double x_m, const LatLon& position)>;
+  explicit HeldTrackStream(RowSink sink) : sink_(std::move(sink)) {}
+  void Push(double t_s, double x_m, double lat_deg, double lon_deg);
+  void Finish();
+
+ private:
+  struct Pending {
+    double t_s, x_m;
+  };
+  RowSink sink_;
+  long fixes_ = 0;
+  LatLon row_;           // the previous row's (held) value
+  LatLon fix_, before_;  // the last fix and the one before it
+  double fix_t_ = 0, before_t_ = 0;
+  std::vector<Pending> held_;  // the rows after the last fix
+};
 
 // A route for simulated runs: a polyline of (lat, lon) vertices; the road's
 // chainage x is the distance along it from its first vertex (great-circle

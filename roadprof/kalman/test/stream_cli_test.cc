@@ -1,5 +1,6 @@
 // `roadprof estimate --method kalman` on a run longer than a window: read
-// in blocks and written row by row, with the bytes of the whole-run path.
+// in blocks and written row by row (the rows' bytes against the whole-run
+// path's: stream_smoother_test.cc).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -57,11 +58,13 @@ TEST(StreamCliTest, ALongRunIsStreamedWithTheWholePathsBytes) {
       RunCli({"estimate", "--method", "kalman", "--data", run, "--out", dir.File("a.csv")});
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_NE(s.out.find("read in blocks"), std::string::npos) << s.out;
-  // --iri-out takes the whole-run path (the survey needs the whole profile).
+  // With --iri-out streamed too (the survey made as the rows leave; its
+  // bytes against the whole run's: study/test/stream_survey_test.cc), the
+  // same estimate.
   const auto w = RunCli({"estimate", "--method", "kalman", "--data", run, "--out",
                          dir.File("b.csv"), "--iri-out", dir.File("s.csv")});
   ASSERT_EQ(w.exit_code, 0) << w.err;
-  EXPECT_EQ(w.out.find("read in blocks"), std::string::npos) << w.out;
+  EXPECT_NE(w.out.find("read in blocks"), std::string::npos) << w.out;
   const std::string a = testing::Slurp(dir.File("a.csv"));
   EXPECT_EQ(a, testing::Slurp(dir.File("b.csv")));
   EXPECT_NE(a.find("road identity: fnv1a64 0000000000000001"), std::string::npos);

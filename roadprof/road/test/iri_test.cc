@@ -115,5 +115,54 @@ TEST(IriTest, RefusesProfilesWithoutAWholeSegment) {
   EXPECT_THROW(o.Validate(), InputError);
 }
 
+// IriStream, fed one height at a time, gives ComputeIri's segments bit for
+// bit: profiles starting off the segment grid (the first cut between
+// samples), with and without the moving average, segments of several
+// lengths, the last segment ending at the profile's end or before.
+TEST(IriTest, StreamEqualsComputeIriBitForBit) {
+  struct Case {
+    double x0, dx, segment, average;
+    long n;
+  };
+  for (const Case& c : {Case{0.05, 0.1, 100, 0.25, 20001}, Case{37.33, 0.1, 50, 0.25, 9000},
+                        Case{1e5 + 0.77, 0.1, 100, 0.25, 7003}, Case{3, 0.25, 20, 0, 1601},
+                        Case{0, 0.1, 100, 0.25, 2001}}) {
+    SCOPED_TRACE(c.x0);
+    Vec y(c.n);
+    for (long i = 0; i < c.n; ++i) {
+      const double x = c.x0 + c.dx * static_cast<double>(i);
+      y[i] = 0.01 * std::sin(0.7 * x) + 0.003 * std::sin(5.1 * x + 1) + 1e-4 * x;
+    }
+    IriOptions o;
+    o.segment_m = c.segment;
+    o.moving_average_m = c.average;
+    o.start_m = std::ceil(c.x0 / c.segment) * c.segment;
+    const std::vector<IriSegment> whole = ComputeIri(y, c.x0, c.dx, o);
+    IriStream s(c.n, c.x0, c.dx, o);
+    ASSERT_EQ(s.segments(), static_cast<long>(whole.size()));
+    std::vector<IriSegment> got;
+    for (long i = 0; i < c.n; ++i) {
+      s.Push(y[i]);
+      for (const IriSegment& g : s.Take()) got.push_back(g);
+      // Sent once the car is past the end (within the moving average's window and a step).
+      if (!got.empty()) {
+        EXPECT_LE(got.back().end_m, c.x0 + c.dx * static_cast<double>(i) + 1e-9);
+      }
+    }
+    s.Finish();
+    ASSERT_EQ(got.size(), whole.size());
+    for (size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(got[k].start_m, whole[k].start_m) << k;
+      EXPECT_EQ(got[k].end_m, whole[k].end_m) << k;
+      EXPECT_EQ(got[k].iri_m_per_km, whole[k].iri_m_per_km) << k;
+      EXPECT_EQ(s.Layout(static_cast<long>(k)).start_m, whole[k].start_m);
+    }
+  }
+  // The layout's refusals are ComputeIri's.
+  IriOptions o;
+  o.segment_m = 500;
+  EXPECT_THROW(IriStream(101, 0, 0.1, o), InputError);
+}
+
 }  // namespace
 }  // namespace roadprof::road

@@ -143,5 +143,54 @@ TEST(GpsTest, RefusesCoordinatesOutOfRangeJumpsAndHalfATrack) {
   ExpectRefused(RunText(100, 50, 10, still), 3, "lat_deg", "increas");
 }
 
+// HeldTrackStream gives each row ReadTrack's position bit for bit: fixes
+// held at 5 Hz in a 200 Hz log (interpolated, then on past the last fix),
+// a fix at every row, a track that never moves, one across the antimeridian.
+TEST(GpsTest, HeldTrackStreamEqualsReadTrackBitForBit) {
+  struct Case {
+    double gps_hz;
+    std::function<LatLon(double)> at;
+  };
+  const std::vector<Case> cases = {{5,
+                                    [](double t) {
+                                      return LatLon{45 + 1e-4 * t + 1e-6 * t * t, 7 + 2e-4 * t};
+                                    }},
+                                   {200,
+                                    [](double t) {
+                                      return LatLon{45 + 1e-4 * t, 7 - 1e-4 * t};
+                                    }},
+                                   {5,
+                                    [](double) {
+                                      return LatLon{-33.5, 151.2};
+                                    }},
+                                   {10, [](double t) {
+                                      const double lon = 179.9995 + 3e-4 * t;
+                                      return LatLon{-16 + 1e-5 * t, lon > 180 ? lon - 360 : lon};
+                                    }}};
+  for (size_t c = 0; c < cases.size(); ++c) {
+    SCOPED_TRACE(c);
+    const io::CsvTable t = io::ParseCsv(RunText(200, 1003, cases[c].gps_hz, cases[c].at), "run");
+    Vec lat, lon;
+    TrackInfo info;
+    ASSERT_TRUE(ReadTrack(t, &lat, &lon, &info));
+    const Vec time = t.Column("t_s"), raw_lat = t.Column("lat_deg"), raw_lon = t.Column("lon_deg");
+    std::vector<double> xs;
+    std::vector<LatLon> got;
+    HeldTrackStream s([&](double x, const LatLon& p) {
+      xs.push_back(x);
+      got.push_back(p);
+    });
+    for (long k = 0; k < time.size(); ++k)
+      s.Push(time[k], static_cast<double>(k), raw_lat[k], raw_lon[k]);
+    s.Finish();
+    ASSERT_EQ(static_cast<long>(got.size()), lat.size());
+    for (long k = 0; k < lat.size(); ++k) {
+      ASSERT_EQ(xs[static_cast<size_t>(k)], static_cast<double>(k));  // in order
+      EXPECT_EQ(got[static_cast<size_t>(k)].lat_deg, lat[k]) << k;
+      EXPECT_EQ(got[static_cast<size_t>(k)].lon_deg, lon[k]) << k;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace roadprof::vehicle
