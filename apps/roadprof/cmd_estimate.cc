@@ -153,14 +153,18 @@ void RequireSurveyInputs(const EstimateArgs& a, bool has_x, bool has_track) {
 // Between the points of a segment's line in the GeoJSON, m.
 constexpr double kMapPointSpacing_m = 10;
 
-// The survey's map, when the run has a track and the map is asked for
-// (--geojson, or a batch's run).
+// The survey's map options: a point every kMapPointSpacing_m, the
+// estimator and a batch's name of the run.
+field::GeoJsonOptions MapOptions(const EstimateArgs& a, const std::string& estimator) {
+  return {.point_spacing_m = kMapPointSpacing_m, .estimator = estimator, .run = a.run_name};
+}
+
+// A batch's map of its run (merged with the others'), when the run has a
+// track; --geojson is written a feature at a time instead.
 nlohmann::json SurveyMap(const EstimateArgs& a, const std::vector<field::SurveySegment>& segs,
                          const field::TrackPositions& positions, const std::string& estimator) {
-  if (!positions.Has() || (a.geojson.empty() && !a.result)) return nullptr;
-  return field::SurveyGeoJson(
-      segs, positions,
-      {.point_spacing_m = kMapPointSpacing_m, .estimator = estimator, .run = a.run_name});
+  if (!positions.Has() || !a.result) return nullptr;
+  return field::SurveyGeoJson(segs, positions, MapOptions(a, estimator));
 }
 
 // Writes --iri-out, --geojson and --plot (the estimate written before),
@@ -176,7 +180,8 @@ void WriteSurveyOutputs(const EstimateArgs& a, const std::vector<field::SurveySe
                            (a.out_name.empty() ? a.out : a.out_name) +
                            " (front wheels, resampled to 0.1 m in distance)"});
   }
-  if (!a.geojson.empty()) field::WriteGeoJson(a.geojson, map);
+  if (!a.geojson.empty())
+    field::WriteSurveyGeoJson(a.geojson, segs, positions, MapOptions(a, estimator));
   if (!a.plot.empty())
     field::SaveSurveyFigure(segs, positions, a.bands, a.data + " (" + estimator + ")", a.plot);
   outputs.Commit();
@@ -434,13 +439,12 @@ void CheckMapFlags(const EstimateArgs& a) {
 void Run(const EstimateArgs& a);
 
 // Many runs (--data naming several files or a folder): one estimate, survey
-// and, with a track, map per run in the --out folder, and the merged ones
-// (study/survey_batch.h).
+// and, with a track, map per run in the --out folder, with --plot png|svg
+// a figure per run, and the merged ones (study/survey_batch.h).
 void RunMany(const EstimateArgs& a) {
   for (const auto& [flag, value] :
        {std::pair<const char*, const std::string*>{"--iri-out", &a.iri_out},
-        {"--geojson", &a.geojson},
-        {"--plot", &a.plot}})
+        {"--geojson", &a.geojson}})
     if (!value->empty())
       throw InputError({"", 0, flag},
                        "with several runs (or a folder) --out is a folder that gets every run's "
@@ -448,7 +452,13 @@ void RunMany(const EstimateArgs& a) {
                            std::string(flag));
   if (a.out == "-" || a.out == "/dev/stdout")
     throw InputError({"", 0, "--out"}, "with several runs --out is a folder, not standard output");
-  CheckMapFlags(a);
+  a.bands.Validate();
+  // --plot: the figures' format; a name would say where one figure goes.
+  if (!a.plot.empty() && a.plot != "png" && a.plot != "svg")
+    throw InputError({"", 0, "--plot"},
+                     "with several runs (or a folder) --plot is the figures' format, png or svg: "
+                     "one NAME.survey.png (or .svg) per run in --out");
+  const std::string figure_extension = a.plot.empty() ? "" : "." + a.plot;
   const std::vector<std::string> files = study::ListRunFiles(a.data_paths);
   const study::BatchSummary s = study::RunBatch(
       files, a.out, a.force, a.threads,
@@ -457,6 +467,7 @@ void RunMany(const EstimateArgs& a) {
         one.data = r.data;
         one.out = r.estimate;
         one.iri_out = r.survey;
+        one.plot = r.figure;
         one.run_name = r.name;
         one.out_name = r.estimate_name;
         study::BatchResult result;
@@ -466,7 +477,8 @@ void RunMany(const EstimateArgs& a) {
       },
       {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
        FormatNumber(a.survey.segment_m) + " m segment and track of every run (method " + a.method +
-       (a.model.empty() ? "" : ", model " + a.model) + ")"});
+       (a.model.empty() ? "" : ", model " + a.model) + ")"},
+      figure_extension);
   for (const std::string& f : s.failures)
     std::fprintf(stderr, "roadprof estimate: failed: %s\n", f.c_str());
   std::printf("%s\n", s.BriefReport().c_str());
@@ -539,9 +551,10 @@ void Setup(CLI::App& app) {
                  "(every *.csv in it): --out is then a folder (one estimate, survey and map per "
                  "run, and the merged survey.csv). --method kalman reads a run longer than a "
                  "smoothing window (65536 rows) in blocks, of any size, in bounded memory, when "
-                 "it has speed_m_per_s (or --speed) and nothing needs it whole (--iri-out, "
-                 "--geojson, --plot, --noise-rms auto, --sensors, --airborne-inflate, several "
-                 "runs: those read it whole, up to 256 MiB)")
+                 "it has speed_m_per_s (or --speed) and nothing needs it whole (--noise-rms "
+                 "auto, --sensors, --airborne-inflate: those read it whole, up to 256 MiB); a "
+                 "field model does so for a run with x_m and speed_m_per_s longer than a block "
+                 "(13.1 km). The survey outputs are made on the way, from the rows as they leave")
       ->required()
       ->check(CLI::ExistingPath);
   app.add_option("--out", a->out,
@@ -552,13 +565,15 @@ void Setup(CLI::App& app) {
                "Diagnostic: feed back the TRUE road_* columns of --data instead of the estimates");
   app.add_option("--iri-out", a->iri_out,
                  "Also write IRI (m/km) and ISO 8608 class per segment and wheel track (left, "
-                 "right) of the estimate to this CSV; needs x_m in --data");
+                 "right) of the estimate to this CSV; needs x_m in --data (a run read in blocks "
+                 "gets it too, from the rows as they leave: memory bounded by a segment)");
   app.add_option("--geojson", a->geojson,
                  "Also write the survey as a GeoJSON FeatureCollection (RFC 7946; one LineString "
                  "per segment and track); needs lat_deg, lon_deg in --data");
   app.add_option("--plot", a->plot,
                  "Also draw the survey (.png or .svg): IRI along the chainage over the condition "
-                 "bands, and the route coloured by IRI when --data has lat_deg, lon_deg");
+                 "bands, and the route coloured by IRI when --data has lat_deg, lon_deg. With "
+                 "several runs: the format, png or svg (one NAME.survey.png per run in --out)");
   app.add_option("--threads", a->threads, "Runs estimated at once, with several runs")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

@@ -123,29 +123,55 @@ void AddSegmentPositions(std::vector<SurveySegment>* segments, const TrackPositi
   }
 }
 
-nlohmann::json SurveyGeoJson(const std::vector<SurveySegment>& segments,
-                             const TrackPositions& track, const GeoJsonOptions& o) {
+namespace {
+
+void RequireMapTrack(const TrackPositions& track, const GeoJsonOptions& o) {
   if (!track.Has())
     throw InputError({"", 0, std::string(vehicle::kLatitudeColumn)},
                      "a map needs the run's track: lat_deg and lon_deg columns");
   ROADPROF_CHECK(o.point_spacing_m > 0, "point spacing must be > 0");
+}
+
+// One segment's Feature: its line along the track and its properties.
+nlohmann::json Feature(const SurveySegment& s, const TrackPositions& track,
+                       const GeoJsonOptions& o) {
+  nlohmann::json line = nlohmann::json::array();
+  for (double x : LinePoints(s, o.point_spacing_m)) line.push_back(Point(track.At(x)));
+  nlohmann::json props = {{"iri_m_per_km", Rounded(s.iri_m_per_km)},
+                          {"iso_class", std::string(1, s.iso_class)},
+                          {"gd_n0_m3", Rounded(s.gd_n0_m3)},
+                          {"start_m", Rounded(s.start_m)},
+                          {"end_m", Rounded(s.end_m)},
+                          {"track", s.track},
+                          {"estimator", o.estimator}};
+  if (!o.run.empty()) props["run"] = o.run;
+  return {{"type", "Feature"},
+          {"geometry", {{"type", "LineString"}, {"coordinates", line}}},
+          {"properties", props}};
+}
+
+constexpr const char* kCollectionHead = "{\"type\": \"FeatureCollection\", \"features\": [\n";
+constexpr const char* kCollectionTail = "]}\n";
+
+}  // namespace
+
+nlohmann::json SurveyGeoJson(const std::vector<SurveySegment>& segments,
+                             const TrackPositions& track, const GeoJsonOptions& o) {
+  RequireMapTrack(track, o);
   nlohmann::json features = nlohmann::json::array();
-  for (const SurveySegment& s : segments) {
-    nlohmann::json line = nlohmann::json::array();
-    for (double x : LinePoints(s, o.point_spacing_m)) line.push_back(Point(track.At(x)));
-    nlohmann::json props = {{"iri_m_per_km", Rounded(s.iri_m_per_km)},
-                            {"iso_class", std::string(1, s.iso_class)},
-                            {"gd_n0_m3", Rounded(s.gd_n0_m3)},
-                            {"start_m", Rounded(s.start_m)},
-                            {"end_m", Rounded(s.end_m)},
-                            {"track", s.track},
-                            {"estimator", o.estimator}};
-    if (!o.run.empty()) props["run"] = o.run;
-    features.push_back({{"type", "Feature"},
-                        {"geometry", {{"type", "LineString"}, {"coordinates", line}}},
-                        {"properties", props}});
-  }
+  for (const SurveySegment& s : segments) features.push_back(Feature(s, track, o));
   return {{"type", "FeatureCollection"}, {"features", features}};
+}
+
+void WriteSurveyGeoJson(const std::string& path, const std::vector<SurveySegment>& segments,
+                        const TrackPositions& track, const GeoJsonOptions& o) {
+  RequireMapTrack(track, o);
+  io::AtomicFile f(path);
+  f.stream() << kCollectionHead;
+  for (size_t i = 0; i < segments.size(); ++i)
+    f.stream() << Feature(segments[i], track, o).dump() << (i + 1 < segments.size() ? ",\n" : "\n");
+  f.stream() << kCollectionTail;
+  f.Commit();
 }
 
 nlohmann::json MergeGeoJson(const std::vector<nlohmann::json>& collections) {
@@ -157,11 +183,11 @@ nlohmann::json MergeGeoJson(const std::vector<nlohmann::json>& collections) {
 
 void WriteGeoJson(const std::string& path, const nlohmann::json& collection) {
   // One feature a line: small enough to diff, and what line-oriented tools expect.
-  std::string text = "{\"type\": \"FeatureCollection\", \"features\": [\n";
+  std::string text = kCollectionHead;
   const auto& features = collection.at("features");
   for (size_t i = 0; i < features.size(); ++i)
     text += features[i].dump() + (i + 1 < features.size() ? ",\n" : "\n");
-  text += "]}\n";
+  text += kCollectionTail;
   io::WriteFileAtomic(path, text);
 }
 

@@ -124,6 +124,11 @@ nlohmann::json SurveyGeoJson(const std::vector<SurveySegment>& segments,
                              const TrackPositions& track, const GeoJsonOptions& options);
 // Written atomically, one feature per line.
 void WriteGeoJson(const std::string& path, const nlohmann::json& collection);
+// WriteGeoJson(path, SurveyGeoJson(...)), the same bytes, a feature at a
+// time: a long survey's map is never held whole (as a JSON tree a feature
+// takes about 2 KB, 80 MB for 1000 km).
+void WriteSurveyGeoJson(const std::string& path, const std::vector<SurveySegment>& segments,
+                        const TrackPositions& track, const GeoJsonOptions& options);
 // Concatenates the features of several collections (many runs, one map).
 nlohmann::json MergeGeoJson(const std::vector<nlohmann::json>& collections);
 

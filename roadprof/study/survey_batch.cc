@@ -79,7 +79,11 @@ std::string BatchSummary::BriefReport() const {
 BatchSummary RunBatch(const std::vector<std::string>& run_files, const std::string& out_folder,
                       bool force, int threads,
                       const std::function<BatchResult(const BatchRun&)>& estimate,
-                      const std::vector<std::string>& comments) {
+                      const std::vector<std::string>& comments,
+                      const std::string& figure_extension) {
+  ROADPROF_CHECK(
+      figure_extension.empty() || figure_extension == ".png" || figure_extension == ".svg",
+      "a figure is .png or .svg");
   CheckOutputFolder(out_folder, force);
   ResultsFolder folder(out_folder, "--out");
   const size_t n = run_files.size();
@@ -98,6 +102,8 @@ BatchSummary RunBatch(const std::vector<std::string>& run_files, const std::stri
     r.estimate_name = r.name + ".estimate.csv";
     r.survey = folder.path() + "/" + r.name + ".survey.csv";
     r.geojson = folder.path() + "/" + r.name + ".geojson";
+    if (!figure_extension.empty())
+      r.figure = folder.path() + "/" + r.name + ".survey" + figure_extension;
     tasks.push_back([&, i] {
       try {
         results[i] = estimate(runs[i]);

@@ -6,6 +6,7 @@
 //   DIR/NAME.estimate.csv   the estimate
 //   DIR/NAME.survey.csv     IRI and class per segment and track
 //   DIR/NAME.geojson        the survey on a map (runs with a track)
+//   DIR/NAME.survey.png     its figure (with a figure format: .png or .svg)
 // NAME the run's file name without .csv. Then, in the order of the runs
 // (the command line's, or a folder's sorted by name):
 //   DIR/survey.csv          every run's survey, a first column `run`
@@ -33,6 +34,7 @@ struct BatchRun {
   std::string estimate_name;  // "NAME.estimate.csv": what files written into the folder call it
   std::string survey;
   std::string geojson;
+  std::string figure;  // "" without a figure format
 };
 
 // What estimating one run gave (its files already written).
@@ -65,11 +67,13 @@ bool IsBatch(const std::vector<std::string>& data, const std::string& out);
 void CheckOutputFolder(const std::string& folder, bool force);
 
 // Estimates every run with `estimate` (which writes run.estimate,
-// run.survey and, when it returns a map, nothing else: the map is written
-// here) on `threads` threads and writes the folder as above.
+// run.survey, run.figure when it is set and, when it returns a map,
+// nothing else: the map is written here) on `threads` threads and writes
+// the folder as above. figure_extension: ".png", ".svg" or "" (no figures).
 BatchSummary RunBatch(const std::vector<std::string>& run_files, const std::string& out_folder,
                       bool force, int threads,
                       const std::function<BatchResult(const BatchRun&)>& estimate,
-                      const std::vector<std::string>& comments);
+                      const std::vector<std::string>& comments,
+                      const std::string& figure_extension = "");
 
 }  // namespace roadprof::study

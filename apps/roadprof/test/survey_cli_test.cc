@@ -34,7 +34,8 @@ bool Has(const std::string& s, const std::string& needle) {
 
 // A 650 m class-C road, and a run on a two-leg route north-east of 45 N 7 E
 // with 10 Hz fixes held in the 200 Hz log.
-std::string MakeRouteRun(const TempDir& dir, const std::string& name = "run.csv") {
+std::string MakeRouteRun(const TempDir& dir, const std::string& name = "run.csv",
+                         const std::string& speed = "22") {
   const std::string road = dir.File("road.csv"), route = dir.File("route.csv");
   if (!testing::Exists(road)) {
     EXPECT_EQ(RunCli({"road", "--class", "C", "--band", "0.05,5", "--length", "650", "--seed", "3",
@@ -44,7 +45,7 @@ std::string MakeRouteRun(const TempDir& dir, const std::string& name = "run.csv"
     dir.Write("route.csv", "lat_deg,lon_deg\n45.0,7.0\n45.003,7.004\n45.007,7.005\n");
   }
   const CliResult r = RunCli({"simulate", "--road", road, "--route", route, "--gps-rate", "10",
-                              "--duration", "25", "--speed", "22", "--out", dir.File(name)});
+                              "--duration", "25", "--speed", speed, "--out", dir.File(name)});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return dir.File(name);
 }
@@ -242,6 +243,61 @@ TEST(SurveyCliTest, ManyRunsOneFolderDeterministicFailuresReported) {
   forced.push_back("--force");
   EXPECT_EQ(RunCli(forced).exit_code, 0);
   EXPECT_FALSE(testing::Exists(dir.File("out1/failed.txt")));  // replaced whole
+}
+
+// The lines of a text after its leading '#' comments.
+std::string AfterComments(const std::string& text) {
+  size_t at = 0;
+  while (at < text.size() && text[at] == '#') at = text.find('\n', at) + 1;
+  return text.substr(at);
+}
+
+// With --plot svg (or png) every run of a batch gets its figure beside its
+// survey and map, and each run's files are the single-run command's: the
+// same figure bytes, the same estimate and survey rows (their comments name
+// the folder's file names), the same map but for the batch's `run` property.
+TEST(SurveyCliTest, ManyRunsGetAFigureEachAsOneRunWould) {
+  TempDir dir;
+  fs::create_directory(dir.File("runs"));
+  const std::string a = MakeRouteRun(dir, "runs/a.csv"), b = MakeRouteRun(dir, "runs/b.csv", "17");
+  const CliResult r = RunCli({"estimate", "--method", "kalman", "--data", a, b, "--out",
+                              dir.File("out"), "--plot", "svg"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(
+      Listing(dir.File("out")),
+      (std::vector<std::string>{".roadprof-results", "a.estimate.csv", "a.geojson", "a.survey.csv",
+                                "a.survey.svg", "b.estimate.csv", "b.geojson", "b.survey.csv",
+                                "b.survey.svg", "survey.csv", "survey.geojson"}));
+  for (const auto& [name, run] : {std::pair<std::string, std::string>{"a", a}, {"b", b}}) {
+    SCOPED_TRACE(name);
+    const std::string est = dir.File(name + "_est.csv"), iri = dir.File(name + "_iri.csv"),
+                      map = dir.File(name + ".geojson"), fig = dir.File(name + ".svg");
+    const CliResult one = RunCli({"estimate", "--method", "kalman", "--data", run, "--out", est,
+                                  "--iri-out", iri, "--geojson", map, "--plot", fig});
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    const std::string out = dir.File("out/" + name);
+    EXPECT_TRUE(Has(Slurp(fig), "<svg"));
+    EXPECT_EQ(Slurp(out + ".survey.svg"), Slurp(fig));
+    EXPECT_EQ(AfterComments(Slurp(out + ".survey.csv")), AfterComments(Slurp(iri)));
+    EXPECT_EQ(AfterComments(Slurp(out + ".estimate.csv")), AfterComments(Slurp(est)));
+    nlohmann::json batch = io::ReadJsonFile(out + ".geojson");
+    for (auto& f : batch["features"]) {
+      EXPECT_EQ(f["properties"]["run"], name);
+      f["properties"].erase("run");
+    }
+    EXPECT_EQ(batch, io::ReadJsonFile(map));
+  }
+  // PNG figures too; a file name instead of the format is refused before
+  // anything is read or written.
+  const CliResult png = RunCli({"estimate", "--method", "kalman", "--data", dir.File("runs"),
+                                "--out", dir.File("png"), "--plot", "png"});
+  ASSERT_EQ(png.exit_code, 0) << png.err;
+  EXPECT_EQ(Slurp(dir.File("png/a.survey.png")).substr(1, 3), "PNG");
+  const CliResult named = RunCli({"estimate", "--method", "kalman", "--data", a, b, "--out",
+                                  dir.File("named"), "--plot", "fig.png"});
+  EXPECT_EQ(named.exit_code, 2);
+  EXPECT_TRUE(Has(named.err, "'--plot'") && Has(named.err, "png or svg")) << named.err;
+  EXPECT_FALSE(testing::Exists(dir.File("named")));
 }
 
 // A job's list of runs that holds a single run still writes a folder when
