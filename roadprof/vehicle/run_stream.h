@@ -24,9 +24,10 @@
 // a row), which either names the line as it does or accepts the file.
 //
 // Positions. A block's lat_deg, lon_deg are the file's values, checked;
-// held fixes are not interpolated (that needs the next fix), and a run
+// held fixes are not interpolated here (that needs the next fix, maybe in
+// the next block: vehicle::HeldTrackStream does it row by row), and a run
 // with neither x_m nor a speed gets no x from its track (x_from_track()
-// says so): the callers that need positions read the run whole. track()
+// says so): the callers that need that x read the run whole. track()
 // (held fixes, their median interval) is complete after the last block;
 // it keeps one number per fix for the median.
 #include <string>
