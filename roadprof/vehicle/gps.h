@@ -86,7 +86,8 @@ bool ReadTrack(const io::CsvTable& table, Vec* lat_deg, Vec* lon_deg, TrackInfo*
 // gives it, bit for bit, once the next fix is known (the rows after the
 // last fix at Finish, on at the last fix-to-fix velocity). Memory: the
 // rows since the last fix (16 bytes each: a 1 Hz receiver in a 200 Hz log
-// holds 200).
+// holds 200; a receiver stuck for an hour, 11 MB; a track that never
+// moves over a 1000 km run, all 1.5e7 rows, 234 MB).
 class HeldTrackStream {
  public:
   using RowSink = std::function<void(double x_m, const LatLon& position)>;
