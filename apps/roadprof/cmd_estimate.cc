@@ -131,35 +131,48 @@ struct RunTrack {
 };
 RunTrack TrackOf(const vehicle::Run& run) { return {run.lat_deg, run.lon_deg, run.track}; }
 
-// Writes the estimate and, with --iri-out, the survey (IRI and class per
-// segment and track, from the front wheels' estimates in distance, with the
-// segments' start and end positions when the run has a track), --geojson
-// (the survey on a map) and --plot (its figure), all or none (`outputs`,
-// made before any input was read).
-void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& outputs,
-                  const RunTrack& track, const std::string& estimator) {
-  const bool survey = !a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty();
-  if (survey && f.x_m.size() != f.t_s.size())
+// The survey outputs asked for (--iri-out, --geojson, --plot).
+bool WantsSurvey(const EstimateArgs& a) {
+  return !a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty();
+}
+
+// A survey needs the run's x_m, a map its track: checked on the run's
+// columns before anything is written.
+void RequireSurveyInputs(const EstimateArgs& a, bool has_x, bool has_track) {
+  if (WantsSurvey(a) && !has_x)
     throw InputError({a.data, 0, std::string(kDistanceColumn)},
                      std::string(!a.iri_out.empty()   ? "--iri-out"
                                  : !a.geojson.empty() ? "--geojson"
                                                       : "--plot") +
                          " needs the run's x_m (IRI lives in distance)");
-  const field::TrackPositions positions{f.x_m, track.lat_deg, track.lon_deg};
-  if (!a.geojson.empty() && !positions.Has())
+  if (!a.geojson.empty() && !has_track)
     throw InputError({a.data, 0, std::string(vehicle::kLatitudeColumn)},
                      "--geojson needs the run's track: lat_deg and lon_deg columns");
-  std::vector<field::SurveySegment> segs;
-  if (survey) {
-    segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey, a.data);
-    field::AddSegmentPositions(&segs, f.x_m, track.lat_deg, track.lon_deg);
-  }
-  if (!track.info.Comment().empty()) f.comments.push_back(track.info.Comment());
-  nlohmann::json map;
-  if (positions.Has() && (!a.geojson.empty() || a.result))
-    map = field::SurveyGeoJson(segs, positions,
-                               {.point_spacing_m = 10, .estimator = estimator, .run = a.run_name});
-  score::WriteEstimateFile(a.out, f);
+}
+
+// Between the points of a segment's line in the GeoJSON, m.
+constexpr double kMapPointSpacing_m = 10;
+
+// The survey's map options: a point every kMapPointSpacing_m, the
+// estimator and a batch's name of the run.
+field::GeoJsonOptions MapOptions(const EstimateArgs& a, const std::string& estimator) {
+  return {.point_spacing_m = kMapPointSpacing_m, .estimator = estimator, .run = a.run_name};
+}
+
+// A batch's map of its run (merged with the others'), when the run has a
+// track; --geojson is written a feature at a time instead.
+nlohmann::json SurveyMap(const EstimateArgs& a, const std::vector<field::SurveySegment>& segs,
+                         const field::TrackPositions& positions, const std::string& estimator) {
+  if (!positions.Has() || !a.result) return nullptr;
+  return field::SurveyGeoJson(segs, positions, MapOptions(a, estimator));
+}
+
+// Writes --iri-out, --geojson and --plot (the estimate written before),
+// commits them with the estimate, all or none (`outputs`, made before any
+// input was read), and hands a batch its run's survey and map.
+void WriteSurveyOutputs(const EstimateArgs& a, const std::vector<field::SurveySegment>& segs,
+                        const field::TrackPositions& positions, const nlohmann::json& map,
+                        const std::string& estimator, io::OutputSet& outputs) {
   if (!a.iri_out.empty()) {
     field::WriteSurveyCsv(a.iri_out, segs,
                           {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
@@ -167,7 +180,8 @@ void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& o
                            (a.out_name.empty() ? a.out : a.out_name) +
                            " (front wheels, resampled to 0.1 m in distance)"});
   }
-  if (!a.geojson.empty()) field::WriteGeoJson(a.geojson, map);
+  if (!a.geojson.empty())
+    field::WriteSurveyGeoJson(a.geojson, segs, positions, MapOptions(a, estimator));
   if (!a.plot.empty())
     field::SaveSurveyFigure(segs, positions, a.bands, a.data + " (" + estimator + ")", a.plot);
   outputs.Commit();
@@ -175,6 +189,26 @@ void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& o
   if (!a.iri_out.empty())
     std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
                  segs.size(), a.iri_out.c_str());
+}
+
+// Writes the estimate and, with --iri-out, the survey (IRI and class per
+// segment and track, from the front wheels' estimates in distance, with the
+// segments' start and end positions when the run has a track), --geojson
+// (the survey on a map) and --plot (its figure).
+void WriteOutputs(const EstimateArgs& a, score::EstimateFile f, io::OutputSet& outputs,
+                  const RunTrack& track, const std::string& estimator) {
+  const bool survey = WantsSurvey(a);
+  const field::TrackPositions positions{f.x_m, track.lat_deg, track.lon_deg, {}, {}};
+  RequireSurveyInputs(a, f.x_m.size() == f.t_s.size(), positions.Has());
+  std::vector<field::SurveySegment> segs;
+  if (survey) {
+    segs = field::SurveyRunEstimate(f.x_m, f.road_m, 0.1, a.survey, a.data);
+    field::AddSegmentPositions(&segs, f.x_m, track.lat_deg, track.lon_deg);
+  }
+  if (!track.info.Comment().empty()) f.comments.push_back(track.info.Comment());
+  const nlohmann::json map = SurveyMap(a, segs, positions, estimator);
+  score::WriteEstimateFile(a.out, f);
+  WriteSurveyOutputs(a, segs, positions, map, estimator, outputs);
 }
 
 // The smoother's refusals of the run's own columns (a speed outside the
@@ -210,26 +244,26 @@ std::vector<std::string> KalmanComments(const EstimateArgs& a, const kalman::Roa
           s.BriefReport()};
 }
 
-// A long run (more rows than a window) on the seven channels, with a speed
-// and no survey outputs: read in blocks and smoothed as it comes
-// (study/stream_estimate.h), so that neither the file nor the run is held
-// whole. False: the run is read whole.
+// A long run (more rows than a window) on the seven channels, with a speed:
+// read in blocks and smoothed as it comes, the survey made as the rows
+// leave (study/stream_estimate.h), so that neither the file nor the run is
+// held whole. False: the run is read whole.
 bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
                      const kalman::RoadSmootherOptions& o, io::OutputSet& outputs) {
-  if (o.estimate_noise || o.airborne_inflation || !a.iri_out.empty() || !a.geojson.empty() ||
-      !a.plot.empty() || a.result)
-    return false;
+  if (o.estimate_noise || o.airborne_inflation) return false;
   const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
   if (!stream) return false;
   vehicle::RunStream& run = *stream;
   if (run.rows() <= o.window_samples || !study::CanStreamKalman(run, a.speed_m_per_s)) return false;
+  RequireSurveyInputs(a, run.has_x(), run.has_track());
   Progress progress("roadprof estimate: kalman");
   score::EstimateFileStream out(a.out, run.has_x(), nn::RoadChannelNames());
   study::StreamEstimateResult r;
   try {
     r = study::StreamKalman(run, p, o,
                             {.speed_m_per_s = a.speed_m_per_s,
-                             .progress = [&progress](double done) { progress.Update(done); }},
+                             .progress = [&progress](double done) { progress.Update(done); },
+                             .survey = WantsSurvey(a) ? &a.survey : nullptr},
                             out);
   } catch (const InputError& e) {
     RethrowForRun(a, e);
@@ -240,8 +274,9 @@ bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
   if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
   f.run = r.run;
   f.road = score::FindRoadIdentity(run.comments());
+  const nlohmann::json map = SurveyMap(a, r.survey.segments, r.survey.positions, "kalman");
   out.Commit(f);
-  outputs.Commit();
+  WriteSurveyOutputs(a, r.survey.segments, r.survey.positions, map, "kalman", outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "%s\nestimated %ld samples (%s, read in blocks) -> %s\n",
                r.summary.BriefReport().c_str(), r.rows, a.data.c_str(), a.out.c_str());
@@ -310,19 +345,22 @@ std::vector<std::string> FieldComments(const EstimateArgs& a, const field::Field
 }
 
 // A long run (its grid more than a block) on the seven channels, with x_m
-// and a speed, no survey outputs: read in blocks (study/stream_estimate.h).
-// False: the run is read whole.
+// and a speed: read in blocks, the survey made as the rows leave
+// (study/stream_estimate.h). False: the run is read whole.
 bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::OutputSet& outputs) {
-  if (!a.iri_out.empty() || !a.geojson.empty() || !a.plot.empty() || a.result || m.sensors)
-    return false;
+  if (m.sensors) return false;
   const std::unique_ptr<vehicle::RunStream> stream = study::OpenRunStream(a.data);
   if (!stream) return false;
   vehicle::RunStream& run = *stream;
   if (!study::CanStreamField(run, m)) return false;
+  RequireSurveyInputs(a, run.has_x(), run.has_track());
   Progress progress("roadprof estimate: field");
   score::EstimateFileStream out(a.out, true, nn::RoadChannelNames());
-  const study::StreamFieldResult r = study::StreamField(
-      run, m, {.progress = [&progress](double done) { progress.Update(done); }}, out);
+  const study::StreamFieldResult r =
+      study::StreamField(run, m,
+                         {.progress = [&progress](double done) { progress.Update(done); },
+                          .survey = WantsSurvey(a) ? &a.survey : nullptr},
+                         out);
   progress.Done();
   score::EstimateFile f;
   f.comments = FieldComments(a, m);
@@ -333,8 +371,9 @@ bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::Outpu
   if (!r.track.Comment().empty()) f.comments.push_back(r.track.Comment());
   f.run = r.run;
   f.road = score::FindRoadIdentity(run.comments());
+  const nlohmann::json map = SurveyMap(a, r.survey.segments, r.survey.positions, "field");
   out.Commit(f);
-  outputs.Commit();
+  WriteSurveyOutputs(a, r.survey.segments, r.survey.positions, map, "field", outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "estimated %ld samples (%s, speed %.3g..%.3g m/s, read in blocks) -> %s\n", r.rows,
                a.data.c_str(), r.estimate.speed_min_m_per_s, r.estimate.speed_max_m_per_s,
@@ -400,13 +439,12 @@ void CheckMapFlags(const EstimateArgs& a) {
 void Run(const EstimateArgs& a);
 
 // Many runs (--data naming several files or a folder): one estimate, survey
-// and, with a track, map per run in the --out folder, and the merged ones
-// (study/survey_batch.h).
+// and, with a track, map per run in the --out folder, with --plot png|svg
+// a figure per run, and the merged ones (study/survey_batch.h).
 void RunMany(const EstimateArgs& a) {
   for (const auto& [flag, value] :
        {std::pair<const char*, const std::string*>{"--iri-out", &a.iri_out},
-        {"--geojson", &a.geojson},
-        {"--plot", &a.plot}})
+        {"--geojson", &a.geojson}})
     if (!value->empty())
       throw InputError({"", 0, flag},
                        "with several runs (or a folder) --out is a folder that gets every run's "
@@ -414,7 +452,13 @@ void RunMany(const EstimateArgs& a) {
                            std::string(flag));
   if (a.out == "-" || a.out == "/dev/stdout")
     throw InputError({"", 0, "--out"}, "with several runs --out is a folder, not standard output");
-  CheckMapFlags(a);
+  a.bands.Validate();
+  // --plot: the figures' format; a name would say where one figure goes.
+  if (!a.plot.empty() && a.plot != "png" && a.plot != "svg")
+    throw InputError({"", 0, "--plot"},
+                     "with several runs (or a folder) --plot is the figures' format, png or svg: "
+                     "one NAME.survey.png (or .svg) per run in --out");
+  const std::string figure_extension = a.plot.empty() ? "" : "." + a.plot;
   const std::vector<std::string> files = study::ListRunFiles(a.data_paths);
   const study::BatchSummary s = study::RunBatch(
       files, a.out, a.force, a.threads,
@@ -423,6 +467,7 @@ void RunMany(const EstimateArgs& a) {
         one.data = r.data;
         one.out = r.estimate;
         one.iri_out = r.survey;
+        one.plot = r.figure;
         one.run_name = r.name;
         one.out_name = r.estimate_name;
         study::BatchResult result;
@@ -432,7 +477,8 @@ void RunMany(const EstimateArgs& a) {
       },
       {"roadprof estimate: IRI (ASTM E1926) and ISO 8608 class per " +
        FormatNumber(a.survey.segment_m) + " m segment and track of every run (method " + a.method +
-       (a.model.empty() ? "" : ", model " + a.model) + ")"});
+       (a.model.empty() ? "" : ", model " + a.model) + ")"},
+      figure_extension);
   for (const std::string& f : s.failures)
     std::fprintf(stderr, "roadprof estimate: failed: %s\n", f.c_str());
   std::printf("%s\n", s.BriefReport().c_str());
@@ -505,9 +551,10 @@ void Setup(CLI::App& app) {
                  "(every *.csv in it): --out is then a folder (one estimate, survey and map per "
                  "run, and the merged survey.csv). --method kalman reads a run longer than a "
                  "smoothing window (65536 rows) in blocks, of any size, in bounded memory, when "
-                 "it has speed_m_per_s (or --speed) and nothing needs it whole (--iri-out, "
-                 "--geojson, --plot, --noise-rms auto, --sensors, --airborne-inflate, several "
-                 "runs: those read it whole, up to 256 MiB)")
+                 "it has speed_m_per_s (or --speed) and nothing needs it whole (--noise-rms "
+                 "auto, --sensors, --airborne-inflate: those read it whole, up to 256 MiB); a "
+                 "field model does so for a run with x_m and speed_m_per_s longer than a block "
+                 "(13.1 km). The survey outputs are made on the way, from the rows as they leave")
       ->required()
       ->check(CLI::ExistingPath);
   app.add_option("--out", a->out,
@@ -518,13 +565,15 @@ void Setup(CLI::App& app) {
                "Diagnostic: feed back the TRUE road_* columns of --data instead of the estimates");
   app.add_option("--iri-out", a->iri_out,
                  "Also write IRI (m/km) and ISO 8608 class per segment and wheel track (left, "
-                 "right) of the estimate to this CSV; needs x_m in --data");
+                 "right) of the estimate to this CSV; needs x_m in --data (a run read in blocks "
+                 "gets it too, from the rows as they leave: memory bounded by a segment)");
   app.add_option("--geojson", a->geojson,
                  "Also write the survey as a GeoJSON FeatureCollection (RFC 7946; one LineString "
                  "per segment and track); needs lat_deg, lon_deg in --data");
   app.add_option("--plot", a->plot,
                  "Also draw the survey (.png or .svg): IRI along the chainage over the condition "
-                 "bands, and the route coloured by IRI when --data has lat_deg, lon_deg");
+                 "bands, and the route coloured by IRI when --data has lat_deg, lon_deg. With "
+                 "several runs: the format, png or svg (one NAME.survey.png per run in --out)");
   app.add_option("--threads", a->threads, "Runs estimated at once, with several runs")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
