@@ -73,8 +73,9 @@ struct EstimateArgs {
   field::ConditionBands bands;
   int threads = 1;
   bool force = false;
-  std::string run_name;  // a batch's name of the run (GeoJSON "run")
-  std::string out_name;  // a batch's name of --out in comments (not its temporary path)
+  std::string run_name;      // a batch's name of the run (GeoJSON "run")
+  std::string out_name;      // a batch's name of --out in comments (not its temporary path)
+  std::string batch_folder;  // a batch's --out folder, named in summary lines
   study::BatchResult* result = nullptr;  // a batch's: the survey and map of this run
   // kalman
   std::string vehicle;       // empty: the built-in jeep
@@ -130,6 +131,13 @@ struct RunTrack {
   vehicle::TrackInfo info;
 };
 RunTrack TrackOf(const vehicle::Run& run) { return {run.lat_deg, run.lon_deg, run.track}; }
+
+// The path a summary line names: in a batch, where the file will be (it is
+// written into a temporary folder first, moved into --out at the end).
+std::string Shown(const EstimateArgs& a, const std::string& path) {
+  if (a.batch_folder.empty()) return path;
+  return (std::filesystem::path(a.batch_folder) / std::filesystem::path(path).filename()).string();
+}
 
 // The survey outputs asked for (--iri-out, --geojson, --plot).
 bool WantsSurvey(const EstimateArgs& a) {
@@ -188,7 +196,7 @@ void WriteSurveyOutputs(const EstimateArgs& a, const std::vector<field::SurveySe
   if (a.result) *a.result = {segs, map};
   if (!a.iri_out.empty())
     std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "survey: %zu segments -> %s\n",
-                 segs.size(), a.iri_out.c_str());
+                 segs.size(), Shown(a, a.iri_out).c_str());
 }
 
 // Writes the estimate and, with --iri-out, the survey (IRI and class per
@@ -279,7 +287,7 @@ bool StreamKalmanRun(const EstimateArgs& a, const vehicle::VehicleParams& p,
   WriteSurveyOutputs(a, r.survey.segments, r.survey.positions, map, "kalman", outputs);
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "%s\nestimated %ld samples (%s, read in blocks) -> %s\n",
-               r.summary.BriefReport().c_str(), r.rows, a.data.c_str(), a.out.c_str());
+               r.summary.BriefReport().c_str(), r.rows, a.data.c_str(), Shown(a, a.out).c_str());
   return true;
 }
 
@@ -331,7 +339,7 @@ void RunKalman(const EstimateArgs& a, io::OutputSet& outputs) {
   WriteOutputs(a, f, outputs, TrackOf(run), "kalman");
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s\nestimated %ld samples (%s) -> %s\n",
                e.summary.BriefReport().c_str(), static_cast<long>(run.t_s.size()), a.data.c_str(),
-               a.out.c_str());
+               Shown(a, a.out).c_str());
 }
 
 // The estimate's "what made it" lines of a field model.
@@ -377,7 +385,7 @@ bool StreamFieldRun(const EstimateArgs& a, const field::FieldModel& m, io::Outpu
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "estimated %ld samples (%s, speed %.3g..%.3g m/s, read in blocks) -> %s\n", r.rows,
                a.data.c_str(), r.estimate.speed_min_m_per_s, r.estimate.speed_max_m_per_s,
-               a.out.c_str());
+               Shown(a, a.out).c_str());
   return true;
 }
 
@@ -423,7 +431,7 @@ void RunField(const EstimateArgs& a, io::OutputSet& outputs) {
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}),
                "estimated %ld samples (%s, speed %.3g..%.3g m/s) -> %s\n",
                static_cast<long>(run.t_s.size()), a.data.c_str(), e.speed_min_m_per_s,
-               e.speed_max_m_per_s, a.out.c_str());
+               e.speed_max_m_per_s, Shown(a, a.out).c_str());
 }
 
 // The map and figure flags, before any file is read.
@@ -470,6 +478,7 @@ void RunMany(const EstimateArgs& a) {
         one.plot = r.figure;
         one.run_name = r.name;
         one.out_name = r.estimate_name;
+        one.batch_folder = a.out;
         study::BatchResult result;
         one.result = &result;
         Run(one);
@@ -531,7 +540,7 @@ void Run(const EstimateArgs& a) {
   WriteOutputs(a, f, outputs, {d.lat_deg, d.lon_deg, d.track}, "narx");
   std::fprintf(cli::SummaryStream({a.out, a.iri_out}), "%s %ld samples (%s) -> %s\n",
                a.open_loop ? "open-loop diagnostic over" : "estimated", d.rows(), a.data.c_str(),
-               a.out.c_str());
+               Shown(a, a.out).c_str());
 }
 
 void Setup(CLI::App& app) {

@@ -206,6 +206,12 @@ TEST(SurveyCliTest, ManyRunsOneFolderDeterministicFailuresReported) {
       {"estimate", "--method", "kalman", "--data", dir.File("runs"), "--out", dir.File("out1")});
   EXPECT_EQ(one.exit_code, 5) << one.err;
   EXPECT_TRUE(Has(one.err, "c.csv")) << one.err;
+  // Each run's summary names its files where they end up, not the
+  // temporary folder they are written into.
+  const std::string said = one.out + one.err;
+  EXPECT_TRUE(Has(said, "-> " + dir.File("out1/a.estimate.csv") + "\n")) << said;
+  EXPECT_TRUE(Has(said, "-> " + dir.File("out1/b.survey.csv") + "\n")) << said;
+  EXPECT_FALSE(Has(said, ".tmp")) << said;
   const std::vector<std::string> want = {
       ".roadprof-results", "a.estimate.csv", "a.geojson",  "a.survey.csv", "b.estimate.csv",
       "b.geojson",         "b.survey.csv",   "failed.txt", "survey.csv",   "survey.geojson"};
