@@ -48,6 +48,21 @@ Transition Discretise(const GoldenCar& g, double dt) {
   return {e.topLeftCorner<4, 4>(), e.topRightCorner<4, 1>()};
 }
 
+// The golden car driven over h_u of a sample interval (in samples) at a
+// constant slope: the one-spacing transition (full_s, full_p) when h_u is 1,
+// an exact one of the part otherwise. Returns the step's share of the
+// integral of |Z1 - Z3| over distance.
+double StepCar(const Mat4& full_s, const Vec4& full_p, const GoldenCar& car, double dx, double h_u,
+               double slope, Vec4* z) {
+  if (std::abs(h_u - 1.0) <= 1e-9) {
+    *z = full_s * *z + full_p * slope;
+  } else {
+    const Transition part = Discretise(car, h_u * dx / car.speed_m_per_s);
+    *z = part.s * *z + part.p * slope;
+  }
+  return std::abs((*z)[0] - (*z)[2]) * h_u * dx;
+}
+
 }  // namespace
 
 void IriOptions::Validate() const {
@@ -212,15 +227,7 @@ std::vector<double> SimulatePieces(const Vec& slope, const std::vector<double>& 
       const bool last = seg_end <= interval_end + 1e-9 || i + 1 >= intervals;
       const double next = last ? std::min(seg_end, interval_end) : interval_end;
       const double h_u = next - u;  // step, in samples
-      if (h_u > 0.0) {
-        if (std::abs(h_u - 1.0) <= 1e-9) {
-          z = full.s * z + full.p * slope[i];
-        } else {
-          const Transition part = Discretise(car, h_u * dx / v);
-          z = part.s * z + part.p * slope[i];
-        }
-        sum += std::abs(z[0] - z[2]) * h_u * dx;
-      }
+      if (h_u > 0.0) sum += StepCar(full.s, full.p, car, dx, h_u, slope[i], &z);
       if (next >= interval_end - 1e-9 && i + 1 < intervals) {
         ++i;
         u = static_cast<double>(i);
@@ -368,13 +375,7 @@ void IriStream::Run() {
     const double h_u = next - u_;
     if (h_u > 0.0) {
       const double slope = (height(i_ + 1) - height(i_)) / dx_;
-      if (std::abs(h_u - 1.0) <= 1e-9) {
-        z_ = full_s_ * z_ + full_p_ * slope;
-      } else {
-        const Transition part = Discretise(o_.car, h_u * dx_ / o_.car.speed_m_per_s);
-        z_ = part.s * z_ + part.p * slope;
-      }
-      sum_ += std::abs(z_[0] - z_[2]) * h_u * dx_;
+      sum_ += StepCar(full_s_, full_p_, o_.car, dx_, h_u, slope, &z_);
     }
     if (next >= interval_end - 1e-9 && i_ + 1 < intervals_) {
       ++i_;

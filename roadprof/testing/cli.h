@@ -131,4 +131,12 @@ inline bool Has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
+// The lines of a text after its leading '#' comments (a file's rows, when
+// two files differ only in what their comments name).
+inline std::string AfterComments(const std::string& text) {
+  size_t at = 0;
+  while (at < text.size() && text[at] == '#') at = text.find('\n', at) + 1;
+  return text.substr(at);
+}
+
 }  // namespace roadprof::testing

@@ -23,6 +23,7 @@ namespace roadprof::cli {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::AfterComments;
 using testing::CliResult;
 using testing::RunCli;
 using testing::Slurp;
@@ -249,13 +250,6 @@ TEST(SurveyCliTest, ManyRunsOneFolderDeterministicFailuresReported) {
   forced.push_back("--force");
   EXPECT_EQ(RunCli(forced).exit_code, 0);
   EXPECT_FALSE(testing::Exists(dir.File("out1/failed.txt")));  // replaced whole
-}
-
-// The lines of a text after its leading '#' comments.
-std::string AfterComments(const std::string& text) {
-  size_t at = 0;
-  while (at < text.size() && text[at] == '#') at = text.find('\n', at) + 1;
-  return text.substr(at);
 }
 
 // With --plot svg (or png) every run of a batch gets its figure beside its

@@ -9,6 +9,7 @@
 
 #include "roadprof/common/error.h"
 #include "roadprof/field/survey.h"
+#include "roadprof/field/test/small_field_model.h"
 #include "roadprof/road/iso8608.h"
 #include "roadprof/vehicle/params.h"
 
@@ -20,17 +21,6 @@ namespace {
 std::uint64_t SeedOffset() {
   const char* s = std::getenv("ROADPROF_TEST_SEED_OFFSET");
   return s ? std::strtoull(s, nullptr, 10) : 0;
-}
-
-vehicle::Run Drive(const char* road_class, std::uint64_t seed, double speed, double length_m) {
-  road::SynthesisOptions s;
-  s.road_class = road_class[0];
-  s.length_m = length_m;
-  s.seed = seed;
-  const road::RoadProfile road = road::SynthesizeRoad(s);
-  vehicle::SimulationOptions o;
-  o.speed_m_per_s = speed;
-  return vehicle::Simulate(vehicle::DefaultJeep(), road, o);
 }
 
 double InBandCorrelation(const FieldEstimate& e, const vehicle::Run& run, const TargetBand& b,
@@ -47,8 +37,8 @@ double InBandCorrelation(const FieldEstimate& e, const vehicle::Run& run, const 
 }
 
 TEST(FieldModelTest, OneNetworkEstimatesARoadItNeverSawAtASpeedBetweenItsTrainingSpeeds) {
-  const vehicle::Run a = Drive("C", 11, 12, 500), b = Drive("D", 12, 26, 600);
-  const vehicle::Run test = Drive("C", 13, 19, 500);
+  const vehicle::Run a = JeepDrive('C', 11, 12, 500), b = JeepDrive('D', 12, 26, 600);
+  const vehicle::Run test = JeepDrive('C', 13, 19, 500);
   FieldTrainOptions o;
   o.narx.hidden = {6};
   o.narx.input_delays = {-10, -5, 0, 5, 10};
@@ -69,7 +59,7 @@ TEST(FieldModelTest, OneNetworkEstimatesARoadItNeverSawAtASpeedBetweenItsTrainin
   ASSERT_EQ(e.road_m.rows(), test.t_s.size());
 
   // Outside the trained speeds: a warning.
-  const vehicle::Run fast = Drive("C", 14, 32, 400);
+  const vehicle::Run fast = JeepDrive('C', 14, 32, 400);
   EXPECT_FALSE(EstimateField(r.model, fast, "fast").warning.empty());
 
   // The model file round-trips.
@@ -104,23 +94,8 @@ namespace {
 // (threshold 1e-7; 2e-8 beyond 200 m, 2e-5 beyond 100 m), 0.013 within
 // 15 m of them (threshold 0.05), where the whole run's DFT wraps.
 TEST(FieldModelTest, BlocksMatchTheWholeRun) {
-  const vehicle::Run a = Drive("C", 11, 12, 300), b = Drive("D", 12, 26, 300);
-  FieldTrainOptions o;
-  o.narx.hidden = {4};
-  o.narx.input_delays = {-10, 0, 10};
-  o.narx.feedback_delays = {};
-  o.narx.epochs = 3;
-  const FieldTrainResult r = TrainField({&a, &b}, {"a", "b"}, o);
-  road::SynthesisOptions rs;
-  rs.road_class = 'C';
-  rs.length_m = 2500;
-  rs.seed = 21;
-  vehicle::SimulationOptions so;
-  vehicle::SpeedProfile sp;
-  sp.x_m = (Vec(4) << 0, 600, 1400, 2600).finished();
-  sp.speed_m_per_s = (Vec(4) << 10, 28, 12, 20).finished();
-  so.speed_profile = sp;
-  const vehicle::Run run = vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(rs), so);
+  const FieldTrainResult r = TrainSmallFieldModel();
+  const vehicle::Run run = BlocksTestRun();
   FieldEstimateOptions whole;
   whole.block_points = 1L << 24;
   FieldEstimateOptions blocks;

@@ -6,40 +6,14 @@
 
 #include "roadprof/common/error.h"
 #include "roadprof/field/field_model.h"
-#include "roadprof/road/iso8608.h"
-#include "roadprof/vehicle/params.h"
+#include "roadprof/field/test/small_field_model.h"
 
 namespace roadprof::field {
 namespace {
 
-vehicle::Run Drive(char road_class, std::uint64_t seed, double speed, double length_m) {
-  road::SynthesisOptions s;
-  s.road_class = road_class;
-  s.length_m = length_m;
-  s.seed = seed;
-  vehicle::SimulationOptions o;
-  o.speed_m_per_s = speed;
-  return vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(s), o);
-}
-
 TEST(FieldStreamTest, RowsEqualTheBlocksOfEstimateFieldBitForBit) {
-  const vehicle::Run a = Drive('C', 11, 12, 300), b = Drive('D', 12, 26, 300);
-  FieldTrainOptions o;
-  o.narx.hidden = {4};
-  o.narx.input_delays = {-10, 0, 10};
-  o.narx.feedback_delays = {};
-  o.narx.epochs = 3;
-  const FieldModel model = TrainField({&a, &b}, {"a", "b"}, o).model;
-  road::SynthesisOptions rs;
-  rs.road_class = 'C';
-  rs.length_m = 2500;
-  rs.seed = 21;
-  vehicle::SimulationOptions so;
-  vehicle::SpeedProfile sp;
-  sp.x_m = (Vec(4) << 0, 600, 1400, 2600).finished();
-  sp.speed_m_per_s = (Vec(4) << 10, 28, 12, 20).finished();
-  so.speed_profile = sp;
-  const vehicle::Run run = vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(rs), so);
+  const FieldModel model = TrainSmallFieldModel().model;
+  const vehicle::Run run = BlocksTestRun();
   const long n = run.t_s.size();
   FieldEstimateOptions blocks;
   blocks.block_points = 4096;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "roadprof/common/rng.h"
+#include "roadprof/kalman/test/changing_speed_run.h"
 #include "roadprof/testing/cli.h"
 #include "roadprof/vehicle/simulate.h"
 
@@ -24,21 +24,8 @@ using testing::TempDir;
 // road), no road_* columns.
 std::string WriteLongRun(const TempDir& dir) {
   const long n = 70000;
-  vehicle::Run r;
-  r.t_s.resize(n);
-  r.x_m.resize(n);
-  r.speed_m_per_s.resize(n);
-  r.acc.resize(n, 7);
+  vehicle::Run r = NoiseRunAtAChangingSpeed(n);
   r.road.resize(n, 0);
-  Rng rng(11);
-  double x = 0;
-  for (long k = 0; k < n; ++k) {
-    r.t_s[k] = static_cast<double>(k) / 200;
-    r.speed_m_per_s[k] = 19 - 11 * std::cos(2e-4 * static_cast<double>(k));
-    if (k > 0) x += 0.5 * (r.speed_m_per_s[k] + r.speed_m_per_s[k - 1]) / 200;
-    r.x_m[k] = x;
-    for (int c = 0; c < 7; ++c) r.acc(k, c) = rng.Normal();
-  }
   const std::string path = dir.File("run.csv");
   vehicle::WriteRunCsv(path, r,
                        {"road identity: fnv1a64 0000000000000001 of left_m,right_m over 5 rows"});

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "roadprof/common/rng.h"
 #include "roadprof/field/field_model.h"
 #include "roadprof/field/survey.h"
 #include "roadprof/field/survey_map.h"
+#include "roadprof/field/test/small_field_model.h"
 #include "roadprof/io/csv.h"
 #include "roadprof/kalman/road_smoother.h"
 #include "roadprof/kalman/test/changing_speed_run.h"
@@ -27,6 +27,7 @@
 namespace roadprof::study {
 namespace {
 
+using testing::AfterComments;
 using testing::TempDir;
 
 // Puts `run` on a route north-east of 45 N 7 E with fixes held at 5 Hz
@@ -106,25 +107,9 @@ TEST(StreamSurveyTest, KalmanSurveyEqualsTheWholeRunsAtAnyBlockSize) {
   }
 }
 
-vehicle::Run Drive(char road_class, std::uint64_t seed, double speed, double length_m) {
-  road::SynthesisOptions s;
-  s.road_class = road_class;
-  s.length_m = length_m;
-  s.seed = seed;
-  vehicle::SimulationOptions o;
-  o.speed_m_per_s = speed;
-  return vehicle::Simulate(vehicle::DefaultJeep(), road::SynthesizeRoad(s), o);
-}
-
 TEST(StreamSurveyTest, FieldSurveyEqualsTheWholeRunsAtAnyBlockSize) {
   TempDir dir;
-  const vehicle::Run a = Drive('C', 11, 12, 300), b = Drive('D', 12, 26, 300);
-  field::FieldTrainOptions t;
-  t.narx.hidden = {4};
-  t.narx.input_delays = {-10, 0, 10};
-  t.narx.feedback_delays = {};
-  t.narx.epochs = 3;
-  const field::FieldModel model = field::TrainField({&a, &b}, {"a", "b"}, t).model;
+  const field::FieldModel model = field::TrainSmallFieldModel().model;
   const std::string path = WriteWithTrack(dir, kalman::ChangingSpeedRun(5, 2500), "run.csv");
   field::FieldEstimateOptions blocks;
   blocks.block_points = 4096;  // the run is several blocks long
@@ -148,33 +133,13 @@ TEST(StreamSurveyTest, FieldSurveyEqualsTheWholeRunsAtAnyBlockSize) {
   }
 }
 
-// The lines of a text after its leading '#' comments.
-std::string AfterComments(const std::string& text) {
-  size_t at = 0;
-  while (at < text.size() && text[at] == '#') at = text.find('\n', at) + 1;
-  return text.substr(at);
-}
-
 // Through the binary: a run longer than a smoothing window, with a held
 // track, its survey table, map and figure streamed ("read in blocks"),
 // their bytes those of the whole run's survey made in this process.
 TEST(StreamSurveyTest, TheCommandStreamsALongRunsSurvey) {
   TempDir dir;
-  const long n = 70000;  // more than the default window of 65536 samples
-  vehicle::Run r;
-  r.t_s.resize(n);
-  r.x_m.resize(n);
-  r.speed_m_per_s.resize(n);
-  r.acc.resize(n, 7);
-  Rng rng(11);
-  double x = 0;
-  for (long k = 0; k < n; ++k) {
-    r.t_s[k] = static_cast<double>(k) / 200;
-    r.speed_m_per_s[k] = 19 - 11 * std::cos(2e-4 * static_cast<double>(k));
-    if (k > 0) x += 0.5 * (r.speed_m_per_s[k] + r.speed_m_per_s[k - 1]) / 200;
-    r.x_m[k] = x;
-    for (int c = 0; c < 7; ++c) r.acc(k, c) = rng.Normal();
-  }
+  // More rows than the default window of 65536 samples.
+  const vehicle::Run r = kalman::NoiseRunAtAChangingSpeed(70000);
   const std::string path = WriteWithTrack(dir, r, "run.csv");
   const auto c = testing::RunCli(
       {"estimate", "--method", "kalman", "--data", path, "--out", dir.File("est.csv"), "--iri-out",
