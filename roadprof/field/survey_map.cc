@@ -301,27 +301,42 @@ void SaveSurveyFigure(const std::vector<SurveySegment>& segments, const TrackPos
     map.legend = "outside right top";
     double lat0 = 90, lat1 = -90, lon0 = 180, lon1 = -180;
     bool labelled[3] = {false, false, false};
+    // Adjacent segments of one condition make one line (a 1000 km survey
+    // has 10 000 segments; a series each made the figure slow to draw).
+    std::vector<double> lons, lats;
+    std::string drawing;  // the condition of the line in lons, lats
+    double drawn_to_m = NAN;
+    auto flush = [&] {
+      if (lons.empty()) return;
+      const int c = drawing == "good" ? 0 : drawing == "acceptable" ? 1 : 2;
+      plot::Series& sr = map.Add(Eigen::Map<const Vec>(lons.data(), static_cast<long>(lons.size())),
+                                 Eigen::Map<const Vec>(lats.data(), static_cast<long>(lats.size())),
+                                 labelled[c] ? "" : drawing);
+      labelled[c] = true;
+      sr.color = ColorOf(drawing);
+      sr.line_width = 4;
+      lons.clear();
+      lats.clear();
+    };
     for (const MeanSegment& m : MeanRoughness(segments)) {
       const SurveySegment& s = *m.left;
-      const std::vector<double> xs = RoutePoints(s);
-      const long points = static_cast<long>(xs.size());
-      Vec lon(points), lat(points);
-      for (long k = 0; k < points; ++k) {
-        const vehicle::LatLon p = track.At(xs[static_cast<size_t>(k)]);
-        lon[k] = p.lon_deg;
-        lat[k] = p.lat_deg;
-      }
-      lat0 = std::min(lat0, lat.minCoeff());
-      lat1 = std::max(lat1, lat.maxCoeff());
-      lon0 = std::min(lon0, lon.minCoeff());
-      lon1 = std::max(lon1, lon.maxCoeff());
       const std::string condition = bands.Of(m.mri_m_per_km);
-      const int c = condition == "good" ? 0 : condition == "acceptable" ? 1 : 2;
-      plot::Series& sr = map.Add(lon, lat, labelled[c] ? "" : condition);
-      labelled[c] = true;
-      sr.color = ColorOf(condition);
-      sr.line_width = 4;
+      const bool joins = condition == drawing && s.start_m == drawn_to_m;
+      if (!joins) flush();
+      drawing = condition;
+      drawn_to_m = s.end_m;
+      const std::vector<double> xs = RoutePoints(s);
+      for (size_t k = joins ? 1 : 0; k < xs.size(); ++k) {
+        const vehicle::LatLon p = track.At(xs[k]);
+        lons.push_back(p.lon_deg);
+        lats.push_back(p.lat_deg);
+        lat0 = std::min(lat0, p.lat_deg);
+        lat1 = std::max(lat1, p.lat_deg);
+        lon0 = std::min(lon0, p.lon_deg);
+        lon1 = std::max(lon1, p.lon_deg);
+      }
     }
+    flush();
     constexpr double kMapAspect = 1.6;
     // About equal metres per unit on both axes: a degree of longitude is
     // cos(latitude) degrees of latitude long; the panel is about 1.6 times as
