@@ -66,6 +66,11 @@ LatLon PositionBetween(const LatLon& a, const LatLon& b, double f) {
           WrapLongitude(a.lon_deg + f * WrapDelta(b.lon_deg - a.lon_deg))};
 }
 
+LatLon PositionOnward(const LatLon& before, const LatLon& last, double f) {
+  return {std::clamp(last.lat_deg + f * (last.lat_deg - before.lat_deg), -90.0, 90.0),
+          WrapLongitude(last.lon_deg + f * WrapDelta(last.lon_deg - before.lon_deg))};
+}
+
 void HeldTrackStream::Push(double t, double x, double lat, double lon) {
   if (fixes_ > 0 && lat == row_.lat_deg && lon == row_.lon_deg) {
     held_.push_back({t, x});
@@ -73,12 +78,8 @@ void HeldTrackStream::Push(double t, double x, double lat, double lon) {
   }
   // A new fix: the rows since the last one, as ReadTrack interpolates them.
   if (fixes_ > 0) {
-    const double dlon = WrapDelta(lon - fix_.lon_deg);
-    for (const Pending& r : held_) {
-      const double f = (r.t_s - fix_t_) / (t - fix_t_);
-      sink_(r.x_m,
-            {fix_.lat_deg + f * (lat - fix_.lat_deg), WrapLongitude(fix_.lon_deg + f * dlon)});
-    }
+    for (const Pending& r : held_)
+      sink_(r.x_m, PositionBetween(fix_, {lat, lon}, (r.t_s - fix_t_) / (t - fix_t_)));
     held_.clear();
   }
   before_ = fix_;
@@ -91,17 +92,10 @@ void HeldTrackStream::Push(double t, double x, double lat, double lon) {
 
 void HeldTrackStream::Finish() {
   // After the last fix: on at the last fix-to-fix velocity (with one fix, held).
-  const double dlat = fix_.lat_deg - before_.lat_deg,
-               dlon = WrapDelta(fix_.lon_deg - before_.lon_deg);
-  for (const Pending& r : held_) {
-    if (fixes_ < 2) {
-      sink_(r.x_m, fix_);
-      continue;
-    }
-    const double f = (r.t_s - fix_t_) / (fix_t_ - before_t_);
-    sink_(r.x_m, {std::clamp(fix_.lat_deg + f * dlat, -90.0, 90.0),
-                  WrapLongitude(fix_.lon_deg + f * dlon)});
-  }
+  for (const Pending& r : held_)
+    sink_(r.x_m, fixes_ < 2
+                     ? fix_
+                     : PositionOnward(before_, fix_, (r.t_s - fix_t_) / (fix_t_ - before_t_)));
   held_.clear();
 }
 
@@ -163,20 +157,20 @@ bool ReadTrack(const io::CsvTable& t, Vec* lat_deg, Vec* lon_deg, TrackInfo* inf
     const Vec held_lat = la, held_lon = lo;
     for (int i = 0; i + 1 < m; ++i) {
       const int a = fixes[i], b = fixes[i + 1];
-      const double dlon = WrapDelta(held_lon[b] - held_lon[a]);
       for (int k = a + 1; k < b; ++k) {
-        const double f = (time[k] - time[a]) / (time[b] - time[a]);
-        la[k] = held_lat[a] + f * (held_lat[b] - held_lat[a]);
-        lo[k] = WrapLongitude(held_lon[a] + f * dlon);
+        const LatLon q = PositionBetween({held_lat[a], held_lon[a]}, {held_lat[b], held_lon[b]},
+                                         (time[k] - time[a]) / (time[b] - time[a]));
+        la[k] = q.lat_deg;
+        lo[k] = q.lon_deg;
       }
     }
     // After the last fix: on at the last fix-to-fix velocity.
     const int p = fixes[m - 2], l = fixes[m - 1];
-    const double dlat = held_lat[l] - held_lat[p], dlon = WrapDelta(held_lon[l] - held_lon[p]);
     for (int k = l + 1; k < n; ++k) {
-      const double f = (time[k] - time[l]) / (time[l] - time[p]);
-      la[k] = std::clamp(held_lat[l] + f * dlat, -90.0, 90.0);
-      lo[k] = WrapLongitude(held_lon[l] + f * dlon);
+      const LatLon q = PositionOnward({held_lat[p], held_lon[p]}, {held_lat[l], held_lon[l]},
+                                      (time[k] - time[l]) / (time[l] - time[p]));
+      la[k] = q.lat_deg;
+      lo[k] = q.lon_deg;
     }
   }
   *lat_deg = std::move(la);

@@ -65,6 +65,9 @@ LatLon PositionAtDistance(const Vec& x_m, const Vec& lat_deg, const Vec& lon_deg
 // The position a fraction f of the way from a to b (PositionAtDistance's
 // step: longitude unwrapped).
 LatLon PositionBetween(const LatLon& a, const LatLon& b, double f);
+// The position a fraction f of (last - before) on past `last` (a held
+// track's rows after its last fix; latitude clamped to the poles).
+LatLon PositionOnward(const LatLon& before, const LatLon& last, double f);
 
 // How a run's track was read.
 struct TrackInfo {
